@@ -1,0 +1,1 @@
+"""analysis: contact area from experiment frames, friction curves and their landmarks, reports."""

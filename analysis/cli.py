@@ -1,0 +1,141 @@
+"""The ``contactlab`` command: subcommands gathered from each package's ``commands.py``.
+
+Shared behaviour lives here: ``--quiet``, ``-v``, ``--out DIR`` (refuses a non-empty directory
+unless ``--force``), ``CONFIG`` and ``--set section.key=value`` for commands with a schema,
+``config.toml`` and ``run.json`` in every run directory, and the exit codes
+0 ok, 1 failure during the run (partial results kept), 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import sys
+import traceback
+from collections.abc import Sequence
+
+import contactlab
+from contactlab.commands import Command, Context
+from contactlab.config import Config
+from contactlab.errors import InputError, RunFailure
+from contactlab.progress import configure
+from contactlab.rundir import RunDir, prepare_out_dir
+
+log = logging.getLogger("contactlab")
+
+#: Modules whose ``COMMANDS`` list is added to the command line, in this order.
+COMMAND_MODULES = ("analysis.commands", "adhesion.commands", "fem_indent.commands")
+
+
+def available_commands() -> list[Command]:
+    cmds: list[Command] = []
+    for name in COMMAND_MODULES:
+        try:
+            mod = importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            if exc.name == name:  # the package has no commands yet
+                continue
+            raise
+        cmds.extend(getattr(mod, "COMMANDS", []))
+    return cmds
+
+
+def _common(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--quiet", action="store_true", help="no progress bars, warnings only")
+    parser.add_argument("-v", "--verbose", action="count", default=0, help="more messages (debug)")
+
+
+def build_parser(commands: Sequence[Command]) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="contactlab",
+        description="Adhesive and frictional contact: experiment analysis, lattice and FE simulators.",
+    )
+    parser.add_argument("--version", action="version", version=f"contactlab {contactlab.__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    with_schema = {c.name: c for c in commands if c.schema is not None}
+
+    cfg = sub.add_parser("config", help="print a full default configuration as commented TOML")
+    cfg.add_argument("which", choices=sorted(with_schema), help="which configuration")
+    _common(cfg)
+
+    for c in commands:
+        epilog = c.schema().help_text() if c.schema is not None else None
+        p = sub.add_parser(
+            c.name,
+            help=c.help,
+            description=c.description or c.help,
+            epilog=epilog,
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
+        if c.schema is not None:
+            p.add_argument("config", nargs="?", metavar="CONFIG", help="TOML configuration file (defaults if omitted)")
+            p.add_argument(
+                "--set",
+                action="append",
+                default=[],
+                metavar="SECTION.KEY=VALUE",
+                help="override one key (repeatable); the value is read as TOML",
+            )
+        if c.writes:
+            p.add_argument("--out", required=True, metavar="DIR", help="output directory")
+            p.add_argument("--force", action="store_true", help="write into a non-empty output directory")
+        if c.add_arguments is not None:
+            c.add_arguments(p)
+        _common(p)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    commands = available_commands()
+    parser = build_parser(commands)
+    args = parser.parse_args(argv)
+    configure(quiet=getattr(args, "quiet", False), verbose=getattr(args, "verbose", 0))
+    if args.command is None:
+        parser.print_help()
+        return 0
+    if args.command == "config":
+        schema = next(c.schema for c in commands if c.name == args.which and c.schema)()
+        sys.stdout.write(schema.to_toml())
+        return 0
+    command = next(c for c in commands if c.name == args.command)
+    return execute(command, args, argv)
+
+
+def execute(command: Command, args: argparse.Namespace, argv: list[str]) -> int:
+    """Load the config, prepare the run directory, run, record the outcome, map exit codes."""
+    run_dir: RunDir | None = None
+    try:
+        config: Config | None = None
+        if command.schema is not None:
+            config = command.schema().load(args.config, args.set)
+        if command.writes:
+            prepare_out_dir(args.out, force=args.force)
+            run_dir = RunDir(args.out, command=command.name, argv=argv)
+            if config is not None:
+                run_dir.write_text("config.toml", config.to_toml())
+        code = command.run(Context(args=args, config=config, run_dir=run_dir, quiet=args.quiet)) or 0
+        message = "ok" if code == 0 else f"exit code {code}"
+    except InputError as exc:
+        code, message = 2, str(exc)
+        print(f"contactlab {command.name}: error: {message}", file=sys.stderr)
+    except RunFailure as exc:
+        code, message = 1, str(exc)
+        print(f"contactlab {command.name}: run failed: {message}", file=sys.stderr)
+        if run_dir is not None:
+            print(f"contactlab {command.name}: results so far are in {run_dir.path}", file=sys.stderr)
+    except KeyboardInterrupt:
+        code, message = 130, "interrupted (SIGINT)"
+        print(f"contactlab {command.name}: {message}", file=sys.stderr)
+    except Exception as exc:  # an unexpected failure is still recorded in run.json
+        code, message = 1, f"{type(exc).__name__}: {exc}"
+        traceback.print_exc()
+        print(f"contactlab {command.name}: run failed: {message}", file=sys.stderr)
+    if run_dir is not None:
+        run_dir.finish(code, message)
+    return code
+
+
+def entry_point() -> None:
+    sys.exit(main())

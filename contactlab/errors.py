@@ -1,0 +1,21 @@
+"""The two kinds of failure the `contactlab` command distinguishes by exit code."""
+
+from __future__ import annotations
+
+
+class InputError(Exception):
+    """Bad input or configuration (exit code 2).
+
+    The message names the file, the key or column, the value and what is allowed.
+    """
+
+    exit_code = 2
+
+
+class RunFailure(Exception):
+    """A failure during a run (exit code 1). Results computed so far are kept on disk.
+
+    The message says where the run stopped (time, step, increment).
+    """
+
+    exit_code = 1

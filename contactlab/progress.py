@@ -1,0 +1,62 @@
+"""Progress bars and logging shared by every subcommand.
+
+Progress bars (tqdm) show only when stderr is a terminal and ``--quiet`` was not given.
+Messages go through :mod:`logging` under the ``contactlab`` logger; ``-v`` shows debug.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+import time
+from collections.abc import Callable, Iterable
+from typing import Any, TypeVar
+
+from tqdm.auto import tqdm
+
+log = logging.getLogger("contactlab")
+
+_quiet = False
+T = TypeVar("T")
+
+
+def configure(quiet: bool = False, verbose: int = 0) -> None:
+    """Set up logging to stderr and whether progress bars may show."""
+    global _quiet
+    _quiet = quiet
+    level = logging.DEBUG if verbose > 0 else (logging.WARNING if quiet else logging.INFO)
+    root = logging.getLogger("contactlab")
+    root.setLevel(level)
+    if not root.handlers:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
+        root.addHandler(handler)
+    for h in root.handlers:
+        h.setLevel(level)
+
+
+def bars_enabled() -> bool:
+    return not _quiet and sys.stderr.isatty()
+
+
+def progress(iterable: Iterable[T] | None = None, total: float | None = None, desc: str = "", **kw: Any) -> tqdm:
+    """A tqdm bar, disabled under ``--quiet`` or when stderr is not a terminal."""
+    return tqdm(iterable, total=total, desc=desc, disable=not bars_enabled(), leave=False, **kw)
+
+
+_compiled: set[str] = set()
+
+
+def timed_first_call(name: str, fn: Callable[..., T], *args: Any, **kwargs: Any) -> tuple[T, float]:
+    """Call ``fn``; the first time ``name`` is seen in this process, log how long it took.
+
+    Wrap the first call of a numba kernel with it so users see the compile (or cache load)
+    time once. Returns the result and the seconds taken.
+    """
+    t = time.perf_counter()
+    out = fn(*args, **kwargs)
+    dt = time.perf_counter() - t
+    if name not in _compiled:
+        _compiled.add(name)
+        log.info("numba: %s compiled/loaded in %.2f s (first call)", name, dt)
+    return out, dt

@@ -1,0 +1,205 @@
+"""Run directories: every file written atomically, and a ``run.json`` that says what happened.
+
+A file appears under its final name only once complete (written to a temporary name in the
+same directory, then renamed), so an interrupted run never leaves a file that looks complete
+but is not. ``run.json`` records versions, the git commit when available, cores, start and end
+time, wall time per stage and the exit status with its message.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as _dt
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from contactlab.errors import InputError
+
+
+def prepare_out_dir(path: str | Path, force: bool = False) -> Path:
+    """Create ``path``; refuse a non-empty directory unless ``force`` (InputError, exit 2)."""
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out}: exists and is not a directory")
+    if out.is_dir() and any(out.iterdir()) and not force:
+        raise InputError(f"--out {out}: directory is not empty; pass --force to write into it")
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+@contextlib.contextmanager
+def atomic_path(target: str | Path) -> Iterator[Path]:
+    """Yield a temporary path beside ``target``; rename it onto ``target`` on success.
+
+    For libraries that write by file name (``savefig``, ``np.savez``, ``meshio.write``). The
+    temporary name keeps the suffix so that writers choosing a format by extension still work.
+    """
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=f".part{target.suffix}", dir=target.parent)
+    os.close(fd)
+    tmp_path = Path(tmp)
+    try:
+        yield tmp_path
+        os.replace(tmp_path, target)
+    finally:
+        if tmp_path.exists():
+            tmp_path.unlink()
+
+
+def write_text(target: str | Path, text: str) -> Path:
+    with atomic_path(target) as tmp:
+        tmp.write_text(text)
+    return Path(target)
+
+
+def write_bytes(target: str | Path, data: bytes) -> Path:
+    with atomic_path(target) as tmp:
+        tmp.write_bytes(data)
+    return Path(target)
+
+
+def write_json(target: str | Path, obj: Any) -> Path:
+    return write_text(target, json.dumps(obj, indent=2, default=_json_default, allow_nan=True) + "\n")
+
+
+def write_csv(target: str | Path, frame: Any, **kwargs: Any) -> Path:
+    """Write a pandas DataFrame as CSV atomically (index off unless asked)."""
+    kwargs.setdefault("index", False)
+    with atomic_path(target) as tmp:
+        frame.to_csv(tmp, **kwargs)
+    return Path(target)
+
+
+def _json_default(o: Any) -> Any:
+    try:
+        import numpy as np
+
+        if isinstance(o, np.generic):
+            return o.item()
+        if isinstance(o, np.ndarray):
+            return o.tolist()
+    except ImportError:  # pragma: no cover
+        pass
+    if isinstance(o, Path):
+        return str(o)
+    raise TypeError(f"cannot write {type(o).__name__} to JSON")
+
+
+def git_commit() -> str | None:
+    """The commit of the source tree this package was imported from, if it is a git clone."""
+    here = Path(__file__).resolve().parent.parent
+    try:
+        res = subprocess.run(
+            ["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5, check=False
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return res.stdout.strip() or None if res.returncode == 0 else None
+
+
+def environment() -> dict[str, Any]:
+    """Versions and machine facts recorded in every run.json."""
+    import contactlab
+
+    info: dict[str, Any] = {
+        "contactlab_version": contactlab.__version__,
+        "git_commit": git_commit(),
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "cores_available": os.cpu_count(),
+    }
+    for mod in ("numpy", "numba", "scipy", "pandas"):
+        m = sys.modules.get(mod)
+        if m is None:
+            try:
+                m = __import__(mod)
+            except ImportError:
+                continue
+        info[f"{mod}_version"] = getattr(m, "__version__", None)
+    try:
+        import numba
+
+        info["cores_used"] = numba.get_num_threads()
+    except ImportError:  # pragma: no cover
+        info["cores_used"] = 1
+    return info
+
+
+class RunDir:
+    """One run's output directory: atomic writers, per-stage timing and ``run.json``.
+
+    Use as a context manager, or call :meth:`finish` yourself. ``run.json`` is rewritten at
+    every stage end, so an interrupted run still says how far it got.
+    """
+
+    def __init__(self, path: str | Path, command: str = "", argv: list[str] | None = None) -> None:
+        self.path = Path(path)
+        self.path.mkdir(parents=True, exist_ok=True)
+        self._t0 = time.perf_counter()
+        self.info: dict[str, Any] = {
+            "command": command,
+            "argv": argv if argv is not None else sys.argv[1:],
+            **environment(),
+            "start_time": _now(),
+            "end_time": None,
+            "wall_s": None,
+            "stages": {},
+            "status": "running",
+            "exit_code": None,
+            "message": "",
+        }
+        self._flush()
+
+    def file(self, name: str) -> Path:
+        return self.path / name
+
+    def write_text(self, name: str, text: str) -> Path:
+        return write_text(self.path / name, text)
+
+    def write_json(self, name: str, obj: Any) -> Path:
+        return write_json(self.path / name, obj)
+
+    def write_csv(self, name: str, frame: Any, **kwargs: Any) -> Path:
+        return write_csv(self.path / name, frame, **kwargs)
+
+    def atomic(self, name: str) -> contextlib.AbstractContextManager[Path]:
+        return atomic_path(self.path / name)
+
+    @contextlib.contextmanager
+    def stage(self, name: str) -> Iterator[None]:
+        """Time a stage; its wall time lands in run.json even if the stage fails."""
+        t = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.info["stages"][name] = self.info["stages"].get(name, 0.0) + time.perf_counter() - t
+            self._flush()
+
+    def record(self, **items: Any) -> None:
+        """Add facts to run.json (e.g. ``numba_compile_s``, ``steps``)."""
+        self.info.update(items)
+        self._flush()
+
+    def finish(self, exit_code: int, message: str = "") -> None:
+        self.info["end_time"] = _now()
+        self.info["wall_s"] = time.perf_counter() - self._t0
+        self.info["exit_code"] = exit_code
+        self.info["status"] = {0: "ok", 1: "failed", 2: "bad input"}.get(exit_code, "interrupted")
+        self.info["message"] = message
+        self._flush()
+
+    def _flush(self) -> None:
+        write_json(self.path / "run.json", self.info)
+
+
+def _now() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).astimezone().isoformat(timespec="seconds")
