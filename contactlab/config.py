@@ -117,15 +117,25 @@ class Key:
             if unknown:
                 name = sorted(unknown)[0]
                 raise InputError(
-                    f"{where}: {self.path}[{i}] has unknown field {name!r}; fields are "
-                    + ", ".join(by_name)
+                    f"{where}: {self.path}[{i}] has unknown field {name!r}; fields are " + ", ".join(by_name)
                 )
             out_rec = {}
             for f in self.fields:
                 if f.name not in rec:
                     raise InputError(f"{where}: {self.path}[{i}] lacks field {f.name!r} ({f.allowed()})")
-                sub = Key(self.path + f"[{i}]", f.name, f.kind, f.default, f.doc, f.unit, f.low, f.high,
-                          f.low_open, f.high_open, f.choices)
+                sub = Key(
+                    self.path + f"[{i}]",
+                    f.name,
+                    f.kind,
+                    f.default,
+                    f.doc,
+                    f.unit,
+                    f.low,
+                    f.high,
+                    f.low_open,
+                    f.high_open,
+                    f.choices,
+                )
                 out_rec[f.name] = sub.coerce(rec[f.name], where)
             records.append(out_rec)
         return tuple(records)
