@@ -25,7 +25,7 @@ from contactlab.rundir import RunDir, prepare_out_dir
 log = logging.getLogger("contactlab")
 
 #: Modules whose ``COMMANDS`` list is added to the command line, in this order.
-COMMAND_MODULES = ("analysis.commands", "adhesion.commands", "fem_indent.commands")
+COMMAND_MODULES = ("analysis.suite", "analysis.commands", "adhesion.commands", "fem_indent.commands")
 
 
 def available_commands() -> list[Command]:

@@ -1,0 +1,74 @@
+"""The HTML report of ``contactlab demo``: one section per stage, its status, numbers and figures."""
+
+from __future__ import annotations
+
+import html
+import json
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from contactlab.rundir import write_text
+
+
+@dataclass
+class StageReport:
+    """What one demo stage produced.
+
+    status: ``ok``, ``failed`` or ``skipped``; figures: PNG paths; numbers: headline figures
+    (name -> value) shown in a table; message: why it failed or was skipped.
+    """
+
+    name: str
+    title: str
+    status: str = "ok"
+    seconds: float = 0.0
+    message: str = ""
+    figures: list[Path] = field(default_factory=list)
+    numbers: dict[str, Any] = field(default_factory=dict)
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    if isinstance(v, list | tuple):
+        return ", ".join(_fmt(x) for x in v)
+    if isinstance(v, dict):
+        return json.dumps(v, default=str)
+    return str(v)
+
+
+def write_report(out_dir: Path, stages: Sequence[StageReport], title: str = "contactlab demo") -> Path:
+    """Write ``out_dir/report.html`` with every stage's figures (relative links)."""
+    parts = [
+        "<!doctype html><html><head><meta charset='utf-8'>",
+        f"<title>{html.escape(title)}</title>",
+        "<style>body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em}"
+        "img{max-width:100%;border:1px solid #ccc;margin:.5em 0}"
+        "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:.2em .6em;text-align:left}"
+        ".failed{color:#b00}.skipped{color:#888}.ok{color:#070}</style></head><body>",
+        f"<h1>{html.escape(title)}</h1>",
+        "<table><tr><th>stage</th><th>status</th><th>wall time (s)</th><th>note</th></tr>",
+    ]
+    for s in stages:
+        parts.append(
+            f"<tr><td><a href='#{s.name}'>{html.escape(s.title)}</a></td><td class='{s.status}'>{s.status}</td>"
+            f"<td>{s.seconds:.1f}</td><td>{html.escape(s.message)}</td></tr>"
+        )
+    parts.append("</table>")
+    for s in stages:
+        parts.append(f"<h2 id='{s.name}'>{html.escape(s.title)} <small class='{s.status}'>({s.status})</small></h2>")
+        if s.message:
+            parts.append(f"<p>{html.escape(s.message)}</p>")
+        if s.numbers:
+            parts.append("<table>")
+            for k, v in s.numbers.items():
+                parts.append(f"<tr><th>{html.escape(str(k))}</th><td>{html.escape(_fmt(v))}</td></tr>")
+            parts.append("</table>")
+        for fig in s.figures:
+            rel = os.path.relpath(fig, out_dir)
+            parts.append(f"<figure><img src='{html.escape(rel)}'><figcaption>{html.escape(rel)}</figcaption></figure>")
+    parts.append("</body></html>")
+    return write_text(out_dir / "report.html", "\n".join(parts))
