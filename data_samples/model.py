@@ -1,0 +1,169 @@
+"""The physical model behind the bundled sample experiment (units: mm, N, s, MPa).
+
+A rough steel ball (R = 22 mm) is pressed into soft rubber (E = 0.324 MPa, nu = 0.48) at
+v = 1 um/s to depth d0, held, slid 5 mm in +x, slid back, and pulled off, as in section 2.1 of
+the lattice seed. The contact radius follows JKR with a weak work of adhesion while loading
+and a stronger one while unloading (the adhesion hysteresis the seed reports); under
+displacement control the contact is lost at the JKR fixed-grips instability. During sliding
+the friction force is tau0 * A(t) times a loading factor with a stiction spike, plus a small
+stick-slip sawtooth; tangential loading shrinks the area a little. Everything the analysis
+should recover (tau0, phase times, the true area) is returned with the data.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import brentq
+
+from analysis.theory import contact_modulus, jkr_depth, jkr_force
+
+
+@dataclass(frozen=True)
+class SampleExperiment:
+    """Parameters of the sample experiment (mm, N, s, MPa; w in N/mm)."""
+
+    radius: float = 22.0
+    modulus: float = 0.324
+    poisson: float = 0.48
+    depth: float = 0.2  # d0
+    velocity: float = 1e-3  # mm/s
+    slide_distance: float = 5.0
+    gap_before_contact: float = 0.05  # mm of approach before the ball touches
+    hold_time: float = 100.0
+    w_loading: float = 2e-5  # 0.02 J/m^2
+    w_unloading: float = 5e-4  # 0.5 J/m^2
+    tau0: float = 0.025  # MPa, stationary shear stress
+    stiction_factor: float = 1.35  # peak of F_x / (tau0 A) at the start of sliding
+    stiction_rise: float = 150.0  # s from the start of sliding to the stiction peak
+    stiction_decay: float = 120.0  # s, relaxation of the spike onto the plateau
+    area_loss: float = 0.12  # fractional area reduction under tangential load
+    stick_slip_period: float = 400.0  # s
+    stick_slip_force: float = 0.06  # sawtooth amplitude, fraction of tau0 A
+    stick_slip_area: float = 0.02  # area jump at each slip, fraction of A
+    force_noise: float = 2e-3  # N, standard deviation
+    after_pull_off: float = 200.0  # s recorded after the contact is lost
+    seed: int = 7
+
+    @property
+    def E_star(self) -> float:
+        return contact_modulus(self.modulus, self.poisson)
+
+
+def _jkr_radius_at_depth(d: float, R: float, E_star: float, w: float, a_min: float) -> float:
+    """Contact radius on the stable (fixed-grips) JKR branch at depth d; 0 if below it."""
+    if jkr_depth(a_min, R, E_star, w) > d:
+        return 0.0
+    return brentq(lambda a: float(jkr_depth(a, R, E_star, w)) - d, a_min, 10 * np.sqrt(R * max(d, 0.0)) + 10.0)
+
+
+def _fixed_grips_limit(R: float, E_star: float, w: float) -> float:
+    """JKR contact radius where dd/da = 0, the displacement-controlled pull-off."""
+    return (np.pi * w * R**2 / (8.0 * E_star)) ** (1.0 / 3.0)
+
+
+def simulate(p: SampleExperiment = SampleExperiment()) -> tuple[pd.DataFrame, dict]:
+    """The experiment every second: true depth, position, contact radius, area and forces.
+
+    Returns a DataFrame with ``t_s, phase, d_mm, x_mm, a_mm, area_mm2, Fx_N, Fy_N, Fz_N``
+    (noise-free forces; Fz > 0 compressive, Fx > 0 resists sliding in +x) and the truth dict.
+    """
+    v, R, Es = p.velocity, p.radius, p.E_star
+    t_contact = p.gap_before_contact / v
+    t_indent_end = t_contact + p.depth / v
+    t_slide = t_indent_end + p.hold_time
+    t_return = t_slide + p.slide_distance / v
+    t_pull = t_return + p.slide_distance / v
+    a_lost = _fixed_grips_limit(R, Es, p.w_unloading)
+    d_lost = float(jkr_depth(a_lost, R, Es, p.w_unloading))
+    t_lost = t_pull + (p.depth - d_lost) / v
+    t = np.arange(0.0, np.ceil(t_lost + p.after_pull_off) + 1.0)
+
+    d = np.where(t < t_contact, -(t_contact - t) * v, np.minimum((t - t_contact) * v, p.depth))
+    d = np.where(t >= t_pull, p.depth - (t - t_pull) * v, d)
+    x = np.clip((t - t_slide) * v, 0.0, p.slide_distance)
+    x = np.where(t >= t_return, np.clip(p.slide_distance - (t - t_return) * v, 0.0, None), x)
+    phase = np.select(
+        [t < t_contact, t < t_indent_end, t < t_slide, t < t_return, t < t_pull],
+        ["approach", "indentation", "hold", "slide", "return"],
+        "pull_off",
+    )
+
+    a_loading_min = _fixed_grips_limit(R, Es, p.w_loading)
+    a = np.zeros_like(t)
+    for i, (ti, di) in enumerate(zip(t, d, strict=True)):
+        if t_contact <= ti < t_pull:
+            a[i] = _jkr_radius_at_depth(di, R, Es, p.w_loading, a_loading_min) if di > 0 else 0.0
+    a0 = _jkr_radius_at_depth(p.depth, R, Es, p.w_loading, a_loading_min)
+    a[(t >= t_indent_end) & (t < t_pull)] = a0
+    fn = np.where(a > 0, jkr_force(a, R, Es, p.w_loading), 0.0)
+
+    # tangential loading: a factor on tau0*A; each start of sliding rises elastically over
+    # stiction_rise to a spike, which relaxes onto the plateau (+1 forward, -1 back)
+    def loading(s: np.ndarray, start: float, peak: float) -> np.ndarray:
+        rise = start + (peak - start) * np.clip(s / p.stiction_rise, 0.0, 1.0)
+        decay = 1.0 + (peak - 1.0) * np.exp(-(s - p.stiction_rise) / p.stiction_decay)
+        return np.where(s < p.stiction_rise, rise, decay)
+
+    sliding = (t >= t_slide) & (t < t_pull)
+    s_fwd = t - t_slide
+    s_back = t - t_return
+    peak_back = 1.0 + 0.4 * (p.stiction_factor - 1.0)
+    tangential = np.where(t < t_return, loading(s_fwd, 0.0, p.stiction_factor), -loading(s_back, -1.0, peak_back))
+    tangential = np.where(sliding, tangential, 0.0)
+
+    area_shrink = 1.0 - p.area_loss * np.minimum(np.abs(tangential), 1.0)
+    saw_phase = np.where(s_back >= 0, s_back, s_fwd) / p.stick_slip_period
+    saw = (saw_phase - np.floor(saw_phase)) - 0.5  # rises, then drops at each slip
+    steady = sliding & (np.where(s_back >= 0, s_back, s_fwd) > 3 * p.stiction_rise)
+    area = np.pi * a**2 * area_shrink * np.where(steady, 1.0 + p.stick_slip_area * saw, 1.0)
+    fx = p.tau0 * area * tangential * np.where(steady, 1.0 + p.stick_slip_force * saw, 1.0)
+
+    # pull-off: the contact stays pinned until the unloading JKR branch (stronger w) takes over
+    pull = t >= t_pull
+    a_pinned = np.sqrt(area[np.searchsorted(t, t_pull) - 1] / np.pi)
+    for i in np.flatnonzero(pull):
+        if d[i] < d_lost:
+            a[i] = 0.0
+            continue
+        a_jkr = _jkr_radius_at_depth(d[i], R, Es, p.w_unloading, a_lost)
+        a[i] = min(a_pinned, a_jkr)
+    area = np.where(pull, np.pi * a**2, area)
+    fn = np.where(pull, np.where(a > 0, jkr_force(a, R, Es, p.w_unloading), 0.0), fn)
+    fn = np.where(sliding, fn[np.searchsorted(t, t_slide) - 1] * (1.0 - 0.3 * (1.0 - area_shrink)), fn)
+
+    frame = pd.DataFrame(
+        {
+            "t_s": t,
+            "phase": phase,
+            "d_mm": d,
+            "x_mm": x,
+            "a_mm": np.sqrt(area / np.pi),
+            "area_mm2": area,
+            "Fx_N": fx,
+            "Fy_N": np.zeros_like(t),
+            "Fz_N": fn,
+        }
+    )
+    truth = {
+        "parameters": asdict(p),
+        "E_star_MPa": Es,
+        "tau0_MPa": {"slide": p.tau0, "return": p.tau0},
+        "phase_start_s": {
+            "indentation": t_contact,
+            "hold": t_indent_end,
+            "slide": t_slide,
+            "return": t_return,
+            "pull_off": t_pull,
+        },
+        "reversal_times_s": [t_return],
+        "stiction_peak_time_s": t_slide + p.stiction_rise,
+        "stiction_peak_N": float(fx[np.searchsorted(t, t_slide + p.stiction_rise)]),
+        "contact_lost_s": t_lost,
+        "pull_off_force_N": float(jkr_force(a_lost, R, Es, p.w_unloading)),
+        "stick_slip_period_s": p.stick_slip_period,
+        "mu_eq11": None,
+    }
+    return frame, truth
