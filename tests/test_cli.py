@@ -1,0 +1,102 @@
+"""The `contactlab` command surface: subcommands, config round trip, exit codes for bad input."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import pytest
+
+import contactlab
+from analysis.cli import available_commands, build_parser, main
+
+CONTRACT_COMMANDS = {"demo", "slide", "indent", "study", "frames", "curves", "bench", "config"}
+
+
+def _schema(name: str):
+    return next(c.schema() for c in available_commands() if c.name == name)
+
+
+def test_help_lists_the_subcommands(cli):
+    res = cli("--help")
+    assert res.returncode == 0
+    listed = {line.split()[0] for line in res.stdout.splitlines() if line.startswith("    ")}
+    assert CONTRACT_COMMANDS <= listed, f"missing: {CONTRACT_COMMANDS - listed}"
+
+
+def test_version(cli):
+    res = cli("--version")
+    assert res.returncode == 0 and contactlab.__version__ in res.stdout
+
+
+@pytest.mark.parametrize("name", sorted(CONTRACT_COMMANDS - {"config"}))
+def test_every_subcommand_has_help_and_quiet(name: str, capsys):
+    with pytest.raises(SystemExit) as ex:
+        main([name, "--help"])
+    assert ex.value.code == 0
+    out = capsys.readouterr().out
+    assert "--quiet" in out and "-v" in out
+
+
+def test_writing_subcommands_take_out_and_force():
+    parser = build_parser(available_commands())
+    sub = next(a for a in parser._actions if a.dest == "command").choices
+    for name in ("demo", "slide", "indent", "study", "frames", "curves"):
+        opts = {o for a in sub[name]._actions for o in a.option_strings}
+        assert {"--out", "--force"} <= opts, name
+
+
+@pytest.mark.parametrize("which", ["indent", "slide"])
+def test_config_round_trips_through_file_and_set(which: str, cli, tmp_path: Path):
+    res = cli("config", which)
+    assert res.returncode == 0, res.stderr
+    path = tmp_path / "my.toml"
+    path.write_text(res.stdout)
+    schema = _schema(which)
+    assert schema.load(path) == schema.defaults()
+    assert tomllib.loads(res.stdout) == schema.defaults().to_dict()
+    # every key is documented in the commented TOML
+    for key in schema.keys:
+        assert f"{key.name} = " in res.stdout, key.path
+    # change one numeric key via --set, save, reload: identical
+    key = next(k for k in schema.keys if k.kind == "float" and k.high is None)
+    changed = schema.load(path, [f"{key.path}={key.default * 2 + 1}"])
+    saved = tmp_path / "changed.toml"
+    saved.write_text(changed.to_toml())
+    assert schema.load(saved) == changed
+    assert changed.get(key.path) == key.default * 2 + 1
+
+
+def test_misspelt_key_exits_2_naming_file_key_and_closest(cli, tmp_path: Path):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text("[contact]\nmuu = 0.3\n")
+    out = tmp_path / "out"
+    res = cli("indent", cfg, "--out", out, "--quiet")
+    assert res.returncode == 2, res.stderr
+    assert str(cfg) in res.stderr and "contact.muu" in res.stderr and "contact.mu" in res.stderr
+    assert not out.exists(), "bad input must not leave a run directory behind"
+
+
+def test_out_of_range_value_exits_2_naming_key_and_range(cli, tmp_path: Path):
+    res = cli("indent", "--set", "substrate.nu=0.7", "--out", tmp_path / "o", "--quiet")
+    assert res.returncode == 2
+    assert "substrate.nu" in res.stderr and "0.7" in res.stderr and "0.5" in res.stderr
+
+
+def test_wrong_type_exits_2(cli, tmp_path: Path):
+    res = cli("slide", "--set", "lattice.nx=ten", "--out", tmp_path / "o", "--quiet")
+    assert res.returncode == 2 and "lattice.nx" in res.stderr
+
+
+def test_non_empty_out_is_refused_without_force(cli, tmp_path: Path):
+    out = tmp_path / "busy"
+    out.mkdir()
+    (out / "keep.txt").write_text("x")
+    res = cli("indent", "--out", out, "--quiet")
+    assert res.returncode == 2 and "--force" in res.stderr
+    assert [p.name for p in out.iterdir()] == ["keep.txt"]
+
+
+def test_bench_without_target_is_a_usage_error(cli):
+    res = cli("bench")
+    assert res.returncode == 2
