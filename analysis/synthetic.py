@@ -1,0 +1,350 @@
+"""Synthetic contact frames and force logs whose truth is known (like trackpy's ``artificial.py``).
+
+Two building blocks, used by the tests and by the sample-experiment generator in ``data_samples/``:
+
+- :func:`draw_frame` draws one camera frame of a contact spot of known area (bright or dark,
+  rough edges, vignetting, blur, noise, JPEG) and returns it with the true contact mask.
+- :func:`force_log` turns a time-dependent contact area, normal force and protocol phases into a
+  force log sampled like the lab's (1 Hz by default) with a known tau0, stiction spike and reversal.
+  :func:`protocol_phases`, :func:`contact_history` give a ready-made history for a whole experiment
+  (indentation, hold, slide, return, pull-off), :func:`synthetic_experiment` ties them together.
+
+Image conventions: arrays are (rows, columns) = (y, x) in pixels; the centre is given as (x, y).
+Force conventions are the force log's: ``Fz_N > 0`` compressive, ``Fx_N > 0`` resists sliding in
++x (the first sliding phase), negative on the way back.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+import pandas as pd
+
+from analysis import theory
+
+__all__ = [
+    "draw_frame",
+    "spot_mask",
+    "illumination",
+    "Protocol",
+    "protocol_phases",
+    "contact_history",
+    "force_log",
+    "synthetic_experiment",
+]
+
+
+# ------------------------------------------------------------------------------------- frames
+def spot_mask(
+    shape: tuple[int, int],
+    center: tuple[float, float],
+    radius: float | tuple[float, float],
+    roughness: float = 0.0,
+    modes: int = 24,
+    seed: int | None = 0,
+) -> np.ndarray:
+    """Boolean mask of a contact spot: pixel centres inside r(theta) = r0 (1 + sum_k c_k cos(k theta + phi_k)).
+
+    shape: (rows, cols); center: (x, y) in pixels (pixel centres at integer coordinates);
+    radius: r0 in pixels, or (rx, ry) for an elliptical spot; roughness: rms relative edge roughness
+    spread over Fourier modes 3..modes+2 with amplitudes falling as 1/k. Its sum is the true area (px).
+    """
+    rows, cols = shape
+    rx, ry = (radius, radius) if np.isscalar(radius) else radius
+    if rx <= 0 or ry <= 0:
+        return np.zeros(shape, dtype=bool)
+    cx, cy = center
+    pad = 2.0 + 4.0 * roughness
+    x0, x1 = max(0, int(np.floor(cx - rx * (1 + pad)))), min(cols, int(np.ceil(cx + rx * (1 + pad))) + 1)
+    y0, y1 = max(0, int(np.floor(cy - ry * (1 + pad)))), min(rows, int(np.ceil(cy + ry * (1 + pad))) + 1)
+    mask = np.zeros(shape, dtype=bool)
+    if x0 >= x1 or y0 >= y1:
+        return mask
+    yy, xx = np.mgrid[y0:y1, x0:x1].astype(float)
+    u, v = (xx - cx) / rx, (yy - cy) / ry
+    rho = np.hypot(u, v)
+    edge = np.ones_like(rho)
+    if roughness > 0:
+        rng = np.random.default_rng(seed)
+        k = np.arange(3, modes + 3)
+        amp = 1.0 / k
+        amp *= roughness / np.sqrt(0.5 * np.sum(amp**2))
+        phi = rng.uniform(0, 2 * np.pi, size=k.size)
+        theta = np.arctan2(v, u)
+        for kk, aa, pp in zip(k, amp, phi, strict=True):
+            edge += aa * np.cos(kk * theta + pp)
+    mask[y0:y1, x0:x1] = rho < edge
+    return mask
+
+
+def illumination(shape: tuple[int, int], vignetting: float = 0.3, center: tuple[float, float] | None = None) -> np.ndarray:
+    """Smooth illumination 1 - v (r / r_corner)^2: ``vignetting`` = v is the light lost in the corners."""
+    rows, cols = shape
+    cx, cy = ((cols - 1) / 2, (rows - 1) / 2) if center is None else center
+    yy, xx = np.mgrid[0:rows, 0:cols].astype(np.float32)
+    r2 = ((xx - cx) ** 2 + (yy - cy) ** 2) / (cx**2 + cy**2)
+    return (1.0 - vignetting * r2).astype(np.float32)
+
+
+def draw_frame(
+    shape: tuple[int, int] = (1200, 1600),
+    center: tuple[float, float] | None = None,
+    radius: float | tuple[float, float] = 0.0,
+    polarity: str = "dark",
+    background: float = 160.0,
+    contrast: float = 0.45,
+    vignetting: float = 0.3,
+    roughness: float = 0.0,
+    blur: float = 1.0,
+    noise: float = 2.0,
+    jpeg_quality: int | None = None,
+    bit_depth: int = 8,
+    mask: np.ndarray | None = None,
+    seed: int | None = 0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Draw one camera frame of a contact spot; returns (image, true_mask).
+
+    shape: (rows, cols); center (x, y) px (default: frame centre); radius px (0: no contact), or
+    (rx, ry); polarity "dark" (contact darker than the glass, as in transmitted light) or "bright";
+    background: grey level at the image centre (8-bit scale); contrast: relative change of the
+    intensity inside the contact; vignetting: relative light loss in the corners; roughness: rms
+    relative edge roughness (see :func:`spot_mask`); blur: Gaussian sigma (px) of the optics;
+    noise: Gaussian sigma (grey levels, 8-bit scale); jpeg_quality: encode and decode as JPEG;
+    bit_depth: 8 (uint8) or 16 (uint16, values scaled by 257); mask: draw this boolean mask instead
+    of a spot; seed: random seed of the edge roughness (fixed per spot) and of the noise.
+    The true contact area in pixels is ``true_mask.sum()``.
+    """
+    if polarity not in ("dark", "bright"):
+        raise ValueError(f"polarity = {polarity!r}: must be 'dark' or 'bright'")
+    rows, cols = shape
+    if mask is None:
+        c = ((cols - 1) / 2, (rows - 1) / 2) if center is None else center
+        mask = spot_mask(shape, c, radius, roughness=roughness, seed=seed)
+    else:
+        mask = np.asarray(mask, dtype=bool)
+        if mask.shape != tuple(shape):
+            raise ValueError(f"mask shape {mask.shape} differs from shape {shape}")
+    s = mask.astype(np.float32)
+    if blur > 0:
+        s = cv2.GaussianBlur(s, (0, 0), blur)
+    sign = -1.0 if polarity == "dark" else 1.0
+    img = background * illumination(shape, vignetting) * (1.0 + sign * contrast * s)
+    rng = np.random.default_rng(None if seed is None else seed + 7919)
+    if noise > 0:
+        img += rng.normal(0.0, noise, size=shape).astype(np.float32)
+    img = np.clip(np.rint(img), 0, 255).astype(np.uint8)
+    if jpeg_quality is not None:
+        ok, buf = cv2.imencode(".jpg", img, [cv2.IMWRITE_JPEG_QUALITY, int(jpeg_quality)])
+        img = cv2.imdecode(buf, cv2.IMREAD_GRAYSCALE)
+    if bit_depth == 16:
+        img = img.astype(np.uint16) * 257
+    elif bit_depth != 8:
+        raise ValueError(f"bit_depth = {bit_depth}: must be 8 or 16")
+    return img, mask
+
+
+# --------------------------------------------------------------------------------- force logs
+@dataclass(frozen=True)
+class Protocol:
+    """Durations (s) of the phases of one experiment, in order, and the sliding speed (mm/s).
+
+    indentation: constant-speed approach to depth d0; hold: rest; slide: +x; return: -x back;
+    pull_off: lift until the contact is lost; rest: after it.
+    """
+
+    indentation: float = 120.0
+    hold: float = 60.0
+    slide: float = 1500.0
+    ret: float = 1500.0
+    pull_off: float = 120.0
+    rest: float = 30.0
+    velocity: float = 0.01
+
+    def boundaries(self) -> dict[str, tuple[float, float]]:
+        """Phase name -> (start, end) in s."""
+        out: dict[str, tuple[float, float]] = {}
+        t = 0.0
+        for name, dur in (
+            ("indentation", self.indentation),
+            ("hold", self.hold),
+            ("slide", self.slide),
+            ("return", self.ret),
+            ("pull_off", self.pull_off),
+            ("rest", self.rest),
+        ):
+            out[name] = (t, t + dur)
+            t += dur
+        return out
+
+    @property
+    def total(self) -> float:
+        return self.indentation + self.hold + self.slide + self.ret + self.pull_off + self.rest
+
+
+def protocol_phases(t: np.ndarray, protocol: Protocol) -> np.ndarray:
+    """Phase label of every time t (s): indentation, hold, slide, return, pull_off, rest."""
+    t = np.asarray(t, dtype=float)
+    labels = np.full(t.shape, "rest", dtype=object)
+    for name, (a, b) in reversed(list(protocol.boundaries().items())):
+        labels[(t >= a) & (t < b)] = name
+    return labels
+
+
+def contact_history(
+    t: np.ndarray,
+    protocol: Protocol,
+    R: float = 100.0,
+    d0: float = 0.5,
+    E: float = 1.0,
+    nu: float = 0.5,
+    w: float = 0.0,
+    shrink: float = 0.15,
+    shrink_time: float = 200.0,
+    growth: float = 0.1,
+    jumps: float = 0.0,
+    jump_period: float = 60.0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A plausible history of depth d (mm), contact area A (mm^2) and normal force F_N (N).
+
+    Indentation: d rises linearly to d0, A = pi R d (Hertz), F_N from Hertz (E in MPa, R in mm).
+    Sliding: A falls by ``shrink`` with time constant ``shrink_time``; after the reversal it grows by
+    ``growth`` over ``shrink_time`` and relaxes back (the seed's A_max after reversal); ``jumps`` > 0
+    adds a stick-slip sawtooth of that relative amplitude and period ``jump_period`` (s) to A.
+    Pull-off: d falls linearly to -d0/2, A follows pi R max(d, 0), F_N to the JKR pull-off force
+    -3/2 pi w R and back to 0 once the contact is lost.
+    """
+    t = np.asarray(t, dtype=float)
+    b = protocol.boundaries()
+    Es = theory.contact_modulus(E, nu)
+    d = np.zeros_like(t)
+    a_ind, e_ind = b["indentation"]
+    d = np.where(t < e_ind, d0 * np.clip((t - a_ind) / max(e_ind - a_ind, 1e-12), 0, 1), d0)
+    a_pull, e_pull = b["pull_off"]
+    in_pull = t >= a_pull
+    d = np.where(in_pull, d0 - 1.5 * d0 * np.clip((t - a_pull) / max(e_pull - a_pull, 1e-12), 0, 1), d)
+    A = theory.hertz_area(d, R).astype(float)
+    FN = theory.hertz_force(d, R, Es).astype(float)
+    s0, s1 = b["slide"]
+    r0, r1 = b["return"]
+    A_slide_start = np.pi * R * d0
+    A_stat = A_slide_start * (1.0 - shrink)
+    in_s = (t >= s0) & (t < s1)
+    A = np.where(in_s, A_stat + (A_slide_start - A_stat) * np.exp(-(t - s0) / shrink_time), A)
+    A_rev = A_stat + (A_slide_start - A_stat) * np.exp(-(s1 - s0) / shrink_time)
+    in_r = (t >= r0) & (t < r1)
+    tr = t - r0
+    bump = (A_slide_start * (1 + growth) - A_rev) * (tr / shrink_time) * np.exp(1.0 - tr / shrink_time)
+    A = np.where(in_r, A_stat + (A_rev - A_stat) * np.exp(-tr / shrink_time) + bump, A)
+    if jumps > 0:
+        phase = np.mod(t - s0, jump_period) / jump_period
+        saw = jumps * A_stat * (0.5 - phase)  # drops slowly, jumps up at each period
+        A = np.where(in_s | in_r, A + saw, A)
+    if w > 0:
+        pull_start_F = FN[np.searchsorted(t, a_pull)] if np.any(in_pull) else FN[-1]
+        f_po = theory.jkr_pull_off_force(R, w)
+        lost = in_pull & (d <= 0)
+        frac = np.clip((t - a_pull) / max(e_pull - a_pull, 1e-12), 0, 1)
+        FN = np.where(in_pull, pull_start_F + (f_po - pull_start_F) * np.clip(frac / (2.0 / 3.0), 0, 1), FN)
+        FN = np.where(lost, 0.0, FN)
+    A = np.where(d <= 0, 0.0, A)
+    return d, A, FN
+
+
+def force_log(
+    t: np.ndarray,
+    area: np.ndarray,
+    FN: np.ndarray,
+    phases: Sequence[str],
+    tau0: float,
+    stiction: float = 0.3,
+    stiction_decay: float = 30.0,
+    shear_rate: float | None = None,
+    noise: float = 0.0,
+    seed: int | None = 0,
+) -> tuple[pd.DataFrame, dict]:
+    """A force log with a known tau0, stiction spike and reversal; returns (log, truth).
+
+    t: sample times (s, e.g. 1 Hz); area: contact area (mm^2) at t; FN: normal force (N, > 0
+    compressive); phases: labels per sample, "slide" drives +x, "return" drives -x, anything else
+    no tangential drive. tau0 (MPa): the sliding shear strength, so F_x = tau0 A in steady sliding.
+    The tangential force is an elastic-plastic element: it rises at ``shear_rate`` (N/s; default
+    reaches tau0 A in 20 samples) until it reaches the cap tau A, where tau = tau0 (1 + stiction)
+    before the first slip and relaxes to tau0 with time constant ``stiction_decay`` (s) after it;
+    at a reversal it falls back at the same rate. noise: Gaussian sigma (N) on Fx, Fy, Fz.
+    truth: tau0_MPa, stiction_peak_N and stiction_time_s (the noise-free maximum), reversal_times_s,
+    slide_start_s.
+    """
+    t = np.asarray(t, dtype=float)
+    area = np.asarray(area, dtype=float)
+    ph = np.asarray(phases, dtype=object)
+    n = t.size
+    drive = np.where(ph == "slide", 1.0, np.where(ph == "return", -1.0, 0.0))
+    dt = np.diff(t, prepend=t[0])
+    i_slide = np.flatnonzero(drive != 0)
+    if shear_rate is None:
+        A_ref = float(np.nanmax(area)) if n else 0.0
+        span = 20.0 * (np.median(dt[1:]) if n > 1 else 1.0)
+        shear_rate = tau0 * A_ref / span if A_ref > 0 else 1.0
+    Fx = np.zeros(n)
+    f = 0.0
+    broken_at: float | None = None
+    for i in range(n):
+        if drive[i] == 0:  # no tangential drive: the tangential load is released
+            f = 0.0
+            continue
+        f += drive[i] * shear_rate * dt[i]
+        if broken_at is None:
+            tau = tau0 * (1.0 + stiction)
+        else:
+            tau = tau0 * (1.0 + stiction * np.exp(-(t[i] - broken_at) / stiction_decay))
+        cap = tau * area[i]
+        if abs(f) >= cap:
+            f = np.sign(f) * cap
+            if broken_at is None:
+                broken_at = t[i]
+        Fx[i] = f
+    truth: dict = {"tau0_MPa": tau0}
+    if i_slide.size:
+        truth["slide_start_s"] = float(t[i_slide[0]])
+        first = drive == drive[i_slide[0]]
+        k = int(np.argmax(np.where(first & (np.arange(n) >= i_slide[0]), np.abs(Fx), -np.inf)))
+        truth["stiction_peak_N"] = float(Fx[k])
+        truth["stiction_time_s"] = float(t[k])
+    rev = np.flatnonzero((drive[1:] * drive[:-1] < 0))
+    truth["reversal_times_s"] = [float(t[i + 1]) for i in rev]
+    rng = np.random.default_rng(seed)
+    eps = rng.normal(0.0, noise, size=(3, n)) if noise > 0 else np.zeros((3, n))
+    log = pd.DataFrame({"t_s": t, "Fx_N": Fx + eps[0], "Fy_N": eps[1], "Fz_N": np.asarray(FN, float) + eps[2]})
+    return log, truth
+
+
+def synthetic_experiment(
+    protocol: Protocol | None = None,
+    dt: float = 1.0,
+    R: float = 100.0,
+    d0: float = 0.5,
+    E: float = 1.0,
+    nu: float = 0.5,
+    w: float = 0.0,
+    tau0: float = 0.05,
+    stiction: float = 0.3,
+    jumps: float = 0.0,
+    noise: float = 0.0,
+    seed: int | None = 0,
+) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
+    """A whole synthetic experiment sampled every dt (s): (force log, area log, truth).
+
+    The area log has the ``frames`` output columns ``t_s, area_mm2``; truth is that of
+    :func:`force_log` plus d0_mm, R_mm, E_MPa, nu, phase boundaries and the true depth array.
+    """
+    protocol = protocol or Protocol()
+    t = np.arange(0.0, protocol.total, dt)
+    ph = protocol_phases(t, protocol)
+    d, A, FN = contact_history(t, protocol, R=R, d0=d0, E=E, nu=nu, w=w, jumps=jumps)
+    log, truth = force_log(t, A, FN, ph, tau0, stiction=stiction, noise=noise, seed=seed)
+    area = pd.DataFrame({"t_s": t, "area_mm2": A})
+    truth.update(d0_mm=d0, R_mm=R, E_MPa=E, nu=nu, phases=protocol.boundaries(), depth_mm=d, phase=ph)
+    return log, area, truth
