@@ -5,8 +5,9 @@ v = 1 um/s to depth d0, held, slid 5 mm in +x, slid back, and pulled off, as in 
 the lattice seed. The contact radius follows JKR with a weak work of adhesion while loading
 and a stronger one while unloading (the adhesion hysteresis the seed reports); under
 displacement control the contact is lost at the JKR fixed-grips instability. During sliding
-the friction force is tau0 * A(t) times a loading factor with a stiction spike, plus a small
-stick-slip sawtooth; tangential loading shrinks the area a little. Everything the analysis
+the friction force comes from :func:`analysis.synthetic.force_log`: an elastic-plastic element
+capped at tau0 * A(t), with a higher strength before the first slip (the stiction spike); the
+tangential load shrinks the area a little, and a small sawtooth in A gives stick-slip. Everything the analysis
 should recover (tau0, phase times, the true area) is returned with the data.
 """
 
@@ -18,7 +19,8 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from analysis.theory import contact_modulus, jkr_depth, jkr_force
+from analysis.synthetic import force_log
+from analysis.theory import contact_modulus, jkr_depth, jkr_force, mu_eq11
 
 
 @dataclass(frozen=True)
@@ -36,13 +38,13 @@ class SampleExperiment:
     w_loading: float = 2e-5  # 0.02 J/m^2
     w_unloading: float = 5e-4  # 0.5 J/m^2
     tau0: float = 0.025  # MPa, stationary shear stress
-    stiction_factor: float = 1.35  # peak of F_x / (tau0 A) at the start of sliding
-    stiction_rise: float = 150.0  # s from the start of sliding to the stiction peak
-    stiction_decay: float = 120.0  # s, relaxation of the spike onto the plateau
+    stiction: float = 0.35  # the shear strength before the first slip is tau0 (1 + stiction)
+    stiction_decay: float = 120.0  # s, relaxation of the strength onto tau0 after the first slip
+    shear_rise: float = 150.0  # s for the elastic tangential load to reach tau0 A (the shear stiffness)
     area_loss: float = 0.12  # fractional area reduction under tangential load
+    shrink_time: float = 300.0  # s, time constant of that reduction
     stick_slip_period: float = 400.0  # s
-    stick_slip_force: float = 0.06  # sawtooth amplitude, fraction of tau0 A
-    stick_slip_area: float = 0.02  # area jump at each slip, fraction of A
+    stick_slip_area: float = 0.03  # area jump at each slip, fraction of A
     force_noise: float = 2e-3  # N, standard deviation
     after_pull_off: float = 200.0  # s recorded after the contact is lost
     seed: int = 7
@@ -64,12 +66,13 @@ def _fixed_grips_limit(R: float, E_star: float, w: float) -> float:
     return (np.pi * w * R**2 / (8.0 * E_star)) ** (1.0 / 3.0)
 
 
-def simulate(p: SampleExperiment = SampleExperiment()) -> tuple[pd.DataFrame, dict]:
+def simulate(p: SampleExperiment | None = None) -> tuple[pd.DataFrame, dict]:
     """The experiment every second: true depth, position, contact radius, area and forces.
 
     Returns a DataFrame with ``t_s, phase, d_mm, x_mm, a_mm, area_mm2, Fx_N, Fy_N, Fz_N``
-    (noise-free forces; Fz > 0 compressive, Fx > 0 resists sliding in +x) and the truth dict.
+    (forces with the log's noise; Fz > 0 compressive, Fx > 0 resists sliding in +x) and the truth dict.
     """
+    p = p or SampleExperiment()
     v, R, Es = p.velocity, p.radius, p.E_star
     t_contact = p.gap_before_contact / v
     t_indent_end = t_contact + p.depth / v
@@ -92,48 +95,41 @@ def simulate(p: SampleExperiment = SampleExperiment()) -> tuple[pd.DataFrame, di
     )
 
     a_loading_min = _fixed_grips_limit(R, Es, p.w_loading)
-    a = np.zeros_like(t)
-    for i, (ti, di) in enumerate(zip(t, d, strict=True)):
-        if t_contact <= ti < t_pull:
-            a[i] = _jkr_radius_at_depth(di, R, Es, p.w_loading, a_loading_min) if di > 0 else 0.0
+    a = np.array([_jkr_radius_at_depth(di, R, Es, p.w_loading, a_loading_min) if di > 0 else 0.0 for di in d])
     a0 = _jkr_radius_at_depth(p.depth, R, Es, p.w_loading, a_loading_min)
-    a[(t >= t_indent_end) & (t < t_pull)] = a0
+    a[t >= t_indent_end] = a0
     fn = np.where(a > 0, jkr_force(a, R, Es, p.w_loading), 0.0)
+    area = np.pi * a**2
 
-    # tangential loading: a factor on tau0*A; each start of sliding rises elastically over
-    # stiction_rise to a spike, which relaxes onto the plateau (+1 forward, -1 back)
-    def loading(s: np.ndarray, start: float, peak: float) -> np.ndarray:
-        rise = start + (peak - start) * np.clip(s / p.stiction_rise, 0.0, 1.0)
-        decay = 1.0 + (peak - 1.0) * np.exp(-(s - p.stiction_rise) / p.stiction_decay)
-        return np.where(s < p.stiction_rise, rise, decay)
-
+    # sliding: tangential load shrinks the contact; steady sliding shows a stick-slip sawtooth
     sliding = (t >= t_slide) & (t < t_pull)
-    s_fwd = t - t_slide
-    s_back = t - t_return
-    peak_back = 1.0 + 0.4 * (p.stiction_factor - 1.0)
-    tangential = np.where(t < t_return, loading(s_fwd, 0.0, p.stiction_factor), -loading(s_back, -1.0, peak_back))
-    tangential = np.where(sliding, tangential, 0.0)
-
-    area_shrink = 1.0 - p.area_loss * np.minimum(np.abs(tangential), 1.0)
-    saw_phase = np.where(s_back >= 0, s_back, s_fwd) / p.stick_slip_period
-    saw = (saw_phase - np.floor(saw_phase)) - 0.5  # rises, then drops at each slip
-    steady = sliding & (np.where(s_back >= 0, s_back, s_fwd) > 3 * p.stiction_rise)
-    area = np.pi * a**2 * area_shrink * np.where(steady, 1.0 + p.stick_slip_area * saw, 1.0)
-    fx = p.tau0 * area * tangential * np.where(steady, 1.0 + p.stick_slip_force * saw, 1.0)
+    s = np.where(t >= t_return, t - t_return, t - t_slide)
+    shrink = 1.0 - p.area_loss * (1.0 - np.exp(-s / p.shrink_time))
+    saw = 0.5 - np.mod(s, p.stick_slip_period) / p.stick_slip_period  # a jump up at each slip
+    area = np.where(sliding, area * shrink * (1.0 + p.stick_slip_area * saw), area)
+    fn = np.where(sliding, fn * (1.0 - 0.3 * (1.0 - shrink)), fn)
 
     # pull-off: the contact stays pinned until the unloading JKR branch (stronger w) takes over
     pull = t >= t_pull
     a_pinned = np.sqrt(area[np.searchsorted(t, t_pull) - 1] / np.pi)
     for i in np.flatnonzero(pull):
-        if d[i] < d_lost:
-            a[i] = 0.0
-            continue
-        a_jkr = _jkr_radius_at_depth(d[i], R, Es, p.w_unloading, a_lost)
+        a_jkr = _jkr_radius_at_depth(d[i], R, Es, p.w_unloading, a_lost) if d[i] >= d_lost else 0.0
         a[i] = min(a_pinned, a_jkr)
     area = np.where(pull, np.pi * a**2, area)
     fn = np.where(pull, np.where(a > 0, jkr_force(a, R, Es, p.w_unloading), 0.0), fn)
-    fn = np.where(sliding, fn[np.searchsorted(t, t_slide) - 1] * (1.0 - 0.3 * (1.0 - area_shrink)), fn)
 
+    log, forces_truth = force_log(
+        t,
+        area,
+        fn,
+        phase,
+        p.tau0,
+        stiction=p.stiction,
+        stiction_decay=p.stiction_decay,
+        shear_rate=p.tau0 * np.pi * a0**2 / p.shear_rise,
+        noise=p.force_noise,
+        seed=p.seed,
+    )
     frame = pd.DataFrame(
         {
             "t_s": t,
@@ -142,12 +138,13 @@ def simulate(p: SampleExperiment = SampleExperiment()) -> tuple[pd.DataFrame, di
             "x_mm": x,
             "a_mm": np.sqrt(area / np.pi),
             "area_mm2": area,
-            "Fx_N": fx,
-            "Fy_N": np.zeros_like(t),
-            "Fz_N": fn,
+            "Fx_N": log["Fx_N"].to_numpy(),
+            "Fy_N": log["Fy_N"].to_numpy(),
+            "Fz_N": log["Fz_N"].to_numpy(),
         }
     )
     truth = {
+        **forces_truth,
         "parameters": asdict(p),
         "E_star_MPa": Es,
         "tau0_MPa": {"slide": p.tau0, "return": p.tau0},
@@ -158,12 +155,9 @@ def simulate(p: SampleExperiment = SampleExperiment()) -> tuple[pd.DataFrame, di
             "return": t_return,
             "pull_off": t_pull,
         },
-        "reversal_times_s": [t_return],
-        "stiction_peak_time_s": t_slide + p.stiction_rise,
-        "stiction_peak_N": float(fx[np.searchsorted(t, t_slide + p.stiction_rise)]),
         "contact_lost_s": t_lost,
         "pull_off_force_N": float(jkr_force(a_lost, R, Es, p.w_unloading)),
         "stick_slip_period_s": p.stick_slip_period,
-        "mu_eq11": None,
+        "mu_eq11": float(mu_eq11(p.tau0, p.modulus, p.poisson, R, p.depth)),
     }
     return frame, truth
