@@ -1,0 +1,291 @@
+"""The ``[slide]`` configuration: every key with unit, range and doc, and the cross-key checks.
+
+Lattice units: a = k1 = m = 1 and 1/gamma the time unit (gamma = 1 by default). The defaults
+are the documented parameter set of the README (a 200 x 200 elastic-foundation layer, the
+seed's R = 80 ball, k2 = k1/2): chosen so that the stiction spike, the tau plateau, stick-slip at
+small indentation, elastic waves and the sign change of mu(t -> inf) with the indentation appear.
+"""
+
+from __future__ import annotations
+
+import math
+
+from contactlab.config import Config, Key, Schema
+from contactlab.errors import InputError
+
+#: Steps of the integrator are stable below this fraction of 2/omega_max (margin for the
+#: stiffening of strained central springs and the contact).
+STABILITY_MARGIN = 0.9
+
+
+def _keys() -> list[Key]:
+    L, B, P, R = "lattice", "ball", "protocol", "run"
+    return [
+        Key(
+            L,
+            "geometry",
+            "str",
+            "layer",
+            "'layer': a square layer on an elastic foundation; 'block': simple-cubic block on a fixed bottom layer",
+            choices=("layer", "block"),
+        ),
+        Key(L, "nx", "int", 200, "nodes along x (sliding direction)", "a", low=4, high=8192),
+        Key(L, "ny", "int", 200, "nodes along y", "a", low=4, high=8192),
+        Key(
+            L,
+            "nz",
+            "int",
+            1,
+            "mobile layers of the block (block only; it rests on one more, fixed, layer)",
+            "a",
+            low=1,
+            high=4096,
+        ),
+        Key(L, "k1", "float", 1.0, "nearest-neighbour spring stiffness", "k1", low=0.0, low_open=True),
+        Key(L, "k2", "float", 0.5, "next-nearest-neighbour spring stiffness (seed: k1/2)", "k1", low=0.0),
+        Key(
+            L,
+            "springs",
+            "str",
+            "componentwise",
+            "'componentwise': the seed's Hooke law on relative "
+            "displacements; 'central': geometrically exact central-force springs",
+            choices=("componentwise", "central"),
+        ),
+        Key(L, "foundation", "float", 0.05, "layer only: spring from every node to its rest position", "k1", low=0.0),
+        Key(L, "mass", "float", 1.0, "node mass", "m", low=0.0, low_open=True),
+        Key(L, "damping", "float", 1.0, "gamma: damping of every node (1/gamma is the time unit)", "m/t", low=0.0),
+        Key(L, "temperature", "float", 0.0, "kB T of the Langevin sources (D = 2 gamma kB T)", "k1 a^2", low=0.0),
+        Key(
+            L,
+            "thermostat",
+            "str",
+            "boundary",
+            "which nodes carry Langevin sources: 'boundary' (nodes next to the "
+            "sides and, block, the fixed bottom), 'all' or 'none'",
+            choices=("boundary", "all", "none"),
+        ),
+        Key(
+            L,
+            "damp_interior",
+            "bool",
+            True,
+            "damp the nodes without sources too (the seed: gamma on every node); "
+            "false: only thermostatted nodes are damped",
+        ),
+        Key(L, "sides", "str", "open", "lateral boundaries", choices=("open", "fixed", "periodic")),
+        Key(B, "radius", "float", 80.0, "R of the rigid sphere", "a", low=0.0, low_open=True),
+        Key(B, "mass", "float", 1000.0, "M of the ball", "m", low=0.0, low_open=True),
+        Key(
+            B,
+            "drive_stiffness",
+            "float",
+            100.0,
+            "K of the Prandtl-Tomlinson spring (x, y and z)",
+            "k1",
+            low=0.0,
+            low_open=True,
+        ),
+        Key(B, "damping", "float", 200.0, "damping of the ball's velocity relative to the drive", "m/t", low=0.0),
+        Key(B, "repulsion_energy", "float", 1.0, "U0_rep of eq. (6)", "k1 a^2", low=0.0, low_open=True),
+        Key(B, "repulsion_length", "float", 0.1, "R_rep of eq. (6)", "a", low=0.0, low_open=True),
+        Key(B, "adhesion_energy", "float", 0.02, "|U0_adh| of eq. (7); 0 = no adhesive belt", "k1 a^2", low=0.0),
+        Key(B, "adhesion_length", "float", 0.3, "R_adh of eq. (7)", "a", low=0.0, low_open=True),
+        Key(
+            B,
+            "work_of_adhesion",
+            "float",
+            0.0,
+            "w; > 0 replaces adhesion_energy by the well depth giving this w "
+            "per unit area (-min U = w a^2, see adhesion.ball.adhesion_energy_for_w)",
+            "k1/a",
+            low=0.0,
+        ),
+        Key(
+            B,
+            "interaction_range",
+            "float",
+            0.0,
+            "range of the adhesive belt; > 0 replaces adhesion_length",
+            "a",
+            low=0.0,
+        ),
+        Key(
+            B,
+            "attach_distance",
+            "float",
+            0.3,
+            "dR_crit of eq. (8): a node closer than this to the sphere is glued",
+            "a",
+            low=0.0,
+        ),
+        Key(
+            B,
+            "detach_force",
+            "float",
+            0.6,
+            "f_crit of eq. (8): a glued node is released when k1 |r - r0| > f_crit; 0 = never glue",
+            "k1 a",
+            low=0.0,
+        ),
+        Key(
+            B,
+            "contact_distance",
+            "float",
+            0.5,
+            "a node closer than this to the sphere (or glued) counts in A",
+            "a",
+            low=0.0,
+            low_open=True,
+        ),
+        Key(P, "indentation", "float", 1.0, "d: depth of the drive below first geometric contact", "a", low=0.0),
+        Key(
+            P,
+            "approach_time",
+            "float",
+            20.0,
+            "t0 of the approach (Vz = -(d + start_gap)/t0)",
+            "1/gamma",
+            low=0.0,
+            low_open=True,
+        ),
+        Key(
+            P,
+            "start_gap",
+            "float",
+            1.0,
+            "clearance between sphere and surface at t = 0 (0: the seed's Vz = -d/t0)",
+            "a",
+            low=0.0,
+        ),
+        Key(P, "hold_time", "float", 10.0, "rest before sliding", "1/gamma", low=0.0),
+        Key(P, "velocity", "float", 0.05, "Vx of the drive while sliding", "a gamma", low=0.0, low_open=True),
+        Key(P, "slide_distance", "float", 40.0, "sliding distance of the drive", "a", low=0.0),
+        Key(P, "return", "bool", True, "slide back to the start"),
+        Key(P, "pull_off", "bool", True, "then lift until the contact is lost"),
+        Key(P, "pull_off_velocity", "float", 0.05, "lifting speed of the drive", "a gamma", low=0.0, low_open=True),
+        Key(
+            P,
+            "pull_off_height",
+            "float",
+            8.0,
+            "the pull-off ends at the latest this far above the lowest drive position",
+            "a",
+            low=0.0,
+            low_open=True,
+        ),
+        Key(
+            R,
+            "dt",
+            "float",
+            0.05,
+            "time step (checked against the lattice's stability limit)",
+            "1/gamma",
+            low=0.0,
+            low_open=True,
+        ),
+        Key(R, "sample_every", "int", 20, "steps between time-series rows", low=1),
+        Key(R, "snapshot_every", "int", 2000, "steps between field snapshots; 0 = none", low=0),
+        Key(
+            R,
+            "checkpoint_every",
+            "int",
+            20000,
+            "steps between checkpoints (rounded up to a sample); 0 = only on SIGINT/SIGTERM and at the end",
+            low=0,
+        ),
+        Key(R, "seed", "int", 1, "seed of the Langevin noise", low=0, high=2**62),
+        Key(
+            R,
+            "precision",
+            "str",
+            "float64",
+            "floating point type of the lattice fields",
+            choices=("float64", "float32"),
+        ),
+        Key(R, "movie", "bool", False, "write movie.mp4 of the maps (one frame per snapshot)"),
+        Key(R, "figures", "bool", True, "write the figures"),
+    ]
+
+
+def footprint_radius(cfg: Config) -> float:
+    """Radius of the sphere's footprint at the interaction height: where the ball acts, a."""
+    b, pr = cfg.ball, cfg.protocol
+    from adhesion.ball import interaction_cutoff
+
+    h = (
+        pr.indentation
+        + interaction_cutoff(b.repulsion_energy, b.repulsion_length, _adh_energy(cfg), _adh_length(cfg))
+        + 2.0
+    )
+    h = min(h, b.radius)
+    return math.sqrt(max(2 * b.radius * h - h * h, 0.0))
+
+
+def _adh_length(cfg: Config) -> float:
+    return cfg.ball.interaction_range if cfg.ball.interaction_range > 0 else cfg.ball.adhesion_length
+
+
+def _adh_energy(cfg: Config) -> float:
+    if cfg.ball.work_of_adhesion > 0:
+        from adhesion.ball import adhesion_energy_for_w
+
+        return adhesion_energy_for_w(
+            cfg.ball.work_of_adhesion, cfg.ball.repulsion_energy, cfg.ball.repulsion_length, _adh_length(cfg)
+        )
+    return cfg.ball.adhesion_energy
+
+
+def _check_dt(cfg: Config) -> None:
+    from adhesion.lattice import stability_dt
+
+    lat = cfg.lattice
+    kf = lat.foundation if lat.geometry == "layer" else 0.0
+    lim = STABILITY_MARGIN * stability_dt(lat.geometry, lat.springs, lat.k1, lat.k2, kf, lat.mass)
+    if cfg.run.dt > lim:
+        raise InputError(
+            f"run.dt = {cfg.run.dt!r}: above the stability limit of this lattice; must be <= {lim:.4g} "
+            f"({STABILITY_MARGIN} x 2/omega_max for {lat.geometry}, {lat.springs}, k1 = {lat.k1}, k2 = {lat.k2})"
+        )
+
+
+def _check_geometry(cfg: Config) -> None:
+    lat, b, pr = cfg.lattice, cfg.ball, cfg.protocol
+    if lat.geometry == "block" and pr.indentation >= lat.nz:
+        raise InputError(
+            f"protocol.indentation = {pr.indentation!r}: deeper than the block; must be < lattice.nz = {lat.nz}"
+        )
+    if pr.indentation >= b.radius:
+        raise InputError(f"protocol.indentation = {pr.indentation!r}: must be < ball.radius = {b.radius}")
+    rho = footprint_radius(cfg)
+    if 2 * rho + 4 > min(lat.nx, lat.ny):
+        raise InputError(
+            f"ball.radius = {b.radius!r}: its footprint (diameter {2 * rho:.1f} a at the interaction height) is larger "
+            f"than the lattice ({lat.nx} x {lat.ny}); must be smaller, or make lattice.nx/ny >= {math.ceil(2 * rho + 4)}"
+        )
+    need = pr.slide_distance + 2 * rho + 4
+    if need > lat.nx:
+        raise InputError(
+            f"protocol.slide_distance = {pr.slide_distance!r}: the slide leaves the lattice (footprint radius "
+            f"{rho:.1f} a, nx = {lat.nx}); must be <= {lat.nx - 2 * rho - 4:.1f}"
+        )
+
+
+def _check_interactions(cfg: Config) -> None:
+    b = cfg.ball
+    if b.detach_force > 0 and b.attach_distance <= 0:
+        raise InputError("ball.attach_distance = 0: must be > 0 when ball.detach_force > 0 (gluing on)")
+
+
+def schema() -> Schema:
+    """The Schema of ``contactlab slide``."""
+    return Schema(
+        "slide",
+        _keys(),
+        checks=(_check_geometry, _check_dt, _check_interactions),
+        title="lattice sliding run (lattice units a = k1 = m = 1, time 1/gamma)",
+    )
+
+
+def defaults() -> Config:
+    return schema().defaults()

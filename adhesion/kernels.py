@@ -1,0 +1,565 @@
+"""Numba kernels of the adhesive lattice: one fused force-and-integrate sweep per time step.
+
+Layout (see :mod:`adhesion.lattice`): every field is a flat array over a padded grid of
+``NZ x NY x NX`` nodes (C order, index ``n = (k*NY + j)*NX + i``) with a one-node halo on every
+side that carries the boundary condition, so the stencil needs no bounds checks:
+
+- ``kind`` (uint8): 0 absent (open side, open top), 1 fixed (fixed side, the block's fixed
+  bottom layer), 2 mobile, 3 mobile and thermostatted (Langevin source), 4 periodic image.
+- ``w`` (float): 1 where a node exists (kind > 0), else 0; a spring to a halo node is multiplied
+  by it, so an open side has no spring, a fixed side a spring to a node that never moves.
+- ``U``, ``V``: displacement from the rest position and velocity, shape ``(2, 3, N)``: two
+  buffers (ping-pong) of the three components; ``cur`` says which holds the present state, so a
+  failed step leaves the last good state untouched.
+
+The ``layer`` geometry has ``NZ = 1`` and in-plane neighbours (4 + 4) plus a foundation spring
+to the rest position; the ``block`` has 6 + 12 neighbours and ``NZ = nz + 2`` (plane 0 is the
+fixed bottom layer, plane ``nz + 1`` the open halo above the surface plane ``nz``).
+
+Units: lattice units (a = k1 = m = 1 unless given). Rest positions: x = i - 1, y = j - 1,
+z = k - nz (block) or 0 (layer), so the undeformed surface is z = 0. Forces are forces on the
+node; ``fball`` is the force of the substrate on the ball.
+
+Integrator: BAOAB (Leimkuhler & Matthews 2013) in its one-force-evaluation form. The stored
+velocity is the one after the O step; one step is ``v += dt f(u)/m`` (the two half kicks),
+``u += dt/2 v``, ``v = c1 v + c2 xi`` (O: exact Ornstein-Uhlenbeck for damping gamma and noise
+D = 2 gamma kB T on thermostatted nodes; ``c1 = exp(-gamma dt/m)``, ``c2 = sqrt((1-c1^2) kB T/m)``;
+damping only, ``c1i``, on the other nodes), ``u += dt/2 v``. Without damping it is velocity
+Verlet. The noise is a counter-based hash of (seed, step, node, component), so a run is the
+same for any thread count and on resume.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+# float parameters, p[...]
+P_DT, P_MASS, P_K1, P_K2, P_KF = 0, 1, 2, 3, 4
+P_C1, P_C2, P_C1I = 5, 6, 7
+P_R, P_MB, P_KD, P_C1B = 8, 9, 10, 11
+P_U0R, P_RR, P_UA, P_RA, P_DRC, P_FC, P_CUT = 12, 13, 14, 15, 16, 17, 18
+P_XD0, P_YD0, P_ZD0, P_VXD, P_VZD = 19, 20, 21, 22, 23
+N_P = 24
+# integer parameters, ip[...]
+I_NX, I_NY, I_NZ, I_NSTEPS, I_STEP0, I_PSTEP0, I_SEED = 0, 1, 2, 3, 4, 5, 6
+I_PERIODIC, I_CENTRAL, I_BLOCK, I_BALL = 7, 8, 9, 10
+I_BI0, I_BI1, I_BJ0, I_BJ1 = 11, 12, 13, 14
+N_IP = 15
+
+SQRT2 = math.sqrt(2.0)
+_M1 = np.uint64(0xBF58476D1CE4E5B9)
+_M2 = np.uint64(0x94D049BB133111EB)
+_G = np.uint64(0x9E3779B97F4A7C15)
+_S30, _S27, _S31, _S11 = np.uint64(30), np.uint64(27), np.uint64(31), np.uint64(11)
+_TWO53 = 1.0 / 9007199254740992.0
+
+
+@nb.njit(inline="always", cache=True)
+def _mix(z: np.uint64) -> np.uint64:
+    """splitmix64 finaliser: a bijective hash of a 64-bit word."""
+    z = (z ^ (z >> _S30)) * _M1
+    z = (z ^ (z >> _S27)) * _M2
+    return z ^ (z >> _S31)
+
+
+@nb.njit(inline="always", cache=True)
+def gauss(seed: int, counter: int) -> float:
+    """A standard normal number, a pure function of (seed, counter) (Box-Muller on two hashes)."""
+    base = _mix(np.uint64(seed) * _G + np.uint64(counter) * np.uint64(2))
+    h1 = _mix(base ^ np.uint64(0x632BE59BD9B4E019))
+    h2 = _mix(base + _G)
+    u1 = (float(h1 >> _S11) + 1.0) * _TWO53
+    u2 = float(h2 >> _S11) * _TWO53
+    return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+
+@nb.njit(inline="always", cache=True)
+def spring_force(dx: float, dy: float, dz: float, l0: float, k: float, central: bool) -> tuple:
+    """Force on a node from one spring to a neighbour at separation ``d = r_nb - r`` (rest ``e``).
+
+    central: ``k (|d| - l0) d/|d|`` (geometrically exact central force); componentwise
+    (the seed's Hooke law on relative displacements): ``k (d - e)``. For componentwise the
+    caller passes ``d - e`` (the relative displacement) and ``l0`` is unused.
+    """
+    if central:
+        r = math.sqrt(dx * dx + dy * dy + dz * dz)
+        s = k * (r - l0) / r
+        return s * dx, s * dy, s * dz
+    return k * dx, k * dy, k * dz
+
+
+@nb.njit(inline="always", cache=True)
+def _bond(ux, uy, uz, w, n, m, ex, ey, ez, l0, k, central):
+    kk = k * w[m]
+    if central:
+        return spring_force(ex + (ux[m] - ux[n]), ey + (uy[m] - uy[n]), ez + (uz[m] - uz[n]), l0, kk, True)
+    return spring_force(ux[m] - ux[n], uy[m] - uy[n], uz[m] - uz[n], l0, kk, False)
+
+
+@nb.njit(inline="always", cache=True)
+def node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
+    """Total spring (and foundation) force on node ``n``; the stencil unrolled."""
+    q = SQRT2
+    if block:
+        a0, a1, a2 = _bond(ux, uy, uz, w, n, n + sx, 1.0, 0.0, 0.0, 1.0, k1, central)
+        b0, b1, b2 = _bond(ux, uy, uz, w, n, n - sx, -1.0, 0.0, 0.0, 1.0, k1, central)
+        c0, c1, c2 = _bond(ux, uy, uz, w, n, n + sy, 0.0, 1.0, 0.0, 1.0, k1, central)
+        d0, d1, d2 = _bond(ux, uy, uz, w, n, n - sy, 0.0, -1.0, 0.0, 1.0, k1, central)
+        e0, e1, e2 = _bond(ux, uy, uz, w, n, n + sz, 0.0, 0.0, 1.0, 1.0, k1, central)
+        f0, f1, f2 = _bond(ux, uy, uz, w, n, n - sz, 0.0, 0.0, -1.0, 1.0, k1, central)
+        fx = a0 + b0 + c0 + d0 + e0 + f0
+        fy = a1 + b1 + c1 + d1 + e1 + f1
+        fz = a2 + b2 + c2 + d2 + e2 + f2
+        # 12 face diagonals
+        a0, a1, a2 = _bond(ux, uy, uz, w, n, n + sx + sy, 1.0, 1.0, 0.0, q, k2, central)
+        b0, b1, b2 = _bond(ux, uy, uz, w, n, n - sx - sy, -1.0, -1.0, 0.0, q, k2, central)
+        c0, c1, c2 = _bond(ux, uy, uz, w, n, n + sx - sy, 1.0, -1.0, 0.0, q, k2, central)
+        d0, d1, d2 = _bond(ux, uy, uz, w, n, n - sx + sy, -1.0, 1.0, 0.0, q, k2, central)
+        fx += a0 + b0 + c0 + d0
+        fy += a1 + b1 + c1 + d1
+        fz += a2 + b2 + c2 + d2
+        a0, a1, a2 = _bond(ux, uy, uz, w, n, n + sx + sz, 1.0, 0.0, 1.0, q, k2, central)
+        b0, b1, b2 = _bond(ux, uy, uz, w, n, n - sx - sz, -1.0, 0.0, -1.0, q, k2, central)
+        c0, c1, c2 = _bond(ux, uy, uz, w, n, n + sx - sz, 1.0, 0.0, -1.0, q, k2, central)
+        d0, d1, d2 = _bond(ux, uy, uz, w, n, n - sx + sz, -1.0, 0.0, 1.0, q, k2, central)
+        fx += a0 + b0 + c0 + d0
+        fy += a1 + b1 + c1 + d1
+        fz += a2 + b2 + c2 + d2
+        a0, a1, a2 = _bond(ux, uy, uz, w, n, n + sy + sz, 0.0, 1.0, 1.0, q, k2, central)
+        b0, b1, b2 = _bond(ux, uy, uz, w, n, n - sy - sz, 0.0, -1.0, -1.0, q, k2, central)
+        c0, c1, c2 = _bond(ux, uy, uz, w, n, n + sy - sz, 0.0, 1.0, -1.0, q, k2, central)
+        d0, d1, d2 = _bond(ux, uy, uz, w, n, n - sy + sz, 0.0, -1.0, 1.0, q, k2, central)
+        fx += a0 + b0 + c0 + d0
+        fy += a1 + b1 + c1 + d1
+        fz += a2 + b2 + c2 + d2
+        return fx, fy, fz
+    a0, a1, a2 = _bond(ux, uy, uz, w, n, n + sx, 1.0, 0.0, 0.0, 1.0, k1, central)
+    b0, b1, b2 = _bond(ux, uy, uz, w, n, n - sx, -1.0, 0.0, 0.0, 1.0, k1, central)
+    c0, c1, c2 = _bond(ux, uy, uz, w, n, n + sy, 0.0, 1.0, 0.0, 1.0, k1, central)
+    d0, d1, d2 = _bond(ux, uy, uz, w, n, n - sy, 0.0, -1.0, 0.0, 1.0, k1, central)
+    fx = a0 + b0 + c0 + d0 - kf * ux[n]
+    fy = a1 + b1 + c1 + d1 - kf * uy[n]
+    fz = a2 + b2 + c2 + d2 - kf * uz[n]
+    a0, a1, a2 = _bond(ux, uy, uz, w, n, n + sx + sy, 1.0, 1.0, 0.0, q, k2, central)
+    b0, b1, b2 = _bond(ux, uy, uz, w, n, n - sx - sy, -1.0, -1.0, 0.0, q, k2, central)
+    c0, c1, c2 = _bond(ux, uy, uz, w, n, n + sx - sy, 1.0, -1.0, 0.0, q, k2, central)
+    d0, d1, d2 = _bond(ux, uy, uz, w, n, n - sx + sy, -1.0, 1.0, 0.0, q, k2, central)
+    fx += a0 + b0 + c0 + d0
+    fy += a1 + b1 + c1 + d1
+    fz += a2 + b2 + c2 + d2
+    return fx, fy, fz
+
+
+@nb.njit(inline="always", cache=True)
+def ball_node_force(
+    rx: float, ry: float, rz: float, R: float, u0r: float, rr: float, ua: float, ra: float, cut: float
+) -> tuple:
+    """Force of the ball on a node at ``r`` (relative to the ball's centre), eqs. (6)-(7).
+
+    U(r) = u0r exp(-(r - R)/rr) - ua exp(-((r - R)/ra)^2) (ua = |U0_adh| >= 0); the force is
+    -dU/dr along the outward normal; zero beyond ``r - R > cut``.
+    """
+    r = math.sqrt(rx * rx + ry * ry + rz * rz)
+    h = r - R
+    if h > cut:
+        return 0.0, 0.0, 0.0
+    fr = (u0r / rr) * math.exp(-h / rr)
+    if ua > 0.0:
+        x = h / ra
+        fr -= 2.0 * ua * x / ra * math.exp(-x * x)
+    s = fr / r
+    return s * rx, s * ry, s * rz
+
+
+@nb.njit(parallel=True, cache=True)
+def run_chunk(U, V, cur, w, kind, glue, gs, fbrow, bad, p, ip, ball, fball):
+    """Advance the lattice and the ball ``ip[I_NSTEPS]`` steps; the time loop is compiled.
+
+    U, V: (2, 3, N) ping-pong buffers, ``cur`` the present one; w, kind: (N,) see the module doc;
+    glue (int8, NY*NX) glued flags of the surface nodes and gs (3, NY*NX) their offsets from the
+    ball centre; fbrow (NY, 3) and bad (rows,) scratch; p, ip parameters (P_*, I_* indices);
+    ball (6,) position and velocity of the ball (updated); fball (3,) last substrate force on the
+    ball. Only surface nodes with i in [BI0, BI1) and j in [BJ0, BJ1) interact with the ball.
+
+    Returns (steps done, flat index of the first node whose new state was not finite or -1,
+    the buffer now holding the state). On a non-finite value the step is not taken.
+    """
+    nx = ip[I_NX]
+    ny = ip[I_NY]
+    nz = ip[I_NZ]
+    nsteps = ip[I_NSTEPS]
+    step0 = ip[I_STEP0]
+    pstep0 = ip[I_PSTEP0]
+    seed = ip[I_SEED]
+    periodic = ip[I_PERIODIC] != 0
+    central = ip[I_CENTRAL] != 0
+    block = ip[I_BLOCK] != 0
+    ball_on = ip[I_BALL] != 0
+    bi0 = ip[I_BI0]
+    bi1 = ip[I_BI1]
+    bj0 = ip[I_BJ0]
+    bj1 = ip[I_BJ1]
+    dt = p[P_DT]
+    m = p[P_MASS]
+    k1 = p[P_K1]
+    k2 = p[P_K2]
+    kf = p[P_KF]
+    c1 = p[P_C1]
+    c2 = p[P_C2]
+    c1i = p[P_C1I]
+    R = p[P_R]
+    mb = p[P_MB]
+    kd = p[P_KD]
+    c1b = p[P_C1B]
+    u0r = p[P_U0R]
+    rr = p[P_RR]
+    ua = p[P_UA]
+    ra = p[P_RA]
+    drc = p[P_DRC]
+    fc = p[P_FC]
+    cut = p[P_CUT]
+    dtm = dt / m
+    h = 0.5 * dt
+    sx = 1
+    sy = nx
+    sz = nx * ny
+    if block:
+        kmin = 1
+        nzm = nz - 2
+        ksurf = nz - 2
+    else:
+        kmin = 0
+        nzm = 1
+        ksurf = 0
+    zsurf_off = ksurf  # rest z = k - ksurf
+    nrows = nzm * (ny - 2)
+    ntot = nz * ny * nx
+    for s in range(nsteps):
+        step = step0 + s
+        nxt = 1 - cur
+        ux = U[cur, 0]
+        uy = U[cur, 1]
+        uz = U[cur, 2]
+        vx = V[cur, 0]
+        vy = V[cur, 1]
+        vz = V[cur, 2]
+        tx = U[nxt, 0]
+        ty = U[nxt, 1]
+        tz = U[nxt, 2]
+        wx = V[nxt, 0]
+        wy = V[nxt, 1]
+        wz = V[nxt, 2]
+        xb = ball[0]
+        yb = ball[1]
+        zb = ball[2]
+        for r in nb.prange(nrows):
+            k = r // (ny - 2) + kmin
+            j = r % (ny - 2) + 1
+            with_ball = ball_on and k == ksurf and j >= bj0 and j < bj1
+            fbx = 0.0
+            fby = 0.0
+            fbz = 0.0
+            badi = -1
+            base = (k * ny + j) * nx
+            for i in range(1, nx - 1):
+                n = base + i
+                fx, fy, fz = node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
+                if with_ball and i >= bi0 and i < bi1:
+                    ns = j * nx + i
+                    if glue[ns] != 0:
+                        # glued: moves with the ball (set after the ball update); the substrate's
+                        # force on it is passed to the ball
+                        fbx += fx
+                        fby += fy
+                        fbz += fz
+                        tx[n] = ux[n]
+                        ty[n] = uy[n]
+                        tz[n] = uz[n]
+                        wx[n] = vx[n]
+                        wy[n] = vy[n]
+                        wz[n] = vz[n]
+                        continue
+                    gx, gy, gz = ball_node_force(
+                        (i - 1) + ux[n] - xb,
+                        (j - 1) + uy[n] - yb,
+                        (k - zsurf_off) + uz[n] - zb,
+                        R,
+                        u0r,
+                        rr,
+                        ua,
+                        ra,
+                        cut,
+                    )
+                    fx += gx
+                    fy += gy
+                    fz += gz
+                    fbx -= gx
+                    fby -= gy
+                    fbz -= gz
+                ax = vx[n] + dtm * fx
+                ay = vy[n] + dtm * fy
+                az = vz[n] + dtm * fz
+                if kind[n] == 3:
+                    cnt = ((step * ntot + n) * 3) * 1
+                    bx = c1 * ax + c2 * gauss(seed, cnt)
+                    by = c1 * ay + c2 * gauss(seed, cnt + 1)
+                    bz = c1 * az + c2 * gauss(seed, cnt + 2)
+                else:
+                    bx = c1i * ax
+                    by = c1i * ay
+                    bz = c1i * az
+                nux = ux[n] + h * (ax + bx)
+                nuy = uy[n] + h * (ay + by)
+                nuz = uz[n] + h * (az + bz)
+                chk = nux + nuy + nuz + bx + by + bz
+                if chk - chk != 0.0 and badi < 0:
+                    badi = n
+                tx[n] = nux
+                ty[n] = nuy
+                tz[n] = nuz
+                wx[n] = bx
+                wy[n] = by
+                wz[n] = bz
+            if with_ball:
+                fbrow[j, 0] = fbx
+                fbrow[j, 1] = fby
+                fbrow[j, 2] = fbz
+            bad[r] = badi
+        for r in range(nrows):
+            if bad[r] >= 0:
+                return s, bad[r], cur
+        # the ball: substrate force + Prandtl-Tomlinson drive, damping relative to the drive
+        gx = 0.0
+        gy = 0.0
+        gz = 0.0
+        if ball_on:
+            for j in range(bj0, bj1):
+                gx += fbrow[j, 0]
+                gy += fbrow[j, 1]
+                gz += fbrow[j, 2]
+        fball[0] = gx
+        fball[1] = gy
+        fball[2] = gz
+        tstep = (step - pstep0) * dt
+        xd = p[P_XD0] + p[P_VXD] * tstep
+        yd = p[P_YD0]
+        zd = p[P_ZD0] + p[P_VZD] * tstep
+        vdx = p[P_VXD]
+        vdz = p[P_VZD]
+        ax = ball[3] + dt / mb * (gx + kd * (xd - xb))
+        ay = ball[4] + dt / mb * (gy + kd * (yd - yb))
+        az = ball[5] + dt / mb * (gz + kd * (zd - zb))
+        bx = vdx + c1b * (ax - vdx)
+        by = c1b * ay
+        bz = vdz + c1b * (az - vdz)
+        xb = xb + h * (ax + bx)
+        yb = yb + h * (ay + by)
+        zb = zb + h * (az + bz)
+        if not (math.isfinite(xb) and math.isfinite(yb) and math.isfinite(zb)):
+            return s, -2, cur
+        ball[0] = xb
+        ball[1] = yb
+        ball[2] = zb
+        ball[3] = bx
+        ball[4] = by
+        ball[5] = bz
+        # gluing, eqs. (8)-(9), over the nodes under the ball
+        if ball_on and fc > 0.0:
+            for j in range(bj0, bj1):
+                for i in range(bi0, bi1):
+                    ns = j * nx + i
+                    n = (ksurf * ny + j) * nx + i
+                    xr = float(i - 1)
+                    yr = float(j - 1)
+                    zr = float(ksurf - zsurf_off)
+                    if glue[ns] != 0:
+                        tx[n] = xb + gs[0, ns] - xr
+                        ty[n] = yb + gs[1, ns] - yr
+                        tz[n] = zb + gs[2, ns] - zr
+                        wx[n] = bx
+                        wy[n] = by
+                        wz[n] = bz
+                        if k1 * math.sqrt(tx[n] ** 2 + ty[n] ** 2 + tz[n] ** 2) > fc:
+                            glue[ns] = 0
+                    else:
+                        rx = xr + tx[n] - xb
+                        ry = yr + ty[n] - yb
+                        rz = zr + tz[n] - zb
+                        dist = math.sqrt(rx * rx + ry * ry + rz * rz) - R
+                        if abs(dist) < drc and k1 * math.sqrt(tx[n] ** 2 + ty[n] ** 2 + tz[n] ** 2) <= fc:
+                            glue[ns] = 1
+                            gs[0, ns] = rx
+                            gs[1, ns] = ry
+                            gs[2, ns] = rz
+        if periodic:
+            _periodic_halo(tx, ty, tz, nx, ny, nz)
+        cur = nxt
+    return nsteps, -1, cur
+
+
+@nb.njit(cache=True)
+def _periodic_halo(tx, ty, tz, nx, ny, nz):
+    """Copy the opposite edges into the side halo (x first, then y rows including corners)."""
+    for k in range(nz):
+        for j in range(ny):
+            b = (k * ny + j) * nx
+            tx[b] = tx[b + nx - 2]
+            ty[b] = ty[b + nx - 2]
+            tz[b] = tz[b + nx - 2]
+            tx[b + nx - 1] = tx[b + 1]
+            ty[b + nx - 1] = ty[b + 1]
+            tz[b + nx - 1] = tz[b + 1]
+        for i in range(nx):
+            lo = (k * ny) * nx + i
+            hi = (k * ny + ny - 1) * nx + i
+            tx[lo] = tx[lo + (ny - 2) * nx]
+            ty[lo] = ty[lo + (ny - 2) * nx]
+            tz[lo] = tz[lo + (ny - 2) * nx]
+            tx[hi] = tx[lo + nx]
+            ty[hi] = ty[lo + nx]
+            tz[hi] = tz[lo + nx]
+
+
+@nb.njit(parallel=True, cache=True)
+def forces(ux, uy, uz, w, nx, ny, nz, k1, k2, kf, central, block, out):
+    """Spring and foundation forces on every mobile node (no ball), into ``out`` (3, N)."""
+    sx = 1
+    sy = nx
+    sz = nx * ny
+    kmin = 1 if block else 0
+    nzm = nz - 2 if block else 1
+    nrows = nzm * (ny - 2)
+    for r in nb.prange(nrows):
+        k = r // (ny - 2) + kmin
+        j = r % (ny - 2) + 1
+        base = (k * ny + j) * nx
+        for i in range(1, nx - 1):
+            n = base + i
+            fx, fy, fz = node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
+            out[0, n] = fx
+            out[1, n] = fy
+            out[2, n] = fz
+
+
+@nb.njit(cache=True)
+def potential_energy(ux, uy, uz, kind, nx, ny, nz, k1, k2, kf, central, block):
+    """Elastic energy of the springs and foundation (each spring once), lattice units.
+
+    Springs between mobile nodes are counted half from each end; springs to fixed nodes fully.
+    """
+    kmin = 1 if block else 0
+    nzm = nz - 2 if block else 1
+    if block:
+        offs = (
+            (1, 0, 0, 1.0),
+            (-1, 0, 0, 1.0),
+            (0, 1, 0, 1.0),
+            (0, -1, 0, 1.0),
+            (0, 0, 1, 1.0),
+            (0, 0, -1, 1.0),
+            (1, 1, 0, 0.0),
+            (-1, -1, 0, 0.0),
+            (1, -1, 0, 0.0),
+            (-1, 1, 0, 0.0),
+            (1, 0, 1, 0.0),
+            (-1, 0, -1, 0.0),
+            (1, 0, -1, 0.0),
+            (-1, 0, 1, 0.0),
+            (0, 1, 1, 0.0),
+            (0, -1, -1, 0.0),
+            (0, 1, -1, 0.0),
+            (0, -1, 1, 0.0),
+        )
+    else:
+        offs = (
+            (1, 0, 0, 1.0),
+            (-1, 0, 0, 1.0),
+            (0, 1, 0, 1.0),
+            (0, -1, 0, 1.0),
+            (1, 1, 0, 0.0),
+            (-1, -1, 0, 0.0),
+            (1, -1, 0, 0.0),
+            (-1, 1, 0, 0.0),
+            (0, 0, 0, 0.0),
+            (0, 0, 0, 0.0),
+            (0, 0, 0, 0.0),
+            (0, 0, 0, 0.0),
+            (0, 0, 0, 0.0),
+            (0, 0, 0, 0.0),
+            (0, 0, 0, 0.0),
+            (0, 0, 0, 0.0),
+            (0, 0, 0, 0.0),
+            (0, 0, 0, 0.0),
+        )
+    nb_count = 18 if block else 8
+    e = 0.0
+    for k in range(kmin, kmin + nzm):
+        for j in range(1, ny - 1):
+            for i in range(1, nx - 1):
+                n = (k * ny + j) * nx + i
+                if kf != 0.0:
+                    e += 0.5 * kf * (ux[n] ** 2 + uy[n] ** 2 + uz[n] ** 2)
+                for b in range(nb_count):
+                    di, dj, dk, nn = offs[b]
+                    m = n + di + dj * nx + dk * nx * ny
+                    if kind[m] == 0:
+                        continue
+                    weight = 1.0 if kind[m] == 1 else 0.5
+                    kk = k1 if nn == 1.0 else k2
+                    ddx = ux[m] - ux[n]
+                    ddy = uy[m] - uy[n]
+                    ddz = uz[m] - uz[n]
+                    if central:
+                        l0 = math.sqrt(di * di + dj * dj + dk * dk)
+                        rr_ = math.sqrt((di + ddx) ** 2 + (dj + ddy) ** 2 + (dk + ddz) ** 2)
+                        e += weight * 0.5 * kk * (rr_ - l0) ** 2
+                    else:
+                        e += weight * 0.5 * kk * (ddx * ddx + ddy * ddy + ddz * ddz)
+    return e
+
+
+@nb.njit(parallel=True, cache=True)
+def surface_max_uz(uz, nx, ny, ksurf):
+    """Largest upward displacement of the surface plane (for the ball's interaction box)."""
+    best = np.zeros(ny)
+    for j in nb.prange(1, ny - 1):
+        b = (ksurf * ny + j) * nx
+        mx = -1e300
+        for i in range(1, nx - 1):
+            if uz[b + i] > mx:
+                mx = uz[b + i]
+        best[j] = mx
+    return best[1 : ny - 1].max()
+
+
+@nb.njit(cache=True)
+def ball_contact(ux, uy, uz, glue, nx, ny, ksurf, xb, yb, zb, R, u0r, rr, ua, ra, cut, dcontact, i0, i1, j0, j1, fmap):
+    """Contact observables over the box: (contact count, glued count); per-node ball forces.
+
+    fmap (3, NY*NX) receives the force of each surface node on the ball (for glued nodes, not
+    known here: left 0; the caller adds their spring reactions). A node is in contact when its
+    distance to the sphere is below ``dcontact`` or it is glued.
+    """
+    nc = 0
+    ng = 0
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            ns = j * nx + i
+            n = (ksurf * ny + j) * nx + i
+            rx = (i - 1) + ux[n] - xb
+            ry = (j - 1) + uy[n] - yb
+            rz = uz[n] - zb
+            if glue[ns] != 0:
+                ng += 1
+                nc += 1
+                continue
+            gx, gy, gz = ball_node_force(rx, ry, rz, R, u0r, rr, ua, ra, cut)
+            fmap[0, ns] = -gx
+            fmap[1, ns] = -gy
+            fmap[2, ns] = -gz
+            if math.sqrt(rx * rx + ry * ry + rz * rz) - R < dcontact:
+                nc += 1
+    return nc, ng

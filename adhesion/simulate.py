@@ -1,0 +1,577 @@
+"""The driver: config in, compiled time loop in chunks between samples, observables out.
+
+The state (:class:`SlideState`) is explicit: the lattice displacement and velocity (ping-pong
+buffers), the ball, the glued flags and offsets, the step counter. The time loop runs inside
+:func:`adhesion.kernels.run_chunk` between sample, snapshot, checkpoint and phase boundaries, all
+of which are fixed step numbers, so the chunking of a resumed run is that of an uninterrupted
+one and both give the same series (the noise is a hash of seed, step and node).
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import signal
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from adhesion import kernels as K
+from adhesion import lattice as L
+from adhesion.ball import PHASES, Phase, adhesion_energy_for_w, interaction_cutoff, protocol
+from contactlab.config import Config
+from contactlab.errors import InputError, RunFailure
+
+COLUMNS = ("t", "phase", "X", "Y", "Z", "Fx", "Fy", "FN", "A", "A_adh", "tau", "mu", "Xd", "Zd", "step")
+SNAP_FIELDS = ("ux", "uy", "uz", "vx", "vy", "vz", "glued", "contact", "mu_local", "fx_local", "fz_local")
+
+
+@dataclass
+class Model:
+    """Everything fixed during a run: grid, node kinds, kernel parameters, protocol."""
+
+    cfg: Config
+    grid: L.Grid
+    kind: np.ndarray
+    w: np.ndarray
+    p: np.ndarray
+    ip: np.ndarray
+    phases: list[Phase]
+    dtype: Any
+    ua: float
+    ra: float
+    cutoff: float
+
+
+@dataclass
+class SlideState:
+    """The state of a run at a step: lattice (U, V with ``cur``), ball (x, y, z, vx, vy, vz), glue."""
+
+    U: np.ndarray
+    V: np.ndarray
+    cur: int
+    ball: np.ndarray
+    glue: np.ndarray
+    gs: np.ndarray
+    step: int = 0
+    done: bool = False
+    fball: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    def present(self) -> tuple[np.ndarray, np.ndarray]:
+        """(u, v) of the present state, each (3, N)."""
+        return self.U[self.cur], self.V[self.cur]
+
+
+def build_model(cfg: Config) -> Model:
+    """Validate (the schema did), allocate the node kinds and the kernel parameters."""
+    lat, b, r = cfg.lattice, cfg.ball, cfg.run
+    dtype = np.float32 if r.precision == "float32" else np.float64
+    grid = L.Grid(lat.geometry, lat.nx, lat.ny, lat.nz if lat.geometry == "block" else 1)
+    thermostat = lat.thermostat
+    kind = L.node_kinds(grid, lat.sides, thermostat)
+    w = L.weights(kind, dtype).ravel()
+    ra = b.interaction_range if b.interaction_range > 0 else b.adhesion_length
+    ua = (
+        adhesion_energy_for_w(b.work_of_adhesion, b.repulsion_energy, b.repulsion_length, ra)
+        if b.work_of_adhesion > 0
+        else b.adhesion_energy
+    )
+    cutoff = interaction_cutoff(b.repulsion_energy, b.repulsion_length, ua, ra)
+    dt = r.dt
+    gamma = lat.damping
+    c1 = math.exp(-gamma * dt / lat.mass)
+    c2 = math.sqrt(max(1 - c1 * c1, 0.0) * lat.temperature / lat.mass)
+    c1i = c1 if lat.damp_interior else 1.0
+    p = np.zeros(K.N_P)
+    p[K.P_DT], p[K.P_MASS], p[K.P_K1], p[K.P_K2] = dt, lat.mass, lat.k1, lat.k2
+    p[K.P_KF] = lat.foundation if lat.geometry == "layer" else 0.0
+    p[K.P_C1], p[K.P_C2], p[K.P_C1I] = c1, c2, c1i
+    p[K.P_R], p[K.P_MB], p[K.P_KD] = b.radius, b.mass, b.drive_stiffness
+    p[K.P_C1B] = math.exp(-b.damping * dt / b.mass)
+    p[K.P_U0R], p[K.P_RR], p[K.P_UA], p[K.P_RA] = b.repulsion_energy, b.repulsion_length, ua, ra
+    p[K.P_DRC], p[K.P_FC], p[K.P_CUT] = b.attach_distance, b.detach_force, cutoff
+    NZ, NY, NX = grid.shape
+    ip = np.zeros(K.N_IP, dtype=np.int64)
+    ip[K.I_NX], ip[K.I_NY], ip[K.I_NZ] = NX, NY, NZ
+    ip[K.I_SEED] = r.seed
+    ip[K.I_PERIODIC] = int(lat.sides == "periodic")
+    ip[K.I_CENTRAL] = int(lat.springs == "central")
+    ip[K.I_BLOCK] = int(lat.geometry == "block")
+    x_start, y_start = start_position(cfg)
+    phases = protocol(cfg, x_start, y_start, dt)
+    return Model(cfg, grid, kind, w, p, ip, phases, dtype, ua, ra, cutoff)
+
+
+def start_position(cfg: Config) -> tuple[float, float]:
+    """Ball's start (x, y): the slide centred on the lattice."""
+    lat = cfg.lattice
+    return (lat.nx - 1) / 2.0 - cfg.protocol.slide_distance / 2.0, (lat.ny - 1) / 2.0
+
+
+def initial_state(model: Model) -> SlideState:
+    grid = model.grid
+    N = grid.size
+    U = np.zeros((2, 3, N), dtype=model.dtype)
+    V = np.zeros((2, 3, N), dtype=model.dtype)
+    x0, y0 = start_position(model.cfg)
+    ball = np.array([x0, y0, model.cfg.ball.radius + model.cfg.protocol.start_gap, 0.0, 0.0, 0.0])
+    NZ, NY, NX = grid.shape
+    glue = np.zeros(NY * NX, dtype=np.int8)
+    gs = np.zeros((3, NY * NX))
+    return SlideState(U, V, 0, ball, glue, gs)
+
+
+def phase_at(model: Model, step: int) -> int:
+    """Index of the phase containing ``step`` (the last one if past the end)."""
+    for i, ph in enumerate(model.phases):
+        if ph.start <= step < ph.end:
+            return i
+    return len(model.phases) - 1
+
+
+def total_steps(model: Model) -> int:
+    return model.phases[-1].end
+
+
+def interaction_box(model: Model, state: SlideState, nsteps: int) -> tuple[int, int, int, int, bool]:
+    """Padded index ranges [i0, i1) x [j0, j1) of the surface nodes the ball can reach in the chunk.
+
+    Conservative: the sphere's footprint at the highest surface node plus the interaction
+    cutoff, widened by the ball's travel in the chunk, united with every glued node.
+    """
+    grid = model.grid
+    NZ, NY, NX = grid.shape
+    u, v = state.present()
+    zmax = max(float(K.surface_max_uz(u[2], NX, NY, grid.ksurf)), 0.0) + model.cutoff + 1.0
+    R = model.cfg.ball.radius
+    X, Y, Z = state.ball[:3]
+    dz = Z - zmax
+    travel = (abs(state.ball[3]) + abs(state.ball[4]) + abs(state.ball[5]) + 0.2) * nsteps * model.p[K.P_DT] + 2.0
+    if dz < R:
+        rho = math.sqrt(max(R * R - max(dz, -R) ** 2, 0.0)) if dz > -R else R
+        rho += travel
+        i0, i1 = int(math.floor(X - rho)) + 1, int(math.ceil(X + rho)) + 2
+        j0, j1 = int(math.floor(Y - rho)) + 1, int(math.ceil(Y + rho)) + 2
+    else:
+        i0, i1, j0, j1 = NX, 0, NY, 0
+    g = np.flatnonzero(state.glue)
+    if g.size:
+        gj, gi = np.divmod(g, NX)
+        i0, i1 = min(i0, int(gi.min()) - 2), max(i1, int(gi.max()) + 3)
+        j0, j1 = min(j0, int(gj.min()) - 2), max(j1, int(gj.max()) + 3)
+    i0, j0 = max(i0, 1), max(j0, 1)
+    i1, j1 = min(i1, NX - 1), min(j1, NY - 1)
+    return i0, i1, j0, j1, (i1 > i0 and j1 > j0)
+
+
+def advance(model: Model, state: SlideState, nsteps: int, phase: Phase) -> tuple[int, int]:
+    """Run ``nsteps`` steps inside one phase (compiled); returns (steps done, bad node or -1)."""
+    grid = model.grid
+    NZ, NY, NX = grid.shape
+    p = model.p.copy()
+    ip = model.ip.copy()
+    p[K.P_XD0], p[K.P_YD0], p[K.P_ZD0] = phase.x0, start_position(model.cfg)[1], phase.z0
+    p[K.P_VXD], p[K.P_VZD] = phase.vx, phase.vz
+    ip[K.I_NSTEPS], ip[K.I_STEP0], ip[K.I_PSTEP0] = nsteps, state.step, phase.start
+    i0, i1, j0, j1, on = interaction_box(model, state, nsteps)
+    ip[K.I_BI0], ip[K.I_BI1], ip[K.I_BJ0], ip[K.I_BJ1], ip[K.I_BALL] = i0, i1, j0, j1, int(on)
+    fbrow = np.zeros((NY, 3))
+    nzm = 1 if grid.geometry == "layer" else grid.nz
+    bad = np.full(nzm * (NY - 2), -1, dtype=np.int64)
+    done, badn, cur = K.run_chunk(
+        state.U,
+        state.V,
+        state.cur,
+        model.w,
+        model.kind.ravel(),
+        state.glue,
+        state.gs,
+        fbrow,
+        bad,
+        p,
+        ip,
+        state.ball,
+        state.fball,
+    )
+    state.cur = int(cur)
+    state.step += int(done)
+    return int(done), int(badn)
+
+
+def observe(model: Model, state: SlideState, phase_name: str) -> dict[str, Any]:
+    """One time-series row (see COLUMNS and CONTRACT.md for the sign conventions)."""
+    grid = model.grid
+    NZ, NY, NX = grid.shape
+    u, _ = state.present()
+    b = model.cfg.ball
+    X, Y, Z = state.ball[:3]
+    i0, i1, j0, j1, on = interaction_box(model, state, 0)
+    nc = ng = 0
+    if on:
+        fmap = np.zeros((3, NY * NX))
+        nc, ng = K.ball_contact(
+            u[0],
+            u[1],
+            u[2],
+            state.glue,
+            NX,
+            NY,
+            grid.ksurf,
+            X,
+            Y,
+            Z,
+            b.radius,
+            b.repulsion_energy,
+            b.repulsion_length,
+            model.ua,
+            model.ra,
+            model.cutoff,
+            b.contact_distance,
+            i0,
+            i1,
+            j0,
+            j1,
+            fmap,
+        )
+    fb = state.fball
+    Fx, Fy, FN = -float(fb[0]), -float(fb[1]), float(fb[2])
+    A, Aadh = float(nc), float(ng)
+    ph = model.phases[phase_at(model, max(state.step - 1, 0))]
+    tph = (state.step - ph.start) * model.p[K.P_DT]
+    return {
+        "t": state.step * model.p[K.P_DT],
+        "phase": phase_name,
+        "X": float(X),
+        "Y": float(Y),
+        "Z": float(Z),
+        "Fx": Fx,
+        "Fy": Fy,
+        "FN": FN,
+        "A": A,
+        "A_adh": Aadh,
+        "tau": Fx / A if A > 0 else math.nan,
+        "mu": Fx / FN if FN != 0 else math.nan,
+        "Xd": ph.x0 + ph.vx * tph,
+        "Zd": ph.z0 + ph.vz * tph,
+        "step": state.step,
+    }
+
+
+def snapshot(model: Model, state: SlideState) -> dict[str, np.ndarray]:
+    """Surface fields (ny, nx) at the present step: displacement, velocity, glue, contact, local mu.
+
+    Local forces are those of each surface node on the ball (x, z; for glued nodes the spring
+    reaction they pass on); mu_local = -f_x/f_z... reported like Fx/FN: (-f_x)/f_z, NaN off
+    contact.
+    """
+    grid = model.grid
+    NZ, NY, NX = grid.shape
+    u, v = state.present()
+    b = model.cfg.ball
+    X, Y, Z = state.ball[:3]
+    k = grid.ksurf
+    sl = (k, slice(1, NY - 1), slice(1, NX - 1))
+    fmap = np.zeros((3, NY * NX))
+    i0, i1, j0, j1, on = interaction_box(model, state, 0)
+    contact = np.zeros(NY * NX, dtype=bool)
+    if on:
+        K.ball_contact(
+            u[0],
+            u[1],
+            u[2],
+            state.glue,
+            NX,
+            NY,
+            k,
+            X,
+            Y,
+            Z,
+            b.radius,
+            b.repulsion_energy,
+            b.repulsion_length,
+            model.ua,
+            model.ra,
+            model.cutoff,
+            b.contact_distance,
+            i0,
+            i1,
+            j0,
+            j1,
+            fmap,
+        )
+        xr, yr, zr = grid.rest_positions()
+        pos = [
+            (xr.ravel() + u[0]).reshape(grid.shape)[k],
+            (yr.ravel() + u[1]).reshape(grid.shape)[k],
+            (zr.ravel() + u[2]).reshape(grid.shape)[k],
+        ]
+        dist = np.sqrt((pos[0] - X) ** 2 + (pos[1] - Y) ** 2 + (pos[2] - Z) ** 2) - b.radius
+        contact = (dist < b.contact_distance).ravel() | (state.glue != 0)
+    g = state.glue != 0
+    if g.any():
+        f = L.flat_forces(
+            grid,
+            np.ascontiguousarray(u, dtype=np.float64),
+            model.kind,
+            model.cfg.lattice.springs,
+            model.p[K.P_K1],
+            model.p[K.P_K2],
+            model.p[K.P_KF],
+        )
+        fs = f[:, k * NY * NX : (k + 1) * NY * NX]
+        fmap[:, g] = fs[:, g]
+    fx = -fmap[0]
+    fz = fmap[2]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mu = np.where(contact & (fz != 0), fx / fz, np.nan)
+
+    def surf(a: np.ndarray) -> np.ndarray:
+        return a.reshape(grid.shape)[sl].astype(np.float32)
+
+    def plane(a: np.ndarray) -> np.ndarray:
+        return a.reshape(NY, NX)[1:-1, 1:-1]
+
+    return {
+        "ux": surf(u[0]),
+        "uy": surf(u[1]),
+        "uz": surf(u[2]),
+        "vx": surf(v[0]),
+        "vy": surf(v[1]),
+        "vz": surf(v[2]),
+        "glued": plane(state.glue).astype(np.uint8),
+        "contact": plane(contact).astype(np.uint8),
+        "mu_local": plane(mu).astype(np.float32),
+        "fx_local": plane(fx).astype(np.float32),
+        "fz_local": plane(fz).astype(np.float32),
+    }
+
+
+# --------------------------------------------------------------------------- checkpoints
+def state_arrays(state: SlideState) -> dict[str, np.ndarray]:
+    u, v = state.present()
+    return {
+        "u": u,
+        "v": v,
+        "ball": state.ball,
+        "glue": state.glue,
+        "gs": state.gs,
+        "fball": state.fball,
+        "step": np.array(state.step),
+        "done": np.array(state.done),
+    }
+
+
+def state_from_arrays(model: Model, d: dict[str, np.ndarray]) -> SlideState:
+    st = initial_state(model)
+    st.U[0] = d["u"]
+    st.V[0] = d["v"]
+    st.cur = 0
+    st.ball[:] = d["ball"]
+    st.glue[:] = d["glue"]
+    st.gs[:] = d["gs"]
+    st.fball[:] = d["fball"]
+    st.step = int(d["step"])
+    st.done = bool(d["done"])
+    return st
+
+
+def write_checkpoint(path: Path, model: Model, state: SlideState, rows: list[dict], snaps: list[dict]) -> None:
+    """checkpoint.npz: the state, the series so far, the snapshots so far and the config."""
+    from contactlab.rundir import atomic_path
+
+    arrs = {f"state_{k}": v for k, v in state_arrays(state).items()}
+    arrs["config_toml"] = np.array(model.cfg.to_toml(commented=False))
+    arrs["rows"] = np.array([[r[c] for c in COLUMNS if c != "phase"] for r in rows], dtype=float).reshape(
+        len(rows), len(COLUMNS) - 1
+    )
+    arrs["row_phase"] = np.array([PHASES.index(r["phase"]) for r in rows], dtype=np.int8)
+    arrs["snap_meta"] = np.array([[s["t"], s["step"], PHASES.index(s["phase"])] for s in snaps], dtype=float).reshape(
+        len(snaps), 3
+    )
+    for f in SNAP_FIELDS:
+        if snaps:
+            arrs[f"snap_{f}"] = np.stack([s[f] for s in snaps])
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **arrs)
+
+
+def read_checkpoint(path: Path) -> tuple[Config, dict, list[dict], list[dict]]:
+    from adhesion.config import schema
+
+    if not path.exists():
+        raise InputError(f"--resume {path.parent}: no checkpoint.npz there (the run wrote none)")
+    with np.load(path, allow_pickle=False) as z:
+        import tomllib
+
+        cfg = schema().from_dict(tomllib.loads(str(z["config_toml"])), where=str(path))
+        st = {k[6:]: z[k] for k in z.files if k.startswith("state_")}
+        names = [c for c in COLUMNS if c != "phase"]
+        rows = []
+        for vals, ph in zip(z["rows"], z["row_phase"], strict=True):
+            r = dict(zip(names, (float(x) for x in vals), strict=True))
+            r["step"] = int(r["step"])
+            r["phase"] = PHASES[int(ph)]
+            rows.append({c: r[c] for c in COLUMNS})
+        snaps = []
+        for i, meta in enumerate(z["snap_meta"]):
+            s = {"t": float(meta[0]), "step": int(meta[1]), "phase": PHASES[int(meta[2])]}
+            for f in SNAP_FIELDS:
+                s[f] = z[f"snap_{f}"][i]
+            snaps.append(s)
+    return cfg, st, rows, snaps
+
+
+# --------------------------------------------------------------------------- the run
+class _Stop:
+    """SIGINT/SIGTERM set a flag; the loop checkpoints at the end of the current chunk."""
+
+    def __init__(self) -> None:
+        self.signal: int | None = None
+        self._old: dict[int, Any] = {}
+
+    def __enter__(self) -> _Stop:
+        if threading.current_thread() is threading.main_thread():
+            for s in (signal.SIGINT, signal.SIGTERM):
+                self._old[s] = signal.signal(s, self._handle)
+        return self
+
+    def _handle(self, signum: int, frame: Any) -> None:
+        self.signal = signum
+
+    def __exit__(self, *exc: Any) -> None:
+        for s, h in self._old.items():
+            signal.signal(s, h)
+
+
+def run(
+    cfg: Config,
+    out_dir: Path | None = None,
+    resume: Path | None = None,
+    quiet: bool = True,
+    stop_after_steps: int | None = None,
+) -> dict[str, Any]:
+    """Run a sliding simulation; returns rows, snapshots, final state and timing.
+
+    out_dir: where checkpoints go (checkpoint.npz every run.checkpoint_every steps, on
+    SIGINT/SIGTERM, on a non-finite value (the last good state) and at the end); None: none.
+    resume: a run directory holding checkpoint.npz; the run continues from there (its saved
+    configuration is used). stop_after_steps: stop (and checkpoint) once this many steps are
+    done, as an interruption would (for tests).
+    Raises RunFailure (non-finite state; series and last good state kept) or KeyboardInterrupt.
+    """
+    from contactlab.progress import progress, timed_first_call
+
+    rows: list[dict] = []
+    snaps: list[dict] = []
+    if resume is not None:
+        cfg, st, rows, snaps = read_checkpoint(Path(resume) / "checkpoint.npz")
+        model = build_model(cfg)
+        state = state_from_arrays(model, st)
+    else:
+        model = build_model(cfg)
+        state = initial_state(model)
+    r = cfg.run
+    total = total_steps(model)
+    ckpt = Path(out_dir) / "checkpoint.npz" if out_dir is not None else None
+    se, sn = r.sample_every, r.snapshot_every
+    ce = int(math.ceil(r.checkpoint_every / se) * se) if r.checkpoint_every > 0 else 0
+    if not rows:
+        rows.append(observe(model, state, model.phases[0].name))
+        if sn > 0:
+            snaps.append({"t": 0.0, "step": 0, "phase": model.phases[0].name, **snapshot(model, state)})
+    t0 = time.perf_counter()
+    steps_run = 0
+    compile_s = 0.0
+    first = True
+    bar = progress(total=total, desc="slide")
+    bar.update(state.step)
+    with _Stop() as stop:
+        while not state.done and state.step < total:
+            ip_ = phase_at(model, state.step)
+            ph = model.phases[ip_]
+            nxt = [ph.end, (state.step // se + 1) * se]
+            if sn > 0:
+                nxt.append((state.step // sn + 1) * sn)
+            if ce > 0:
+                nxt.append((state.step // ce + 1) * ce)
+            n = min(nxt) - state.step
+            if first:
+                (done, badn), compile_s = timed_first_call("adhesion.run_chunk", advance, model, state, n, ph)
+                first = False
+            else:
+                done, badn = advance(model, state, n, ph)
+            steps_run += done
+            bar.update(done)
+            if badn != -1:
+                if ckpt is not None:
+                    write_checkpoint(ckpt, model, state, rows, snaps)
+                where = "the ball" if badn == -2 else _node_name(model.grid, badn)
+                raise RunFailure(
+                    f"non-finite state at step {state.step + 1} (t = {(state.step + 1) * r.dt:g}) at {where}; "
+                    f"the time series up to step {rows[-1]['step']} and the last good state (step {state.step}) "
+                    "are kept" + (f" in {ckpt.parent}" if ckpt else ""),
+                )
+            if state.step % se == 0 or state.step == total:
+                rows.append(observe(model, state, ph.name))
+                if (
+                    ph.name == "pull_off"
+                    and rows[-1]["A"] == 0
+                    and rows[-1]["A_adh"] == 0
+                    and state.ball[2] > cfg.ball.radius - cfg.protocol.indentation + 0.5
+                ):
+                    state.done = True
+            if sn > 0 and state.step % sn == 0:
+                snaps.append({"t": state.step * r.dt, "step": state.step, "phase": ph.name, **snapshot(model, state)})
+            interrupted = stop.signal is not None or (stop_after_steps is not None and state.step >= stop_after_steps)
+            if ckpt is not None and ((ce > 0 and state.step % ce == 0) or interrupted):
+                write_checkpoint(ckpt, model, state, rows, snaps)
+            if interrupted:
+                bar.close()
+                if stop.signal is not None:
+                    raise KeyboardInterrupt(f"signal {stop.signal} at step {state.step}; checkpoint in {ckpt}")
+                return _pack(model, state, rows, snaps, steps_run, time.perf_counter() - t0, compile_s, False)
+    bar.close()
+    state.done = True
+    if ckpt is not None:
+        write_checkpoint(ckpt, model, state, rows, snaps)
+    return _pack(model, state, rows, snaps, steps_run, time.perf_counter() - t0, compile_s, True)
+
+
+def _node_name(grid: L.Grid, n: int) -> str:
+    NZ, NY, NX = grid.shape
+    k, rem = divmod(n, NY * NX)
+    j, i = divmod(rem, NX)
+    return f"node (i, j, k) = ({i - 1}, {j - 1}, {k - (0 if grid.geometry == 'layer' else 1)}) (flat index {n})"
+
+
+def _pack(model, state, rows, snaps, steps_run, wall, compile_s, complete) -> dict[str, Any]:
+    return {
+        "model": model,
+        "state": state,
+        "rows": rows,
+        "snapshots": snaps,
+        "steps_run": steps_run,
+        "wall_s": wall,
+        "compile_s": compile_s,
+        "complete": complete,
+        "node_steps_per_s": steps_run * model.grid.mobile_nodes / max(wall - compile_s, 1e-9),
+    }
+
+
+def snapshots_npz_bytes(snaps: list[dict]) -> bytes:
+    buf = io.BytesIO()
+    d = {
+        "t": np.array([s["t"] for s in snaps]),
+        "step": np.array([s["step"] for s in snaps]),
+        "phase": np.array([s["phase"] for s in snaps]),
+    }
+    for f in SNAP_FIELDS:
+        if snaps:
+            d[f] = np.stack([s[f] for s in snaps])
+    np.savez_compressed(buf, **d)
+    return buf.getvalue()
