@@ -13,7 +13,7 @@ Pipeline (per frame, streaming; never more than a few frames in memory):
    the contact level from their core, and the final threshold halfway between background and
    contact level, applied at full resolution only inside the candidate's bounding box (so the
    area is an exact full-resolution pixel count, at a fraction of the cost).
-4. Clean-up: a morphological opening (cv2), components smaller than ``min_area_px`` dropped, holes
+4. Clean-up: an optional morphological opening (cv2), components smaller than ``min_area_px`` dropped, holes
    smaller than ``min_area_px`` filled; the contact is the union of the remaining components
    inside the optional ROI.
 5. Measures: area (px, mm^2), centroid, equivalent radius sqrt(A/pi), leading and trailing edge
@@ -283,7 +283,8 @@ class Segmenter:
     roi: (x, y, w, h) pixels, None = whole frame; k_sigma: candidate pixels deviate from the
     background by more than k_sigma robust noise sigmas of the downsampled ratio and by more than
     min_contrast (relative); min_area_px: smallest contact component and largest hole filled (px);
-    open_px: radius (px) of the morphological opening, 0 = none; downsample: factor of the candidate
+    open_px: radius (px) of a morphological opening (0 = none, the default: on blurred small
+    spots an opening costs about 0.3 % of the area); downsample: factor of the candidate
     search; direction: sliding direction "+x", "-x", "+y", "-y" for the leading/trailing edges.
     """
 
@@ -293,7 +294,7 @@ class Segmenter:
     k_sigma: float = 6.0
     min_contrast: float = 0.04
     min_area_px: int = 30
-    open_px: int = 1
+    open_px: int = 0
     downsample: int = 4
     direction: str = "+x"
     _ref_f: np.ndarray = field(init=False, repr=False)
@@ -339,8 +340,10 @@ class Segmenter:
         """The frame as a grey image at the reference's bit depth; ValueError if its size differs."""
         img = _to_grey(np.asarray(frame))
         if img.shape != self.reference.shape:
-            raise ValueError(f"frame size {img.shape[1]}x{img.shape[0]} differs from the reference's "
-                             f"{self.reference.shape[1]}x{self.reference.shape[0]}")
+            raise ValueError(
+                f"frame size {img.shape[1]}x{img.shape[0]} differs from the reference's "
+                f"{self.reference.shape[1]}x{self.reference.shape[0]}"
+            )
         if img.dtype != self.reference.dtype:  # rescale 8 <-> 16 bit
             img = (img.astype(np.float32) * (257.0 if img.dtype == np.uint8 else 1.0 / 257.0)).astype(
                 self.reference.dtype
@@ -511,6 +514,10 @@ AREA_COLUMNS = [
     "left_px",
     "came_mm2",
     "left_mm2",
+    "centroid_x_px",
+    "centroid_y_px",
+    "lead_px",
+    "trail_px",
     "error",
 ]
 
@@ -520,10 +527,12 @@ class FramesResult:
     """What :func:`analyse_frames` measured.
 
     table: one row per frame, columns ``AREA_COLUMNS`` (area.csv): frame (index in the sequence),
-    t_s, area_px, area_mm2 (NaN without --px-per-mm... then mm columns are in px), ok, name,
+    t_s, area_px, area_mm2, ok, name,
     centroid_x_mm, centroid_y_mm, radius_mm (equivalent radius sqrt(A/pi)), lead_mm, trail_mm
     (leading/trailing contact edge coordinate along the sliding direction), came_px, left_px and
-    their mm^2 (contact gained and lost against the previous ok frame or the base frame), error.
+    their mm^2 (contact gained and lost against the previous ok frame or the base frame),
+    centroid_x_px, centroid_y_px, lead_px, trail_px (the same in pixels), error (why a frame is
+    not ok). Without ``px_per_mm`` every mm column is NaN.
     summary: counts, calibration, polarity, reference, thresholds (summary.json).
     overlays: paths of the change overlay PNGs written.
     """
@@ -569,7 +578,7 @@ def analyse_frames(
     min_area_px: int = 30,
     k_sigma: float = 6.0,
     min_contrast: float = 0.04,
-    open_px: int = 1,
+    open_px: int = 0,
     downsample: int = 4,
     threaded: bool = True,
     progress: bool = False,
@@ -651,7 +660,7 @@ def analyse_frames(
             except ValueError as exc:
                 err, seg = str(exc), None
         if seg is None:
-            rows.append((fr.index, t, math.nan, math.nan, False, fr.name) + (math.nan,) * 9 + (err or "unreadable",))
+            rows.append((fr.index, t, math.nan, math.nan, False, fr.name) + (math.nan,) * 13 + (err or "unreadable",))
             if bar is not None:
                 bar.update(1)
             continue
@@ -700,7 +709,7 @@ def analyse_frames(
             (
                 fr.index, t, a, a * scale**2, True, fr.name, seg.centroid_x_px * scale, seg.centroid_y_px * scale,
                 math.sqrt(a / math.pi) * scale, seg.lead_px * scale, seg.trail_px * scale, came, left,
-                came * scale**2, left * scale**2, err,
+                came * scale**2, left * scale**2, seg.centroid_x_px, seg.centroid_y_px, seg.lead_px, seg.trail_px, err,
             )
         )  # fmt: skip
         if bar is not None:

@@ -80,7 +80,9 @@ def spot_mask(
     return mask
 
 
-def illumination(shape: tuple[int, int], vignetting: float = 0.3, center: tuple[float, float] | None = None) -> np.ndarray:
+def illumination(
+    shape: tuple[int, int], vignetting: float = 0.3, center: tuple[float, float] | None = None
+) -> np.ndarray:
     """Smooth illumination 1 - v (r / r_corner)^2: ``vignetting`` = v is the light lost in the corners."""
     rows, cols = shape
     cx, cy = ((cols - 1) / 2, (rows - 1) / 2) if center is None else center
@@ -213,8 +215,9 @@ def contact_history(
     Sliding: A falls by ``shrink`` with time constant ``shrink_time``; after the reversal it grows by
     ``growth`` over ``shrink_time`` and relaxes back (the seed's A_max after reversal); ``jumps`` > 0
     adds a stick-slip sawtooth of that relative amplitude and period ``jump_period`` (s) to A.
-    Pull-off: d falls linearly to -d0/2, A follows pi R max(d, 0), F_N to the JKR pull-off force
-    -3/2 pi w R and back to 0 once the contact is lost.
+    Pull-off: d falls linearly to -d0/2, A follows pi R max(d, 0); with w > 0, F_N falls linearly to
+    the JKR pull-off force -3/2 pi w R (reached at 60 % of the pull-off phase, just before the contact
+    is lost at 2/3) and is 0 once the contact is lost.
     """
     t = np.asarray(t, dtype=float)
     b = protocol.boundaries()
@@ -247,7 +250,7 @@ def contact_history(
         f_po = theory.jkr_pull_off_force(R, w)
         lost = in_pull & (d <= 0)
         frac = np.clip((t - a_pull) / max(e_pull - a_pull, 1e-12), 0, 1)
-        FN = np.where(in_pull, pull_start_F + (f_po - pull_start_F) * np.clip(frac / (2.0 / 3.0), 0, 1), FN)
+        FN = np.where(in_pull, pull_start_F + (f_po - pull_start_F) * np.clip(frac / 0.6, 0, 1), FN)
         FN = np.where(lost, 0.0, FN)
     A = np.where(d <= 0, 0.0, A)
     return d, A, FN
@@ -313,7 +316,7 @@ def force_log(
         k = int(np.argmax(np.where(first & (np.arange(n) >= i_slide[0]), np.abs(Fx), -np.inf)))
         truth["stiction_peak_N"] = float(Fx[k])
         truth["stiction_time_s"] = float(t[k])
-    rev = np.flatnonzero((drive[1:] * drive[:-1] < 0))
+    rev = np.flatnonzero(drive[1:] * drive[:-1] < 0)
     truth["reversal_times_s"] = [float(t[i + 1]) for i in rev]
     rng = np.random.default_rng(seed)
     eps = rng.normal(0.0, noise, size=(3, n)) if noise > 0 else np.zeros((3, n))

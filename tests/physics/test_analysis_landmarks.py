@@ -1,0 +1,68 @@
+"""Friction landmarks from synthetic force logs with a known truth (issue 5 tolerances).
+
+tau0 within 2 %, stiction and reversal times within 5 s; eq. (11) against its closed form; A
+against Hertz pi R d during indentation; stick-slip found when present and not when absent.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from analysis import theory
+from analysis.curves import compute_curves
+from analysis.synthetic import Protocol, synthetic_experiment
+
+R, E, NU, D0, TAU0 = 100.0, 1.2, 0.5, 0.4, 0.045
+
+
+@pytest.mark.parametrize("noise", [0.0, 0.05, 0.15])
+@pytest.mark.parametrize("jumps", [0.0, 0.08])
+def test_tau0_stiction_reversal(noise, jumps):
+    proto = Protocol(indentation=100, hold=40, slide=900, ret=900, pull_off=90, rest=20)
+    log, area, truth = synthetic_experiment(
+        proto, R=R, d0=D0, E=E, nu=NU, tau0=TAU0, stiction=0.35, jumps=jumps, noise=noise, seed=4, w=0.002
+    )
+    curves, s = compute_curves(log, area, radius=R, modulus=E, poisson=NU, depth=D0)
+    assert s["phase_names"] == ["slide", "return"]
+    for name, tau0 in zip(s["phase_names"], s["tau0_MPa"], strict=True):
+        sign = 1 if name == "slide" else -1
+        assert tau0 == pytest.approx(sign * TAU0, rel=0.02), f"{name}: tau0 {tau0} vs {sign * TAU0}"
+    assert abs(s["stiction_time_s"] - truth["stiction_time_s"]) <= 5.0
+    assert s["stiction_peak_N"] == pytest.approx(truth["stiction_peak_N"], rel=0.05)
+    assert len(s["reversal_times_s"]) == 1
+    assert abs(s["reversal_times_s"][0] - truth["reversal_times_s"][0]) <= 5.0
+    assert abs(s["slide_start_s"] - truth["slide_start_s"]) <= 5.0
+    assert s["stick_slip"] == [jumps > 0, jumps > 0]
+    if jumps > 0:
+        assert s["phases"][0]["stick_slip_A"]["period_s"] == pytest.approx(60.0, abs=2.0)
+    assert s["mu_eq11"] == pytest.approx(float(theory.mu_eq11(TAU0, E, NU, R, D0)), rel=0.02)
+    assert s["pull_off_force_N"] == pytest.approx(theory.jkr_pull_off_force(R, 0.002), rel=0.05 + noise)
+
+
+def test_eq11_matches_measured_mu_for_hertzian_sliding():
+    """With F_N = Hertz and F_x = tau0 pi R d0 (no shrink), |Fx|/F_N equals eq. (11)."""
+    from analysis.synthetic import contact_history, force_log, protocol_phases
+
+    proto = Protocol(indentation=60, hold=20, slide=600, ret=600, pull_off=60, rest=10)
+    t = np.arange(0, proto.total, 1.0)
+    d, A, FN = contact_history(t, proto, R=R, d0=D0, E=E, nu=NU, shrink=0.0, growth=0.0)
+    log, _ = force_log(t, A, FN, protocol_phases(t, proto), TAU0, stiction=0.0)
+    import pandas as pd
+
+    curves, s = compute_curves(log, pd.DataFrame({"t_s": t, "area_mm2": A}), radius=R, modulus=E, poisson=NU, depth=D0)
+    assert s["phases"][0]["mu_stationary"] == pytest.approx(s["mu_eq11"], rel=1e-3)
+    assert np.isnan(s["stiction_peak_N"]), "no stiction spike when static = kinetic strength"
+
+
+def test_area_against_hertz_during_indentation():
+    log, area, truth = synthetic_experiment(R=R, d0=D0, E=E, nu=NU, tau0=TAU0, noise=0.02)
+    log["d_mm"] = truth["depth_mm"]
+    from analysis.curves import compute_curves as cc
+
+    curves, s = cc(log, area, radius=R, modulus=E, poisson=NU, depth=D0)
+    ind = s["indentation"]
+    assert ind["A_end_over_hertz"] == pytest.approx(1.0, rel=0.02)
+    assert ind["A_linear_r2"] > 0.99
+    assert ind["R_from_A_vs_d_mm"] == pytest.approx(R, rel=0.01)
+    assert ind["E_star_from_hertz_MPa"] == pytest.approx(theory.contact_modulus(E, NU), rel=0.03)

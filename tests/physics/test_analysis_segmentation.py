@@ -1,0 +1,95 @@
+"""Contact area from synthetic frames of known area (issue 5 tolerances).
+
+Frames carry rough edges, 30 % vignetting, optical blur, sensor noise and JPEG compression;
+the area must come back within 1 % for spots over 5,000 px and 3 % for spots over 500 px,
+and a frame without contact must give exactly 0.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from analysis.frames import Segmenter, segment
+from analysis.synthetic import draw_frame
+
+SHAPE = (600, 800)  # non-square on purpose
+IMPAIR = dict(vignetting=0.3, blur=1.5, noise=2.5, jpeg_quality=80)
+
+
+def _pair(radius, polarity, roughness, seed, center=(431.3, 287.6), **kw):
+    opts = {**IMPAIR, **kw}
+    ref, _ = draw_frame(SHAPE, radius=0, polarity=polarity, seed=seed + 100, **opts)
+    img, truth = draw_frame(
+        SHAPE, center=center, radius=radius, polarity=polarity, roughness=roughness, seed=seed, **opts
+    )
+    return ref, img, int(truth.sum())
+
+
+@pytest.mark.parametrize("polarity", ["dark", "bright"])
+@pytest.mark.parametrize("radius", [45.0, 90.0, 200.0])
+@pytest.mark.parametrize("seed", [1, 2])
+def test_area_large_spots_within_1_percent(polarity, radius, seed):
+    ref, img, true_area = _pair(radius, polarity, roughness=0.08, seed=seed)
+    assert true_area > 5000
+    seg = segment(img, ref)
+    err = seg.area_px / true_area - 1
+    assert abs(err) < 0.01, f"{polarity} r={radius}: area {seg.area_px} vs true {true_area} ({100 * err:+.2f} %)"
+    assert seg.polarity == polarity
+
+
+@pytest.mark.parametrize("polarity", ["dark", "bright"])
+@pytest.mark.parametrize("radius", [13.0, 20.0, 30.0])
+def test_area_small_spots_within_3_percent(polarity, radius):
+    ref, img, true_area = _pair(radius, polarity, roughness=0.08, seed=3, center=(120.4, 480.2))
+    assert 500 < true_area
+    seg = segment(img, ref)
+    err = seg.area_px / true_area - 1
+    assert abs(err) < 0.03, f"{polarity} r={radius}: area {seg.area_px} vs true {true_area} ({100 * err:+.2f} %)"
+
+
+def test_spot_in_a_vignetted_corner():
+    """The flat-field removes vignetting: a spot where the light is 30 % lower measures the same."""
+    ref, img, true_area = _pair(60.0, "dark", roughness=0.05, seed=4, center=(90.0, 80.0))
+    seg = segment(img, ref)
+    assert abs(seg.area_px / true_area - 1) < 0.01
+
+
+def test_elliptical_contact_and_edges():
+    ref, _ = draw_frame(SHAPE, radius=0, seed=11, **IMPAIR)
+    img, truth = draw_frame(SHAPE, center=(400.0, 300.0), radius=(150.0, 90.0), seed=12, **IMPAIR)
+    seg = Segmenter(ref, direction="+x")(img)
+    assert abs(seg.area_px / truth.sum() - 1) < 0.01
+    assert seg.lead_px == pytest.approx(549.0, abs=1.5) and seg.trail_px == pytest.approx(251.0, abs=1.5)
+    assert seg.centroid_x_px == pytest.approx(400.0, abs=0.5) and seg.centroid_y_px == pytest.approx(300.0, abs=0.5)
+    back = Segmenter(ref, direction="-x")(img)
+    assert back.lead_px == seg.trail_px and back.trail_px == seg.lead_px
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("polarity", ["auto", "dark", "bright"])
+def test_no_contact_gives_zero(seed, polarity):
+    ref, _ = draw_frame(SHAPE, radius=0, seed=200 + seed, **IMPAIR)
+    img, _ = draw_frame(SHAPE, radius=0, seed=300 + seed, **IMPAIR)
+    seg = segment(img, ref, polarity=polarity)
+    assert seg.area_px == 0 and seg.mask is None
+
+
+def test_roi_excludes_a_second_spot():
+    ref, _ = draw_frame(SHAPE, radius=0, seed=21, **IMPAIR)
+    m1 = draw_frame(SHAPE, center=(200.0, 300.0), radius=60.0, seed=22, **IMPAIR)[1]
+    m2 = draw_frame(SHAPE, center=(620.0, 300.0), radius=40.0, seed=22, **IMPAIR)[1]
+    img, _ = draw_frame(SHAPE, mask=m1 | m2, seed=23, **IMPAIR)
+    seg = segment(img, ref, roi=(0, 0, 400, 600))
+    assert abs(seg.area_px / m1.sum() - 1) < 0.01
+    both = segment(img, ref)
+    assert abs(both.area_px / (m1.sum() + m2.sum()) - 1) < 0.01
+
+
+def test_sixteen_bit_frames_measure_the_same():
+    ref, img, true_area = _pair(80.0, "dark", roughness=0.05, seed=5)
+    a8 = segment(img, ref).area_px
+    a16 = segment(img.astype(np.uint16) * 257, ref.astype(np.uint16) * 257).area_px
+    mixed = segment(img.astype(np.uint16) * 257, ref).area_px
+    assert a8 == a16 == mixed
+    assert abs(a16 / true_area - 1) < 0.01

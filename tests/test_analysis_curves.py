@@ -1,0 +1,113 @@
+"""analysis.curves: reading force and area logs, column errors, merging, phases, lattice runs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis.curves import CURVES_COLUMNS, analyse_curves, compute_curves, merge_forces_area, parse_columns
+from analysis.synthetic import Protocol, synthetic_experiment
+from contactlab.errors import InputError
+
+PROTO = Protocol(indentation=60, hold=20, slide=400, ret=400, pull_off=60, rest=10)
+
+
+@pytest.fixture
+def experiment(tmp_path):
+    log, area, truth = synthetic_experiment(PROTO, tau0=0.05, noise=0.02, seed=3)
+    f, a = tmp_path / "forces.csv", tmp_path / "area.csv"
+    log.to_csv(f, index=False)
+    area.assign(ok=True).to_csv(a, index=False)
+    return f, a, truth
+
+
+def test_curves_columns_and_values(experiment):
+    f, a, truth = experiment
+    res = analyse_curves(f, a, radius=100.0, modulus=1.0, poisson=0.5, depth=0.5)
+    c = res.curves
+    assert list(c.columns) == CURVES_COLUMNS
+    m = c["A_mm2"] > 0
+    assert np.allclose(c.loc[m, "p_MPa"], c.loc[m, "FN_N"] / c.loc[m, "A_mm2"])
+    assert np.allclose(c.loc[m, "tau_MPa"], c.loc[m, "Fx_N"] / c.loc[m, "A_mm2"])
+    ok = c["mu"].notna()
+    assert np.allclose(c.loc[ok, "mu"], c.loc[ok, "Fx_N"].abs() / c.loc[ok, "FN_N"])
+    assert c.loc[~m, "tau_MPa"].isna().all()
+    assert set(c["phase"]) == {"none", "indentation", "hold", "slide", "return", "pull_off"}
+    s = res.summary
+    for key in ("tau0_MPa", "stiction_peak_N", "stiction_time_s", "reversal_times_s", "stick_slip", "mu_eq11"):
+        assert key in s
+
+
+def test_missing_and_misnamed_columns_list_what_was_found(tmp_path, experiment):
+    f, a, _ = experiment
+    bad = pd.read_csv(f).rename(columns={"Fx_N": "Force X"})
+    bad.to_csv(tmp_path / "bad.csv", index=False)
+    with pytest.raises(InputError) as e:
+        analyse_curves(tmp_path / "bad.csv", a)
+    msg = str(e.value)
+    assert "Fx_N" in msg and "columns found: t_s, Force X, Fy_N, Fz_N" in msg
+    res = analyse_curves(tmp_path / "bad.csv", a, columns=parse_columns("Fx=Force X"))
+    assert np.isfinite(res.summary["tau0_MPa"][0])
+    pd.DataFrame({"time": [0, 1], "area": [1, 2]}).to_csv(tmp_path / "a2.csv", index=False)
+    with pytest.raises(InputError, match="columns found: time, area"):
+        analyse_curves(f, tmp_path / "a2.csv")
+    with pytest.raises(InputError, match="unknown key"):
+        parse_columns("X=foo")
+    with pytest.raises(InputError, match="no such file"):
+        analyse_curves(tmp_path / "none.csv", a)
+
+
+def test_timestamps_and_sign(tmp_path, experiment):
+    f, a, _ = experiment
+    log = pd.read_csv(f)
+    t0 = pd.Timestamp("2024-05-01 10:00:00")
+    log.insert(0, "Time", (t0 + pd.to_timedelta(log["t_s"], unit="s")).astype(str))
+    log = log.drop(columns=["t_s"]).assign(Load=-log["Fz_N"]).drop(columns=["Fz_N"])
+    log.to_csv(tmp_path / "ts.csv", index=False)
+    res = analyse_curves(tmp_path / "ts.csv", a, columns={"t": "Time", "Fz": "Load"}, fz_sign=-1.0)
+    ref = analyse_curves(f, a)
+    assert np.allclose(res.curves["FN_N"], ref.curves["FN_N"])
+    assert res.summary["tau0_MPa"] == pytest.approx(ref.summary["tau0_MPa"])
+
+
+def test_merge_asof_skips_bad_frames_and_far_samples():
+    forces = pd.DataFrame({"t_s": np.arange(10.0), "Fx_N": 0.0, "Fy_N": 0.0, "FN_N": 1.0})
+    area = pd.DataFrame({"t_s": [0.1, 1.0, 2.05, 3.0], "area_mm2": [1.0, 2.0, np.nan, 4.0]})
+    m = merge_forces_area(forces, area, tolerance=0.5)
+    got = m["A_mm2"].to_numpy()
+    assert got[0] == 1.0 and got[1] == 2.0 and got[3] == 4.0
+    assert np.isnan(got[2]), "a bad frame's NaN area is dropped, not carried, and no other sample is near enough"
+    assert m["A_mm2"].iloc[5:].isna().all(), "no area further than the tolerance"
+
+
+def test_lattice_run_directory(tmp_path):
+    """A `slide` run directory (lattice units) gives the same landmarks from its own phases."""
+    log, area, truth = synthetic_experiment(PROTO, tau0=0.05, seed=5)
+    ph = np.asarray(truth["phase"], dtype=object)
+    ph = np.where(ph == "indentation", "approach", ph)
+    ts = pd.DataFrame(
+        {
+            "t": log["t_s"], "phase": ph, "X": 0.0, "Y": 0.0, "Z": -truth["depth_mm"], "Fx": log["Fx_N"],
+            "Fy": 0.0, "FN": log["Fz_N"], "A": area["area_mm2"], "A_adh": 0.0,
+            "tau": log["Fx_N"] / area["area_mm2"], "mu": log["Fx_N"] / log["Fz_N"],
+        }
+    )  # fmt: skip
+    run = tmp_path / "run"
+    run.mkdir()
+    ts.to_csv(run / "timeseries.csv", index=False)
+    (run / "config.toml").write_text("[ball]\nradius = 100.0\n[protocol]\nindentation = 0.5\n")
+    res = analyse_curves(run=run, modulus=1.0, poisson=0.5)
+    s = res.summary
+    assert s["phase_names"] == ["slide", "return"]
+    assert s["tau0_MPa"][0] == pytest.approx(0.05, rel=0.02)
+    assert s["reversal_times_s"] == [truth["reversal_times_s"][0]]
+    assert s["inputs"]["radius_mm"] == 100.0 and s["inputs"]["depth_mm"] == 0.5
+    assert np.isfinite(s["mu_eq11"]) and "lattice" in s["units"]
+    with pytest.raises(InputError, match="timeseries.csv"):
+        analyse_curves(run=tmp_path)
+
+
+def test_compute_curves_needs_a_normal_force():
+    with pytest.raises(InputError, match="FN_N or Fz_N"):
+        compute_curves(pd.DataFrame({"t_s": [0.0], "Fx_N": [0.0]}), None)

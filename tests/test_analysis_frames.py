@@ -1,0 +1,191 @@
+"""analysis.frames: reading sequences and videos, bad frames, times, change maps, overlays."""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis.frames import analyse_frames, iter_frames, list_images, measure_frames, natural_key
+from analysis.synthetic import draw_frame
+from contactlab.errors import InputError
+
+SHAPE = (240, 320)
+IMP = dict(vignetting=0.3, blur=1.2, noise=2.0)
+
+
+def _frames(radii, centers=None, **kw):
+    out = []
+    for i, r in enumerate(radii):
+        c = centers[i] if centers is not None else (160.0, 120.0)
+        out.append(draw_frame(SHAPE, center=c, radius=r, seed=i + 1, **{**IMP, **kw}))
+    return out
+
+
+def _write_folder(tmp_path, radii, names=None, ext=".png"):
+    d = tmp_path / "frames"
+    d.mkdir()
+    truths = []
+    for i, (img, m) in enumerate(_frames(radii)):
+        name = names[i] if names else f"frame_{i + 1}{ext}"
+        cv2.imwrite(str(d / name), img)
+        truths.append(int(m.sum()))
+    return d, truths
+
+
+def test_natural_order():
+    names = ["f10.png", "f2.png", "f1.png", "F3.png"]
+    assert sorted(names, key=natural_key) == ["f1.png", "f2.png", "F3.png", "f10.png"]
+
+
+def test_folder_times_and_areas(tmp_path):
+    radii = [0, 0, 20, 30, 40, 50, 40, 30, 0, 0, 0, 0]
+    d, truths = _write_folder(tmp_path, radii)
+    assert [p.name for p in list_images(d)][:3] == ["frame_1.png", "frame_2.png", "frame_3.png"]
+    df = measure_frames(d, px_per_mm=10.0, interval=0.5)
+    assert list(df.columns[:5]) == ["frame", "t_s", "area_px", "area_mm2", "ok"]
+    assert df["ok"].all() and len(df) == len(radii)
+    assert np.allclose(df["t_s"], 0.5 * np.arange(1, 13)), "t = interval x file-name number"
+    for a, t in zip(df["area_px"], truths, strict=True):
+        assert (a == 0) if t == 0 else abs(a / t - 1) < 0.03
+    assert np.allclose(df["area_mm2"], df["area_px"] / 100.0)
+    big = df.loc[df["area_px"].idxmax()]
+    assert big["radius_mm"] == pytest.approx(5.0, rel=0.01)
+    assert df.attrs["summary"]["frames_bad"] == 0
+    assert df.attrs["summary"]["reference"].startswith("auto: mean of 2 frames")
+    # times from the numbers in the names
+    names = [f"img_t{10 * i:04d}.png" for i in range(len(radii))]
+    d2, _ = _write_folder(tmp_path / "b" if (tmp_path / "b").mkdir() is None else tmp_path, radii, names=names)
+    df2 = measure_frames(d2)
+    assert np.allclose(df2["t_s"], 10.0 * np.arange(len(radii)))
+
+
+def test_truncated_missing_and_wrong_size_frames(tmp_path):
+    radii = [0, 0, 30, 40, 50, 60, 50, 40]
+    d, truths = _write_folder(tmp_path, radii)
+    raw = (d / "frame_4.png").read_bytes()
+    (d / "frame_4.png").write_bytes(raw[: len(raw) // 3])  # truncated PNG
+    (d / "frame_6.png").unlink()  # missing from the numbered sequence
+    small = cv2.resize(cv2.imread(str(d / "frame_7.png"), cv2.IMREAD_GRAYSCALE), (160, 120))
+    cv2.imwrite(str(d / "frame_7.png"), small)  # wrong size
+    res = analyse_frames(d, interval=1.0, changes_dir=tmp_path / "changes", changes_every=1)
+    df = res.table
+    assert len(df) == 8, "the missing frame is a row too"
+    bad = df.loc[~df["ok"]]
+    assert list(bad["t_s"]) == [4.0, 6.0, 7.0]
+    assert bad["area_px"].isna().all() and bad["area_mm2"].isna().all()
+    assert "truncated" in bad.iloc[0]["error"] and "missing" in bad.iloc[1]["error"] and "size" in bad.iloc[2]["error"]
+    assert res.summary["frames_bad"] == 3 and res.summary["frames_ok"] == 5
+    good = df.loc[df["ok"] & (df["area_px"] > 0)]
+    for idx in good.index:
+        assert abs(good.loc[idx, "area_px"] / truths[idx] - 1) < 0.03, "the run goes on after bad frames"
+    assert res.summary["frames_with_contact"] == 3
+
+
+def test_sixteen_bit_tiff_sequence(tmp_path):
+    d = tmp_path / "tif"
+    d.mkdir()
+    truths = []
+    for i, (img, m) in enumerate(_frames([0, 0, 35, 45], bit_depth=16)):
+        assert img.dtype == np.uint16
+        cv2.imwrite(str(d / f"s{i:03d}.tif"), img)
+        truths.append(int(m.sum()))
+    df = measure_frames(d, interval=2.0)
+    assert df["ok"].all()
+    assert df["area_px"].iloc[:2].eq(0).all()
+    for a, t in zip(df["area_px"].iloc[2:], truths[2:], strict=True):
+        assert abs(a / t - 1) < 0.01
+
+
+def test_mjpg_video_streams_like_the_images(tmp_path):
+    path = tmp_path / "exp.avi"
+    vw = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 5.0, (SHAPE[1], SHAPE[0]), isColor=False)
+    truths = []
+    radii = [0, 0, 0, 25, 35, 45, 55, 45]
+    for img, m in _frames(radii):
+        vw.write(img)
+        truths.append(int(m.sum()))
+    vw.release()
+    frames = list(iter_frames(path))
+    assert len(frames) == len(radii) and frames[0].image.shape == SHAPE
+    threaded = measure_frames(path, px_per_mm=4.0)
+    plain = measure_frames(path, px_per_mm=4.0, threaded=False)
+    pd.testing.assert_frame_equal(threaded, plain)
+    assert np.allclose(threaded["t_s"], np.arange(len(radii)) / 5.0, atol=1e-6), "time from the video clock"
+    for a, t in zip(threaded["area_px"], truths, strict=True):
+        assert (a == 0) if t == 0 else abs(a / t - 1) < 0.03
+
+
+def test_change_maps_against_previous_and_base(tmp_path):
+    centers = [(100.0, 120.0)] * 3 + [(110.0, 120.0), (125.0, 120.0)]
+    radii = [0, 0, 50, 50, 50]
+    d = tmp_path / "mv"
+    d.mkdir()
+    masks = []
+    for i, (img, m) in enumerate(_frames(radii, centers=centers, roughness=0.0)):
+        cv2.imwrite(str(d / f"m{i}.png"), img)
+        masks.append(m)
+    res = analyse_frames(d, interval=1.0, changes_dir=tmp_path / "ch", changes_every=1, direction="+x")
+    df = res.table
+    true_came = int((masks[3] & ~masks[2]).sum())
+    true_left = int((masks[2] & ~masks[3]).sum())
+    assert df.loc[3, "came_px"] == pytest.approx(true_came, rel=0.08, abs=15)
+    assert df.loc[3, "left_px"] == pytest.approx(true_left, rel=0.08, abs=15)
+    assert df.loc[2, "came_px"] == pytest.approx(masks[2].sum(), rel=0.01) and df.loc[2, "left_px"] == 0
+    assert df.loc[4, "lead_px"] - df.loc[3, "lead_px"] == pytest.approx(15.0, abs=1.0)
+    assert df["lead_mm"].isna().all(), "no mm without --px-per-mm"
+    assert len(res.overlays) == 5 and all(p.is_file() for p in res.overlays)
+    pic = cv2.imread(str(res.overlays[3]))
+    red = np.all(pic == (0, 0, 255), axis=2).sum()
+    blue = np.all(pic == (255, 0, 0), axis=2).sum()
+    assert red == df.loc[3, "came_px"] and blue == df.loc[3, "left_px"]
+    base = analyse_frames(d, interval=1.0, base_frame=2).table
+    assert base.loc[4, "came_px"] == pytest.approx((masks[4] & ~masks[2]).sum(), rel=0.08, abs=15)
+
+
+def test_clock_times_and_reference_file(tmp_path):
+    d, truths = _write_folder(tmp_path, [0, 30, 40])
+    ref_img, _ = draw_frame(SHAPE, radius=0, seed=99, **IMP)
+    cv2.imwrite(str(tmp_path / "ref.png"), ref_img)
+    clock = pd.DataFrame({"frame": [1, 2, 3], "t_s": [100.0, 100.5, 101.25], "Fx_N": 0.0})
+    df = measure_frames(d, clock=clock, reference=tmp_path / "ref.png")
+    assert list(df["t_s"]) == [100.0, 100.5, 101.25]
+    assert abs(df["area_px"].iloc[2] / truths[2] - 1) < 0.03
+    assert df.attrs["summary"]["reference"].endswith("ref.png")
+
+
+def test_bad_inputs(tmp_path):
+    with pytest.raises(InputError, match="no such file"):
+        measure_frames(tmp_path / "nope")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(InputError, match="no images"):
+        measure_frames(tmp_path / "empty")
+    d, _ = _write_folder(tmp_path, [0, 10])
+    with pytest.raises(InputError, match="--roi"):
+        measure_frames(d, roi=(0, 0, 1000, 10))
+    with pytest.raises(InputError, match="--polarity"):
+        measure_frames(d, polarity="grey")
+    with pytest.raises(InputError, match="--reference"):
+        measure_frames(d, reference=tmp_path / "missing.png")
+
+
+def test_memory_is_flat_in_the_number_of_frames(tmp_path):
+    """The run keeps no frames: peak traced memory barely grows from 10 to 40 frames."""
+    import tracemalloc
+
+    d1, d2 = tmp_path / "a", tmp_path / "b"
+    peaks = []
+    for d, n in ((d1, 10), (d2, 40)):
+        d.mkdir()
+        for i in range(n):
+            img, _ = draw_frame(SHAPE, radius=0 if i < 2 else 40, seed=i, **IMP)
+            cv2.imwrite(str(d / f"x{i:03d}.png"), img)
+        tracemalloc.start()
+        measure_frames(d, interval=1.0)
+        peaks.append(tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+    assert peaks[1] < peaks[0] * 1.3 + 200_000, f"peak memory {peaks}"
+    assert not math.isnan(peaks[0])
