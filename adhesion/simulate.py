@@ -168,8 +168,11 @@ def interaction_box(model: Model, state: SlideState, nsteps: int) -> tuple[int, 
     return i0, i1, j0, j1, (i1 > i0 and j1 > j0)
 
 
-def advance(model: Model, state: SlideState, nsteps: int, phase: Phase) -> tuple[int, int]:
-    """Run ``nsteps`` steps inside one phase (compiled); returns (steps done, bad node or -1)."""
+def advance(model: Model, state: SlideState, nsteps: int, phase: Phase, ball: bool = True) -> tuple[int, int]:
+    """Run ``nsteps`` steps inside one phase (compiled); returns (steps done, bad node or -1).
+
+    ball=False: the lattice alone (the ball is still driven but does not touch it).
+    """
     grid = model.grid
     NZ, NY, NX = grid.shape
     p = model.p.copy()
@@ -178,7 +181,7 @@ def advance(model: Model, state: SlideState, nsteps: int, phase: Phase) -> tuple
     p[K.P_VXD], p[K.P_VZD] = phase.vx, phase.vz
     ip[K.I_NSTEPS], ip[K.I_STEP0], ip[K.I_PSTEP0] = nsteps, state.step, phase.start
     i0, i1, j0, j1, on = interaction_box(model, state, nsteps)
-    ip[K.I_BI0], ip[K.I_BI1], ip[K.I_BJ0], ip[K.I_BJ1], ip[K.I_BALL] = i0, i1, j0, j1, int(on)
+    ip[K.I_BI0], ip[K.I_BI1], ip[K.I_BJ0], ip[K.I_BJ1], ip[K.I_BALL] = i0, i1, j0, j1, int(on and ball)
     fbrow = np.zeros((NY, 3))
     nzm = 1 if grid.geometry == "layer" else grid.nz
     bad = np.full(nzm * (NY - 2), -1, dtype=np.int64)
