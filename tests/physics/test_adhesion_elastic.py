@@ -17,8 +17,13 @@ def model(**kv):
     base = {"ball.radius": 2.0, "protocol.indentation": 0.0, "protocol.slide_distance": 0.0, "lattice.damping": 0.0,
             "lattice.foundation": 0.0, "lattice.thermostat": "none"}
     base.update(kv)
-    return S.build_model(schema().load(None, [f"{k}={v!r}" if isinstance(v, str) else f"{k}={v}"
-                                              for k, v in base.items()]))
+    return S.build_model(schema().load(None, [f"{k}={_toml(v)}" for k, v in base.items()]))
+
+
+def _toml(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return repr(v) if isinstance(v, str) else str(v)
 
 
 def _voigt(C):
