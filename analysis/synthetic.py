@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -34,6 +35,7 @@ __all__ = [
     "contact_history",
     "force_log",
     "synthetic_experiment",
+    "write_experiment",
 ]
 
 
@@ -106,6 +108,7 @@ def draw_frame(
     bit_depth: int = 8,
     mask: np.ndarray | None = None,
     seed: int | None = 0,
+    noise_seed: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Draw one camera frame of a contact spot; returns (image, true_mask).
 
@@ -116,7 +119,8 @@ def draw_frame(
     relative edge roughness (see :func:`spot_mask`); blur: Gaussian sigma (px) of the optics;
     noise: Gaussian sigma (grey levels, 8-bit scale); jpeg_quality: encode and decode as JPEG;
     bit_depth: 8 (uint8) or 16 (uint16, values scaled by 257); mask: draw this boolean mask instead
-    of a spot; seed: random seed of the edge roughness (fixed per spot) and of the noise.
+    of a spot; seed: random seed of the edge roughness (and of the noise unless ``noise_seed``
+    is given: keep ``seed`` fixed and vary ``noise_seed`` for a sequence of frames of one contact).
     The true contact area in pixels is ``true_mask.sum()``.
     """
     if polarity not in ("dark", "bright"):
@@ -134,7 +138,7 @@ def draw_frame(
         s = cv2.GaussianBlur(s, (0, 0), blur)
     sign = -1.0 if polarity == "dark" else 1.0
     img = background * illumination(shape, vignetting) * (1.0 + sign * contrast * s)
-    rng = np.random.default_rng(None if seed is None else seed + 7919)
+    rng = np.random.default_rng(noise_seed if noise_seed is not None else (None if seed is None else seed + 7919))
     if noise > 0:
         img += rng.normal(0.0, noise, size=shape).astype(np.float32)
     img = np.clip(np.rint(img), 0, 255).astype(np.uint8)
@@ -351,3 +355,72 @@ def synthetic_experiment(
     area = pd.DataFrame({"t_s": t, "area_mm2": A})
     truth.update(d0_mm=d0, R_mm=R, E_MPa=E, nu=nu, phases=protocol.boundaries(), depth_mm=d, phase=ph)
     return log, area, truth
+
+
+def write_experiment(
+    out_dir: str | Path,
+    shape: tuple[int, int] = (360, 480),
+    px_per_mm: float = 12.0,
+    frame_interval: float = 20.0,
+    protocol: Protocol | None = None,
+    R: float = 100.0,
+    d0: float = 0.5,
+    E: float = 1.0,
+    nu: float = 0.5,
+    w: float = 0.002,
+    tau0: float = 0.05,
+    stiction: float = 0.3,
+    jumps: float = 0.0,
+    polarity: str = "dark",
+    roughness: float = 0.04,
+    vignetting: float = 0.3,
+    noise: float = 2.0,
+    force_noise: float = 0.02,
+    ext: str = ".png",
+    seed: int = 0,
+) -> dict:
+    """Write a complete synthetic experiment folder and return its truth.
+
+    Layout (what :func:`analysis.demo_frames` reads): ``frames/frame_NNNNN<ext>`` (frame number N
+    is taken every ``frame_interval`` s, so t = N x interval), ``forces.csv`` (1 Hz: t_s, Fx_N,
+    Fy_N, Fz_N), ``calibration.json`` (px_per_mm, interval_s, radius_mm, modulus_MPa, poisson,
+    depth_mm, polarity, direction) and ``truth.json`` (tau0, stiction, reversal times and the true
+    contact area of every frame in px). The contact is drawn from the area history, slightly
+    elongated along x and shifted towards the trailing side while sliding.
+    """
+    import json
+
+    out = Path(out_dir)
+    (out / "frames").mkdir(parents=True, exist_ok=True)
+    protocol = protocol or Protocol()
+    log, area, truth = synthetic_experiment(
+        protocol, dt=1.0, R=R, d0=d0, E=E, nu=nu, w=w, tau0=tau0, stiction=stiction, jumps=jumps,
+        noise=force_noise, seed=seed,
+    )  # fmt: skip
+    log.to_csv(out / "forces.csv", index=False, float_format="%.6g")
+    t_frames = np.arange(0.0, protocol.total, frame_interval)
+    A_f = np.interp(t_frames, area["t_s"], area["area_mm2"])
+    ph_f = protocol_phases(t_frames, protocol)
+    true_px = []
+    rows, cols = shape
+    for n, (tf, a, ph) in enumerate(zip(t_frames, A_f, ph_f, strict=True)):
+        r = np.sqrt(max(a, 0.0) / np.pi) * px_per_mm
+        e = 1.06 if ph in ("slide", "return") else 1.0
+        shift = {"slide": -0.08, "return": 0.08}.get(ph, 0.0) * r
+        img, m = draw_frame(
+            shape, center=((cols - 1) / 2 + shift, (rows - 1) / 2), radius=(r * e, r / e) if r > 0 else 0.0,
+            polarity=polarity, roughness=roughness, vignetting=vignetting, noise=noise, seed=seed, noise_seed=seed * 100003 + n,
+            jpeg_quality=90 if ext.lower() in (".jpg", ".jpeg") else None,
+        )  # fmt: skip
+        cv2.imwrite(str(out / "frames" / f"frame_{n:05d}{ext}"), img)
+        true_px.append(int(m.sum()))
+    calib = {
+        "px_per_mm": px_per_mm, "interval_s": frame_interval, "radius_mm": R, "modulus_MPa": E, "poisson": nu,
+        "depth_mm": d0, "polarity": polarity, "direction": "+x",
+    }  # fmt: skip
+    (out / "calibration.json").write_text(json.dumps(calib, indent=2) + "\n")
+    t_json = {k: v for k, v in truth.items() if k not in ("depth_mm", "phase")}
+    t_json["frame_t_s"] = t_frames.tolist()
+    t_json["frame_area_px"] = true_px
+    (out / "truth.json").write_text(json.dumps(t_json, indent=2) + "\n")
+    return t_json

@@ -111,3 +111,28 @@ def test_lattice_run_directory(tmp_path):
 def test_compute_curves_needs_a_normal_force():
     with pytest.raises(InputError, match="FN_N or Fz_N"):
         compute_curves(pd.DataFrame({"t_s": [0.0], "Fx_N": [0.0]}), None)
+
+
+def test_cli_curves_outputs_and_exit_codes(tmp_path, experiment, capsys):
+    from analysis.cli import main
+
+    f, a, _ = experiment
+    out = tmp_path / "out"
+    code = main(["curves", "--forces", str(f), "--area", str(a), "--radius", "100", "--modulus", "1",
+                 "--depth", "0.5", "--out", str(out), "--quiet"])  # fmt: skip
+    assert code == 0
+    for name in ("curves.csv", "summary.json", "curves.png", "zoom.png", "run.json"):
+        assert (out / name).is_file(), name
+    assert list(pd.read_csv(out / "curves.csv").columns) == CURVES_COLUMNS
+    bad = pd.read_csv(f).rename(columns={"Fz_N": "Fz"})
+    bad.to_csv(tmp_path / "bad.csv", index=False)
+    code = main(["curves", "--forces", str(tmp_path / "bad.csv"), "--area", str(a), "--out", str(tmp_path / "o2")])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "Fz_N" in err and "columns found: t_s, Fx_N, Fy_N, Fz" in err
+    code = main(["curves", "--forces", str(f), "--out", str(tmp_path / "o3")])
+    assert code == 2, "one --area per --forces"
+    two = tmp_path / "two"
+    code = main(["curves", "--forces", str(f), "--area", str(a), "--forces", str(f), "--area", str(a),
+                 "--label", "run A", "--label", "run B", "--out", str(two), "--quiet"])  # fmt: skip
+    assert code == 0 and set(pd.read_csv(two / "curves.csv")["run"]) == {"run A", "run B"}

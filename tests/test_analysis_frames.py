@@ -189,3 +189,53 @@ def test_memory_is_flat_in_the_number_of_frames(tmp_path):
         tracemalloc.stop()
     assert peaks[1] < peaks[0] * 1.3 + 200_000, f"peak memory {peaks}"
     assert not math.isnan(peaks[0])
+
+
+def test_cli_frames_outputs(tmp_path, capsys):
+    import json
+
+    from analysis.cli import main
+
+    d, truths = _write_folder(tmp_path, [0, 0, 30, 40, 0])
+    (d / "frame_4.png").write_bytes(b"\x89PNG\r\n\x1a\n broken")
+    out = tmp_path / "out"
+    code = main(["frames", str(d), "--px-per-mm", "5", "--interval", "2", "--changes-every", "1", "--out", str(out),
+                 "--quiet"])  # fmt: skip
+    assert code == 0
+    tab = pd.read_csv(out / "area.csv")
+    assert list(tab.columns[:5]) == ["frame", "t_s", "area_px", "area_mm2", "ok"]
+    assert tab["ok"].tolist() == [True, True, True, False, True]
+    s = json.loads((out / "summary.json").read_text())
+    assert s["frames_bad"] == 1 and s["bad_frames"][0]["name"] == "frame_4.png"
+    assert (out / "area.png").is_file() and len(list((out / "changes").glob("*.png"))) == 4
+    with pytest.raises(SystemExit) as e:
+        main(["frames", str(d), "--roi", "1,2,3", "--out", str(tmp_path / "o2")])
+    assert e.value.code == 2
+    assert main(["frames", str(d), "--roi", "0,0,9999,10", "--out", str(tmp_path / "o2b")]) == 2
+    assert main(["frames", str(tmp_path / "nowhere"), "--out", str(tmp_path / "o3")]) == 2
+    empty = tmp_path / "allbad"
+    empty.mkdir()
+    (empty / "a1.png").write_bytes(b"junk")
+    assert main(["frames", str(empty), "--out", str(tmp_path / "o4")]) == 1, "no readable frame is a run failure"
+    capsys.readouterr()
+
+
+def test_demo_frames_on_a_written_experiment(tmp_path):
+    import json
+
+    from analysis import demo_frames
+    from analysis.synthetic import Protocol, write_experiment
+
+    proto = Protocol(indentation=60, hold=20, slide=300, ret=300, pull_off=60, rest=20)
+    truth = write_experiment(tmp_path / "exp", shape=(160, 200), px_per_mm=5.0, frame_interval=10.0, protocol=proto,
+                             tau0=0.04, jumps=0.05)  # fmt: skip
+    figs = demo_frames(tmp_path / "exp", tmp_path / "out", quiet=True)
+    assert [p.name for p in figs] == ["curves.png", "zoom.png", "area.png"] and all(p.is_file() for p in figs)
+    tab = pd.read_csv(tmp_path / "out" / "frames" / "area.csv")
+    true_px = np.asarray(truth["frame_area_px"])
+    big = true_px > 500
+    assert np.all(np.abs(tab["area_px"].to_numpy()[big] / true_px[big] - 1) < 0.03)
+    assert np.all(tab["area_px"].to_numpy()[true_px == 0] == 0)
+    s = json.loads((tmp_path / "out" / "curves" / "summary.json").read_text())
+    assert s["tau0_MPa"][0] == pytest.approx(0.04, rel=0.05)
+    assert abs(s["reversal_times_s"][0] - truth["reversal_times_s"][0]) <= 5

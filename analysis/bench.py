@@ -1,0 +1,94 @@
+"""``contactlab bench frames``: segmentation and end-to-end video throughput.
+
+- ``segment_fps``: frames per second of :class:`~analysis.frames.Segmenter` on 1600x1200 8-bit frames
+  already in memory (synthetic contacts of 80-320 px radius with rough edges, vignetting, noise),
+  OpenCV limited to one thread: the median over repeats.
+- ``video_fps``: frames per second of :func:`~analysis.frames.analyse_frames` end to end from an
+  MJPG AVI of the same frames (decoding in a reader thread, segmentation and change areas in the
+  main thread: two cores), overlays off, the median over repeats.
+- extra: ``decode_fps`` (reading the AVI alone), ``segment_ms_median``, sizes and repeats.
+
+``quick=True`` runs tiny sizes for the tests.
+"""
+
+from __future__ import annotations
+
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from analysis.frames import Segmenter, analyse_frames, iter_frames
+from analysis.synthetic import draw_frame
+
+
+def _frames(shape: tuple[int, int], n: int) -> tuple[np.ndarray, list[np.ndarray]]:
+    ref, _ = draw_frame(shape, radius=0, vignetting=0.3, noise=2.0, seed=1)
+    rows, cols = shape
+    rmax = 0.27 * min(rows, cols)
+    out = []
+    for i in range(n):
+        r = rmax * (0.25 + 0.75 * i / max(1, n - 1))
+        img, _ = draw_frame(
+            shape, center=(cols / 2 + 3.0 * i, rows / 2), radius=r, roughness=0.05, vignetting=0.3, noise=2.0,
+            seed=7, noise_seed=100 + i,
+        )  # fmt: skip
+        out.append(img)
+    return ref, out
+
+
+def run_bench(quick: bool = False) -> dict[str, float]:
+    """Measure the frames figures; returns segment_fps, video_fps and extras (see module docstring)."""
+    shape = (240, 320) if quick else (1200, 1600)
+    n_frames = 8 if quick else 24
+    repeats = 2 if quick else 5
+    calls = 16 if quick else 240
+    threads_before = cv2.getNumThreads()
+    result: dict[str, float] = {"width_px": float(shape[1]), "height_px": float(shape[0])}
+    try:
+        cv2.setNumThreads(1)
+        ref, frames = _frames(shape, n_frames)
+        seg = Segmenter(ref)
+        for f in frames[:3]:
+            seg(f)
+        fps = []
+        for _ in range(repeats):
+            t = time.perf_counter()
+            for k in range(calls):
+                seg(frames[k % n_frames])
+            fps.append(calls / (time.perf_counter() - t))
+        result["segment_fps"] = float(statistics.median(fps))
+        result["segment_ms_median"] = 1000.0 / result["segment_fps"]
+        with tempfile.TemporaryDirectory(prefix="contactlab-bench-") as tmp:
+            path = Path(tmp) / "bench.avi"
+            vw = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 25.0, (shape[1], shape[0]), isColor=False)
+            n_video = 3 * n_frames if not quick else n_frames
+            for i in range(n_video):
+                vw.write(ref if i < 3 else frames[i % n_frames])
+            vw.release()
+            dec = []
+            for _ in range(repeats):
+                t = time.perf_counter()
+                k = sum(1 for _ in iter_frames(path))
+                dec.append(k / (time.perf_counter() - t))
+            result["decode_fps"] = float(statistics.median(dec))
+            vfps = []
+            for _ in range(repeats):
+                t = time.perf_counter()
+                res = analyse_frames(path, px_per_mm=10.0, changes_every=0, threaded=True)
+                vfps.append(len(res.table) / (time.perf_counter() - t))
+            result["video_fps"] = float(statistics.median(vfps))
+            result["video_frames"] = float(n_video)
+        result["repeats"] = float(repeats)
+    finally:
+        cv2.setNumThreads(threads_before)
+    return result
+
+
+if __name__ == "__main__":  # pragma: no cover
+    import json
+
+    print(json.dumps(run_bench(), indent=2))

@@ -1,0 +1,285 @@
+"""The ``contactlab frames`` and ``contactlab curves`` subcommands (thin layers over the API)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+from contactlab.commands import Command, Context
+from contactlab.errors import InputError, RunFailure
+
+
+def _roi(text: str) -> tuple[int, int, int, int]:
+    try:
+        vals = tuple(int(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--roi {text!r}: must be X,Y,W,H in pixels") from None
+    if len(vals) != 4:
+        raise argparse.ArgumentTypeError(f"--roi {text!r}: must be X,Y,W,H in pixels")
+    return vals  # type: ignore[return-value]
+
+
+def _window(text: str) -> tuple[float, float]:
+    try:
+        a, b = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--zoom {text!r}: must be T0,T1 in seconds") from None
+    return a, b
+
+
+# ------------------------------------------------------------------------------------- frames
+def _frames_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("source", metavar="SOURCE", help="video file (AVI, MP4, ...), folder of images, or a quoted glob")
+    p.add_argument("--px-per-mm", type=float, default=None, help="calibration, pixels per mm (mm columns need it)")
+    p.add_argument(
+        "--reference",
+        default=None,
+        metavar="IMG",
+        help="frame without contact; default: mean of the frames before the first contact",
+    )
+    p.add_argument("--reference-frames", type=int, default=8, help="at most this many pre-contact frames (default 8)")
+    p.add_argument(
+        "--polarity",
+        choices=("auto", "bright", "dark"),
+        default="auto",
+        help="contact brighter or darker than the background (default: detected)",
+    )
+    p.add_argument(
+        "--interval",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="time between frames; with numbered files t = interval x number",
+    )
+    p.add_argument("--t0", type=float, default=0.0, metavar="SECONDS", help="time added to every frame (default 0)")
+    p.add_argument(
+        "--time-from",
+        choices=("auto", "interval", "name", "video", "clock", "index"),
+        default="auto",
+        help="frame times: interval, the number in the file name (s), the video clock, the force "
+        "log clock (--clock), or the index; auto picks the first available in that order",
+    )
+    p.add_argument(
+        "--clock",
+        default=None,
+        metavar="FORCES.csv",
+        help="a log with columns frame, t_s giving each frame number's time",
+    )
+    p.add_argument("--roi", type=_roi, default=None, metavar="X,Y,W,H", help="only look for contact inside this box")
+    p.add_argument(
+        "--base-frame",
+        type=int,
+        default=None,
+        metavar="N",
+        help="map changes against frame N instead of the previous frame",
+    )
+    p.add_argument(
+        "--direction",
+        choices=("+x", "-x", "+y", "-y"),
+        default="+x",
+        help="sliding direction in the image, for the leading/trailing edges (default +x)",
+    )
+    p.add_argument(
+        "--changes-every",
+        type=int,
+        default=10,
+        metavar="N",
+        help="write a change overlay PNG every N frames into changes/ (0 = none; default 10)",
+    )
+    p.add_argument(
+        "--min-area",
+        type=int,
+        default=30,
+        metavar="PX",
+        help="smallest contact patch and largest hole filled, px (default 30)",
+    )
+    p.add_argument("--k-sigma", type=float, default=6.0, help="contact candidates beyond k noise sigmas (default 6)")
+    p.add_argument(
+        "--min-contrast",
+        type=float,
+        default=0.04,
+        help="smallest relative intensity change counted as contact (default 0.04)",
+    )
+    p.add_argument("--open-px", type=int, default=0, help="radius of a morphological opening, px (default 0)")
+    p.add_argument("--time-unit", choices=("s", "min"), default="s", help="time axis of the figure")  # fmt: skip
+
+
+def _run_frames(ctx: Context) -> int:
+    from analysis.figures import area_figure
+    from analysis.frames import analyse_frames
+
+    a = ctx.args
+    rd = ctx.run_dir
+    with rd.stage("frames"):
+        res = analyse_frames(
+            a.source, px_per_mm=a.px_per_mm, reference=a.reference, polarity=a.polarity, interval=a.interval,
+            t0=a.t0, time_from=a.time_from, clock=a.clock, roi=a.roi, base_frame=a.base_frame,
+            direction=a.direction, reference_frames=a.reference_frames, changes_dir=rd.path / "changes",
+            changes_every=a.changes_every, min_area_px=a.min_area, k_sigma=a.k_sigma, min_contrast=a.min_contrast,
+            open_px=a.open_px, progress=not ctx.quiet,
+        )  # fmt: skip
+        res.save(rd.path)
+    rd.record(frames=res.summary["frames"], frames_bad=res.summary["frames_bad"])
+    if res.summary["frames_ok"] == 0:
+        raise RunFailure(f"frames: none of the {res.summary['frames']} frames of {a.source} could be read")
+    with rd.stage("figures"):
+        area_figure(res.table, rd.path / "area.png", time_unit=a.time_unit)
+    if not ctx.quiet:
+        s = res.summary
+        print(f"{s['frames']} frames ({s['frames_bad']} bad), contact in {s['frames_with_contact']}; "
+              f"area.csv, summary.json, {s['overlays']} overlays in {rd.path}")  # fmt: skip
+    return 0
+
+
+# ------------------------------------------------------------------------------------- curves
+def _curves_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--forces",
+        action="append",
+        default=[],
+        metavar="F.csv",
+        help="force log (t_s, Fx_N, Fy_N, Fz_N); repeat with --area for several runs overlaid",
+    )
+    p.add_argument(
+        "--area",
+        action="append",
+        default=[],
+        metavar="A.csv",
+        help="area log (t_s, area_mm2: the area.csv of `contactlab frames`), one per --forces",
+    )
+    p.add_argument(
+        "--run",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="a `contactlab slide` run directory (timeseries.csv, lattice units); repeatable",
+    )
+    p.add_argument("--label", action="append", default=[], help="legend label per run (default: file names)")
+    p.add_argument(
+        "--columns",
+        default=None,
+        metavar="KEY=COL,...",
+        help="other column names: keys t, Fx, Fy, Fz (or FN), A, d (depth, mm), frame",
+    )
+    p.add_argument(
+        "--fz-sign",
+        type=float,
+        choices=(1.0, -1.0),
+        default=1.0,
+        help="-1 when the logger reports compression as negative Fz",
+    )
+    p.add_argument("--radius", type=float, default=None, metavar="MM", help="indenter radius R")
+    p.add_argument("--modulus", type=float, default=None, metavar="MPA", help="Young's modulus E of the elastomer")
+    p.add_argument("--poisson", type=float, default=0.5, metavar="NU", help="Poisson ratio (default 0.5)")
+    p.add_argument(
+        "--depth",
+        action="append",
+        type=float,
+        default=[],
+        metavar="MM",
+        help="indentation depth d0; one value, or one per run",
+    )
+    p.add_argument("--zoom", type=_window, default=None, metavar="T0,T1", help="window of the Fig. 3 zoom, s")
+    p.add_argument(
+        "--changes",
+        default=None,
+        metavar="DIR",
+        help="a `frames` output directory: its change overlays become the zoom's snapshots",
+    )
+    p.add_argument("--time-unit", choices=("s", "min"), default="s", help="time axis of the figures")  # fmt: skip
+
+
+def snapshots_from_changes(frames_dir: str | Path, window: tuple[float, float], n: int = 6) -> list[tuple[float, Path]]:
+    """Up to n change overlays of a ``frames`` output directory inside window, evenly picked."""
+    import pandas as pd
+
+    d = Path(frames_dir)
+    area = d / "area.csv"
+    if not area.is_file():
+        raise InputError(f"--changes {d}: no area.csv (is it a `contactlab frames` output directory?)")
+    tab = pd.read_csv(area)
+    items = []
+    for r in tab.itertuples():
+        p = d / "changes" / f"change_{int(r.frame):06d}.png"
+        if window[0] <= r.t_s <= window[1] and p.is_file():
+            items.append((float(r.t_s), p))
+    if len(items) > n:
+        idx = [round(i * (len(items) - 1) / (n - 1)) for i in range(n)]
+        items = [items[i] for i in idx]
+    return items
+
+
+def _run_curves(ctx: Context) -> int:
+    from analysis.curves import analyse_curves, parse_columns
+    from analysis.figures import default_zoom, figure2, figure3
+
+    a = ctx.args
+    rd = ctx.run_dir
+    if not a.forces and not a.run:
+        raise InputError("curves: give --forces F.csv --area A.csv, or --run DIR")
+    if len(a.area) != len(a.forces):
+        raise InputError(f"curves: {len(a.forces)} --forces but {len(a.area)} --area; give one --area per --forces")
+    n_runs = len(a.forces) + len(a.run)
+    if len(a.depth) not in (0, 1, n_runs):
+        raise InputError(f"--depth: give one value or one per run ({n_runs}), not {len(a.depth)}")
+    depths = a.depth * n_runs if len(a.depth) == 1 else (a.depth or [None] * n_runs)
+    cols = parse_columns(a.columns)
+    results = []
+    with rd.stage("curves"):
+        for k, (f, ar) in enumerate(zip(a.forces, a.area, strict=True)):
+            results.append(analyse_curves(f, ar, columns=cols, radius=a.radius, modulus=a.modulus,
+                                          poisson=a.poisson, depth=depths[k], fz_sign=a.fz_sign))  # fmt: skip
+        for j, run in enumerate(a.run):
+            results.append(analyse_curves(run=run, radius=a.radius, modulus=a.modulus, poisson=a.poisson,
+                                          depth=depths[len(a.forces) + j]))  # fmt: skip
+    for k, lab in enumerate(a.label[: len(results)]):
+        results[k].label = lab
+    import pandas as pd
+
+    if len(results) == 1:
+        curves, summary = results[0].curves, dict(results[0].summary)
+    else:
+        curves = pd.concat([r.curves.assign(run=r.label or str(i)) for i, r in enumerate(results)], ignore_index=True)
+        summary = dict(results[0].summary)
+        summary["runs"] = [{"label": r.label, **r.summary} for r in results]
+    rd.write_csv("curves.csv", curves)
+    rd.write_json("summary.json", summary)
+    lattice = all("lattice" in r.summary.get("units", "") for r in results)
+    with rd.stage("figures"):
+        figure2([(r.label, r.curves, r.summary) for r in results], rd.path / "curves.png", time_unit=a.time_unit,
+                lattice_units=lattice)  # fmt: skip
+        first = results[0]
+        window = a.zoom or default_zoom(first.curves, first.summary)
+        snaps = snapshots_from_changes(a.changes, window) if a.changes else []
+        figure3(first.curves, rd.path / "zoom.png", window=window, snapshots=snaps, summary=first.summary,
+                time_unit=a.time_unit)  # fmt: skip
+    if not ctx.quiet:
+        s = results[0].summary
+        tau = ", ".join(f"{p['phase']} {p['tau0_MPa']:.4g}" for p in s["phases"]) or "no sliding phase"
+        mu = s.get("mu_eq11", math.nan)
+        print(f"tau0: {tau}; stiction {s['stiction_peak_N']:.4g} at t = {s['stiction_time_s']:.4g} s; "
+              f"reversals {s['reversal_times_s']}; mu(eq. 11) = {mu:.4g}; outputs in {rd.path}")  # fmt: skip
+    return 0
+
+
+COMMANDS = [
+    Command(
+        name="frames",
+        help="contact area from a video, a folder of images or a glob",
+        run=_run_frames,
+        add_arguments=_frames_args,
+        description="Contact area per frame (flat-field, robust threshold, clean-up), change maps (red: came "
+        "into contact, blue: left) and their areas. Writes area.csv, summary.json, changes/*.png, area.png. "
+        "Unreadable frames get ok = False and NaN area; the run goes on.",
+    ),
+    Command(
+        name="curves",
+        help="p, tau, mu curves and their landmarks from forces and area (or a lattice run)",
+        run=_run_curves,
+        add_arguments=_curves_args,
+        description="Merges forces and area on time, computes p = FN/A, tau = Fx/A, mu = |Fx|/FN, finds the "
+        "phases, tau0 per sliding phase, the stiction spike, stick-slip, reversals, A against Hertz and mu "
+        "from eq. (11). Writes curves.csv, summary.json, curves.png (Fig. 2 panels), zoom.png (Fig. 3).",
+    ),
+]
