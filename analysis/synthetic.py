@@ -403,13 +403,14 @@ def write_experiment(
     ph_f = protocol_phases(t_frames, protocol)
     true_px = []
     rows, cols = shape
-    for n, (tf, a, ph) in enumerate(zip(t_frames, A_f, ph_f, strict=True)):
+    for n, (a, ph) in enumerate(zip(A_f, ph_f, strict=True)):
         r = np.sqrt(max(a, 0.0) / np.pi) * px_per_mm
         e = 1.06 if ph in ("slide", "return") else 1.0
         shift = {"slide": -0.08, "return": 0.08}.get(ph, 0.0) * r
         img, m = draw_frame(
             shape, center=((cols - 1) / 2 + shift, (rows - 1) / 2), radius=(r * e, r / e) if r > 0 else 0.0,
-            polarity=polarity, roughness=roughness, vignetting=vignetting, noise=noise, seed=seed, noise_seed=seed * 100003 + n,
+            polarity=polarity, roughness=roughness, vignetting=vignetting, noise=noise, seed=seed,
+            noise_seed=seed * 100003 + n,
             jpeg_quality=90 if ext.lower() in (".jpg", ".jpeg") else None,
         )  # fmt: skip
         cv2.imwrite(str(out / "frames" / f"frame_{n:05d}{ext}"), img)
