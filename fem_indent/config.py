@@ -1,0 +1,251 @@
+"""The ``indent`` configuration: every key of CONTRACT.md with unit, range and doc, plus cross-key checks.
+
+Defaults are the FE seed's case study (El-Shafei, sections V): half model 500 mm x 500 mm, flat
+indenter 2a = 400 mm, hard elastic layer h = 10 mm (h/H = 0.02) with Cl = 3 (C_inf + C1), a
+Wiechert substrate with one Maxwell arm, F = 10.5 kN/mm, mu = 0.3, eps = 0.75 mm, t = 0..60 s.
+
+Coordinates: x from the symmetry plane (x = 0) to ``half_width``; y = 0 at the top surface,
+y = -depth at the fixed bottom. In ``axisymmetric`` mode x is the radius r.
+"""
+
+from __future__ import annotations
+
+from contactlab.config import Config, Key, Schema
+from contactlab.errors import InputError
+
+_PRONY_FIELDS = (
+    Key("", "C", "float", 528.0, "Maxwell arm modulus", "MPa", low=0.0, low_open=True),
+    Key("", "tau", "float", 5.278, "Maxwell arm relaxation time", "s", low=0.0, low_open=True),
+)
+
+KEYS: tuple[Key, ...] = (
+    # geometry
+    Key(
+        "geometry",
+        "mode",
+        "str",
+        "plane-strain",
+        "kinematics of the 2D model",
+        choices=("plane-strain", "axisymmetric"),
+    ),
+    Key(
+        "geometry",
+        "half_width",
+        "float",
+        500.0,
+        "half width of the model (x from the symmetry plane)",
+        "mm",
+        low=0.0,
+        low_open=True,
+    ),
+    Key(
+        "geometry",
+        "depth",
+        "float",
+        500.0,
+        "depth H of the solid; the bottom is fully fixed",
+        "mm",
+        low=0.0,
+        low_open=True,
+    ),
+    Key(
+        "geometry",
+        "indenter",
+        "str",
+        "flat",
+        "rigid indenter profile (sphere: axisymmetric; cylinder: plane strain)",
+        choices=("flat", "sphere", "cylinder"),
+    ),
+    Key(
+        "geometry",
+        "indenter_half_width",
+        "float",
+        200.0,
+        "half width a of the flat indenter",
+        "mm",
+        low=0.0,
+        low_open=True,
+    ),
+    Key("geometry", "indenter_radius", "float", 0.0, "radius of the sphere / cylinder indenter", "mm", low=0.0),
+    Key(
+        "geometry",
+        "layer_thickness",
+        "float",
+        10.0,
+        "thickness h of the elastic top layer; 0 = no layer",
+        "mm",
+        low=0.0,
+    ),
+    Key(
+        "geometry", "right_boundary", "str", "free", "condition on the side x = half_width", choices=("free", "roller")
+    ),
+    # mesh
+    Key(
+        "mesh",
+        "refinement",
+        "float",
+        1.0,
+        "mesh density factor: 1 = about the seed's 1800 Q4 elements, 2 = twice as many per direction",
+        low=0.25,
+        high=16.0,
+    ),
+    # layer
+    Key(
+        "layer",
+        "E",
+        "float",
+        7212.0,
+        "Young's modulus of the elastic layer (3 x (C_inf + sum C_m))",
+        "MPa",
+        low=0.0,
+        low_open=True,
+    ),
+    Key("layer", "nu", "float", 0.3, "Poisson's ratio of the layer", low=-1.0, high=0.5, low_open=True, high_open=True),
+    # substrate
+    Key(
+        "substrate",
+        "C_inf",
+        "float",
+        1876.0,
+        "equilibrium (long-time) modulus of the Wiechert substrate",
+        "MPa",
+        low=0.0,
+        low_open=True,
+    ),
+    Key(
+        "substrate",
+        "nu",
+        "float",
+        0.33,
+        "Poisson's ratio of the substrate (the same for all times)",
+        low=-1.0,
+        high=0.5,
+        low_open=True,
+        high_open=True,
+    ),
+    Key(
+        "substrate",
+        "prony",
+        "records",
+        ({"C": 528.0, "tau": 5.278},),
+        "Maxwell arms of the Wiechert model (modulus C, relaxation time tau); [] = elastic",
+        fields=_PRONY_FIELDS,
+    ),
+    # contact
+    Key("contact", "mu", "float", 0.3, "coefficient of friction; 0 = frictionless", low=0.0),
+    Key(
+        "contact",
+        "eps",
+        "float",
+        0.75,
+        "micro-slip parameter of the local-nonlinear law; 0 = classical Coulomb",
+        "mm",
+        low=0.0,
+    ),
+    # load
+    Key(
+        "load",
+        "force",
+        "float",
+        10500.0,
+        "force on the whole indenter (N/mm in plane strain, N axisymmetric)",
+        "N/mm or N",
+        low=0.0,
+        low_open=True,
+    ),
+    Key(
+        "load",
+        "history",
+        "str",
+        "step",
+        "load history: applied at t = 0, or ramped over ramp_time",
+        choices=("step", "ramp"),
+    ),
+    Key(
+        "load",
+        "ramp_time",
+        "float",
+        1.0,
+        "duration of the linear load ramp (history = ramp)",
+        "s",
+        low=0.0,
+        low_open=True,
+    ),
+    # time
+    Key("time", "end", "float", 60.0, "end time of the run", "s", low=0.0),
+    Key("time", "dt", "float", 0.5, "time step", "s", low=0.0, low_open=True),
+    Key(
+        "time",
+        "output_times",
+        "floats",
+        (0.0, 60.0),
+        "times at which surface/fields are written, in [0, end]",
+        "s",
+        low=0.0,
+    ),
+    # solver
+    Key(
+        "solver",
+        "max_events",
+        "int",
+        2000,
+        "most contact events (contact, separation, stick/slip changes) allowed in one time step",
+        low=1,
+    ),
+)
+
+
+def _check_geometry(cfg: Config) -> None:
+    g = cfg.geometry
+    if g.layer_thickness >= g.depth:
+        raise InputError(
+            f"geometry.layer_thickness = {g.layer_thickness:g}: must be in [0, geometry.depth) = [0, {g.depth:g}) mm"
+        )
+    if g.indenter == "flat" and g.indenter_half_width >= g.half_width:
+        raise InputError(
+            f"geometry.indenter_half_width = {g.indenter_half_width:g}: must be in (0, geometry.half_width) "
+            f"= (0, {g.half_width:g}) mm"
+        )
+    if g.indenter in ("sphere", "cylinder") and g.indenter_radius <= 0.0:
+        raise InputError(
+            f"geometry.indenter_radius = {g.indenter_radius:g}: must be > 0 mm for indenter = {g.indenter!r}"
+        )
+    if g.indenter == "sphere" and g.mode != "axisymmetric":
+        raise InputError('geometry.indenter = "sphere": needs geometry.mode = "axisymmetric" (use "cylinder")')
+    if g.indenter == "cylinder" and g.mode != "plane-strain":
+        raise InputError('geometry.indenter = "cylinder": needs geometry.mode = "plane-strain" (use "sphere")')
+
+
+def _check_time(cfg: Config) -> None:
+    t = cfg.time
+    for v in t.output_times:
+        if v < 0.0 or v > t.end:
+            raise InputError(f"time.output_times contains {v:g}: each must be in [0, time.end] = [0, {t.end:g}] s")
+    if len(t.output_times) == 0:
+        raise InputError("time.output_times = []: give at least one time in [0, time.end]")
+
+
+SCHEMA = Schema(
+    name="indent",
+    keys=KEYS,
+    checks=(_check_geometry, _check_time),
+    title="FE frictional indentation of an elastically layered viscoelastic solid (defaults: the FE seed's case)",
+)
+
+#: A validated ``indent`` configuration (``contactlab.config.Config`` over :data:`SCHEMA`).
+IndentConfig = Config
+
+
+def schema() -> Schema:
+    """The ``indent`` schema (what ``contactlab indent`` and ``contactlab config indent`` use)."""
+    return SCHEMA
+
+
+def default_config() -> Config:
+    """The seed's case study as a validated configuration."""
+    return SCHEMA.defaults()
+
+
+def load_config(path: str | None = None, overrides: tuple[str, ...] | list[str] = ()) -> Config:
+    """Defaults, then the TOML file, then ``section.key=value`` overrides; InputError on bad input."""
+    return SCHEMA.load(path, overrides)
