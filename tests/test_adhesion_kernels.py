@@ -1,0 +1,209 @@
+"""Each numba kernel of adhesion.kernels against a plain NumPy twin."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from adhesion import kernels as K
+from adhesion import lattice as L
+from adhesion import simulate as S
+from adhesion.ball import pair_force
+from adhesion.config import schema
+
+
+def _toml(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return repr(v) if isinstance(v, str) else str(v)
+
+
+def model(**kv):
+    base = {"ball.radius": 2.0, "protocol.indentation": 0.0, "protocol.slide_distance": 0.0, "lattice.nx": 9,
+            "lattice.ny": 8}
+    base.update(kv)
+    return S.build_model(schema().load(None, [f"{k}={_toml(v)}" for k, v in base.items()]))
+
+
+# ----------------------------------------------------------------------------- NumPy twins
+def np_forces(u, kind, geometry, springs, k1, k2, kf):
+    """Spring + foundation forces by shifted copies of the padded arrays (no loops over nodes)."""
+    shape = kind.shape
+    u = u.reshape(3, *shape)
+    w = (kind > 0).astype(float)
+    f = np.zeros_like(u)
+    rest, nearest = L.stencil(geometry)
+    if geometry == "layer":
+        core = (slice(None), slice(None), slice(1, -1), slice(1, -1))
+    else:
+        core = (slice(None), slice(1, -1), slice(1, -1), slice(1, -1))
+    uc = u[core]
+    for e, near in zip(rest.astype(int), nearest, strict=True):
+        di, dj, dk = e
+        if geometry == "layer":
+            sl = (slice(None), slice(None), slice(1 + dj, shape[1] - 1 + dj), slice(1 + di, shape[2] - 1 + di))
+        else:
+            sl = (slice(None), slice(1 + dk, shape[0] - 1 + dk), slice(1 + dj, shape[1] - 1 + dj),
+                  slice(1 + di, shape[2] - 1 + di))
+        un = u[sl]
+        wn = w[sl[1:]]
+        k = (k1 if near else k2) * wn
+        if springs == "central":
+            d = np.array(e, float).reshape(3, 1, 1, 1) + (un - uc)
+            r = np.sqrt((d**2).sum(axis=0))
+            f[core] += k * (r - np.linalg.norm(e)) / r * d
+        else:
+            f[core] += k * (un - uc)
+    if geometry == "layer":
+        f[core] -= kf * uc
+    return f.reshape(3, -1)
+
+
+def np_mix(z):
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return z ^ (z >> np.uint64(31))
+
+
+def np_gauss(seed, counter):
+    with np.errstate(over="ignore"):
+        c = np.asarray(counter, dtype=np.uint64)
+        base = np_mix(np.uint64(seed) * np.uint64(0x9E3779B97F4A7C15) + c * np.uint64(2))
+        h1 = np_mix(base ^ np.uint64(0x632BE59BD9B4E019))
+        h2 = np_mix(base + np.uint64(0x9E3779B97F4A7C15))
+    u1 = ((h1 >> np.uint64(11)).astype(float) + 1.0) / 2.0**53
+    u2 = (h2 >> np.uint64(11)).astype(float) / 2.0**53
+    return np.sqrt(-2 * np.log(u1)) * np.cos(2 * np.pi * u2)
+
+
+def np_step(m, u, v, step, seed):
+    """One BAOAB step (one force evaluation form) of the lattice alone."""
+    p = m.p
+    kind = m.kind
+    f = np_forces(u, kind, m.grid.geometry, m.cfg.lattice.springs, p[K.P_K1], p[K.P_K2], p[K.P_KF])
+    mob = kind.ravel() >= 2
+    mob &= kind.ravel() != 4
+    dt = p[K.P_DT]
+    a = v + dt / p[K.P_MASS] * f
+    n = np.arange(u.shape[1])
+    cnt = (step * u.shape[1] + n) * 3
+    xi = np.stack([np_gauss(seed, cnt + c) for c in range(3)])
+    therm = kind.ravel() == 3
+    b = np.where(therm, p[K.P_C1] * a + p[K.P_C2] * xi, p[K.P_C1I] * a)
+    un = u + 0.5 * dt * (a + b)
+    return np.where(mob, un, u), np.where(mob, b, v)
+
+
+# ----------------------------------------------------------------------------- tests
+@pytest.mark.parametrize("geometry", ["layer", "block"])
+@pytest.mark.parametrize("springs", ["componentwise", "central"])
+@pytest.mark.parametrize("sides", ["open", "fixed", "periodic"])
+def test_forces_kernel_matches_numpy(geometry, springs, sides):
+    m = model(**{"lattice.geometry": geometry, "lattice.springs": springs, "lattice.sides": sides, "lattice.nz": 4})
+    rng = np.random.default_rng(0)
+    u = 0.1 * rng.standard_normal((3, m.grid.size))
+    u[:, m.kind.ravel() <= 1] = 0.0
+    NZ, NY, NX = m.grid.shape
+    if sides == "periodic":
+        K._periodic_halo(u[0], u[1], u[2], NX, NY, NZ)
+    f = L.flat_forces(m.grid, u, m.kind, springs, 1.0, 0.5, m.p[K.P_KF])
+    g = np_forces(u, m.kind, geometry, springs, 1.0, 0.5, m.p[K.P_KF])
+    mob = m.kind.ravel() >= 2
+    mob &= m.kind.ravel() != 4
+    assert np.abs(f[:, mob] - g[:, mob]).max() < 1e-13
+
+
+def test_gauss_matches_numpy_twin_and_is_standard_normal():
+    from numba import njit
+
+    @njit
+    def many(seed, n):
+        out = np.empty(n)
+        for i in range(n):
+            out[i] = K.gauss(seed, i)
+        return out
+
+    x = many(7, 200000)
+    assert np.abs(x - np_gauss(7, np.arange(200000))).max() < 1e-12  # the same hash; libm may differ in the last bit
+    assert abs(x.mean()) < 0.01 and abs(x.var() - 1) < 0.01
+
+
+@pytest.mark.parametrize("springs", ["componentwise", "central"])
+def test_one_langevin_step_matches_numpy(springs):
+    m = model(**{"lattice.springs": springs, "lattice.temperature": 0.3, "lattice.thermostat": "boundary",
+                 "lattice.sides": "fixed", "lattice.damp_interior": False})
+    st = S.initial_state(m)
+    rng = np.random.default_rng(1)
+    mob = m.kind.ravel() >= 2
+    st.U[st.cur][:, mob] = 0.1 * rng.standard_normal((3, mob.sum()))
+    st.V[st.cur][:, mob] = 0.1 * rng.standard_normal((3, mob.sum()))
+    st.step = 17
+    u0, v0 = st.U[st.cur].copy(), st.V[st.cur].copy()
+    S.advance(m, st, 1, m.phases[0], ball=False)
+    u1, v1 = np_step(m, u0, v0, 17, m.cfg.run.seed)
+    assert np.abs(st.U[st.cur] - u1).max() < 1e-14
+    assert np.abs(st.V[st.cur] - v1).max() < 1e-14
+
+
+def test_potential_energy_matches_numpy():
+    m = model(**{"lattice.springs": "central", "lattice.sides": "fixed"})
+    rng = np.random.default_rng(2)
+    u = 0.05 * rng.standard_normal((3, m.grid.size))
+    u[:, m.kind.ravel() <= 1] = 0.0
+    e = L.flat_energy(m.grid, u, m.kind, "central", 1.0, 0.5, 0.05)
+    # twin: sum over directed bonds, half each (fixed neighbours fully), plus foundation
+    shape = m.kind.shape
+    uu = u.reshape(3, *shape)
+    rest, nearest = L.stencil("layer")
+    tot = 0.5 * 0.05 * (uu[:, 0, 1:-1, 1:-1] ** 2).sum()
+    for e_, near in zip(rest.astype(int), nearest, strict=True):
+        di, dj, _ = e_
+        un = uu[:, 0, 1 + dj : shape[1] - 1 + dj, 1 + di : shape[2] - 1 + di]
+        kn = m.kind[0, 1 + dj : shape[1] - 1 + dj, 1 + di : shape[2] - 1 + di]
+        d = np.array(e_, float).reshape(3, 1, 1) + un - uu[:, 0, 1:-1, 1:-1]
+        ext = np.sqrt((d**2).sum(axis=0)) - np.linalg.norm(e_)
+        wgt = np.where(kn == 1, 1.0, np.where(kn == 0, 0.0, 0.5))
+        tot += (wgt * 0.5 * (1.0 if near else 0.5) * ext**2).sum()
+    assert abs(e - tot) < 1e-13 * max(1, abs(tot))
+
+
+def test_ball_node_force_matches_pair_force():
+    from numba import njit
+
+    @njit
+    def f(h, R):
+        return K.ball_node_force(0.0, 0.0, -(R + h), R, 1.0, 0.1, 0.5, 0.3, 10.0)
+
+    for h in np.linspace(-0.2, 2.0, 23):
+        fx, fy, fz = f(h, 80.0)
+        ref = pair_force(h, 1.0, 0.1, 0.5, 0.3)
+        assert fx == 0 and fy == 0
+        assert math.isclose(-fz, ref, rel_tol=1e-12, abs_tol=1e-15), (h, fz, ref)
+
+
+def test_surface_max_and_contact_kernels_match_numpy():
+    m = model(**{"lattice.nx": 30, "lattice.ny": 30, "ball.radius": 5.0})
+    NZ, NY, NX = m.grid.shape
+    rng = np.random.default_rng(4)
+    u = 0.2 * rng.standard_normal((3, m.grid.size))
+    assert K.surface_max_uz(u[2], NX, NY, 0) == u[2].reshape(NY, NX)[1:-1, 1:-1].max()
+    glue = np.zeros(NY * NX, dtype=np.int8)
+    glue[5 * NX + 7] = 1
+    X, Y, Z = 14.5, 14.5, 5.1
+    fmap = np.zeros((3, NY * NX))
+    nc, ng = K.ball_contact(u[0], u[1], u[2], glue, NX, NY, 0, X, Y, Z, 5.0, 1.0, 0.1, 0.5, 0.3, 3.0, 0.5, 1, NX - 1,
+                            1, NY - 1, fmap)
+    x, y, z = (a.ravel() for a in m.grid.rest_positions())
+    rx, ry, rz = x + u[0] - X, y + u[1] - Y, z + u[2] - Z
+    h = np.sqrt(rx**2 + ry**2 + rz**2) - 5.0
+    inner = np.zeros((NY, NX), bool)
+    inner[1:-1, 1:-1] = True
+    inner = inner.ravel()
+    assert ng == 1
+    assert nc == int(((h < 0.5) & inner & (glue == 0)).sum()) + 1
+    fr = np.where(h <= 3.0, pair_force(h, 1.0, 0.1, 0.5, 0.3), 0.0)
+    ref_z = -fr * rz / (h + 5.0)
+    sel = inner & (glue == 0)
+    assert np.abs(fmap[2][sel] - ref_z[sel]).max() < 1e-12
