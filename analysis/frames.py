@@ -297,7 +297,7 @@ class Segmenter:
     open_px: int = 0
     downsample: int = 4
     direction: str = "+x"
-    _ref_f: np.ndarray = field(init=False, repr=False)
+    _ref_sub: np.ndarray = field(init=False, repr=False)
     _ref_low: np.ndarray = field(init=False, repr=False)
     _inv_low: np.ndarray = field(init=False, repr=False)
     _roi: tuple[int, int, int, int] = field(init=False, repr=False)
@@ -319,7 +319,7 @@ class Segmenter:
                 raise InputError(f"--roi {x},{y},{w},{h}: must lie inside the {cols}x{rows} frame (x,y,w,h)")
             self._roi = (x, y, w, h)
         x, y, w, h = self._roi
-        self._ref_f = np.maximum(ref[y : y + h, x : x + w].astype(np.float32), 0.5)
+        self._ref_sub = np.ascontiguousarray(ref[y : y + h, x : x + w])
         self._ref_low = np.maximum(self._low(ref[y : y + h, x : x + w]), 0.5)
         self._inv_low = (1.0 / self._ref_low).astype(np.float32)
         r = int(self.open_px)
@@ -334,7 +334,8 @@ class Segmenter:
         h, w = img.shape
         if f <= 1:
             return img.astype(np.float32)
-        return cv2.resize(img, (max(1, w // f), max(1, h // f)), interpolation=cv2.INTER_AREA).astype(np.float32)
+        # bilinear at 1/f: each low-res pixel averages the 2x2 block at the centre of its f x f block
+        return cv2.resize(img, (max(1, w // f), max(1, h // f)), interpolation=cv2.INTER_LINEAR).astype(np.float32)
 
     def check(self, frame: np.ndarray) -> np.ndarray:
         """The frame as a grey image at the reference's bit depth; ValueError if its size differs."""
@@ -365,88 +366,104 @@ class Segmenter:
         noise = 1.4826 * float(np.median(np.abs(sample - bg))) + 1e-6
         gap = max(self.k_sigma * noise, self.min_contrast * bg)
         seg = Segmentation(background=bg, noise=noise)
-        min_low = max(1, int(self.min_area_px / (f * f) * 0.5))
+        min_low = max(1.0, self.min_area_px / (f * f) * 0.5)
+        dark = cv2.compare(ratio, bg - gap, cv2.CMP_LT) if pol in ("auto", "dark") else None
+        bright = cv2.compare(ratio, bg + gap, cv2.CMP_GT) if pol in ("auto", "bright") else None
         if pol == "auto":
-            n_dark = int(np.count_nonzero(ratio < bg - gap))
-            n_bright = int(np.count_nonzero(ratio > bg + gap))
+            n_dark, n_bright = cv2.countNonZero(dark), cv2.countNonZero(bright)
             if max(n_dark, n_bright) < min_low:
                 return seg
             pol = "dark" if n_dark >= n_bright else "bright"
         seg.polarity = pol
-        cand = (ratio < bg - gap) if pol == "dark" else (ratio > bg + gap)
-        cand = cand.view(np.uint8)
-        n, lab, stats, _ = cv2.connectedComponentsWithStats(cand, connectivity=8)
-        keep = [i for i in range(1, n) if stats[i, cv2.CC_STAT_AREA] >= min_low]
-        if not keep:
+        cand = dark if pol == "dark" else bright
+        contours, _ = cv2.findContours(cand, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+        boxes = [cv2.boundingRect(c) for c in contours if _pixel_area(c) >= min_low]
+        if not boxes:
             return seg
+        lx0 = min(b[0] for b in boxes)
+        ly0 = min(b[1] for b in boxes)
+        lx1 = max(b[0] + b[2] for b in boxes)
+        ly1 = max(b[1] + b[3] for b in boxes)
         # contact level from the candidate's core (one low-res pixel in from its edge)
-        core = cv2.erode(cand, np.ones((3, 3), np.uint8))
-        if np.count_nonzero(core) >= 3:
-            level = float(np.median(ratio[core.astype(bool)]))
+        cw = cand[ly0:ly1, lx0:lx1]
+        rw = ratio[ly0:ly1, lx0:lx1]
+        core = cv2.erode(cw, np.ones((3, 3), np.uint8), borderType=cv2.BORDER_CONSTANT, borderValue=0)
+        vals = rw[core > 0]
+        if vals.size >= 3:
+            level = float(np.median(vals[:: max(1, vals.size // 4000)]))
         else:  # a spot only a few low-res pixels wide: its most extreme pixel
-            vals = ratio[cand.astype(bool)]
+            vals = rw[cw > 0]
             level = float(vals.min() if pol == "dark" else vals.max())
         thr = 0.5 * (bg + level)
         seg.level, seg.threshold = level, thr
-        # full-resolution window: the union of the kept components' boxes plus a margin
-        lx0 = min(stats[i, cv2.CC_STAT_LEFT] for i in keep)
-        ly0 = min(stats[i, cv2.CC_STAT_TOP] for i in keep)
-        lx1 = max(stats[i, cv2.CC_STAT_LEFT] + stats[i, cv2.CC_STAT_WIDTH] for i in keep)
-        ly1 = max(stats[i, cv2.CC_STAT_TOP] + stats[i, cv2.CC_STAT_HEIGHT] for i in keep)
+        # full-resolution window: the union of the kept candidates' boxes plus a margin; the ratio
+        # test img < thr * ref is done in integers: img < ceil(thr * ref) (dark), img > floor(thr * ref) (bright)
         m = 2 * f + 4
         wx0, wy0 = max(0, lx0 * f - m), max(0, ly0 * f - m)
         wx1, wy1 = min(w, lx1 * f + m), min(h, ly1 * f + m)
-        win = sub[wy0:wy1, wx0:wx1].astype(np.float32)
-        refw = self._ref_f[wy0:wy1, wx0:wx1] * np.float32(thr)
-        mask = cv2.compare(win, refw, cv2.CMP_LT if pol == "dark" else cv2.CMP_GT)
+        win = sub[wy0:wy1, wx0:wx1]
+        refw = self._ref_sub[wy0:wy1, wx0:wx1]
+        if pol == "dark":
+            limit = cv2.addWeighted(refw, thr, refw, 0.0, 0.5 - 1e-4)
+            mask = cv2.compare(win, limit, cv2.CMP_LT)
+        else:
+            limit = cv2.addWeighted(refw, thr, refw, 0.0, -0.5 + 1e-4)
+            mask = cv2.compare(win, limit, cv2.CMP_GT)
         mask = self._clean(mask)
-        area = int(cv2.countNonZero(mask))
+        cols = cv2.reduce(mask, 0, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel()
+        area = int(cols.sum())
         if area == 0:
             return seg
-        # trim to the contact's own bounding box
-        bx, by, bw, bh = cv2.boundingRect(mask)
-        mask = mask[by : by + bh, bx : bx + bw]
-        ox, oy = x + wx0 + bx, y + wy0 + by
+        rows = cv2.reduce(mask, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel()
+        nzc, nzr = np.flatnonzero(cols), np.flatnonzero(rows)
+        bx, bx1, by, by1 = int(nzc[0]), int(nzc[-1]) + 1, int(nzr[0]), int(nzr[-1]) + 1
+        ox, oy = x + wx0, y + wy0
         seg.area_px = area
-        seg.bbox = (ox, oy, ox + bw, oy + bh)
-        seg.mask = (mask > 0).view(np.uint8)
-        mom = cv2.moments(seg.mask, binaryImage=True)
-        seg.centroid_x_px = ox + mom["m10"] / mom["m00"]
-        seg.centroid_y_px = oy + mom["m01"] / mom["m00"]
+        seg.bbox = (ox + bx, oy + by, ox + bx1, oy + by1)
+        seg.mask = mask[by:by1, bx:bx1]
+        seg.centroid_x_px = ox + float(np.dot(cols, np.arange(cols.size))) / area
+        seg.centroid_y_px = oy + float(np.dot(rows, np.arange(rows.size))) / area
         axis, sign = _DIRECTIONS[self.direction]
-        if axis == 0:
-            lo, hi = float(ox), float(ox + bw - 1)
-        else:
-            lo, hi = float(oy), float(oy + bh - 1)
+        x0b, y0b, x1b, y1b = seg.bbox
+        lo, hi = (float(x0b), float(x1b - 1)) if axis == 0 else (float(y0b), float(y1b - 1))
         seg.lead_px, seg.trail_px = (hi, lo) if sign > 0 else (lo, hi)
         return seg
 
     def _clean(self, mask: np.ndarray) -> np.ndarray:
-        """Opening, small components dropped, small holes filled; uint8 0/255 in, 0/1 out."""
+        """Optional opening, components under min_area_px dropped, holes under it filled; 0/255 in, 0/1 out.
+
+        Components and holes come from one cv2.findContours pass (two-level hierarchy); their pixel
+        counts are estimated from the contour (area + half the perimeter + 1) to decide, and the
+        change is drawn with cv2.drawContours, so the common case (nothing to clean) costs little.
+        """
         if self._kernel is not None:
             mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, self._kernel)
-        n, lab, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
-        if n <= 1:
-            return np.zeros_like(mask)
-        areas = stats[:, cv2.CC_STAT_AREA].copy()
-        areas[0] = 0
-        good = areas >= self.min_area_px
-        if not good[1:].any():
-            return np.zeros_like(mask)
-        lut = good.astype(np.uint8)
-        out = lut[lab]
-        # holes: background components not touching the window border
-        inv = (1 - out).astype(np.uint8)
-        nh, labh, stath, _ = cv2.connectedComponentsWithStats(inv, connectivity=4)
-        if nh > 2:
-            H, W = out.shape
-            l, t = stath[:, cv2.CC_STAT_LEFT], stath[:, cv2.CC_STAT_TOP]
-            r, b = l + stath[:, cv2.CC_STAT_WIDTH], t + stath[:, cv2.CC_STAT_HEIGHT]
-            inner = (l > 0) & (t > 0) & (r < W) & (b < H) & (stath[:, cv2.CC_STAT_AREA] < self.min_area_px)
-            inner[0] = inner[0] and False
-            if inner.any():
-                out = out | inner.astype(np.uint8)[labh]
+        out = cv2.threshold(mask, 0, 1, cv2.THRESH_BINARY)[1]
+        contours, hier = cv2.findContours(out, cv2.RETR_CCOMP, cv2.CHAIN_APPROX_NONE)
+        if not contours:
+            return out
+        small_fg, small_holes = [], []
+        for c, hh in zip(contours, hier[0], strict=True):
+            if hh[3] < 0:  # an outer boundary
+                if _pixel_area(c) < self.min_area_px:
+                    small_fg.append(c)
+            elif _hole_area(c) < self.min_area_px:
+                small_holes.append(c)
+        if small_holes:
+            cv2.drawContours(out, small_holes, -1, 1, thickness=cv2.FILLED)
+        if small_fg:
+            cv2.drawContours(out, small_fg, -1, 0, thickness=cv2.FILLED)
         return out
+
+
+def _pixel_area(c: np.ndarray) -> float:
+    """Pixels of a component from its outer contour through pixel centres: area + perimeter/2 + 1."""
+    return cv2.contourArea(c) + 0.5 * cv2.arcLength(c, True) + 1.0
+
+
+def _hole_area(c: np.ndarray) -> float:
+    """Pixels of a hole from the contour of the foreground around it: area - perimeter/2 + 1."""
+    return max(0.0, cv2.contourArea(c) - 0.5 * cv2.arcLength(c, True) + 1.0)
 
 
 def segment(

@@ -239,3 +239,22 @@ def test_demo_frames_on_a_written_experiment(tmp_path):
     s = json.loads((tmp_path / "out" / "curves" / "summary.json").read_text())
     assert s["tau0_MPa"][0] == pytest.approx(0.04, rel=0.05)
     assert abs(s["reversal_times_s"][0] - truth["reversal_times_s"][0]) <= 5
+
+
+def test_clean_up_drops_specks_and_fills_pinholes():
+    from analysis.frames import segment
+    from analysis.synthetic import spot_mask
+
+    contact = spot_mask(SHAPE, (160.0, 120.0), 50.0)
+    pinhole = spot_mask(SHAPE, (150.0, 115.0), 2.0)  # 13 px: filled
+    big_hole = spot_mask(SHAPE, (175.0, 125.0), 8.0)  # ~200 px: kept as a hole
+    specks = spot_mask(SHAPE, (40.0, 40.0), 1.5) | spot_mask(SHAPE, (290.0, 200.0), 2.0)  # dust: dropped
+    far = spot_mask(SHAPE, (280.0, 40.0), 12.0)  # a second real patch: kept
+    m = (contact & ~pinhole & ~big_hole) | specks | far
+    ref, _ = draw_frame(SHAPE, radius=0, seed=31, **IMP)
+    img, _ = draw_frame(SHAPE, mask=m, seed=32, **IMP)
+    seg = segment(img, ref, min_area_px=30)
+    expected = int((contact & ~big_hole).sum() + far.sum())
+    assert abs(seg.area_px - expected) <= 0.01 * expected, (seg.area_px, expected)
+    full = seg.full_mask(SHAPE)
+    assert full[115, 150] and not full[125, 175] and not full[40, 40] and full[40, 280]
