@@ -6,7 +6,9 @@
 - ``video_fps``: frames per second of :func:`~analysis.frames.analyse_frames` end to end from an
   MJPG AVI of the same frames (decoding in a reader thread, segmentation and change areas in the
   main thread: two cores), overlays off, the median over repeats.
-- extra: ``decode_fps`` (reading the AVI alone), ``segment_ms_median``, sizes and repeats.
+- extra: ``decode_fps`` (reading the AVI alone), ``segment_ms_median``, sizes and repeats, and
+  ``video_peak_mb_third`` / ``video_peak_mb_all``: the peak Python/NumPy memory (tracemalloc) while
+  analysing a third of the video and all of it (equal when memory is flat in the number of frames).
 
 ``quick=True`` runs tiny sizes for the tests.
 """
@@ -82,6 +84,14 @@ def run_bench(quick: bool = False) -> dict[str, float]:
                 vfps.append(len(res.table) / (time.perf_counter() - t))
             result["video_fps"] = float(statistics.median(vfps))
             result["video_frames"] = float(n_video)
+            # memory flat in the number of frames: traced peak over a third of the video and over all of it
+            import tracemalloc
+
+            for key, limit in (("video_peak_mb_third", n_video // 3), ("video_peak_mb_all", None)):
+                tracemalloc.start()
+                analyse_frames(path, px_per_mm=10.0, changes_every=0, threaded=True, max_frames=limit)
+                result[key] = tracemalloc.get_traced_memory()[1] / 2**20
+                tracemalloc.stop()
         result["repeats"] = float(repeats)
     finally:
         cv2.setNumThreads(threads_before)

@@ -161,7 +161,9 @@ def read_area(source: str | Path | pd.DataFrame, columns: Mapping[str, str] | No
         out = out.loc[ok.to_numpy()]
     out = out.dropna()
     if out.empty:
-        raise InputError(f"{where}: no usable rows (every area NaN or ok = False)")
+        raise InputError(
+            f"{where}: no usable rows (every {cols['A']} NaN or ok = False; did `frames` run without --px-per-mm?)"
+        )
     return out.sort_values("t_s", kind="stable").reset_index(drop=True)
 
 
@@ -316,6 +318,13 @@ def detect_phases(t: np.ndarray, Fx: np.ndarray, FN: np.ndarray, A: np.ndarray |
             k_max = c0 + int(np.argmax(fns[c0:first] >= top - max(3 * sn, 0.005 * abs(top))))
         labels[c0 : k_max + 1] = "indentation"
         labels[k_max + 1 : first] = "hold"
+        if not segs:  # no sliding: the hold ends where F_N falls clearly below its maximum (unloading)
+            top = float(fns[k_max])
+            below = np.flatnonzero(fns[k_max:] < top - max(5 * sn, 0.1 * abs(top)))
+            if below.size:
+                last = k_max + int(below[0])
+                while last > k_max + 1 and fns[last - 1] < top - max(3 * sn, 0.005 * abs(top)):
+                    last -= 1
         labels[:first][~contact[:first]] = "none"
     if last < n:
         post = np.flatnonzero(contact[last:])

@@ -258,3 +258,12 @@ def test_clean_up_drops_specks_and_fills_pinholes():
     assert abs(seg.area_px - expected) <= 0.01 * expected, (seg.area_px, expected)
     full = seg.full_mask(SHAPE)
     assert full[115, 150] and not full[125, 175] and not full[40, 40] and full[40, 280]
+
+
+def test_bench_quick_reports_the_contract_keys():
+    from analysis.bench import run_bench
+
+    r = run_bench(quick=True)
+    for key in ("segment_fps", "video_fps", "decode_fps", "video_peak_mb_third", "video_peak_mb_all"):
+        assert key in r and np.isfinite(r[key]) and r[key] > 0, key
+    assert r["video_peak_mb_all"] < 1.5 * r["video_peak_mb_third"] + 1.0

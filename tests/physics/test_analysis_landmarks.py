@@ -66,3 +66,19 @@ def test_area_against_hertz_during_indentation():
     assert ind["A_linear_r2"] > 0.99
     assert ind["R_from_A_vs_d_mm"] == pytest.approx(R, rel=0.01)
     assert ind["E_star_from_hertz_MPa"] == pytest.approx(theory.contact_modulus(E, NU), rel=0.03)
+
+
+def test_indentation_only_log_gives_jkr_pull_off():
+    """No sliding: indentation, hold and pull-off are found; the pull-off force is JKR's -3/2 pi w R."""
+    w = 0.003
+    proto = Protocol(indentation=100, hold=50, slide=0, ret=0, pull_off=100, rest=30)
+    log, area, truth = synthetic_experiment(proto, R=R, d0=D0, E=E, nu=NU, w=w, tau0=TAU0, noise=0.01, seed=2)
+    curves, s = compute_curves(log, area, radius=R, modulus=E, poisson=NU, depth=D0)
+    assert s["phase_names"] == [] and s["reversal_times_s"] == []
+    ph = curves["phase"].to_numpy()
+    for name in ("indentation", "hold", "pull_off"):
+        assert name in ph, name
+    t_pull = curves.loc[curves["phase"] == "pull_off", "t_s"].min()
+    assert abs(t_pull - 150.0) <= 5.0, "pull-off starts at the end of the hold"
+    assert s["pull_off_force_N"] == pytest.approx(theory.jkr_pull_off_force(R, w), rel=0.03)
+    assert s["indentation"]["A_end_over_hertz"] == pytest.approx(1.0, rel=0.02)
