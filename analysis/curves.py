@@ -532,7 +532,8 @@ def landmarks(
         "FN_max_N": float(np.nanmax(FN)) if n else math.nan,
     }
     po = ph == "pull_off"
-    summary["pull_off_force_N"] = float(np.nanmin(FN[po])) if po.any() else math.nan
+    # the most tensile normal force of the pull-off (<= 0; 0 when F_N never turned adhesive)
+    summary["pull_off_force_N"] = float(min(0.0, np.nanmin(FN[po]))) if po.any() else math.nan
     # indentation: A against Hertz pi R d, F_N against Hertz
     ind = np.flatnonzero(ph == "indentation")
     hz: dict = {}

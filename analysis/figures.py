@@ -84,13 +84,13 @@ def figure2(
                 for ax in axes:
                     ax.axvline(tr / div, color=color, ls=":", lw=0.8)
     for ax, (_, lab, tag) in zip(axes, _PANELS, strict=True):
-        if lattice_units:
+        if lattice_units and not lab.startswith(r"$\mu"):
             lab = lab.split(" (")[0] + " (lattice units)"
         ax.set_ylabel(lab)
         ax.text(0.02, 0.94, tag, transform=ax.transAxes, va="top", fontweight="bold")
         ax.grid(alpha=0.3)
     for ax in axes[3:]:
-        ax.set_xlabel(xlabel)
+        ax.set_xlabel(r"t (1/$\gamma$)" if lattice_units else xlabel)
     if any(label for label, _, _ in runs):
         axes[2].legend(fontsize=8, loc="best")
     if title:
