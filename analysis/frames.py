@@ -219,6 +219,9 @@ def _threaded(it: Iterator[Frame], maxsize: int = 8) -> Iterator[Frame]:
         except BaseException as exc:  # re-raised in the consumer
             q.put(exc)
         finally:
+            close = getattr(it, "close", None)
+            if close is not None:  # releases a video capture at once
+                close()
             q.put(sentinel)
 
     th = threading.Thread(target=work, name="contactlab-frame-reader", daemon=True)

@@ -267,3 +267,11 @@ def test_bench_quick_reports_the_contract_keys():
     for key in ("segment_fps", "video_fps", "decode_fps", "video_peak_mb_third", "video_peak_mb_all"):
         assert key in r and np.isfinite(r[key]) and r[key] > 0, key
     assert r["video_peak_mb_all"] < 1.5 * r["video_peak_mb_third"] + 1.0
+
+
+def test_glob_source(tmp_path):
+    d, truths = _write_folder(tmp_path, [0, 25, 35])
+    (d / "notes.txt").write_text("not a frame")
+    df = measure_frames(str(d / "frame_*.png"), interval=1.0)
+    assert len(df) == 3 and df["ok"].all()
+    assert abs(df["area_px"].iloc[2] / truths[2] - 1) < 0.03

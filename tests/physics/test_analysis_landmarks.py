@@ -82,3 +82,25 @@ def test_indentation_only_log_gives_jkr_pull_off():
     assert abs(t_pull - 150.0) <= 5.0, "pull-off starts at the end of the hold"
     assert s["pull_off_force_N"] == pytest.approx(theory.jkr_pull_off_force(R, w), rel=0.03)
     assert s["indentation"]["A_end_over_hertz"] == pytest.approx(1.0, rel=0.02)
+
+
+def test_fx_sawtooth_period_and_amplitude():
+    """Stick-slip as a sawtooth in F_x at constant area: period and amplitude recovered within 5 %."""
+    import pandas as pd
+
+    from analysis.synthetic import force_log, protocol_phases
+
+    proto = Protocol(indentation=60, hold=20, slide=900, ret=0, pull_off=0, rest=20)
+    t = np.arange(0, proto.total, 1.0)
+    ph = protocol_phases(t, proto)
+    A = np.where(t >= 10, 150.0, 0.0)
+    FN = np.where(t >= 10, 5.0, 0.0)
+    log, _ = force_log(t, A, FN, ph, TAU0, stiction=0.0)
+    period, amp = 45.0, 0.4
+    saw = amp * (np.mod(t - 80.0, period) / period - 0.5)
+    log["Fx_N"] = np.where(ph == "slide", log["Fx_N"] + np.where(log["Fx_N"] >= TAU0 * 150 * 0.999, saw, 0), 0)
+    curves, s = compute_curves(log, pd.DataFrame({"t_s": t, "area_mm2": A}))
+    ss = s["phases"][0]["stick_slip_Fx"]
+    assert s["stick_slip"] == [True] and ss["detected"]
+    assert ss["period_s"] == pytest.approx(period, rel=0.05)
+    assert ss["amplitude"] == pytest.approx(amp, rel=0.05)

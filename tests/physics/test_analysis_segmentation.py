@@ -94,3 +94,15 @@ def test_sixteen_bit_frames_measure_the_same():
     # the downsampled background/level estimate rounds differently at 8 and 16 bits: a few pixels
     assert abs(a16 - a8) <= 1e-3 * a8 and abs(mixed - a8) <= 1e-3 * a8
     assert abs(a16 / true_area - 1) < 0.01
+
+
+@pytest.mark.parametrize("gain", [0.85, 1.12])
+def test_lamp_flicker_between_reference_and_frame(gain):
+    """A global brightness change (lamp drift) is neither contact nor a change of the contact's area."""
+    ref, img, true_area = _pair(70.0, "dark", roughness=0.05, seed=6)
+    drift = np.clip(np.rint(img.astype(np.float32) * gain), 0, 255).astype(np.uint8)
+    seg = segment(drift, ref)
+    assert abs(seg.area_px / true_area - 1) < 0.01
+    empty, _ = draw_frame(SHAPE, radius=0, seed=77, **IMPAIR)
+    dim = np.clip(np.rint(empty.astype(np.float32) * gain), 0, 255).astype(np.uint8)
+    assert segment(dim, ref).area_px == 0
