@@ -89,6 +89,16 @@ KEYS: tuple[Key, ...] = (
         low=0.25,
         high=16.0,
     ),
+    Key(
+        "mesh",
+        "edge_grading",
+        "float",
+        1.0,
+        "size of the surface elements at the indenter edge over the uniform size a / (30 refinement); "
+        "1 = uniform under the indenter (the seed's magnitudes), < 1 finer at the edge",
+        low=0.05,
+        high=1.0,
+    ),
     # layer
     Key(
         "layer",

@@ -46,6 +46,10 @@ class ContactNotSettled(RuntimeError):
     """The contact procedure did not settle within a step (too many events or no convergence)."""
 
 
+class _NoConvergence(Exception):
+    """Newton iteration of one increment did not converge (the increment is then shortened)."""
+
+
 def indenter_profile(x: np.ndarray, kind: str, half_width: float, radius: float) -> np.ndarray:
     """Height phi(x) [mm] of the indenter face above its lowest point; inf where there is no face.
 
@@ -204,35 +208,31 @@ class CondensedContact:
         nonlinear = self.eps > 0.0 and bool(stick.any())
         key = (id(G), st.status.tobytes(), st.sign.tobytes(), st.ref.tobytes() if self.eps == 0.0 else b"")
         z = x0.copy()
-        fresh = False
         if self._jac is None or self._jac[0] != key:
             r, J, _, _ = self._residual(G, ufree, P, st, z, build=True)
             self._jac = (key, self._lu(J))
-            fresh = True
         else:
             r, _, _, _ = self._residual(G, ufree, P, st, z, build=False)
         prev = np.inf
-        for _ in range(100):
+        newton = False  # False: chord iterations with the kept Jacobian; True: a fresh one each time
+        for it in range(40):
             dz = sla.lu_solve(self._jac[1], -r, check_finite=False)
             z += dz
             if not nonlinear:
                 break
             size = np.abs(dz[: 2 * N]).max() / max(abs(P), np.abs(z[: 2 * N]).max(), 1e-300)
             size = max(size, abs(dz[2 * N]) / max(abs(z[2 * N]), 1e-12))
-            if size <= 1e-14:
-                break
-            slow = size > 0.25 * prev
+            if size <= 1e-12 or (newton and size < 1e-10 and size > 0.5 * prev):
+                break  # converged (or at the round-off floor)
+            if not np.isfinite(size) or (newton and it > 25):
+                raise _NoConvergence()
+            newton = newton or size > 0.1 * prev
             prev = size
-            rebuild = slow and not fresh
-            r, J, _, _ = self._residual(G, ufree, P, st, z, build=rebuild)
-            if rebuild:
+            r, J, _, _ = self._residual(G, ufree, P, st, z, build=newton)
+            if newton:
                 self._jac = (key, self._lu(J))
-                fresh = True
-                prev = np.inf
-            else:
-                fresh = False if slow else fresh
         else:
-            raise ContactNotSettled("Newton iteration of the micro-slip equations did not converge")
+            raise _NoConvergence()
         r, _, ux, uy = self._residual(G, ufree, P, st, z, build=False)
         return z, ux, uy
 
@@ -330,43 +330,66 @@ class CondensedContact:
                     f"(increment {n_increments}, s = {s0:.6g})"
                 )
             m0 = np.maximum(self._measures(st, z0, ux0, uy0, ux0), 0.0)
+            probe: tuple | None = None
             s1 = 1.0
             target = -1
             for _ in range(200):
-                z1, ux1, uy1 = self._solve(G, ufree0 + s1 * du_free, P0 + s1 * dP, st, z0)
+                try:
+                    z1, ux1, uy1 = self._solve(G, ufree0 + s1 * du_free, P0 + s1 * dP, st, z0)
+                except _NoConvergence:
+                    if s1 - s0 < 1e-9:
+                        raise ContactNotSettled(
+                            f"Newton iteration did not converge at t = {t0 + s0 * dt:.6g} s (increment {n_increments})"
+                        ) from None
+                    s1 = s0 + 0.5 * (s1 - s0)  # a shorter increment, from a closer start
+                    target = -2
+                    continue
                 m1 = self._measures(st, z1, ux1, uy1, ux0)
                 viol = np.flatnonzero(m1 < -_VIOL)
                 if viol.size == 0:
                     break
-                frac = m0[viol] / (m0[viol] - m1[viol])
-                k = int(np.argmin(frac))
+                base_s = np.full(viol.size, s0)
+                base_m = m0[viol]
+                at_bound = base_m <= _HIT
+                if at_bound.any():
+                    # a condition that sits on its bound at s0: which way does it leave it?
+                    if probe is None:
+                        sp = s0 + 1e-7 * (1.0 - s0)
+                        try:
+                            zp, uxp, uyp = self._solve(G, ufree0 + sp * du_free, P0 + sp * dP, st, z0)
+                        except _NoConvergence:
+                            raise ContactNotSettled(f"no convergence at t = {t0 + s0 * dt:.6g} s") from None
+                        probe = (sp, self._measures(st, zp, uxp, uyp, ux0))
+                    mp = probe[1][viol]
+                    now = at_bound & (mp < -_VIOL)
+                    if now.any():  # violated at once: a zero-length increment with this event
+                        target = int(viol[np.flatnonzero(now)[0]])
+                        s1, z1, ux1, uy1 = s0, z0.copy(), ux0.copy(), uy0.copy()
+                        m1 = np.zeros_like(m1)
+                        break
+                    base_s = np.where(at_bound, probe[0], base_s)
+                    base_m = np.where(at_bound, mp, base_m)
+                cand = base_s + (s1 - base_s) * base_m / (base_m - m1[viol])
+                k = int(np.argmin(cand))
                 target = int(viol[k])
-                s_new = s0 + (s1 - s0) * float(frac[k])
-                if s_new - s0 <= 1e-15 * max(1.0, s0):
-                    # the event is at the start of the increment (e.g. a slip reversal, eps = 0)
-                    s1, z1, ux1, uy1 = s0, z0.copy(), ux0.copy(), uy0.copy()
-                    m1 = np.zeros_like(m1)
-                    break
-                s1 = s_new
+                s1 = max(float(cand[k]), s0)
             else:
                 raise ContactNotSettled(f"event location did not converge at t = {t0 + s0 * dt:.6g} s")
             z0, ux0, uy0 = z1, ux1, uy1
-            if target >= 0 and s1 < 1.0:
-                if abs(m1[target]) <= _HIT:
-                    name = self._switch(st, target, z0, ux0)
-                    n_events += 1
-                    st.events += 1
-                    if len(st.event_log) < 10000:
-                        st.event_log.append((t0 + s1 * dt, name, int(target % N)))
-                    if n_events > self.max_events:
-                        raise ContactNotSettled(
-                            f"more than {self.max_events} contact events in the step from t = {t0:.6g} s "
-                            f"(increment {n_increments}, s = {s1:.6g})"
-                        )
-                # else: on a nonlinear path the increment stopped short of the event; go on from s1
-                s0 = s1
-            else:
-                s0 = 1.0
+            if target >= 0 and s1 < 1.0 and abs(m1[target]) <= _HIT:
+                name = self._switch(st, target, z0, ux0)
+                n_events += 1
+                st.events += 1
+                if len(st.event_log) < 10000:
+                    st.event_log.append((t0 + s1 * dt, name, int(target % N)))
+                if n_events > self.max_events:
+                    raise ContactNotSettled(
+                        f"more than {self.max_events} contact events in the step from t = {t0:.6g} s "
+                        f"(increment {n_increments}, s = {s1:.6g})"
+                    )
+            # otherwise the increment stopped short of the event (nonlinear path) or was shortened
+            # for convergence: go on from s1
+            s0 = s1
         st.lam_t, st.lam_n, st.delta = z0[:N].copy(), z0[N : 2 * N].copy(), float(z0[2 * N])
         st.ux, st.uy = ux0.copy(), uy0.copy()
         return st

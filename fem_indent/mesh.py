@@ -18,8 +18,8 @@ from scipy.optimize import brentq
 
 #: elements per direction at refinement 1 (x inside the focus, x outside, y)
 NX_IN, NX_OUT, NY = 30, 30, 30
-#: size of the element at the focus relative to a uniform spacing of [0, x_f]
-EDGE_RATIO = 0.35
+#: default size of the element at the focus relative to a uniform spacing of [0, x_f]
+EDGE_RATIO = 1.0
 
 
 @dataclass(frozen=True)
@@ -71,12 +71,17 @@ def _graded_towards_end(length: float, n: int, end_size: float) -> np.ndarray:
     return np.concatenate(([0.0], np.cumsum(sizes)))
 
 
-def x_coordinates(width: float, focus: float, refinement: float) -> np.ndarray:
-    """Node x coordinates on [0, width] with a node at ``focus`` and the finest elements beside it."""
+def x_coordinates(width: float, focus: float, refinement: float, edge_ratio: float = EDGE_RATIO) -> np.ndarray:
+    """Node x coordinates on [0, width] with a node at ``focus`` and the finest elements beside it.
+
+    edge_ratio: size of the elements beside the focus over the uniform size focus / n_in (1: uniform
+    on [0, focus]; outside, the sizes grow from the same size to the side).
+    """
     n_in = max(2, round(NX_IN * refinement))
     n_out = max(2, round(NX_OUT * refinement))
-    h_edge = EDGE_RATIO * focus / n_in
+    h_edge = edge_ratio * focus / n_in
     inner = _graded_towards_end(focus, n_in, h_edge)
+    inner[-1] = focus
     outer_sizes = geometric_sizes(width - focus, n_out, min(h_edge, (width - focus) / n_out))
     outer = focus + np.cumsum(outer_sizes)
     x = np.concatenate((inner, outer))
@@ -103,12 +108,15 @@ def y_coordinates(depth: float, layer: float, refinement: float, top_size: float
     return y, n_layer
 
 
-def layered_strip(width: float, depth: float, layer: float, focus: float, refinement: float = 1.0) -> Mesh:
+def layered_strip(
+    width: float, depth: float, layer: float, focus: float, refinement: float = 1.0, edge_ratio: float = EDGE_RATIO
+) -> Mesh:
     """Build the graded Q4 mesh of the half model (see module docstring).
 
-    width, depth, layer, focus in mm (0 < focus < width, 0 <= layer < depth).
+    width, depth, layer, focus in mm (0 < focus < width, 0 <= layer < depth); edge_ratio as in
+    :func:`x_coordinates`.
     """
-    x = x_coordinates(width, focus, refinement)
+    x = x_coordinates(width, focus, refinement, edge_ratio)
     top_size = (x[1:] - x[:-1]).min() * 1.5
     y, n_layer = y_coordinates(depth, layer, refinement, top_size)
     nxn, nyn = x.size, y.size

@@ -69,7 +69,9 @@ class IndentModel:
         self.load_model = self.load_total if self.axisymmetric else 0.5 * self.load_total
         focus = g.indenter_half_width if g.indenter == "flat" else self._contact_estimate()
         t = _time.perf_counter()
-        self.mesh: Mesh = layered_strip(g.half_width, g.depth, g.layer_thickness, focus, cfg.mesh.refinement)
+        self.mesh: Mesh = layered_strip(
+            g.half_width, g.depth, g.layer_thickness, focus, cfg.mesh.refinement, cfg.mesh.edge_grading
+        )
         self.gd = assembly.gauss_data(self.mesh, self.axisymmetric)
         self.n_dof = 2 * self.mesh.n_nodes
         mat = self.mesh.material

@@ -1,0 +1,97 @@
+"""``contactlab indent`` and ``contactlab study``: thin layers over :mod:`fem_indent`."""
+
+from __future__ import annotations
+
+import argparse
+
+from contactlab.commands import Command, Context
+from fem_indent.config import schema
+
+STUDY_NAMES = ("layer-thickness", "layer-stiffness", "micro-slip", "friction", "all")
+
+
+def _indent(ctx: Context) -> int:
+    from contactlab.progress import log, progress
+    from fem_indent import run_indent
+    from fem_indent.results import fields_name, write_tables, write_vtu
+
+    assert ctx.run_dir is not None and ctx.config is not None
+    rd = ctx.run_dir
+    cfg = ctx.config
+    done: list = []
+
+    def on_output(snap, model) -> None:
+        done.append(snap)
+        write_tables(rd.path, done, model)
+        write_vtu(rd.path / fields_name(snap.time), snap, model)
+        log.info("t = %g s: depth %.4f mm, written", snap.time, snap.depth)
+
+    bar = progress(total=cfg.time.end, desc="indent", unit="s")
+    last = [0.0]
+
+    def tick(t: float) -> None:
+        bar.update(t - last[0])
+        last[0] = t
+
+    try:
+        with rd.stage("solve"):
+            res = run_indent(cfg, on_output=on_output, progress=tick)
+    finally:
+        bar.close()
+    with rd.stage("figures"):
+        res.plot(rd.path / "surface.png")
+    rd.record(dof=res.dof, steps=res.steps, contact_events=res.events, timings=res.timings)
+    s = res.summary.iloc[-1]
+    print(
+        f"t = {s['time_s']:g} s: depth {s['depth_mm']:.4f} mm, max pressure {s['sigma_n_max_MPa']:.2f} MPa, "
+        f"max |u_t| {s['u_t_max_mm']:.4f} mm ({int(s['n_stick'])} stick, {int(s['n_slip'])} slip); "
+        f"{res.timings['total_s']:.2f} s, {res.dof} dof -> {rd.path}"
+    )
+    return 0
+
+
+def _study_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("name", choices=STUDY_NAMES, metavar="NAME", help="study: " + " | ".join(STUDY_NAMES))
+    p.add_argument("config", nargs="?", metavar="CONFIG", help="TOML base case (the seed's case if omitted)")
+    p.add_argument(
+        "--set", action="append", default=[], metavar="SECTION.KEY=VALUE", help="override a key of the base case"
+    )
+
+
+def _study(ctx: Context) -> int:
+    from contactlab.progress import log
+    from fem_indent.study import write_study
+
+    assert ctx.run_dir is not None
+    base = schema().load(ctx.args.config, ctx.args.set)
+    rd = ctx.run_dir
+    rd.write_text("config.toml", base.to_toml())
+    with rd.stage("study"):
+        files = write_study(ctx.args.name, base, rd.path, progress=lambda m: log.info("study %s", m))
+    rd.record(study=ctx.args.name, files=[f.name for f in files])
+    print(f"study {ctx.args.name}: " + ", ".join(f.name for f in files) + f" -> {rd.path}")
+    return 0
+
+
+COMMANDS = [
+    Command(
+        "indent",
+        "one FE indentation run (frictional, layered viscoelastic solid; defaults: the FE seed's case)",
+        _indent,
+        schema=schema,
+        description=(
+            "Frictional indentation of an elastically layered viscoelastic solid by a rigid indenter "
+            "(plane strain or axisymmetric FE). Writes surface.csv, summary.csv, fields_<t>.vtu and surface.png."
+        ),
+    ),
+    Command(
+        "study",
+        "the FE seed's parametric studies: layer-thickness, layer-stiffness, micro-slip, friction, all",
+        _study,
+        add_arguments=_study_args,
+        description=(
+            "Runs the seed's parameter values over a base case (CONFIG and --set, defaults: the seed's case) "
+            "and writes study.csv and plots of the maxima against the parameter at t = 0 and 60 s."
+        ),
+    ),
+]

@@ -1,0 +1,172 @@
+"""Run results as DataFrames and files: surface.csv, summary.csv, fields_<t>.vtu and figures.
+
+Columns (CONTRACT.md):
+- surface: ``time_s, x_mm, sigma_n_MPa, sigma_t_MPa, u_n_mm, u_t_mm, state`` per top-surface
+  node and output time; sigma_n > 0 compressive, sigma_t the tangential traction on the solid
+  (+x, away from the symmetry plane), u_n the vertical displacement (negative downward), u_t the
+  relative tangential displacement (u_x outside the contact), state open / stick / slip.
+- summary: ``time_s, depth_mm, load, sigma_n_max_MPa, sigma_t_max_MPa, u_n_max_mm, u_t_max_mm,
+  contact_width_mm, n_stick, n_slip`` plus ``contact_force`` (sum of the multipliers, full
+  model) and ``events`` (contact events so far). u_t_max is over the nodes in contact;
+  contact_width is the full width 2 x_c (plane strain) or diameter (axisymmetric).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from contactlab.rundir import atomic_path, write_csv
+from fem_indent.solver import IndentModel, Snapshot, summary_row, surface_table
+
+SURFACE_COLUMNS = ["time_s", "x_mm", "sigma_n_MPa", "sigma_t_MPa", "u_n_mm", "u_t_mm", "state"]
+SUMMARY_COLUMNS = [
+    "time_s",
+    "depth_mm",
+    "load",
+    "sigma_n_max_MPa",
+    "sigma_t_max_MPa",
+    "u_n_max_mm",
+    "u_t_max_mm",
+    "contact_width_mm",
+    "n_stick",
+    "n_slip",
+]
+
+
+def surface_frame(snapshots: Sequence[Snapshot], model: IndentModel) -> pd.DataFrame:
+    """surface.csv rows for the given snapshots."""
+    parts = []
+    for snap in snapshots:
+        tab = surface_table(snap, model)
+        df = pd.DataFrame(tab)
+        df.insert(0, "time_s", snap.time)
+        parts.append(df)
+    if not parts:
+        return pd.DataFrame(columns=SURFACE_COLUMNS)
+    return pd.concat(parts, ignore_index=True)[SURFACE_COLUMNS]
+
+
+def summary_frame(snapshots: Sequence[Snapshot], model: IndentModel) -> pd.DataFrame:
+    """summary.csv rows (one per output time)."""
+    rows = [summary_row(s, model) for s in snapshots]
+    if not rows:
+        return pd.DataFrame(columns=SUMMARY_COLUMNS)
+    df = pd.DataFrame(rows)
+    return df[SUMMARY_COLUMNS + [c for c in df.columns if c not in SUMMARY_COLUMNS]]
+
+
+def fields_name(t: float) -> str:
+    """File name of the field output at time t [s]: ``fields_<t>.vtu`` (``%g`` formatting)."""
+    return f"fields_{t:g}.vtu"
+
+
+def write_vtu(path: str | Path, snap: Snapshot, model: IndentModel) -> Path:
+    """Displacement (point data, mm) and element-mean stresses (cell data, MPa) for ParaView."""
+    import meshio
+
+    mesh = model.mesh
+    pts = np.column_stack((mesh.nodes, np.zeros(mesh.n_nodes)))
+    disp = np.column_stack((snap.u[0::2], snap.u[1::2], np.zeros(mesh.n_nodes)))
+    s = snap.stress.reshape(-1, 4, 4).mean(axis=1)
+    sxx, syy, sxy, szz = s[:, 0], s[:, 1], s[:, 2], s[:, 3]
+    mises = np.sqrt(0.5 * ((sxx - syy) ** 2 + (syy - szz) ** 2 + (szz - sxx) ** 2) + 3.0 * sxy**2)
+    cell = {
+        "stress_xx": sxx,
+        "stress_yy": syy,
+        "stress_xy": sxy,
+        "stress_zz": szz,
+        "von_mises": mises,
+        "material": mesh.material.astype(np.int32),
+    }
+    m = meshio.Mesh(
+        pts,
+        [("quad", mesh.elements.astype(np.int64))],
+        point_data={"displacement": disp},
+        cell_data={k: [v] for k, v in cell.items()},
+    )
+    target = Path(path)
+    with atomic_path(target) as tmp:
+        meshio.write(tmp, m, file_format="vtu")
+    return target
+
+
+def write_tables(out_dir: str | Path, snapshots: Sequence[Snapshot], model: IndentModel) -> list[Path]:
+    """(Re)write surface.csv and summary.csv with every snapshot so far."""
+    out = Path(out_dir)
+    return [
+        write_csv(out / "surface.csv", surface_frame(snapshots, model)),
+        write_csv(out / "summary.csv", summary_frame(snapshots, model)),
+    ]
+
+
+# ------------------------------------------------------------------------------------- figures
+def plot_profiles(
+    cases: Mapping[str, pd.DataFrame], a: float, path: str | Path, title: str = "", times: Sequence[float] | None = None
+) -> Path:
+    """The seed's Figs. 4, 6, 8, 10: sigma_n, u_n, sigma_t, u_t against x/a, one line per case and time.
+
+    cases: label -> surface DataFrame (surface.csv columns); a: indenter half-width (x/a scale), mm.
+    """
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(10, 7.5), layout="constrained")
+    axes = fig.subplots(2, 2)
+    panels = [
+        ("sigma_n_MPa", r"$\sigma_n$ (MPa)", "Fig. 4: indentation pressure", 1.0),
+        ("u_n_mm", r"$u_n$ (mm)", "Fig. 6: indentation depth", 2.5),
+        ("sigma_t_MPa", r"$\sigma_T$ (MPa)", "Fig. 8: tangential stress", 1.0),
+        ("u_t_mm", r"$u_T$ (mm)", "Fig. 10: relative tangential displacement", 1.0),
+    ]
+    styles = ["-", "--", "-.", ":"]
+    for ax, (col, label, name, xmax) in zip(axes.ravel(), panels, strict=True):
+        for ci, (case, df) in enumerate(cases.items()):
+            for ti, (t, grp) in enumerate(df.groupby("time_s")):
+                if times is not None and not any(abs(t - tt) < 1e-9 for tt in times):
+                    continue
+                g = grp[grp["x_mm"] <= xmax * a * (1 + 1e-9)]
+                ax.plot(g["x_mm"] / a, g[col], styles[ti % len(styles)], color=f"C{ci}", label=f"{case} t={t:g} s")
+        ax.set_xlabel("x/a")
+        ax.set_ylabel(label)
+        ax.set_title(name, fontsize=10)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
+    target = Path(path)
+    with atomic_path(target) as tmp:
+        fig.savefig(tmp, dpi=110)
+    return target
+
+
+def plot_maxima(
+    study: pd.DataFrame, param: str, label: str, path: str | Path, title: str = "", times: Sequence[float] = (0.0, 60.0)
+) -> Path:
+    """The seed's Figs. 5/7/9/11-23: sigma_n max, u_n max (as -|u_n|), sigma_t max, u_t max against a parameter."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(10, 7.5), layout="constrained")
+    axes = fig.subplots(2, 2)
+    panels = [
+        ("sigma_n_max_MPa", r"$\sigma_n$[max] (MPa)", 1.0),
+        ("u_n_max_mm", r"$U_n$[max] (mm)", -1.0),
+        ("sigma_t_max_MPa", r"$\sigma_T$[max] (MPa)", 1.0),
+        ("u_t_max_mm", r"$U_T$[max] (mm)", 1.0),
+    ]
+    for ax, (col, ylabel, sign) in zip(axes.ravel(), panels, strict=True):
+        for ti, t in enumerate(times):
+            g = study[np.isclose(study["time_s"], t)].sort_values(param)
+            ax.plot(g[param], sign * g[col], "o-" if ti == 0 else "s--", label=f"t = {t:g} s")
+        ax.set_xlabel(label)
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
+    target = Path(path)
+    with atomic_path(target) as tmp:
+        fig.savefig(tmp, dpi=110)
+    return target

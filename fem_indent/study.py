@@ -1,0 +1,129 @@
+"""The seed's parametric studies (section V.A-D) over a base case.
+
+- ``layer-thickness``: h/H = 0, 0.01, 0.02, 0.04, 0.06 (Figs. 4-11)
+- ``layer-stiffness``: Cl/Cs = 1, 2, 3, 4, 6, 8, 10 with Cs = C_inf + sum C_m (Figs. 12-15)
+- ``micro-slip``: eps = 0.5 ... 2.0 mm in steps of 0.25 (Figs. 16-19)
+- ``friction``: mu = 0 ... 0.8 in steps of 0.1 (Figs. 20-23)
+
+Every other key comes from the base case (the seed keeps h/H = 0.02 and Cl/Cs = 3, the defaults).
+``study.csv`` has the varied parameter's column, ``time_s`` and the summary columns.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from contactlab.config import Config
+from contactlab.errors import InputError
+from contactlab.rundir import write_csv
+
+
+@dataclass(frozen=True)
+class Study:
+    name: str
+    column: str  # the varied parameter's column in study.csv
+    label: str  # axis label
+    values: tuple[float, ...]
+    figures: str  # the seed's figure numbers
+
+    def changes(self, base: Config, value: float) -> dict[str, float]:
+        """Config changes for one value of the parameter."""
+        if self.name == "layer-thickness":
+            return {"geometry.layer_thickness": value * base.geometry.depth}
+        if self.name == "layer-stiffness":
+            cs = base.substrate.C_inf + sum(a["C"] for a in base.substrate.prony)
+            return {"layer.E": value * cs}
+        if self.name == "micro-slip":
+            return {"contact.eps": value}
+        return {"contact.mu": value}
+
+
+STUDIES: dict[str, Study] = {
+    s.name: s
+    for s in (
+        Study("layer-thickness", "h_over_H", "h/H", (0.0, 0.01, 0.02, 0.04, 0.06), "5, 7, 9, 11"),
+        Study("layer-stiffness", "Cl_over_Cs", "Cl/Cs", (1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 10.0), "12-15"),
+        Study("micro-slip", "eps_mm", "micro-slip parameter eps (mm)", (0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0), "16-19"),
+        Study("friction", "mu", "coefficient of friction mu", tuple(round(0.1 * k, 1) for k in range(9)), "20-23"),
+    )
+}
+NAMES = (*STUDIES, "all")
+
+
+def run_study(
+    name: str, base: Config, progress: Callable[[str], None] | None = None, keep: dict | None = None
+) -> pd.DataFrame:
+    """Run study ``name`` over ``base``; one row per value and output time.
+
+    keep: if given, receives {value: IndentResult} (for profile figures).
+    """
+    from fem_indent import run_indent
+
+    if name not in STUDIES:
+        raise InputError(f"study {name!r}: must be one of {', '.join(NAMES)}")
+    study = STUDIES[name]
+    rows = []
+    for v in study.values:
+        cfg = base.replace(study.changes(base, v))
+        if progress is not None:
+            progress(f"{name}: {study.column} = {v:g}")
+        res = run_indent(cfg)
+        if keep is not None:
+            keep[v] = res
+        df = res.summary
+        df.insert(0, study.column, v)
+        rows.append(df)
+    return pd.concat(rows, ignore_index=True)
+
+
+def write_study(
+    name: str,
+    base: Config,
+    out_dir: str | Path,
+    csv_name: str = "study.csv",
+    progress: Callable[[str], None] | None = None,
+    profiles: bool = True,
+) -> list[Path]:
+    """Run a study (or ``all``) and write its CSV and figures into out_dir; returns the files."""
+    from fem_indent.results import plot_maxima, plot_profiles
+
+    out = Path(out_dir)
+    names = list(STUDIES) if name == "all" else [name]
+    if name not in NAMES:
+        raise InputError(f"study {name!r}: must be one of {', '.join(NAMES)}")
+    times = [t for t in (0.0, 60.0) if t in base.time.output_times] or list(base.time.output_times)
+    files: list[Path] = []
+    frames = []
+    for n in names:
+        s = STUDIES[n]
+        keep: dict = {}
+        df = run_study(n, base, progress=progress, keep=keep)
+        if name == "all":
+            files.append(write_csv(out / f"study_{n}.csv", df))
+            tagged = df.rename(columns={s.column: "value"})
+            tagged.insert(0, "parameter", s.column)
+            tagged.insert(0, "study", n)
+            frames.append(tagged)
+        else:
+            files.append(write_csv(out / csv_name, df))
+        files.append(
+            plot_maxima(df, s.column, s.label, out / f"study_{n}.png", f"Study {n} (seed Figs. {s.figures})", times)
+        )
+        if profiles and n == "layer-thickness" and base.geometry.indenter == "flat":
+            cases = {f"h/H={v:g}": keep[v].surface for v in (0.0, 0.02) if v in keep}
+            files.append(
+                plot_profiles(
+                    cases,
+                    base.geometry.indenter_half_width,
+                    out / "profiles_layer-thickness.png",
+                    "Surface response, h/H = 0 and 0.02 (seed Figs. 4, 6, 8, 10)",
+                    times,
+                )
+            )
+    if name == "all":
+        files.append(write_csv(out / csv_name, pd.concat(frames, ignore_index=True)))
+    return files
