@@ -69,7 +69,7 @@ class IndentResult:
 
     def save(self, path: str | Path, figures: bool = True) -> list[Path]:
         """Write surface.csv, summary.csv, fields_<t>.vtu per output time and surface.png into ``path``."""
-        from fem_indent.results import fields_name, plot_profiles, write_tables, write_vtu
+        from fem_indent.results import fields_name, write_tables, write_vtu
 
         out = Path(path)
         out.mkdir(parents=True, exist_ok=True)
@@ -131,8 +131,8 @@ def demo(out_dir: Path, quiet: bool = False) -> list[Path]:
     (Figs. 4, 6, 8, 10 for h/H = 0 and 0.02 at t = 0 and 60 s), study.csv and
     study_layer-thickness.png (Figs. 5, 7, 9, 11). Returns the PNG paths.
     """
-    from fem_indent.study import write_study
     from fem_indent.results import plot_profiles
+    from fem_indent.study import write_study
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

@@ -76,9 +76,10 @@ def test_penetration_and_pressure_converge_under_refinement():
 
 def test_bonded_limit_eps_to_zero_with_large_mu():
     """eps -> 0 with large mu approaches the fully bonded punch (independent saddle-point solve)."""
-    from fem_indent.solver import IndentModel
     import scipy.sparse as sp
     import scipy.sparse.linalg as spla
+
+    from fem_indent.solver import IndentModel
 
     cfg = elastic()
     model = IndentModel(cfg)
