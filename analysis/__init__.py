@@ -81,10 +81,12 @@ def demo_frames(sample_dir: Path, out_dir: Path, quiet: bool = True) -> list[Pat
     Writes ``out_dir/frames/`` (area.csv, summary.json, changes/, area.png) and ``out_dir/curves/``
     (curves.csv, summary.json, curves.png, zoom.png).
     """
+    import numpy as np
+
     from analysis.commands import snapshots_from_changes
     from analysis.curves import analyse_curves
     from analysis.figures import area_figure, default_zoom, figure2, figure3
-    from analysis.frames import VIDEO_SUFFIXES, analyse_frames
+    from analysis.frames import VIDEO_SUFFIXES, analyse_frames, change_snapshots
     from contactlab.errors import InputError
 
     sample_dir, out_dir = Path(sample_dir), Path(out_dir)
@@ -113,6 +115,14 @@ def demo_frames(sample_dir: Path, out_dir: Path, quiet: bool = True) -> list[Pat
         cur.save(cdir)
         figs.insert(0, figure2([(cur.label, cur.curves, cur.summary)], cdir / "curves.png"))
         window = default_zoom(cur.curves, cur.summary)
-        snaps = snapshots_from_changes(fdir, window)
+        tab = res.table
+        inwin = tab.loc[tab["ok"] & (tab["t_s"] >= window[0]) & (tab["t_s"] <= window[1])]
+        if len(inwin) >= 2:  # six frames of the window against the first of them, as in the seed's Fig. 3
+            pick = inwin.iloc[np.linspace(0, len(inwin) - 1, min(6, len(inwin))).round().astype(int)]
+            pics = change_snapshots(source, pick["frame"].tolist(), reference=sample_dir / ref if ref else None,
+                                    polarity=res.summary["polarity"] or "auto")  # fmt: skip
+            snaps = list(zip(pick["t_s"].tolist(), pics, strict=False))
+        else:
+            snaps = snapshots_from_changes(fdir, window)
         figs.insert(1, figure3(cur.curves, cdir / "zoom.png", window=window, snapshots=snaps, summary=cur.summary))
     return figs

@@ -54,6 +54,7 @@ __all__ = [
     "read_image",
     "segment",
     "change_overlay",
+    "change_snapshots",
     "analyse_frames",
     "measure_frames",
 ]
@@ -512,9 +513,61 @@ def change_overlay(
     came, left = cur & ~prev, prev & ~cur
     crop[came] = (0, 0, 255)
     crop[left] = (255, 0, 0)
-    edge = cv2.morphologyEx(cur.astype(np.uint8), cv2.MORPH_GRADIENT, np.ones((3, 3), np.uint8)).astype(bool)
-    crop[edge & ~came & ~left] = (0, 200, 255)
+    cu8 = cur.view(np.uint8)
+    edge = (cu8 > cv2.erode(cu8, np.ones((3, 3), np.uint8))).astype(bool)  # the contact's 1-px inner outline
+    crop[edge & ~came & ~left] = (0, 190, 255)
     return crop
+
+
+def change_snapshots(
+    source: str | Path | Sequence[str | Path],
+    frames: Sequence[int],
+    reference: str | Path | np.ndarray | None = None,
+    margin: int = 20,
+    **params,
+) -> list[np.ndarray]:
+    """Fig. 3-style snapshots: frames ``frames`` (indices) against the first of them, on one crop.
+
+    The first snapshot has no marks (it is the comparison base, as picture 1 in the seed's Fig. 3);
+    each later one shows in red what came into contact since, in blue what left. reference: as in
+    :func:`analyse_frames` (None: the first readable frame of the source); params: of
+    :class:`Segmenter`. Reads the source once, streaming. Returns BGR images, one per readable index.
+    """
+    want = sorted(set(int(i) for i in frames))
+    if not want:
+        return []
+    ref = None
+    if isinstance(reference, np.ndarray):
+        ref = _to_grey(reference)
+    elif reference is not None:
+        ref = read_image(reference)
+    seg: Segmenter | None = Segmenter(ref, **params) if ref is not None else None
+    picked: list[tuple[np.ndarray, np.ndarray]] = []
+    for fr in iter_frames(source):
+        if fr.index > want[-1]:
+            break
+        if fr.image is None:
+            continue
+        if seg is None:
+            seg = Segmenter(fr.image, **params)
+        if fr.index in want:
+            try:
+                img = seg.check(fr.image)
+            except ValueError:
+                continue
+            picked.append((img, seg(img).full_mask(seg.shape)))
+    if not picked:
+        return []
+    union = np.zeros(picked[0][1].shape, np.uint8)
+    for _, m in picked:
+        union |= m.view(np.uint8)
+    if union.any():
+        bx, by, bw, bh = cv2.boundingRect(union)
+        box = (bx, by, bx + bw, by + bh)
+    else:
+        box = (0, 0, union.shape[1], union.shape[0])
+    base = picked[0][1]
+    return [change_overlay(img, m, base, margin=margin, bbox=box) for img, m in picked]
 
 
 # ------------------------------------------------------------------------------- the whole run

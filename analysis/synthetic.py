@@ -219,7 +219,7 @@ def contact_history(
     Sliding: A falls by ``shrink`` with time constant ``shrink_time``; after the reversal it grows by
     ``growth`` over ``shrink_time`` and relaxes back (the seed's A_max after reversal); ``jumps`` > 0
     adds a stick-slip sawtooth of that relative amplitude and period ``jump_period`` (s) to A.
-    Pull-off: d falls linearly to -d0/2, A follows pi R max(d, 0); with w > 0, F_N falls linearly to
+    Pull-off: d falls linearly to -d0/2, A = min(A at its start, pi R max(d, 0)); with w > 0, F_N falls linearly to
     the JKR pull-off force -3/2 pi w R (reached at 60 % of the pull-off phase, just before the contact
     is lost at 2/3) and is 0 once the contact is lost.
     """
@@ -245,6 +245,10 @@ def contact_history(
     tr = t - r0
     bump = (A_slide_start * (1 + growth) - A_rev) * (tr / shrink_time) * np.exp(1.0 - tr / shrink_time)
     A = np.where(in_r, A_stat + (A_rev - A_stat) * np.exp(-tr / shrink_time) + bump, A)
+    if np.any(in_pull):  # peeling: the area shrinks from what sliding left, never jumps back up to pi R d
+        k0 = int(np.searchsorted(t, a_pull))
+        A_start = A[k0 - 1] if k0 > 0 else A_slide_start
+        A = np.where(in_pull, np.minimum(A_start, theory.hertz_area(d, R)), A)
     if jumps > 0:
         phase = np.mod(t - s0, jump_period) / jump_period
         saw = jumps * A_stat * (0.5 - phase)  # drops slowly, jumps up at each period
@@ -386,7 +390,8 @@ def write_experiment(
     Fy_N, Fz_N), ``calibration.json`` (px_per_mm, interval_s, radius_mm, modulus_MPa, poisson,
     depth_mm, polarity, direction) and ``truth.json`` (tau0, stiction, reversal times and the true
     contact area of every frame in px). The contact is drawn from the area history, slightly
-    elongated along x and shifted towards the trailing side while sliding.
+    elongated along x while sliding, with its trailing edge fixed so that it grows and recedes at
+    the leading edge (+x while sliding, -x on the way back).
     """
     import json
 
@@ -403,10 +408,14 @@ def write_experiment(
     ph_f = protocol_phases(t_frames, protocol)
     true_px = []
     rows, cols = shape
+    slid = (ph_f == "slide") | (ph_f == "return")
+    r_ref = np.sqrt(np.median(A_f[slid]) / np.pi) * px_per_mm if slid.any() else 0.0
     for n, (a, ph) in enumerate(zip(A_f, ph_f, strict=True)):
         r = np.sqrt(max(a, 0.0) / np.pi) * px_per_mm
         e = 1.06 if ph in ("slide", "return") else 1.0
-        shift = {"slide": -0.08, "return": 0.08}.get(ph, 0.0) * r
+        # while sliding the trailing edge stays put and the contact grows or recedes at the leading edge
+        lead = {"slide": 1.0, "return": -1.0}.get(ph, 0.0)
+        shift = lead * (e * (r - r_ref) - 0.08 * r_ref)
         img, m = draw_frame(
             shape, center=((cols - 1) / 2 + shift, (rows - 1) / 2), radius=(r * e, r / e) if r > 0 else 0.0,
             polarity=polarity, roughness=roughness, vignetting=vignetting, noise=noise, seed=seed,

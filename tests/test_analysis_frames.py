@@ -275,3 +275,24 @@ def test_glob_source(tmp_path):
     df = measure_frames(str(d / "frame_*.png"), interval=1.0)
     assert len(df) == 3 and df["ok"].all()
     assert abs(df["area_px"].iloc[2] / truths[2] - 1) < 0.03
+
+
+def test_change_snapshots_against_the_first(tmp_path):
+    from analysis.frames import change_snapshots
+
+    centers = [(100.0, 120.0)] * 2 + [(110.0, 120.0), (125.0, 120.0)]
+    d = tmp_path / "snap"
+    d.mkdir()
+    masks = []
+    for i, (img, m) in enumerate(_frames([0, 45, 45, 45], centers=centers, roughness=0.0)):
+        cv2.imwrite(str(d / f"s{i}.png"), img)
+        masks.append(m)
+    pics = change_snapshots(d, [1, 2, 3])
+    assert len(pics) == 3 and pics[0].shape == pics[2].shape, "one crop for all snapshots"
+
+    def red(p):
+        return int(np.all(p == (0, 0, 255), axis=2).sum())
+
+    assert red(pics[0]) == 0 and np.all(pics[0] != (255, 0, 0)).any()
+    assert red(pics[2]) == pytest.approx(int((masks[3] & ~masks[1]).sum()), rel=0.08, abs=15)
+    assert red(pics[2]) > red(pics[1]) > 0
