@@ -160,7 +160,7 @@ def _curves_args(p: argparse.ArgumentParser) -> None:
         "--columns",
         default=None,
         metavar="KEY=COL,...",
-        help="other column names: keys t, Fx, Fy, Fz (or FN), A, d (depth, mm), frame",
+        help="other column names: t, Fx, Fy, Fz (or FN), d (mm), frame of the force log; A, t_area of the area log",
     )
     p.add_argument(
         "--fz-sign",

@@ -47,11 +47,14 @@ SLIDING = ("slide", "return")
 
 # ------------------------------------------------------------------------------------- input
 def parse_columns(spec: str | None) -> dict[str, str]:
-    """``"t=Time,Fx=Fx raw,Fz=Load"`` -> {"t": "Time", ...}; keys t, Fx, Fy, Fz, FN, A, d, frame."""
+    """``"t=Time,Fx=Fx raw,Fz=Load"`` -> {"t": "Time", ...}.
+
+    Keys: t, Fx, Fy, Fz (or FN), d (depth, mm), frame of the force log; A and t_area of the area log.
+    """
     out: dict[str, str] = {}
     if not spec:
         return out
-    allowed = ("t", "Fx", "Fy", "Fz", "FN", "A", "d", "frame")
+    allowed = ("t", "Fx", "Fy", "Fz", "FN", "A", "t_area", "d", "frame")
     for part in spec.split(","):
         if not part.strip():
             continue
@@ -535,7 +538,7 @@ def landmarks(
     # the most tensile normal force of the pull-off (<= 0; 0 when F_N never turned adhesive)
     summary["pull_off_force_N"] = float(min(0.0, np.nanmin(FN[po]))) if po.any() else math.nan
     # indentation: A against Hertz pi R d, F_N against Hertz
-    ind = np.flatnonzero(ph == "indentation")
+    ind = np.flatnonzero(np.isin(ph, ("indentation", "approach")) & np.isfinite(A) & (A > 0))
     hz: dict = {}
     if ind.size >= 3:
         ti, Ai, Fi = t[ind], A[ind], FN[ind]
