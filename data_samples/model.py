@@ -156,7 +156,8 @@ def simulate(p: SampleExperiment | None = None) -> tuple[pd.DataFrame, dict]:
             "pull_off": t_pull,
         },
         "contact_lost_s": t_lost,
-        "pull_off_force_N": float(jkr_force(a_lost, R, Es, p.w_unloading)),
+        "pull_off_force_N": float(fn.min()),  # the most tensile F_N: -3/2 pi w R on the JKR branch
+        "force_at_contact_loss_N": float(jkr_force(a_lost, R, Es, p.w_unloading)),
         "stick_slip_period_s": p.stick_slip_period,
         "mu_eq11": float(mu_eq11(p.tau0, p.modulus, p.poisson, R, p.depth)),
     }

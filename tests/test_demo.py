@@ -1,0 +1,49 @@
+"""`contactlab demo` end to end on the sample experiment: the analysis recovers the model's truth."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from analysis.demo import run_demo, sample_dir
+
+
+@pytest.fixture(scope="module")
+def experiment(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("demo")
+    reports = run_demo(out, quiet=True, only=("experiment",))
+    assert [r.status for r in reports] == ["ok"], reports[0].message
+    assert (out / "report.html").is_file()
+    return out / "experiment"
+
+
+def test_report_lists_the_experiment_figures(experiment: Path):
+    html = (experiment.parent / "report.html").read_text()
+    assert "curves/curves.png" in html and "frames/area.png" in html
+
+
+def test_frame_areas_match_the_truth(experiment: Path):
+    area = pd.read_csv(experiment / "frames" / "area.csv")
+    truth = pd.read_csv(sample_dir() / "truth_area.csv")
+    merged = area.merge(truth, on="t_s", suffixes=("", "_true"))
+    assert len(merged) == len(truth) and merged["ok"].all()
+    empty = merged["area_px_true"] == 0
+    assert (merged.loc[empty, "area_px"] == 0).all(), "frames without contact must give 0"
+    big = merged["area_px_true"] > 5000
+    rel = (merged["area_px"] / merged["area_px_true"] - 1).abs()
+    assert rel[big].max() < 0.01, f"area error up to {rel[big].max():.4f} on spots > 5000 px"
+    mid = (merged["area_px_true"] > 500) & ~big
+    assert (rel[mid] < 0.03).all(), f"area error up to {rel[mid].max():.4f} on spots of 500-5000 px"
+
+
+def test_landmarks_match_the_truth(experiment: Path):
+    summary = json.loads((experiment / "curves" / "summary.json").read_text())
+    truth = json.loads((sample_dir() / "truth.json").read_text())
+    for tau0 in summary["tau0_MPa"]:
+        assert abs(abs(tau0) / truth["tau0_MPa"]["slide"] - 1) < 0.02, f"tau0 {tau0} vs {truth['tau0_MPa']}"
+    assert abs(summary["stiction_time_s"] - truth["stiction_time_s"]) <= 5
+    assert abs(summary["reversal_times_s"][0] - truth["reversal_times_s"][0]) <= 5
+    assert all(summary["stick_slip"]), "the sample has a stick-slip sawtooth in both sliding phases"
