@@ -1,0 +1,43 @@
+"""``contactlab bench fem``: wall times of the seed's case and of the refined case.
+
+- ``paper_case_s``: the default config (t = 0..60 s, dt = 0.5 s, refinement 1), the whole
+  run_indent (mesh, assembly, factorization, time loop), median of several runs after a warm-up
+  run that compiles (or loads) the numba kernels.
+- ``refined_case_s`` and ``dof``: the same case at refinement 8 (about 232k dof), one run.
+- extra: ``paper_case_runs``, ``refined_factor_s``, ``refined_time_loop_s``, ``refined_steps``.
+
+quick=True uses refinement 2 for the "refined" case and fewer repetitions (for tests).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+
+def run_bench(quick: bool = False) -> dict[str, float]:
+    """Return the CONTRACT's fem bench figures (seconds, dof count)."""
+    from fem_indent import default_config, run_indent
+
+    cfg = default_config()
+    run_indent(cfg)  # compile / load the kernels
+    reps = 3 if quick else 7
+    times = []
+    for _ in range(reps):
+        t = time.perf_counter()
+        run_indent(cfg)
+        times.append(time.perf_counter() - t)
+    ref = 2.0 if quick else 8.0
+    t = time.perf_counter()
+    res = run_indent(cfg.replace({"mesh.refinement": ref}))
+    refined = time.perf_counter() - t
+    return {
+        "paper_case_s": statistics.median(times),
+        "paper_case_runs": float(reps),
+        "refined_case_s": refined,
+        "dof": float(res.dof),
+        "refinement": ref,
+        "refined_factor_s": res.timings["factor_s"] + res.timings["flexibility_s"],
+        "refined_time_loop_s": res.timings["time_loop_s"],
+        "refined_steps": float(res.steps),
+    }
