@@ -1,0 +1,97 @@
+"""adhesion: a mass-spring Langevin lattice slid on by an adhesive rigid ball (lattice seed, section 2.2).
+
+Public API::
+
+    from adhesion import schema, default_config, run_slide, mu_infinity, demo
+    cfg = default_config().replace({"protocol.indentation": 0.5})
+    res = run_slide(cfg)                # SlideResult
+    res.timeseries                      # DataFrame: t, phase, X, Y, Z, Fx, Fy, FN, A, A_adh, tau, mu, ...
+    res.summary["mu_stationary"]        # = mu_infinity(res.timeseries)
+    res.save("out/")                    # timeseries.csv, snapshots.npz, summary.json, figures
+
+Lattice units a = k1 = m = 1, time 1/gamma; see :mod:`adhesion.config` for every key.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from adhesion.config import defaults as default_config
+from adhesion.config import schema
+
+__all__ = ["SlideResult", "default_config", "demo", "mu_infinity", "run_slide", "schema"]
+
+
+@dataclass
+class SlideResult:
+    """The outcome of one run: configuration, time series, field snapshots, summary, final state."""
+
+    config: Any
+    timeseries: Any
+    snapshots: list[dict] = field(repr=False)
+    summary: dict
+    complete: bool = True
+    raw: dict = field(default_factory=dict, repr=False)
+
+    def save(self, path: str | Path, figures: bool | None = None, movie: bool | None = None) -> list[Path]:
+        """Write timeseries.csv, snapshots.npz, summary.json and the figures into ``path``.
+
+        figures/movie default to run.figures/run.movie. Returns the PNG paths written.
+        """
+        from adhesion.commands import write_outputs
+
+        return write_outputs(self, Path(path), figures=figures, movie=movie)
+
+
+def run_slide(cfg: Any, out_dir: str | Path | None = None, resume: str | Path | None = None, quiet: bool = True,
+              stop_after_steps: int | None = None) -> SlideResult:
+    """Run one sliding simulation (``contactlab slide``) and return its :class:`SlideResult`.
+
+    out_dir: checkpoints go there (checkpoint.npz); resume: a run directory to continue from
+    (its saved configuration is used and ``cfg`` may be None); stop_after_steps: stop early, as
+    an interruption would, after this many steps (the checkpoint lets a later call resume).
+    Raises contactlab.RunFailure on a non-finite state (series and last good state kept).
+    """
+    from adhesion import observe, simulate
+
+    out = simulate.run(cfg, out_dir=Path(out_dir) if out_dir else None, resume=Path(resume) if resume else None,
+                       quiet=quiet, stop_after_steps=stop_after_steps)
+    model = out["model"]
+    ts = observe.timeseries_frame(out["rows"])
+    extra = {
+        "complete": out["complete"], "wall_s": out["wall_s"], "compile_s": out["compile_s"],
+        "mobile_nodes": model.grid.mobile_nodes, "adhesion_energy_used": model.ua, "adhesion_length_used": model.ra,
+        "interaction_cutoff": model.cutoff, "t_end": float(ts["t"].iloc[-1]) if len(ts) else 0.0,
+    }
+    summ = observe.summary(ts, out["state"].step, out["node_steps_per_s"], extra)
+    return SlideResult(model.cfg, ts, out["snapshots"], summ, out["complete"], out)
+
+
+def mu_infinity(result_or_timeseries: Any, fraction: float = 0.5) -> float:
+    """mu(t -> infinity) of one run: <Fx>/<FN> over the last ``fraction`` of the slide phase."""
+    from adhesion.observe import mu_infinity as _mu
+
+    ts = getattr(result_or_timeseries, "timeseries", result_or_timeseries)
+    return _mu(ts, fraction=fraction)
+
+
+def demo_config() -> Any:
+    """The demo's short run (< 60 s here): the default layer, smaller and shorter."""
+    return default_config().replace({
+        "lattice.nx": 120, "lattice.ny": 90, "protocol.slide_distance": 30.0, "protocol.hold_time": 10.0,
+        "run.snapshot_every": 1000, "protocol.pull_off_height": 4.0,
+    })
+
+
+def demo(out_dir: str | Path, quiet: bool = True) -> list[Path]:
+    """A short representative sliding run into ``out_dir``; returns the PNG figures written."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = demo_config()
+    from contactlab.rundir import write_text
+
+    write_text(out / "config.toml", cfg.to_toml())
+    res = run_slide(cfg, quiet=quiet)
+    return res.save(out, figures=True, movie=False)

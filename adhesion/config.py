@@ -216,7 +216,6 @@ def footprint_radius(cfg: Config) -> float:
     h = (
         pr.indentation
         + interaction_cutoff(b.repulsion_energy, b.repulsion_length, _adh_energy(cfg), _adh_length(cfg))
-        + 2.0
     )
     h = min(h, b.radius)
     return math.sqrt(max(2 * b.radius * h - h * h, 0.0))
@@ -258,16 +257,16 @@ def _check_geometry(cfg: Config) -> None:
     if pr.indentation >= b.radius:
         raise InputError(f"protocol.indentation = {pr.indentation!r}: must be < ball.radius = {b.radius}")
     rho = footprint_radius(cfg)
-    if 2 * rho + 4 > min(lat.nx, lat.ny):
+    if 2 * rho + 2 > min(lat.nx, lat.ny):
         raise InputError(
-            f"ball.radius = {b.radius!r}: its footprint (diameter {2 * rho:.1f} a at the interaction height) is larger "
-            f"than the lattice ({lat.nx} x {lat.ny}); must be smaller, or make lattice.nx/ny >= {math.ceil(2 * rho + 4)}"
+            f"ball.radius = {b.radius!r}: its footprint (diameter {2 * rho:.1f} a at the interaction height) is "
+            f"larger than the lattice ({lat.nx} x {lat.ny}); must be smaller, or lattice.nx/ny >= {math.ceil(2 * rho + 2)}"
         )
-    need = pr.slide_distance + 2 * rho + 4
+    need = pr.slide_distance + 2 * rho + 2
     if need > lat.nx:
         raise InputError(
             f"protocol.slide_distance = {pr.slide_distance!r}: the slide leaves the lattice (footprint radius "
-            f"{rho:.1f} a, nx = {lat.nx}); must be <= {lat.nx - 2 * rho - 4:.1f}"
+            f"{rho:.1f} a, nx = {lat.nx}); must be <= {lat.nx - 2 * rho - 2:.1f}"
         )
 
 

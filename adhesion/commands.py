@@ -1,0 +1,120 @@
+"""``contactlab slide``: one lattice sliding run, with checkpoints and ``--resume DIR``."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+from typing import Any
+
+from contactlab.commands import Command, Context
+
+
+def _schema():
+    from adhesion.config import schema
+
+    return schema()
+
+
+def _add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--resume", metavar="DIR", default=None,
+                   help="continue the run whose checkpoint.npz is in DIR (its saved configuration is used; give "
+                        "--out DIR --force to continue in place)")
+
+
+def write_outputs(res: Any, out: Path, figures: bool | None = None, movie: bool | None = None) -> list[Path]:
+    """timeseries.csv, snapshots.npz, summary.json, figures and (optionally) movie.mp4 into ``out``."""
+    from adhesion import render, simulate
+    from contactlab.rundir import write_bytes, write_csv, write_json
+
+    cfg = res.config
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(out / "timeseries.csv", res.timeseries)
+    write_bytes(out / "snapshots.npz", simulate.snapshots_npz_bytes(res.snapshots))
+    write_json(out / "summary.json", res.summary)
+    figures = cfg.run.figures if figures is None else figures
+    movie = cfg.run.movie if movie is None else movie
+    pngs: list[Path] = []
+    if not figures and not movie:
+        return pngs
+    ts = res.timeseries
+    from adhesion.config import footprint_radius
+
+    half = int(math.ceil(footprint_radius(cfg))) + 4
+    by_step = {int(s): (x, y) for s, x, y in zip(ts["step"], ts["X"], ts["Y"], strict=True)}
+    snaps = res.snapshots
+    pos = [by_step.get(int(s["step"]), (float(ts["X"].iloc[-1]), float(ts["Y"].iloc[-1]))) for s in snaps]
+    if figures:
+        title = (f"{cfg.lattice.geometry} {cfg.lattice.nx}x{cfg.lattice.ny}, {cfg.lattice.springs}, "
+                 f"d = {cfg.protocol.indentation}, R = {cfg.ball.radius}")
+        pngs.append(render.plot_timeseries(ts, out / "timeseries.png", title=title))
+        if snaps:
+            sl = [i for i, s in enumerate(snaps) if s["phase"] == "slide"]
+            k = sl[len(sl) * 3 // 4] if sl else len(snaps) - 1
+            pngs.append(render.plot_maps(snaps[k], *pos[k], half, out / "maps.png",
+                                         title=f"t = {snaps[k]['t']:.1f} ({snaps[k]['phase']})"))
+            seq = [i for i, s in enumerate(snaps) if s["phase"] in ("hold", "slide")] or list(range(len(snaps)))
+            pick = sorted({seq[int(round(x))] for x in _linspace(0, len(seq) - 1, min(8, len(seq)))})
+            pngs.append(render.plot_sequence([snaps[i] for i in pick], [pos[i] for i in pick], half,
+                                             out / "sequence.png"))
+    if movie and snaps:
+        render.write_movie(snaps, pos, half, out / "movie.mp4")
+    return pngs
+
+
+def _linspace(a: float, b: float, n: int) -> list[float]:
+    if n <= 1:
+        return [a]
+    return [a + (b - a) * i / (n - 1) for i in range(n)]
+
+
+def _run(ctx: Context) -> int:
+    from adhesion import run_slide
+    from contactlab.errors import RunFailure
+
+    rd = ctx.run_dir
+    resume = Path(ctx.args.resume) if ctx.args.resume else None
+    cfg = ctx.config
+    try:
+        with rd.stage("simulate"):
+            res = run_slide(cfg, out_dir=rd.path, resume=resume, quiet=ctx.quiet)
+    except RunFailure:
+        _partial(rd)
+        raise
+    except KeyboardInterrupt:
+        _partial(rd)
+        raise
+    if resume is not None:
+        rd.write_text("config.toml", res.config.to_toml())
+    rd.record(steps=res.summary["steps"], node_steps_per_s=res.summary["node_steps_per_s"],
+              numba_compile_s=res.summary["compile_s"], resumed_from=str(resume) if resume else None)
+    with rd.stage("outputs"):
+        write_outputs(res, rd.path)
+    return 0
+
+
+def _partial(rd) -> None:
+    """After a failure or interruption: timeseries.csv from the checkpoint (the series so far)."""
+    from adhesion import observe, simulate
+
+    ck = rd.path / "checkpoint.npz"
+    if ck.exists():
+        _, _, rows, _ = simulate.read_checkpoint(ck)
+        rd.write_csv("timeseries.csv", observe.timeseries_frame(rows))
+
+
+COMMANDS = [
+    Command(
+        name="slide",
+        help="one lattice sliding run (adhesive ball on a Langevin mass-spring lattice)",
+        run=_run,
+        add_arguments=_add_arguments,
+        schema=_schema,
+        description=(
+            "Approach, hold, slide, return and pull-off of an adhesive rigid ball on a mass-spring lattice "
+            "(lattice seed, section 2.2). Writes timeseries.csv, snapshots.npz, summary.json, figures, "
+            "checkpoint.npz (every run.checkpoint_every steps and on SIGINT/SIGTERM) and, with run.movie, "
+            "movie.mp4. --resume DIR continues a checkpointed run to the same series as an uninterrupted one."
+        ),
+    )
+]

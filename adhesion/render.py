@@ -1,0 +1,187 @@
+"""Figures like the seed's Figs. 6-10 and an optional movie of the maps (OpenCV VideoWriter).
+
+- :func:`plot_timeseries` (Figs. 7, 10): Fx, FN, A (and A_adh), tau and mu against time, the
+  protocol phases marked.
+- :func:`plot_maps` (Fig. 6): maps of the in-plane velocity, the height z(x, y), the adhesion
+  state and the local mu(x, y) around the ball, with the central cross-sections v_x(x) coloured
+  by the adhesion state and z(x) coloured by the local mu.
+- :func:`plot_sequence` (Fig. 9): the contact region at equal time intervals.
+- :func:`write_movie`: one frame of the maps per snapshot.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import LineCollection
+from matplotlib.figure import Figure
+
+from contactlab.rundir import atomic_path
+
+PHASE_COLORS = {"approach": "#dddddd", "hold": "#f3e6c8", "slide": "#d9ecd9", "return": "#d6e4f0", "pull_off": "#f0d6d6"}
+
+
+def _phases(ax, ts: pd.DataFrame) -> None:
+    if ts.empty:
+        return
+    ph = ts["phase"].to_numpy()
+    t = ts["t"].to_numpy()
+    start = 0
+    for i in range(1, len(ph) + 1):
+        if i == len(ph) or ph[i] != ph[start]:
+            ax.axvspan(t[start], t[min(i, len(t) - 1)], color=PHASE_COLORS.get(ph[start], "white"), lw=0, zorder=0)
+            start = i
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    FigureCanvasAgg(fig)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    return Path(path)
+
+
+def plot_timeseries(ts: pd.DataFrame, path: Path, title: str = "") -> Path:
+    """Fx, FN, A/A_adh, tau and mu over time (phases shaded: approach, hold, slide, return, pull-off)."""
+    fig = Figure(figsize=(9, 10))
+    axes = fig.subplots(5, 1, sharex=True)
+    t = ts["t"]
+    spec = [("Fx", "F_x [k1 a]"), ("FN", "F_N [k1 a]"), ("A", "A [a^2]"), ("tau", "tau = F_x/A [k1/a]"),
+            ("mu", "mu = F_x/F_N")]
+    for ax, (col, lab) in zip(axes, spec, strict=True):
+        _phases(ax, ts)
+        ax.plot(t, ts[col], lw=0.9, color="k")
+        if col == "A":
+            ax.plot(t, ts["A_adh"], lw=0.9, color="tab:red", label="A_adh (glued)")
+            ax.legend(loc="upper right", fontsize=8)
+        if col == "mu":
+            m = ts["mu"].to_numpy(dtype=float)
+            fin = m[np.isfinite(m)]
+            if fin.size:
+                lo, hi = np.percentile(fin, [2, 98])
+                pad = 0.1 * (hi - lo + 1e-12)
+                ax.set_ylim(lo - pad, hi + pad)
+        ax.axhline(0, color="0.5", lw=0.5)
+        ax.set_ylabel(lab)
+    axes[-1].set_xlabel("t [1/gamma]")
+    if title:
+        axes[0].set_title(title)
+    return _save(fig, path)
+
+
+def _window(snap: dict, X: float, Y: float, half: int) -> tuple[slice, slice, np.ndarray, np.ndarray]:
+    ny, nx = snap["uz"].shape
+    i0, i1 = max(int(X) - half, 0), min(int(X) + half + 1, nx)
+    j0, j1 = max(int(Y) - half, 0), min(int(Y) + half + 1, ny)
+    return slice(j0, j1), slice(i0, i1), np.arange(i0, i1), np.arange(j0, j1)
+
+
+def _colored_line(ax, x, y, c, cmap, vmin, vmax):
+    pts = np.column_stack([x, y]).reshape(-1, 1, 2)
+    seg = np.concatenate([pts[:-1], pts[1:]], axis=1)
+    lc = LineCollection(seg, cmap=cmap, norm=None)
+    lc.set_array(np.asarray(c[:-1], dtype=float))
+    lc.set_clim(vmin, vmax)
+    lc.set_linewidth(2.0)
+    ax.add_collection(lc)
+    ax.set_xlim(x.min(), x.max())
+    if np.isfinite(y).any():
+        lo, hi = np.nanmin(y), np.nanmax(y)
+        ax.set_ylim(lo - 0.1 * (hi - lo + 1e-9), hi + 0.1 * (hi - lo + 1e-9))
+
+
+def draw_maps(fig: Figure, snap: dict, X: float, Y: float, half: int, title: str = "") -> None:
+    """Fig. 6 layout on ``fig``: (a) v_x, (b) z, (c) v_x(x) section, (d) z(x) section, (e) adhesion, (f) mu."""
+    sj, si, xs, ys = _window(snap, X, Y, half)
+    ext = (xs[0] - 0.5, xs[-1] + 0.5, ys[0] - 0.5, ys[-1] + 0.5)
+    axs = fig.subplots(3, 2)
+    vx = snap["vx"][sj, si]
+    z = snap["uz"][sj, si]
+    glued = snap["glued"][sj, si].astype(float) + snap["contact"][sj, si].astype(float)
+    mu = snap["mu_local"][sj, si].astype(float)
+    vlim = float(np.nanpercentile(np.abs(vx), 99.5)) or 1e-9
+    im = axs[0, 0].imshow(vx, origin="lower", extent=ext, cmap="jet", vmin=-vlim, vmax=vlim)
+    fig.colorbar(im, ax=axs[0, 0], shrink=0.8)
+    axs[0, 0].set_title("(a) velocity v_x [a gamma]", fontsize=9)
+    im = axs[0, 1].imshow(z, origin="lower", extent=ext, cmap="jet")
+    fig.colorbar(im, ax=axs[0, 1], shrink=0.8)
+    axs[0, 1].set_title("(b) height z [a]", fontsize=9)
+    jc = int(round(Y)) - ys[0]
+    jc = min(max(jc, 0), len(ys) - 1)
+    _colored_line(axs[1, 0], xs.astype(float), vx[jc], glued[jc], "jet", 0, 2)
+    axs[1, 0].set_title("(c) v_x(x) at y = Y, colour: adhesion state", fontsize=9)
+    mul = np.nan_to_num(mu[jc], nan=0.0)
+    mlim = float(np.nanpercentile(np.abs(mu), 95)) if np.isfinite(mu).any() else 1.0
+    _colored_line(axs[1, 1], xs.astype(float), z[jc], mul, "jet", -mlim, mlim)
+    axs[1, 1].set_title("(d) z(x) at y = Y, colour: local mu", fontsize=9)
+    im = axs[2, 0].imshow(glued, origin="lower", extent=ext, cmap="jet", vmin=0, vmax=2)
+    fig.colorbar(im, ax=axs[2, 0], shrink=0.8, ticks=[0, 1, 2])
+    axs[2, 0].set_title("(e) adhesion: 0 free, 1 contact, 2 glued", fontsize=9)
+    im = axs[2, 1].imshow(mu, origin="lower", extent=ext, cmap="jet", vmin=-mlim, vmax=mlim)
+    fig.colorbar(im, ax=axs[2, 1], shrink=0.8)
+    axs[2, 1].set_title("(f) local mu = -f_x/f_z", fontsize=9)
+    if title:
+        fig.suptitle(title, fontsize=10)
+
+
+def plot_maps(snap: dict, X: float, Y: float, half: int, path: Path, title: str = "") -> Path:
+    fig = Figure(figsize=(10, 11))
+    draw_maps(fig, snap, X, Y, half, title)
+    return _save(fig, path)
+
+
+def plot_sequence(snaps: list[dict], positions: list[tuple[float, float]], half: int, path: Path) -> Path:
+    """The contact region (height, glued nodes outlined) at equal intervals (Fig. 9)."""
+    n = len(snaps)
+    cols = min(n, 4)
+    rows = int(math.ceil(n / cols))
+    fig = Figure(figsize=(3.2 * cols, 3.0 * rows))
+    axs = np.atleast_1d(fig.subplots(rows, cols)).ravel()
+    zmin = min(float(s["uz"].min()) for s in snaps)
+    zmax = max(float(s["uz"].max()) for s in snaps)
+    for ax, s, (X, Y) in zip(axs, snaps, positions, strict=False):
+        sj, si, xs, ys = _window(s, X, Y, half)
+        ext = (xs[0] - 0.5, xs[-1] + 0.5, ys[0] - 0.5, ys[-1] + 0.5)
+        ax.imshow(s["uz"][sj, si], origin="lower", extent=ext, cmap="jet", vmin=zmin, vmax=zmax)
+        g = s["glued"][sj, si]
+        if g.any():
+            ax.contour(xs, ys, g, levels=[0.5], colors="white", linewidths=0.8)
+        c = s["contact"][sj, si]
+        if c.any():
+            ax.contour(xs, ys, c, levels=[0.5], colors="k", linewidths=0.6)
+        ax.set_title(f"t = {s['t']:.1f} ({s['phase']})", fontsize=8)
+        ax.tick_params(labelsize=6)
+    for ax in axs[n:]:
+        ax.axis("off")
+    fig.suptitle("contact region: height z (colour), contact (black), glued (white)", fontsize=9)
+    return _save(fig, path)
+
+
+def write_movie(snaps: list[dict], positions: list[tuple[float, float]], half: int, path: Path, fps: int = 8) -> Path:
+    """movie.mp4: the Fig. 6 maps, one frame per snapshot (cv2.VideoWriter, mp4v)."""
+    import cv2
+
+    writer = None
+    with atomic_path(path) as tmp:
+        try:
+            for s, (X, Y) in zip(snaps, positions, strict=True):
+                fig = Figure(figsize=(8, 9), dpi=80)
+                canvas = FigureCanvasAgg(fig)
+                draw_maps(fig, s, X, Y, half, title=f"t = {s['t']:.1f} ({s['phase']})")
+                canvas.draw()
+                img = np.asarray(canvas.buffer_rgba())[:, :, :3]
+                h, w = img.shape[:2]
+                h2, w2 = h - h % 2, w - w % 2
+                frame = cv2.cvtColor(np.ascontiguousarray(img[:h2, :w2]), cv2.COLOR_RGB2BGR)
+                if writer is None:
+                    writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"mp4v"), fps, (w2, h2))
+                    if not writer.isOpened():
+                        raise RuntimeError("OpenCV could not open an mp4v video writer")
+                writer.write(frame)
+        finally:
+            if writer is not None:
+                writer.release()
+    return Path(path)

@@ -1,0 +1,71 @@
+"""Hertz: a frictionless, non-adhesive rigid ball (R = 80) on the isotropic block (central, k2 = k1).
+
+The block's E* = E/(1 - nu^2) = 2.5/(15/16) = 8/3 (lattice units). A block of thickness h on a
+fixed base is stiffer than the half-space by a factor 1 + O((a/h)^p); the test runs a sequence
+of thicknesses at d = 1 (contact radius a = 9), checks that F/F_Hertz falls monotonically
+towards 1, and that the thickness extrapolation (three-point, r(h) = r_inf + c h^-p) lands
+within 10 % of Hertz. The direct 10 % at the largest block of the test is not reached
+(F/F_Hertz = 1.29 at 64 x 64 x 32): it needs h of order 100 and more, see the xfail below.
+
+d is the ball's penetration below first contact with the undeformed surface, corrected for the
+exponential wall (R_rep = 0.02): the gap at the mean node force, R_rep ln(U0/(R_rep f)).
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from adhesion import lattice as L
+from adhesion import run_slide
+from adhesion.config import schema
+
+ES = L.contact_modulus("block", "central", 1.0, 1.0)
+R = 80.0
+
+
+def hertz_force(d):
+    return 4.0 / 3.0 * ES * math.sqrt(R) * d**1.5
+
+
+def indent(nx, nz, d):
+    over = [f"lattice.nx={nx}", f"lattice.ny={nx}", f"lattice.nz={nz}", "lattice.geometry='block'",
+            "lattice.springs='central'", "lattice.k2=1.0", f"ball.radius={R}", f"protocol.indentation={d}",
+            "protocol.approach_time=40", "protocol.start_gap=0.5", "protocol.hold_time=150",
+            "protocol.slide_distance=0", "protocol.pull_off=false", "ball.adhesion_energy=0", "ball.detach_force=0",
+            "ball.repulsion_length=0.02", "ball.drive_stiffness=10000", "ball.damping=6000", "lattice.damping=0.3",
+            "run.dt=0.1", "run.snapshot_every=0", "run.sample_every=50", "lattice.thermostat='none'"]
+    res = run_slide(schema().load(None, over))
+    ts = res.timeseries
+    F, A, Z = float(ts["FN"].iloc[-1]), float(ts["A"].iloc[-1]), float(ts["Z"].iloc[-1])
+    F_before = float(ts["FN"].iloc[-6])
+    gap = 0.02 * math.log(1.0 / (0.02 * F / A))
+    deff = R - Z + gap
+    return {"F": F, "d": deff, "ratio": F / hertz_force(deff), "settled": abs(F / F_before - 1)}
+
+
+@pytest.fixture(scope="module")
+def thickness_sequence():
+    return {nz: indent(64, nz, 1.0) for nz in (8, 16, 32)}
+
+
+def test_hertz_approached_as_the_block_grows(thickness_sequence):
+    seq = thickness_sequence
+    r = [seq[h]["ratio"] for h in (8, 16, 32)]
+    print("F/F_Hertz at d = 1, block 64 x 64 x h, h = 8, 16, 32:", [f"{x:.3f}" for x in r])
+    for h, s in seq.items():
+        assert s["settled"] < 1e-3, f"h = {h} not relaxed"
+        assert 0.95 < s["d"] < 1.2
+    assert r[0] > r[1] > r[2] > 1.0, r
+    q = (r[0] - r[1]) / (r[1] - r[2])
+    assert q > 1.0
+    r_inf = r[2] - (r[1] - r[2]) / (q - 1.0)
+    print(f"extrapolated to h -> inf: F/F_Hertz = {r_inf:.3f} (exponent p = {math.log2(q):.2f})")
+    assert abs(r_inf - 1.0) < 0.10, f"extrapolated F/F_Hertz = {r_inf:.3f}"
+
+
+@pytest.mark.xfail(reason="a 64 x 64 x 32 block is still 29 % stiffer than the half-space at d = 1 (a/h = 0.3); "
+                          "the direct 10 % needs h of order 100, beyond a test's budget", strict=True)
+def test_hertz_within_10_percent_on_the_largest_test_block(thickness_sequence):
+    assert abs(thickness_sequence[32]["ratio"] - 1.0) < 0.10
