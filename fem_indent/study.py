@@ -127,3 +127,47 @@ def write_study(
     if name == "all":
         files.append(write_csv(out / csv_name, pd.concat(frames, ignore_index=True)))
     return files
+
+
+QUANTITIES = ("sigma_n_max_MPa", "u_n_max_mm", "sigma_t_max_MPa", "u_t_max_mm")
+
+
+def trend(values: pd.Series | list[float], flat: float = 0.01) -> str:
+    """Word for how a sequence changes along the parameter: ``increases``, ``decreases``, ``flat``
+    (total change below ``flat`` relative), or ``rises then falls`` / ``falls then rises``."""
+    import numpy as np
+
+    v = np.asarray(values, dtype=float)
+    scale = max(np.abs(v).max(), 1e-300)
+    if (v.max() - v.min()) / scale < flat:
+        return "flat"
+    d = np.diff(v)
+    tol = 1e-3 * scale
+    if np.all(d >= -tol):
+        return "increases"
+    if np.all(d <= tol):
+        return "decreases"
+    k = int(np.argmax(v)) if v[0] < v.max() and v[-1] < v.max() else int(np.argmin(v))
+    return "rises then falls" if v[k] == v.max() else "falls then rises"
+
+
+def trend_table(df: pd.DataFrame, column: str, times: tuple[float, ...] = (0.0, 60.0)) -> pd.DataFrame:
+    """Trend of each maximum against the study parameter at each time, and whether it grows in time."""
+    import numpy as np
+
+    rows = []
+    for q in QUANTITIES:
+        row = {"quantity": q}
+        for t in times:
+            g = df[np.isclose(df["time_s"], t)].sort_values(column)
+            row[f"vs {column} at t={t:g}"] = trend(g[q]) if len(g) else ""
+        if len(times) >= 2:
+            a = df[np.isclose(df["time_s"], times[0])].sort_values(column)[q].to_numpy()
+            b = df[np.isclose(df["time_s"], times[-1])].sort_values(column)[q].to_numpy()
+            if a.size and a.size == b.size:
+                grow = b > a * (1 + 1e-6)
+                row["grows in time"] = (
+                    "all" if grow.all() else ("none" if not grow.any() else f"{grow.sum()}/{grow.size}")
+                )
+        rows.append(row)
+    return pd.DataFrame(rows)
