@@ -203,7 +203,7 @@ class IndentModel:
 
     # ------------------------------------------------------------------------------- post-process
     def tributary(self, closed: np.ndarray) -> np.ndarray:
-        """Surface length (plane strain, mm) or area (axisymmetric, mm^2) each contact node carries.
+        """Surface length (plane strain, mm) or ring area (axisymmetric, mm^2) each contact node carries.
 
         A surface segment counts for its two end nodes when both are in contact; a node in contact
         with no closed segment beside it carries half of both its segments.
@@ -222,7 +222,8 @@ class IndentModel:
         hi = np.where(iso, right, hi)
         x = self.cx
         if self.axisymmetric:
-            return np.pi * ((x + hi) ** 2 - (x - lo) ** 2)
+            # consistent ring weights: int N_i 2 pi r dr over the counted segments (exact for uniform p)
+            return np.pi / 3.0 * (2.0 * lo * (3.0 * x - 2.0 * lo) + 2.0 * hi * (3.0 * x + 2.0 * hi))
         return lo + hi
 
     def stress(self, strain: np.ndarray, h: np.ndarray) -> np.ndarray:
