@@ -254,7 +254,11 @@ class Segmentation:
     centroid_x_px, centroid_y_px: NaN without contact; lead_px, trail_px: the extreme contact pixel
     coordinates along the sliding direction (lead = furthest ahead); polarity: "dark" or "bright"
     (None when undecided); level: contact level of the ratio image; threshold: the ratio
-    threshold used; background: background level of the ratio; noise: its robust sigma.
+    threshold used; background: background level of the ratio; noise: its robust sigma;
+    blur_px: Gaussian sigma of the edge estimated from the 25 %/75 % level lines;
+    area_corrected_px: area + pi blur_px^2 (components - holes), the first-order correction of the
+    half-level line's shift towards the centre of curvature under blur (total curvature 2 pi per
+    closed boundary), so small blurred spots do not read low.
     """
 
     area_px: int = 0
@@ -269,6 +273,8 @@ class Segmentation:
     threshold: float = math.nan
     background: float = math.nan
     noise: float = math.nan
+    blur_px: float = math.nan
+    area_corrected_px: float = math.nan
 
     def full_mask(self, shape: tuple[int, int]) -> np.ndarray:
         """The contact as a boolean image of the whole frame."""
@@ -413,11 +419,14 @@ class Segmenter:
         else:
             limit = cv2.addWeighted(refw, thr, refw, 0.0, -0.5 + 1e-4)
             mask = cv2.compare(win, limit, cv2.CMP_GT)
-        mask = self._clean(mask)
+        mask, perimeter, euler = self._clean(mask)
         cols = cv2.reduce(mask, 0, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel()
         area = int(cols.sum())
         if area == 0:
             return seg
+        if perimeter > 0:
+            seg.blur_px = self._edge_width(win, refw, mask, bg, level, pol, perimeter)
+            seg.area_corrected_px = area + math.pi * seg.blur_px**2 * euler
         rows = cv2.reduce(mask, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel()
         nzc, nzr = np.flatnonzero(cols), np.flatnonzero(rows)
         bx, bx1, by, by1 = int(nzc[0]), int(nzc[-1]) + 1, int(nzr[0]), int(nzr[-1]) + 1
@@ -433,8 +442,27 @@ class Segmenter:
         seg.lead_px, seg.trail_px = (hi, lo) if sign > 0 else (lo, hi)
         return seg
 
+    @staticmethod
+    def _edge_width(win, refw, mask, bg: float, level: float, pol: str, perimeter: float) -> float:
+        """Gaussian blur sigma (px) of the contact edge from the areas at 25 % and 75 % of the contrast.
+
+        Across a blurred straight edge the 25 % and 75 % level lines lie 2 x 0.674 sigma apart, so
+        sigma = (A25 - A75) / (1.349 P) with P the perimeter; A25 is counted only within 3 px of the
+        contact so that noise far from it does not count.
+        """
+        op = cv2.CMP_LT if pol == "dark" else cv2.CMP_GT
+        off = 0.5 - 1e-4 if pol == "dark" else -0.5 + 1e-4
+        a25 = cv2.compare(win, cv2.addWeighted(refw, bg + 0.25 * (level - bg), refw, 0.0, off), op)
+        near = cv2.dilate(mask, np.ones((7, 7), np.uint8))
+        n25 = cv2.countNonZero(cv2.bitwise_and(a25, a25, mask=near))
+        n75 = cv2.countNonZero(cv2.compare(win, cv2.addWeighted(refw, bg + 0.75 * (level - bg), refw, 0.0, off), op))
+        return max(0.0, (n25 - n75) / (1.349 * perimeter))
+
     def _clean(self, mask: np.ndarray) -> np.ndarray:
-        """Optional opening, components under min_area_px dropped, holes under it filled; 0/255 in, 0/1 out.
+        """Optional opening, components under min_area_px dropped, holes under it filled.
+
+        mask: uint8 0/255; returns (mask 0/1, perimeter of the kept boundaries in px, Euler number =
+        kept components - kept holes).
 
         Components and holes come from one cv2.findContours pass (two-level hierarchy); their pixel
         counts are estimated from the contour (area + half the perimeter + 1) to decide, and the
@@ -445,19 +473,26 @@ class Segmenter:
         out = cv2.threshold(mask, 0, 1, cv2.THRESH_BINARY)[1]
         contours, hier = cv2.findContours(out, cv2.RETR_CCOMP, cv2.CHAIN_APPROX_NONE)
         if not contours:
-            return out
+            return out, 0.0, 0
         small_fg, small_holes = [], []
+        perimeter, euler = 0.0, 0
         for c, hh in zip(contours, hier[0], strict=True):
             if hh[3] < 0:  # an outer boundary
                 if _pixel_area(c) < self.min_area_px:
                     small_fg.append(c)
+                else:
+                    perimeter += cv2.arcLength(c, True)
+                    euler += 1
             elif _hole_area(c) < self.min_area_px:
                 small_holes.append(c)
+            else:
+                perimeter += cv2.arcLength(c, True)
+                euler -= 1
         if small_holes:
             cv2.drawContours(out, small_holes, -1, 1, thickness=cv2.FILLED)
         if small_fg:
             cv2.drawContours(out, small_fg, -1, 0, thickness=cv2.FILLED)
-        return out
+        return out, perimeter, euler
 
 
 def _pixel_area(c: np.ndarray) -> float:
@@ -591,6 +626,9 @@ AREA_COLUMNS = [
     "centroid_y_px",
     "lead_px",
     "trail_px",
+    "blur_px",
+    "area_corrected_px",
+    "area_corrected_mm2",
     "error",
 ]
 
@@ -604,8 +642,10 @@ class FramesResult:
     centroid_x_mm, centroid_y_mm, radius_mm (equivalent radius sqrt(A/pi)), lead_mm, trail_mm
     (leading/trailing contact edge coordinate along the sliding direction), came_px, left_px and
     their mm^2 (contact gained and lost against the previous ok frame or the base frame),
-    centroid_x_px, centroid_y_px, lead_px, trail_px (the same in pixels), error (why a frame is
-    not ok). Without ``px_per_mm`` every mm column is NaN.
+    centroid_x_px, centroid_y_px, lead_px, trail_px (the same in pixels), blur_px (edge blur sigma),
+    area_corrected_px / _mm2 (the pixel count corrected for the blur's shrinking of the half-level
+    line, see :class:`Segmentation`; better for small blurred spots), error (why a frame is not
+    ok). Without ``px_per_mm`` every mm column is NaN.
     summary: counts, calibration, polarity, reference, thresholds (summary.json).
     overlays: paths of the change overlay PNGs written.
     """
@@ -733,7 +773,7 @@ def analyse_frames(
             except ValueError as exc:
                 err, seg = str(exc), None
         if seg is None:
-            rows.append((fr.index, t, math.nan, math.nan, False, fr.name) + (math.nan,) * 13 + (err or "unreadable",))
+            rows.append((fr.index, t, math.nan, math.nan, False, fr.name) + (math.nan,) * 16 + (err or "unreadable",))
             if bar is not None:
                 bar.update(1)
             continue
@@ -778,11 +818,13 @@ def analyse_frames(
                 prev_mask[y0:y1, x0:x1] = seg.mask.astype(bool)
             prev_bbox = cur_bbox
         a = seg.area_px
+        ac = seg.area_corrected_px if a > 0 else 0.0
         rows.append(
             (
                 fr.index, t, a, a * scale**2, True, fr.name, seg.centroid_x_px * scale, seg.centroid_y_px * scale,
                 math.sqrt(a / math.pi) * scale, seg.lead_px * scale, seg.trail_px * scale, came, left,
-                came * scale**2, left * scale**2, seg.centroid_x_px, seg.centroid_y_px, seg.lead_px, seg.trail_px, err,
+                came * scale**2, left * scale**2, seg.centroid_x_px, seg.centroid_y_px, seg.lead_px, seg.trail_px,
+                seg.blur_px, ac, ac * scale**2, err,
             )
         )  # fmt: skip
         if bar is not None:

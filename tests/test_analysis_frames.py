@@ -100,9 +100,10 @@ def test_sixteen_bit_tiff_sequence(tmp_path):
         assert abs(a / t - 1) < 0.01
 
 
-def test_mjpg_video_streams_like_the_images(tmp_path):
-    path = tmp_path / "exp.avi"
-    vw = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 5.0, (SHAPE[1], SHAPE[0]), isColor=False)
+@pytest.mark.parametrize("suffix, fourcc", [(".avi", "MJPG"), (".mp4", "mp4v")])
+def test_video_streams_like_the_images(tmp_path, suffix, fourcc):
+    path = tmp_path / f"exp{suffix}"
+    vw = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*fourcc), 5.0, (SHAPE[1], SHAPE[0]), isColor=False)
     truths = []
     radii = [0, 0, 0, 25, 35, 45, 55, 45]
     for img, m in _frames(radii):

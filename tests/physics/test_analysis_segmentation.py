@@ -106,3 +106,31 @@ def test_lamp_flicker_between_reference_and_frame(gain):
     empty, _ = draw_frame(SHAPE, radius=0, seed=77, **IMPAIR)
     dim = np.clip(np.rint(empty.astype(np.float32) * gain), 0, 255).astype(np.uint8)
     assert segment(dim, ref).area_px == 0
+
+
+HARSH = dict(vignetting=0.3, blur=2.5, noise=5.0, jpeg_quality=50)
+
+
+@pytest.mark.parametrize("polarity", ["dark", "bright"])
+@pytest.mark.parametrize("radius, tol", [(13.0, 0.03), (20.0, 0.03), (45.0, 0.01)])
+def test_blur_corrected_area_under_harsh_imaging(polarity, radius, tol):
+    """Blur sigma 2.5 px, noise 5, JPEG 50: the half-level pixel count of a 530 px spot reads up to ~5 % low
+    (the level line moves in by sigma^2/(2 r)); the corrected area A + pi sigma^2 stays within tolerance."""
+    errs, sig = [], []
+    for seed in range(4):
+        ref, img, true_area = _pair(radius, polarity, roughness=0.08, seed=seed, center=(150.4 + 87 * seed, 300.2),
+                                    **HARSH)  # fmt: skip
+        seg = segment(img, ref)
+        errs.append(seg.area_corrected_px / true_area - 1)
+        sig.append(seg.blur_px)
+    worst = max(errs, key=abs)
+    assert abs(worst) < tol, f"corrected area off by {100 * worst:+.2f} %"
+    assert np.mean(sig) == pytest.approx(2.5, rel=0.15), "edge blur estimate"
+
+
+def test_blur_estimate_sharp_and_blurred():
+    for blur, lo, hi in ((0.0, 0.0, 0.4), (1.5, 1.3, 1.7)):
+        ref, img, true_area = _pair(60.0, "dark", roughness=0.0, seed=8, blur=blur)
+        seg = segment(img, ref)
+        assert lo <= seg.blur_px <= hi, (blur, seg.blur_px)
+        assert abs(seg.area_corrected_px / true_area - 1) < 0.003
