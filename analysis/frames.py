@@ -771,6 +771,8 @@ def analyse_frames(
             try:
                 seg = segmenter(img, polarity=locked_pol)
             except ValueError as exc:
+                if reference is not None and n_ok_seen == 0 and not any(r[4] for r in rows):
+                    raise InputError(f"--reference {ref_desc}: {exc} (the first readable frame, {fr.name})") from exc
                 err, seg = str(exc), None
         if seg is None:
             rows.append((fr.index, t, math.nan, math.nan, False, fr.name) + (math.nan,) * 16 + (err or "unreadable",))

@@ -381,6 +381,7 @@ def write_experiment(
     noise: float = 2.0,
     force_noise: float = 0.02,
     ext: str = ".png",
+    video: bool = False,
     seed: int = 0,
 ) -> dict:
     """Write a complete synthetic experiment folder and return its truth.
@@ -389,14 +390,21 @@ def write_experiment(
     is taken every ``frame_interval`` s, so t = N x interval), ``forces.csv`` (1 Hz: t_s, Fx_N,
     Fy_N, Fz_N), ``calibration.json`` (px_per_mm, interval_s, radius_mm, modulus_MPa, poisson,
     depth_mm, polarity, direction) and ``truth.json`` (tau0, stiction, reversal times and the true
-    contact area of every frame in px). The contact is drawn from the area history, slightly
-    elongated along x while sliding, with its trailing edge fixed so that it grows and recedes at
-    the leading edge (+x while sliding, -x on the way back).
+    contact area of every frame in px). ``video=True`` writes the frames as one MJPG
+    ``experiment.avi`` (about 20 times smaller than PNGs) instead of ``frames/``. The contact is
+    drawn from the area history, slightly elongated along x while sliding, with its trailing edge
+    fixed so that it grows and recedes at the leading edge (+x while sliding, -x on the way back).
     """
     import json
 
     out = Path(out_dir)
-    (out / "frames").mkdir(parents=True, exist_ok=True)
+    out.mkdir(parents=True, exist_ok=True)
+    writer = None
+    if video:
+        fourcc = cv2.VideoWriter_fourcc(*"MJPG")
+        writer = cv2.VideoWriter(str(out / "experiment.avi"), fourcc, 1.0 / frame_interval, shape[::-1], isColor=False)
+    else:
+        (out / "frames").mkdir(exist_ok=True)
     protocol = protocol or Protocol()
     log, area, truth = synthetic_experiment(
         protocol, dt=1.0, R=R, d0=d0, E=E, nu=nu, w=w, tau0=tau0, stiction=stiction, jumps=jumps,
@@ -422,8 +430,13 @@ def write_experiment(
             noise_seed=seed * 100003 + n,
             jpeg_quality=90 if ext.lower() in (".jpg", ".jpeg") else None,
         )  # fmt: skip
-        cv2.imwrite(str(out / "frames" / f"frame_{n:05d}{ext}"), img)
+        if writer is not None:
+            writer.write(img)
+        else:
+            cv2.imwrite(str(out / "frames" / f"frame_{n:05d}{ext}"), img)
         true_px.append(int(m.sum()))
+    if writer is not None:
+        writer.release()
     calib = {
         "px_per_mm": px_per_mm, "interval_s": frame_interval, "radius_mm": R, "modulus_MPa": E, "poisson": nu,
         "depth_mm": d0, "polarity": polarity, "direction": "+x",

@@ -221,7 +221,8 @@ def test_cli_frames_outputs(tmp_path, capsys):
     capsys.readouterr()
 
 
-def test_demo_frames_on_a_written_experiment(tmp_path):
+@pytest.mark.parametrize("video", [False, True])
+def test_demo_frames_on_a_written_experiment(tmp_path, video):
     import json
 
     from analysis import demo_frames
@@ -229,7 +230,7 @@ def test_demo_frames_on_a_written_experiment(tmp_path):
 
     proto = Protocol(indentation=60, hold=20, slide=300, ret=300, pull_off=60, rest=20)
     truth = write_experiment(tmp_path / "exp", shape=(160, 200), px_per_mm=5.0, frame_interval=10.0, protocol=proto,
-                             tau0=0.04, jumps=0.05)  # fmt: skip
+                             tau0=0.04, jumps=0.05, video=video)  # fmt: skip
     figs = demo_frames(tmp_path / "exp", tmp_path / "out", quiet=True)
     assert [p.name for p in figs] == ["curves.png", "zoom.png", "area.png"] and all(p.is_file() for p in figs)
     tab = pd.read_csv(tmp_path / "out" / "frames" / "area.csv")
@@ -297,3 +298,10 @@ def test_change_snapshots_against_the_first(tmp_path):
     assert red(pics[0]) == 0 and np.all(pics[0] != (255, 0, 0)).any()
     assert red(pics[2]) == pytest.approx(int((masks[3] & ~masks[1]).sum()), rel=0.08, abs=15)
     assert red(pics[2]) > red(pics[1]) > 0
+
+
+def test_reference_of_another_size_is_bad_input(tmp_path):
+    d, _ = _write_folder(tmp_path, [0, 20])
+    cv2.imwrite(str(tmp_path / "small.png"), np.full((100, 100), 128, np.uint8))
+    with pytest.raises(InputError, match="--reference .*differs"):
+        measure_frames(d, reference=tmp_path / "small.png")
