@@ -155,7 +155,9 @@ def _iter_images(paths: Sequence[Path]) -> Iterator[Frame]:
         diffs = np.diff(np.asarray(nums, dtype=float))
         vals, counts = np.unique(diffs, return_counts=True)
         step = float(vals[np.argmax(counts)])
-        if step <= 0:
+        # a frame counter with gaps: every step a whole multiple of the usual one (else the numbers
+        # are, e.g., times of irregular frames and nothing is missing)
+        if step <= 0 or not np.allclose(np.mod(diffs, step), 0.0):
             step = None
     i = 0
     prev = None

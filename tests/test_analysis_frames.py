@@ -305,3 +305,11 @@ def test_reference_of_another_size_is_bad_input(tmp_path):
     cv2.imwrite(str(tmp_path / "small.png"), np.full((100, 100), 128, np.uint8))
     with pytest.raises(InputError, match="--reference .*differs"):
         measure_frames(d, reference=tmp_path / "small.png")
+
+
+def test_irregular_numbers_are_times_not_gaps(tmp_path):
+    names = [f"t_{n:05d}.png" for n in (0, 137, 274, 300, 320, 340, 477)]
+    d, _ = _write_folder(tmp_path, [0] * len(names), names=names)
+    df = measure_frames(d)
+    assert len(df) == len(names) and df["ok"].all(), "no missing frame invented between irregular times"
+    assert list(df["t_s"]) == [0.0, 137.0, 274.0, 300.0, 320.0, 340.0, 477.0]
