@@ -535,8 +535,14 @@ def landmarks(
         "FN_max_N": float(np.nanmax(FN)) if n else math.nan,
     }
     po = ph == "pull_off"
-    # the most tensile normal force of the pull-off (<= 0; 0 when F_N never turned adhesive)
-    summary["pull_off_force_N"] = float(min(0.0, np.nanmin(FN[po]))) if po.any() else math.nan
+    # the most tensile normal force of the pull-off (<= 0; 0 when F_N never turned adhesive), from a
+    # 5-sample rolling median so that noise does not deepen the minimum
+    if po.any():
+        fn_po = _smooth(np.where(po, FN, np.nan), 5)[po]
+        summary["pull_off_force_N"] = float(min(0.0, np.nanmin(fn_po)))
+        summary["pull_off_time_s"] = float(t[po][int(np.nanargmin(fn_po))])
+    else:
+        summary["pull_off_force_N"] = summary["pull_off_time_s"] = math.nan
     # indentation: A against Hertz pi R d, F_N against Hertz
     ind = np.flatnonzero(np.isin(ph, ("indentation", "approach")) & np.isfinite(A) & (A > 0))
     hz: dict = {}
