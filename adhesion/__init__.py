@@ -45,8 +45,13 @@ class SlideResult:
         return write_outputs(self, Path(path), figures=figures, movie=movie)
 
 
-def run_slide(cfg: Any, out_dir: str | Path | None = None, resume: str | Path | None = None, quiet: bool = True,
-              stop_after_steps: int | None = None) -> SlideResult:
+def run_slide(
+    cfg: Any,
+    out_dir: str | Path | None = None,
+    resume: str | Path | None = None,
+    quiet: bool = True,
+    stop_after_steps: int | None = None,
+) -> SlideResult:
     """Run one sliding simulation (``contactlab slide``) and return its :class:`SlideResult`.
 
     out_dir: checkpoints go there (checkpoint.npz); resume: a run directory to continue from
@@ -56,14 +61,24 @@ def run_slide(cfg: Any, out_dir: str | Path | None = None, resume: str | Path | 
     """
     from adhesion import observe, simulate
 
-    out = simulate.run(cfg, out_dir=Path(out_dir) if out_dir else None, resume=Path(resume) if resume else None,
-                       quiet=quiet, stop_after_steps=stop_after_steps)
+    out = simulate.run(
+        cfg,
+        out_dir=Path(out_dir) if out_dir else None,
+        resume=Path(resume) if resume else None,
+        quiet=quiet,
+        stop_after_steps=stop_after_steps,
+    )
     model = out["model"]
     ts = observe.timeseries_frame(out["rows"])
     extra = {
-        "complete": out["complete"], "wall_s": out["wall_s"], "compile_s": out["compile_s"],
-        "mobile_nodes": model.grid.mobile_nodes, "adhesion_energy_used": model.ua, "adhesion_length_used": model.ra,
-        "interaction_cutoff": model.cutoff, "t_end": float(ts["t"].iloc[-1]) if len(ts) else 0.0,
+        "complete": out["complete"],
+        "wall_s": out["wall_s"],
+        "compile_s": out["compile_s"],
+        "mobile_nodes": model.grid.mobile_nodes,
+        "adhesion_energy_used": model.ua,
+        "adhesion_length_used": model.ra,
+        "interaction_cutoff": model.cutoff,
+        "t_end": float(ts["t"].iloc[-1]) if len(ts) else 0.0,
     }
     summ = observe.summary(ts, out["state"].step, out["node_steps_per_s"], extra)
     return SlideResult(model.cfg, ts, out["snapshots"], summ, out["complete"], out)
@@ -79,10 +94,16 @@ def mu_infinity(result_or_timeseries: Any, fraction: float = 0.5) -> float:
 
 def demo_config() -> Any:
     """The demo's short run (< 60 s here): the default layer, smaller and shorter."""
-    return default_config().replace({
-        "lattice.nx": 120, "lattice.ny": 90, "protocol.slide_distance": 30.0, "protocol.hold_time": 10.0,
-        "run.snapshot_every": 1000, "protocol.pull_off_height": 4.0,
-    })
+    return default_config().replace(
+        {
+            "lattice.nx": 120,
+            "lattice.ny": 90,
+            "protocol.slide_distance": 30.0,
+            "protocol.hold_time": 10.0,
+            "run.snapshot_every": 1000,
+            "protocol.pull_off_height": 4.0,
+        }
+    )
 
 
 def demo(out_dir: str | Path, quiet: bool = True) -> list[Path]:

@@ -17,9 +17,13 @@ def _schema():
 
 
 def _add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--resume", metavar="DIR", default=None,
-                   help="continue the run whose checkpoint.npz is in DIR (its saved configuration is used; give "
-                        "--out DIR --force to continue in place)")
+    p.add_argument(
+        "--resume",
+        metavar="DIR",
+        default=None,
+        help="continue the run whose checkpoint.npz is in DIR (its saved configuration is used; give "
+        "--out DIR --force to continue in place)",
+    )
 
 
 def write_outputs(res: Any, out: Path, figures: bool | None = None, movie: bool | None = None) -> list[Path]:
@@ -45,18 +49,24 @@ def write_outputs(res: Any, out: Path, figures: bool | None = None, movie: bool 
     snaps = res.snapshots
     pos = [by_step.get(int(s["step"]), (float(ts["X"].iloc[-1]), float(ts["Y"].iloc[-1]))) for s in snaps]
     if figures:
-        title = (f"{cfg.lattice.geometry} {cfg.lattice.nx}x{cfg.lattice.ny}, {cfg.lattice.springs}, "
-                 f"d = {cfg.protocol.indentation}, R = {cfg.ball.radius}")
+        title = (
+            f"{cfg.lattice.geometry} {cfg.lattice.nx}x{cfg.lattice.ny}, {cfg.lattice.springs}, "
+            f"d = {cfg.protocol.indentation}, R = {cfg.ball.radius}"
+        )
         pngs.append(render.plot_timeseries(ts, out / "timeseries.png", title=title))
         if snaps:
             sl = [i for i, s in enumerate(snaps) if s["phase"] == "slide"]
             k = sl[len(sl) * 3 // 4] if sl else len(snaps) - 1
-            pngs.append(render.plot_maps(snaps[k], *pos[k], half, out / "maps.png",
-                                         title=f"t = {snaps[k]['t']:.1f} ({snaps[k]['phase']})"))
+            pngs.append(
+                render.plot_maps(
+                    snaps[k], *pos[k], half, out / "maps.png", title=f"t = {snaps[k]['t']:.1f} ({snaps[k]['phase']})"
+                )
+            )
             seq = [i for i, s in enumerate(snaps) if s["phase"] in ("hold", "slide")] or list(range(len(snaps)))
             pick = sorted({seq[int(round(x))] for x in _linspace(0, len(seq) - 1, min(8, len(seq)))})
-            pngs.append(render.plot_sequence([snaps[i] for i in pick], [pos[i] for i in pick], half,
-                                             out / "sequence.png"))
+            pngs.append(
+                render.plot_sequence([snaps[i] for i in pick], [pos[i] for i in pick], half, out / "sequence.png")
+            )
     if movie and snaps:
         render.write_movie(snaps, pos, half, out / "movie.mp4")
     return pngs
@@ -86,8 +96,12 @@ def _run(ctx: Context) -> int:
         raise
     if resume is not None:
         rd.write_text("config.toml", res.config.to_toml())
-    rd.record(steps=res.summary["steps"], node_steps_per_s=res.summary["node_steps_per_s"],
-              numba_compile_s=res.summary["compile_s"], resumed_from=str(resume) if resume else None)
+    rd.record(
+        steps=res.summary["steps"],
+        node_steps_per_s=res.summary["node_steps_per_s"],
+        numba_compile_s=res.summary["compile_s"],
+        resumed_from=str(resume) if resume else None,
+    )
     with rd.stage("outputs"):
         write_outputs(res, rd.path)
     return 0

@@ -213,10 +213,7 @@ def footprint_radius(cfg: Config) -> float:
     b, pr = cfg.ball, cfg.protocol
     from adhesion.ball import interaction_cutoff
 
-    h = (
-        pr.indentation
-        + interaction_cutoff(b.repulsion_energy, b.repulsion_length, _adh_energy(cfg), _adh_length(cfg))
-    )
+    h = pr.indentation + interaction_cutoff(b.repulsion_energy, b.repulsion_length, _adh_energy(cfg), _adh_length(cfg))
     h = min(h, b.radius)
     return math.sqrt(max(2 * b.radius * h - h * h, 0.0))
 
@@ -260,7 +257,8 @@ def _check_geometry(cfg: Config) -> None:
     if 2 * rho + 2 > min(lat.nx, lat.ny):
         raise InputError(
             f"ball.radius = {b.radius!r}: its footprint (diameter {2 * rho:.1f} a at the interaction height) is "
-            f"larger than the lattice ({lat.nx} x {lat.ny}); must be smaller, or lattice.nx/ny >= {math.ceil(2 * rho + 2)}"
+            f"larger than the lattice ({lat.nx} x {lat.ny}); must be smaller, or lattice.nx/ny "
+            f">= {math.ceil(2 * rho + 2)}"
         )
     need = pr.slide_distance + 2 * rho + 2
     if need > lat.nx:

@@ -22,7 +22,13 @@ from matplotlib.figure import Figure
 
 from contactlab.rundir import atomic_path
 
-PHASE_COLORS = {"approach": "#dddddd", "hold": "#f3e6c8", "slide": "#d9ecd9", "return": "#d6e4f0", "pull_off": "#f0d6d6"}
+PHASE_COLORS = {
+    "approach": "#dddddd",
+    "hold": "#f3e6c8",
+    "slide": "#d9ecd9",
+    "return": "#d6e4f0",
+    "pull_off": "#f0d6d6",
+}
 
 
 def _phases(ax, ts: pd.DataFrame) -> None:
@@ -49,8 +55,13 @@ def plot_timeseries(ts: pd.DataFrame, path: Path, title: str = "") -> Path:
     fig = Figure(figsize=(9, 10))
     axes = fig.subplots(5, 1, sharex=True)
     t = ts["t"]
-    spec = [("Fx", "F_x [k1 a]"), ("FN", "F_N [k1 a]"), ("A", "A [a^2]"), ("tau", "tau = F_x/A [k1/a]"),
-            ("mu", "mu = F_x/F_N")]
+    spec = [
+        ("Fx", "F_x [k1 a]"),
+        ("FN", "F_N [k1 a]"),
+        ("A", "A [a^2]"),
+        ("tau", "tau = F_x/A [k1/a]"),
+        ("mu", "mu = F_x/F_N"),
+    ]
     for ax, (col, lab) in zip(axes, spec, strict=True):
         _phases(ax, ts)
         ax.plot(t, ts[col], lw=0.9, color="k")

@@ -21,8 +21,13 @@ def _toml(v):
 
 
 def model(**kv):
-    base = {"ball.radius": 2.0, "protocol.indentation": 0.0, "protocol.slide_distance": 0.0, "lattice.nx": 9,
-            "lattice.ny": 8}
+    base = {
+        "ball.radius": 2.0,
+        "protocol.indentation": 0.0,
+        "protocol.slide_distance": 0.0,
+        "lattice.nx": 9,
+        "lattice.ny": 8,
+    }
     base.update(kv)
     return S.build_model(schema().load(None, [f"{k}={_toml(v)}" for k, v in base.items()]))
 
@@ -45,8 +50,12 @@ def np_forces(u, kind, geometry, springs, k1, k2, kf):
         if geometry == "layer":
             sl = (slice(None), slice(None), slice(1 + dj, shape[1] - 1 + dj), slice(1 + di, shape[2] - 1 + di))
         else:
-            sl = (slice(None), slice(1 + dk, shape[0] - 1 + dk), slice(1 + dj, shape[1] - 1 + dj),
-                  slice(1 + di, shape[2] - 1 + di))
+            sl = (
+                slice(None),
+                slice(1 + dk, shape[0] - 1 + dk),
+                slice(1 + dj, shape[1] - 1 + dj),
+                slice(1 + di, shape[2] - 1 + di),
+            )
         un = u[sl]
         wn = w[sl[1:]]
         k = (k1 if near else k2) * wn
@@ -132,8 +141,15 @@ def test_gauss_matches_numpy_twin_and_is_standard_normal():
 
 @pytest.mark.parametrize("springs", ["componentwise", "central"])
 def test_one_langevin_step_matches_numpy(springs):
-    m = model(**{"lattice.springs": springs, "lattice.temperature": 0.3, "lattice.thermostat": "boundary",
-                 "lattice.sides": "fixed", "lattice.damp_interior": False})
+    m = model(
+        **{
+            "lattice.springs": springs,
+            "lattice.temperature": 0.3,
+            "lattice.thermostat": "boundary",
+            "lattice.sides": "fixed",
+            "lattice.damp_interior": False,
+        }
+    )
     st = S.initial_state(m)
     rng = np.random.default_rng(1)
     mob = m.kind.ravel() >= 2
@@ -193,8 +209,9 @@ def test_surface_max_and_contact_kernels_match_numpy():
     glue[5 * NX + 7] = 1
     X, Y, Z = 14.5, 14.5, 5.1
     fmap = np.zeros((3, NY * NX))
-    nc, ng = K.ball_contact(u[0], u[1], u[2], glue, NX, NY, 0, X, Y, Z, 5.0, 1.0, 0.1, 0.5, 0.3, 3.0, 0.5, 1, NX - 1,
-                            1, NY - 1, fmap)
+    nc, ng = K.ball_contact(
+        u[0], u[1], u[2], glue, NX, NY, 0, X, Y, Z, 5.0, 1.0, 0.1, 0.5, 0.3, 3.0, 0.5, 1, NX - 1, 1, NY - 1, fmap
+    )
     x, y, z = (a.ravel() for a in m.grid.rest_positions())
     rx, ry, rz = x + u[0] - X, y + u[1] - Y, z + u[2] - Z
     h = np.sqrt(rx**2 + ry**2 + rz**2) - 5.0

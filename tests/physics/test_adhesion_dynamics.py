@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
@@ -14,8 +12,14 @@ from adhesion.config import schema
 
 
 def model(**kv):
-    base = {"ball.radius": 2.0, "protocol.indentation": 0.0, "protocol.slide_distance": 0.0, "lattice.damping": 0.0,
-            "lattice.foundation": 0.0, "lattice.thermostat": "none"}
+    base = {
+        "ball.radius": 2.0,
+        "protocol.indentation": 0.0,
+        "protocol.slide_distance": 0.0,
+        "lattice.damping": 0.0,
+        "lattice.foundation": 0.0,
+        "lattice.thermostat": "none",
+    }
     base.update(kv)
     return S.build_model(schema().load(None, [f"{k}={_toml(v)}" for k, v in base.items()]))
 
@@ -68,16 +72,24 @@ def _energies(m, st, springs, kf):
     return shadow, plain
 
 
-@pytest.mark.parametrize("springs,geometry", [("componentwise", "layer"), ("central", "layer"),
-                                              ("central", "block"), ("componentwise", "block")])
+@pytest.mark.parametrize(
+    "springs,geometry",
+    [("componentwise", "layer"), ("central", "layer"), ("central", "block"), ("componentwise", "block")],
+)
 def test_nve_energy_conserved_1e4_steps(springs, geometry):
     """The integrator's conserved energy (the leapfrog shadow energy) to 1e-6 over 1e4 steps at dt = 0.05.
 
     The energy with on-step velocities is not conserved by any explicit scheme: it fluctuates,
     bounded, at O((omega dt)^2); that bound is checked too.
     """
-    kv = {"lattice.nx": 24, "lattice.ny": 24, "lattice.springs": springs, "lattice.geometry": geometry,
-          "run.dt": 0.05, "lattice.sides": "open"}
+    kv = {
+        "lattice.nx": 24,
+        "lattice.ny": 24,
+        "lattice.springs": springs,
+        "lattice.geometry": geometry,
+        "run.dt": 0.05,
+        "lattice.sides": "open",
+    }
     if geometry == "layer":
         kv["lattice.foundation"] = 0.05
     else:
@@ -142,9 +154,17 @@ def _exact_u2_componentwise(m, T):
 @pytest.mark.parametrize("which", ["all", "boundary"])
 def test_langevin_equipartition(which):
     T = 0.2
-    kv = {"lattice.nx": 12, "lattice.ny": 12, "lattice.springs": "componentwise", "lattice.foundation": 0.2,
-          "lattice.temperature": T, "lattice.damping": 1.0, "lattice.thermostat": which, "run.dt": 0.1,
-          "lattice.sides": "open"}
+    kv = {
+        "lattice.nx": 12,
+        "lattice.ny": 12,
+        "lattice.springs": "componentwise",
+        "lattice.foundation": 0.2,
+        "lattice.temperature": T,
+        "lattice.damping": 1.0,
+        "lattice.thermostat": which,
+        "run.dt": 0.1,
+        "lattice.sides": "open",
+    }
     if which == "boundary":
         kv["lattice.damp_interior"] = False
     m = model(**kv)
@@ -177,9 +197,19 @@ def test_langevin_equipartition(which):
 def test_same_seed_same_threads_identical_series():
     import numba
 
-    over = ["lattice.nx=40", "lattice.ny=40", "ball.radius=10", "protocol.slide_distance=4", "protocol.hold_time=2",
-            "protocol.approach_time=5", "lattice.temperature=0.01", "protocol.pull_off=false", "ball.detach_force=0.3",
-            "ball.adhesion_energy=0.05", "run.snapshot_every=0"]
+    over = [
+        "lattice.nx=40",
+        "lattice.ny=40",
+        "ball.radius=10",
+        "protocol.slide_distance=4",
+        "protocol.hold_time=2",
+        "protocol.approach_time=5",
+        "lattice.temperature=0.01",
+        "protocol.pull_off=false",
+        "ball.detach_force=0.3",
+        "ball.adhesion_energy=0.05",
+        "run.snapshot_every=0",
+    ]
     cfg = schema().load(None, over)
     a = S.run(cfg)["rows"]
     b = S.run(cfg)["rows"]

@@ -14,8 +14,14 @@ from adhesion.config import schema
 
 
 def model(**kv):
-    base = {"ball.radius": 2.0, "protocol.indentation": 0.0, "protocol.slide_distance": 0.0, "lattice.damping": 0.0,
-            "lattice.foundation": 0.0, "lattice.thermostat": "none"}
+    base = {
+        "ball.radius": 2.0,
+        "protocol.indentation": 0.0,
+        "protocol.slide_distance": 0.0,
+        "lattice.damping": 0.0,
+        "lattice.foundation": 0.0,
+        "lattice.thermostat": "none",
+    }
     base.update(kv)
     return S.build_model(schema().load(None, [f"{k}={_toml(v)}" for k, v in base.items()]))
 
@@ -79,8 +85,16 @@ def test_stability_limit_matches_design_notes():
 
 
 def _standing_wave_omega(springs, comp, nx=64):
-    m = model(**{"lattice.nx": nx, "lattice.ny": 6, "lattice.sides": "periodic", "lattice.springs": springs,
-                 "ball.radius": 1.0, "lattice.k2": 0.5})
+    m = model(
+        **{
+            "lattice.nx": nx,
+            "lattice.ny": 6,
+            "lattice.sides": "periodic",
+            "lattice.springs": springs,
+            "ball.radius": 1.0,
+            "lattice.k2": 0.5,
+        }
+    )
     st = S.initial_state(m)
     NZ, NY, NX = m.grid.shape
     x, _, _ = m.grid.rest_positions()
@@ -127,8 +141,18 @@ def test_sound_speed_2d_from_the_time_integration(springs, comp, c_ref):
 @pytest.mark.parametrize("k2", [0.5, 1.0])
 def test_sound_speed_3d_bulk_from_the_kernel_forces(springs, k2):
     nx = 64
-    m = model(**{"lattice.geometry": "block", "lattice.nx": nx, "lattice.ny": 6, "lattice.nz": 6,
-                 "lattice.sides": "periodic", "lattice.springs": springs, "ball.radius": 1.0, "lattice.k2": k2})
+    m = model(
+        **{
+            "lattice.geometry": "block",
+            "lattice.nx": nx,
+            "lattice.ny": 6,
+            "lattice.nz": 6,
+            "lattice.sides": "periodic",
+            "lattice.springs": springs,
+            "ball.radius": 1.0,
+            "lattice.k2": k2,
+        }
+    )
     st = S.initial_state(m)
     NZ, NY, NX = m.grid.shape
     x, _, _ = m.grid.rest_positions()

@@ -26,13 +26,35 @@ R, W, RA = 80.0, 0.02, 0.3
 
 
 def run_cycle(w):
-    over = ["lattice.nx=48", "lattice.ny=48", "lattice.nz=24", "lattice.geometry='block'", "lattice.springs='central'",
-            "lattice.k2=1.0", f"ball.radius={R}", "protocol.indentation=0.3", "protocol.approach_time=120",
-            "protocol.start_gap=0.7", "protocol.hold_time=40", "protocol.slide_distance=0", "protocol.pull_off=true",
-            "protocol.pull_off_velocity=0.005", "protocol.pull_off_height=2.0", f"ball.work_of_adhesion={w}", f"ball.adhesion_energy={0.0 if w == 0 else 0.1}",
-            f"ball.interaction_range={RA}", "ball.detach_force=0", "ball.drive_stiffness=100", "ball.damping=600",
-            "lattice.damping=0.3", "run.dt=0.1", "run.snapshot_every=0", "run.sample_every=10",
-            "lattice.thermostat='none'", "ball.contact_distance=0.35"]
+    over = [
+        "lattice.nx=48",
+        "lattice.ny=48",
+        "lattice.nz=24",
+        "lattice.geometry='block'",
+        "lattice.springs='central'",
+        "lattice.k2=1.0",
+        f"ball.radius={R}",
+        "protocol.indentation=0.3",
+        "protocol.approach_time=120",
+        "protocol.start_gap=0.7",
+        "protocol.hold_time=40",
+        "protocol.slide_distance=0",
+        "protocol.pull_off=true",
+        "protocol.pull_off_velocity=0.005",
+        "protocol.pull_off_height=2.0",
+        f"ball.work_of_adhesion={w}",
+        f"ball.adhesion_energy={0.0 if w == 0 else 0.1}",
+        f"ball.interaction_range={RA}",
+        "ball.detach_force=0",
+        "ball.drive_stiffness=100",
+        "ball.damping=600",
+        "lattice.damping=0.3",
+        "run.dt=0.1",
+        "run.snapshot_every=0",
+        "run.sample_every=10",
+        "lattice.thermostat='none'",
+        "ball.contact_distance=0.35",
+    ]
     return run_slide(schema().load(None, over))
 
 
@@ -63,8 +85,10 @@ def test_pull_off_force_vs_jkr_and_maugis_dugdale(cycle):
     jkr = 1.5 * math.pi * W * R
     dmt = 2.0 * math.pi * W * R
     md, sigma0 = md_pull_off(ua)
-    print(f"pull-off {f_po:.3f}; JKR {jkr:.3f} (ratio {f_po / jkr:.3f}); DMT {dmt:.3f}; Maugis-Dugdale {md:.3f} "
-          f"(ratio {f_po / md:.3f}, sigma0 = {sigma0:.3f})")
+    print(
+        f"pull-off {f_po:.3f}; JKR {jkr:.3f} (ratio {f_po / jkr:.3f}); DMT {dmt:.3f}; Maugis-Dugdale {md:.3f} "
+        f"(ratio {f_po / md:.3f}, sigma0 = {sigma0:.3f})"
+    )
     assert abs(f_po / md - 1) < 0.15
     assert 0.9 * jkr < f_po < 1.1 * dmt
 

@@ -1,0 +1,75 @@
+"""The driver: resume reproduces the uninterrupted series; a non-finite state stops with its step and node."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from adhesion import run_slide
+from adhesion.config import schema
+from contactlab.errors import RunFailure
+
+SMALL = [
+    "lattice.nx=48",
+    "lattice.ny=40",
+    "ball.radius=12",
+    "protocol.slide_distance=4",
+    "protocol.hold_time=2",
+    "protocol.approach_time=5",
+    "lattice.temperature=0.005",
+    "ball.adhesion_energy=0.3",
+    "ball.detach_force=0.6",
+    "run.snapshot_every=100",
+    "run.checkpoint_every=600",
+    "protocol.pull_off_height=2",
+    "protocol.indentation=0.8",
+]
+
+
+def test_resume_reproduces_the_uninterrupted_series(tmp_path):
+    cfg = schema().load(None, SMALL)
+    full = run_slide(cfg, out_dir=tmp_path / "a")
+    part = run_slide(cfg, out_dir=tmp_path / "b", stop_after_steps=900)
+    assert not part.complete and part.summary["steps"] == 900
+    assert (tmp_path / "b" / "checkpoint.npz").exists()
+    rest = run_slide(None, out_dir=tmp_path / "b", resume=tmp_path / "b")
+    assert rest.complete
+    pd.testing.assert_frame_equal(full.timeseries, rest.timeseries, check_exact=True)
+    assert len(full.snapshots) == len(rest.snapshots)
+    for a, b in zip(full.snapshots, rest.snapshots, strict=True):
+        assert np.array_equal(a["uz"], b["uz"]) and np.array_equal(a["glued"], b["glued"])
+    assert full.summary["A_adh_max"] > 0, "the run glued nodes"
+    assert set(full.timeseries["phase"]) == {"approach", "hold", "slide", "return", "pull_off"}
+
+
+def test_non_finite_state_stops_naming_step_and_node(tmp_path):
+    """An Inf planted in a checkpoint: the resumed run stops at its first step, names the node,
+    keeps the series and leaves the last good state (the planted one) in checkpoint.npz."""
+    cfg = schema().load(None, SMALL)
+    run_slide(cfg, out_dir=tmp_path, stop_after_steps=300)
+    ck = tmp_path / "checkpoint.npz"
+    with np.load(ck) as z:
+        d = {k: z[k] for k in z.files}
+    NX = 48 + 2
+    n = 7 * NX + 11  # node (i, j) = (10, 6) of the layer
+    d["state_u"][2, n] = np.inf
+    np.savez(ck, **d)
+    with pytest.raises(
+        RunFailure,
+        match=r"non-finite state at step 301 \(t = 15.05\) at node \(i, j, k\) = "
+        r"\((9|10|11), [567], 0\)",
+    ):  # the planted node or a neighbour it reached
+        run_slide(None, out_dir=tmp_path, resume=tmp_path)
+    from adhesion.simulate import read_checkpoint
+
+    _, st, rows, _ = read_checkpoint(ck)
+    assert int(st["step"]) == 300 and len(rows) == 16
+
+
+def test_float32_runs_and_is_close_to_float64():
+    cfg = schema().load(None, SMALL + ["lattice.temperature=0.0", "protocol.pull_off=false", "protocol.return=false"])
+    a = run_slide(cfg).timeseries
+    b = run_slide(cfg.replace({"run.precision": "float32"})).timeseries
+    hold = a["phase"] == "hold"
+    assert np.allclose(a.loc[hold, "FN"], b.loc[hold, "FN"], rtol=1e-3, atol=1e-3)
