@@ -99,13 +99,18 @@ def figure2(
 
 
 def default_zoom(curves: pd.DataFrame, summary: dict | None, fraction: float = 0.12) -> tuple[float, float]:
-    """A window in the first sliding phase's stationary part (about ``fraction`` of the phase)."""
+    """A window in the first sliding phase's stationary part: three stick-slip periods, or else
+    about ``fraction`` of the phase."""
     if summary and summary.get("phases"):
         ph = summary["phases"][0]
         a, b = ph["plateau_t_s"]
         if not (np.isfinite(a) and np.isfinite(b)) or b <= a:
             a, b = ph["t_start_s"], ph["t_end_s"]
         span = (b - a) * fraction / 0.5
+        periods = [ph.get(k, {}).get("period_s", np.nan) for k in ("stick_slip_A", "stick_slip_Fx")]
+        periods = [p for p in periods if np.isfinite(p)]
+        if ph.get("stick_slip") and periods:  # three periods of the stick-slip
+            span = min(b - a, 3.0 * max(periods))
         mid = a + 0.35 * (b - a)
         return float(mid), float(min(b, mid + span))
     t = curves["t_s"].to_numpy(float)
