@@ -136,3 +136,23 @@ def test_cli_curves_outputs_and_exit_codes(tmp_path, experiment, capsys):
     code = main(["curves", "--forces", str(f), "--area", str(a), "--forces", str(f), "--area", str(a),
                  "--label", "run A", "--label", "run B", "--out", str(two), "--quiet"])  # fmt: skip
     assert code == 0 and set(pd.read_csv(two / "curves.csv")["run"]) == {"run A", "run B"}
+
+
+def test_cli_frames_then_curves_with_snapshots(tmp_path):
+    import json
+
+    from analysis.cli import main
+    from analysis.synthetic import write_experiment
+
+    proto = Protocol(indentation=40, hold=20, slide=240, ret=240, pull_off=40, rest=20)
+    truth = write_experiment(tmp_path / "exp", shape=(120, 160), px_per_mm=4.0, frame_interval=10.0, protocol=proto,
+                             tau0=0.04, jumps=0.05)  # fmt: skip
+    fo, co = tmp_path / "fo", tmp_path / "co"
+    assert main(["frames", str(tmp_path / "exp" / "frames"), "--px-per-mm", "4", "--interval", "10",
+                 "--changes-every", "1", "--out", str(fo), "--quiet"]) == 0  # fmt: skip
+    args = ["curves", "--forces", str(tmp_path / "exp" / "forces.csv"), "--area", str(fo / "area.csv"),
+            "--changes", str(fo), "--zoom", "100,200", "--time-unit", "min", "--out", str(co), "--quiet"]  # fmt: skip
+    assert main(args) == 0
+    s = json.loads((co / "summary.json").read_text())
+    assert abs(s["reversal_times_s"][0] - truth["reversal_times_s"][0]) <= 5
+    assert (co / "zoom.png").is_file() and (co / "curves.png").is_file()
