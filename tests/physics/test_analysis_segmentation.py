@@ -46,6 +46,8 @@ def test_area_small_spots_within_3_percent(polarity, radius):
     seg = segment(img, ref)
     err = seg.area_px / true_area - 1
     assert abs(err) < 0.03, f"{polarity} r={radius}: area {seg.area_px} vs true {true_area} ({100 * err:+.2f} %)"
+    err_c = seg.area_corrected_px / true_area - 1
+    assert abs(err_c) < 0.03, f"{polarity} r={radius}: blur-corrected area off by {100 * err_c:+.2f} %"
 
 
 def test_spot_in_a_vignetted_corner():
