@@ -25,11 +25,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from contactlab.config import Config
 from fem_indent import assembly
 from fem_indent.contact import OPEN, SLIP, STICK, CondensedContact, ContactNotSettled, ContactState, indenter_profile
+from fem_indent.linalg import TrailingLU
 from fem_indent.material import Wiechert, prony_update, unit_elasticity
 from fem_indent.mesh import Mesh, layered_strip, nested_dissection
 
@@ -151,42 +151,28 @@ class IndentModel:
         where = {int(f): k for k, f in enumerate(self.cpos[ok])}
         self.trail = np.array([ok[where[int(f)]] for f in trailing_free], dtype=np.int64)
 
-    def factors(self, dt: float) -> tuple:
-        """(solve, G) for steps of length dt [s] (dt = 0: the instantaneous response), cached.
+    def factors(self, dt: float) -> tuple[TrailingLU, np.ndarray]:
+        """(LU, G) for steps of length dt [s] (dt = 0: the instantaneous response), cached.
 
-        solve(b) returns K^{-1} b on the free dofs; G (2N, 2N) = (K^{-1})_cc [mm/N] is the inverse
-        of the trailing Schur complement block of the factors (the contact dofs are eliminated
-        last), so it costs no extra solves.
+        LU: :class:`fem_indent.linalg.TrailingLU` of K(dt) in elimination order (contact dofs last);
+        G (2N, 2N) = (K^{-1})_cc [mm/N] in the contact-dof order [x..., y...], from the trailing
+        Schur complement of the factors (no extra solves).
         """
         key = round(float(dt), 12)
         if key in self._factors:
             return self._factors[key]
         t = _time.perf_counter()
         c_eff = self.visco.effective_modulus(dt)
-        K = (self.K_layer + c_eff * self.K_sub).tocsc()
-        Kp = K[self.perm][:, self.perm].tocsc()
-        lu = spla.splu(Kp, permc_spec="NATURAL", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+        K = (self.K_layer + c_eff * self.K_sub).tocsr()
+        Kp = K[self.perm][:, self.perm]
+        lu = TrailingLU(Kp, self.trail.size)
         t2 = _time.perf_counter()
         self.timings["factor_s"] += t2 - t
-        n = Kp.shape[0]
-        n_c = self.trail.size
-        identity = np.array_equal(lu.perm_c, np.arange(n)) and np.array_equal(lu.perm_r, np.arange(n))
         G = np.zeros((2 * self.N, 2 * self.N))
-        if identity:
-            S = lu.L[n - n_c :, n - n_c :].toarray() @ lu.U[n - n_c :, n - n_c :].toarray()
-            G[np.ix_(self.trail, self.trail)] = np.linalg.inv(S)
-        else:  # pivoting changed the order: fall back to solves with unit vectors
-            E = np.zeros((n, n_c))
-            E[np.arange(n - n_c, n), np.arange(n_c)] = 1.0
-            G[np.ix_(self.trail, self.trail)] = lu.solve(E)[n - n_c :]
-        G = 0.5 * (G + G.T)
-        perm, iperm = self.perm, self.iperm
-
-        def solve(b: np.ndarray) -> np.ndarray:
-            return lu.solve(b[perm])[iperm]
-
+        G[np.ix_(self.trail, self.trail)] = lu.flexibility()
         self.timings["flexibility_s"] += _time.perf_counter() - t2
-        self._factors[key] = (solve, G)
+        self.lu_nnz = lu.nnz
+        self._factors[key] = (lu, G)
         return self._factors[key]
 
     def expand(self, u_free: np.ndarray) -> np.ndarray:
@@ -305,23 +291,25 @@ def simulate(
 
     def advance(t0: float, dt: float, P_new: float) -> None:
         nonlocal state, P
-        solve, G = model.factors(dt)
+        lu, G = model.factors(dt)
         a, cb = model.visco.step_coefficients(dt)
-        frelax[:] = 0.0
+        du_c = np.zeros(2 * model.N)
+        y = None
         if M and dt > 0.0:
+            frelax[:] = 0.0
             assembly.relaxation_force(gd.B, gd.w, gd.edofs, model.sub_gp, h, 1.0 - a, model.D_sub, frelax)
-            du = solve(frelax[model.free])
-        else:
-            du = np.zeros(model.free.size)
-        du_c = np.where(model.cpos >= 0, du[np.maximum(model.cpos, 0)], 0.0)
+            y = lu.forward(frelax[model.free][model.perm])
+            du_c[model.trail] = lu.trailing_solution(y)
         f_old = state.forces()
         try:
             state = model.contact.step(G, state, du_c, P, P_new - P, t0, dt)
         except ContactNotSettled as exc:
             raise ContactNotSettled(f"t = {t0:.6g} s, step {out.steps + 1}: {exc}") from None
         df = state.forces() - f_old
-        if np.any(df != 0.0):
-            du = du + solve(model.contact_rhs(df))
+        if y is None:
+            y = np.zeros(model.free.size)
+        lu.add_trailing_force(y, df[model.trail])
+        du = lu.backward(y)[model.iperm]
         du_full = model.expand(du)
         u[:] += du_full
         assembly.gauss_strain(gd.B, gd.edofs, du_full, de)
