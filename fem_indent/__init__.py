@@ -117,7 +117,9 @@ def run_indent(
     return IndentResult(cfg, out.model, out.snapshots, out.timings, out.steps, out.events)
 
 
-def run_study(name: str, base: IndentConfig | None = None, progress: Callable[[str], None] | None = None):
+def run_study(
+    name: str, base: IndentConfig | None = None, progress: Callable[[str], None] | None = None
+) -> pd.DataFrame:
     """One of the seed's parametric studies (see :mod:`fem_indent.study`); returns its DataFrame."""
     from fem_indent.study import run_study as _run
 

@@ -103,10 +103,16 @@ def test_bonded_limit_eps_to_zero_with_large_mu():
     rhs[n] = model.load_model
     sol = spla.spsolve(A_, rhs)
     delta_bonded = sol[n]
-    depths = []
+    lam_bonded = sol[n + 1 + len(rows_t) :]
+    depths, lams = [], []
     for eps in (1e-2, 1e-3, 1e-4):
         res = run_indent(cfg.replace({"contact.mu": 5.0, "contact.eps": eps}))
         depths.append(res.summary["depth_mm"].iloc[-1])
+        lams.append(res.snapshots[-1].contact.lam_n)
+        assert res.summary["n_slip"].iloc[-1] == 0
     errs = [abs(d / delta_bonded - 1.0) for d in depths]
-    assert errs[2] < errs[0], f"not approaching the bonded depth {delta_bonded}: {depths}"
-    assert errs[2] < 2e-3, f"eps = 1e-4, mu = 5: depth {depths[2]} vs bonded {delta_bonded} ({errs[2]:.2e})"
+    # the micro-slip compliance eps / (mu lambda_n) vanishes linearly with eps
+    assert errs[1] < 0.2 * errs[0] and errs[2] < 0.2 * errs[1], f"not approaching the bonded depth: {errs}"
+    assert errs[2] < 1e-6, f"eps = 1e-4, mu = 5: depth {depths[2]} vs bonded {delta_bonded} ({errs[2]:.2e})"
+    lerr = np.abs(lams[2] - lam_bonded).max() / np.abs(lam_bonded).max()
+    assert lerr < 1e-5, f"eps = 1e-4: normal forces differ from the bonded ones by {lerr:.2e}"
