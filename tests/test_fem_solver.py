@@ -1,0 +1,43 @@
+"""Time grid, load histories and the run bookkeeping of the solver."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fem_indent import default_config, run_indent
+from fem_indent.solver import load_at, time_grid
+
+
+def test_time_grid_hits_output_times_and_end():
+    g = time_grid(10.0, 0.7, (0.0, 3.0, 10.0))
+    assert g[0] == 0.0 and g[-1] == 10.0 and 3.0 in g
+    assert np.all(np.diff(g) > 0) and np.diff(g).max() <= 0.7 + 1e-12
+    assert np.array_equal(time_grid(2.0, 0.5, (0.0, 2.0)), [0.0, 0.5, 1.0, 1.5, 2.0])
+
+
+def test_ramp_history_and_uneven_output_times():
+    cfg = default_config().replace(
+        {
+            "load.history": "ramp",
+            "load.ramp_time": 4.0,
+            "time.end": 6.0,
+            "time.dt": 1.0,
+            "time.output_times": [0.0, 2.5, 6.0],
+        }
+    )
+    assert load_at(cfg, 2.0, 100.0) == 50.0 and load_at(cfg, 5.0, 100.0) == 100.0
+    res = run_indent(cfg)
+    s = res.summary
+    assert list(s["time_s"]) == [0.0, 2.5, 6.0]
+    assert list(s["load"]) == [0.0, 10500.0 * 2.5 / 4.0, 10500.0]
+    assert np.allclose(s["contact_force"], s["load"], rtol=1e-10, atol=1e-9)
+    assert s["depth_mm"].iloc[0] == 0.0 and s["depth_mm"].iloc[2] > s["depth_mm"].iloc[1] > 0.0
+    assert len(res.model._factors) == 2  # dt = 1 s and the 0.5 s steps around t = 2.5 s
+
+
+def test_step_size_converges():
+    """The exact recursion leaves only the piecewise-linear strain error: halving dt changes little."""
+    base = default_config().replace({"time.end": 20.0, "time.output_times": [20.0]})
+    d = [run_indent(base.replace({"time.dt": dt})).summary["depth_mm"].iloc[0] for dt in (2.0, 1.0, 0.5)]
+    assert abs(d[2] - d[1]) < 0.5 * abs(d[1] - d[0])
+    assert abs(d[2] / d[1] - 1.0) < 1e-3
