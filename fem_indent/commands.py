@@ -52,22 +52,16 @@ def _indent(ctx: Context) -> int:
 
 def _study_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("name", choices=STUDY_NAMES, metavar="NAME", help="study: " + " | ".join(STUDY_NAMES))
-    p.add_argument("config", nargs="?", metavar="CONFIG", help="TOML base case (the seed's case if omitted)")
-    p.add_argument(
-        "--set", action="append", default=[], metavar="SECTION.KEY=VALUE", help="override a key of the base case"
-    )
 
 
 def _study(ctx: Context) -> int:
     from contactlab.progress import log
     from fem_indent.study import write_study
 
-    assert ctx.run_dir is not None
-    base = schema().load(ctx.args.config, ctx.args.set)
+    assert ctx.run_dir is not None and ctx.config is not None
     rd = ctx.run_dir
-    rd.write_text("config.toml", base.to_toml())
     with rd.stage("study"):
-        files = write_study(ctx.args.name, base, rd.path, progress=lambda m: log.info("study %s", m))
+        files = write_study(ctx.args.name, ctx.config, rd.path, progress=lambda m: log.info("study %s", m))
     rd.record(study=ctx.args.name, files=[f.name for f in files])
     print(f"study {ctx.args.name}: " + ", ".join(f.name for f in files) + f" -> {rd.path}")
     return 0
@@ -89,9 +83,11 @@ COMMANDS = [
         "the FE seed's parametric studies: layer-thickness, layer-stiffness, micro-slip, friction, all",
         _study,
         add_arguments=_study_args,
+        schema=schema,
         description=(
-            "Runs the seed's parameter values over a base case (CONFIG and --set, defaults: the seed's case) "
-            "and writes study.csv and plots of the maxima against the parameter at t = 0 and 60 s."
+            "Runs the seed's parameter values over a base case (optional CONFIG before NAME, and --set; "
+            "defaults: the seed's case) and writes study.csv and plots of the maxima against the parameter "
+            "at t = 0 and 60 s. Usage: contactlab study [CONFIG] NAME --out DIR [--set section.key=value]."
         ),
     ),
 ]

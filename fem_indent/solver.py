@@ -122,6 +122,9 @@ class IndentModel:
         self.N = N
         self._factors: dict[float, tuple] = {}
         self._ordering()
+        # the two stiffness parts in elimination order, combined per dt in :meth:`factors`
+        self._K_layer_p = self.K_layer.tocsr()[self.perm][:, self.perm].tocsc()
+        self._K_sub_p = self.K_sub.tocsr()[self.perm][:, self.perm].tocsc()
         self.timings = {"assembly_s": _time.perf_counter() - t, "factor_s": 0.0, "flexibility_s": 0.0}
 
     def _contact_estimate(self) -> float:
@@ -163,9 +166,7 @@ class IndentModel:
             return self._factors[key]
         t = _time.perf_counter()
         c_eff = self.visco.effective_modulus(dt)
-        K = (self.K_layer + c_eff * self.K_sub).tocsr()
-        Kp = K[self.perm][:, self.perm]
-        lu = TrailingLU(Kp, self.trail.size)
+        lu = TrailingLU(self._K_layer_p + c_eff * self._K_sub_p, self.trail.size)
         t2 = _time.perf_counter()
         self.timings["factor_s"] += t2 - t
         G = np.zeros((2 * self.N, 2 * self.N))

@@ -76,15 +76,23 @@ def test_unsettled_contact_exits_1_after_writing_completed_output_times(tmp_path
 
 
 def test_study_command_with_a_base_case(tmp_path, capsys):
+    base = tmp_path / "base.toml"
+    base.write_text(
+        default_config().replace({"time.end": 2.0, "time.dt": 1.0, "time.output_times": [0.0, 2.0]}).to_toml()
+    )
     out = tmp_path / "s"
-    code = main(["study", "micro-slip", "--out", str(out), "--quiet", *SHORT])
+    code = main(["study", str(base), "micro-slip", "--out", str(out), "--quiet", "--set", "contact.mu=0.4"])
     assert code == 0, capsys.readouterr().err
     df = pd.read_csv(out / "study.csv")
     assert list(df.columns[:2]) == ["eps_mm", "time_s"]
     assert set(SUMMARY_COLUMNS) <= set(df.columns)
     assert sorted(df["eps_mm"].unique()) == [0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0]
+    assert sorted(df["time_s"].unique()) == [0.0, 2.0]
     assert (out / "study_micro-slip.png").is_file() and (out / "config.toml").is_file()
-    assert "end = 2.0" in (out / "config.toml").read_text()
+    assert "mu = 0.4" in (out / "config.toml").read_text()
+    bad = tmp_path / "bad"
+    code = main(["study", "friction", "--out", str(bad), "--quiet", "--set", "time.dt=0"])
+    assert code == 2 and "time.dt" in capsys.readouterr().err and not bad.exists()
 
 
 def test_api_result_save_and_demo(tmp_path):
