@@ -76,3 +76,25 @@ def test_too_many_events_stop_the_step():
     cc = CondensedContact(phi, np.zeros(phi.size, bool), 0.0, 0.75, 3000.0, 3)
     with pytest.raises(ContactNotSettled, match="more than 3 contact events"):
         cc.step(G, cc.initial_state(), np.zeros(2 * phi.size), 0.0, 3000.0)
+
+
+def test_separation_when_a_node_is_pulled_away():
+    """Flat punch on independent springs; a drift pulls two nodes down: they separate, lam_n >= 0."""
+    N, g, P = 6, 1e-3, 600.0
+    cc = CondensedContact(np.zeros(N), np.zeros(N, bool), 0.0, 0.75, P, 100)
+    st = cc.step(g * np.eye(2 * N), cc.initial_state(), np.zeros(2 * N), 0.0, P)
+    drift_y = np.array([0.0, 0.0, 0.0, 0.0, -0.05, -0.2])
+    st2 = cc.step(g * np.eye(2 * N), st, np.concatenate((np.zeros(N), drift_y)), P, 0.0)
+    # closed form: lam_i = (delta + uf_i)/g on the closed nodes, uf = -g P/N + drift, sum = P
+    uf = -g * P / N + drift_y
+    closed = np.ones(N, bool)
+    for _ in range(N):
+        delta = (g * P - uf[closed].sum()) / closed.sum()
+        lam = np.where(closed, (delta + uf) / g, 0.0)
+        if np.all(lam >= -1e-12):
+            break
+        closed &= lam > 0
+    assert np.array_equal(st2.status != OPEN, closed)
+    assert np.allclose(st2.lam_n, lam, rtol=1e-10, atol=1e-9)
+    assert [e[1] for e in st2.event_log] == ["separation"] * int(np.sum(~closed))
+    assert np.all(st2.lam_n >= 0.0) and abs(st2.lam_n.sum() / P - 1.0) < 1e-12

@@ -116,3 +116,16 @@ def test_bonded_limit_eps_to_zero_with_large_mu():
     assert errs[2] < 1e-6, f"eps = 1e-4, mu = 5: depth {depths[2]} vs bonded {delta_bonded} ({errs[2]:.2e})"
     lerr = np.abs(lams[2] - lam_bonded).max() / np.abs(lam_bonded).max()
     assert lerr < 1e-5, f"eps = 1e-4: normal forces differ from the bonded ones by {lerr:.2e}"
+
+
+def test_thin_layer_on_a_rigid_base_is_in_uniaxial_strain_under_the_centre():
+    """h << a, substrate ~rigid: at x = 0 the layer is in uniaxial strain, p = M delta / h with the
+    constrained modulus M = E (1 - nu) / ((1 + nu)(1 - 2 nu)) (DESIGN.md, thin-layer limit)."""
+    from analysis.theory import constrained_modulus
+
+    E, nu, h = 7212.0, 0.3, 10.0
+    res = run_indent(elastic(**{"geometry.layer_thickness": h, "substrate.C_inf": 1e8, "layer.E": E, "layer.nu": nu}))
+    x, p = pressure(res)
+    delta = res.summary["depth_mm"].iloc[0]
+    ratio = p[0] * h / (constrained_modulus(E, nu) * delta)
+    assert abs(ratio - 1.0) < 0.01, f"p(0) h / (M delta) = {ratio:.4f}"
