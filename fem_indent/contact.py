@@ -206,11 +206,11 @@ class CondensedContact:
         closed = st.status != OPEN
         stick = (self.mu > 0.0) & closed & ~self.fixed_x & (st.status == STICK)
         nonlinear = self.eps > 0.0 and bool(stick.any())
-        key = (id(G), st.status.tobytes(), st.sign.tobytes(), st.ref.tobytes() if self.eps == 0.0 else b"")
+        key = (st.status.tobytes(), st.sign.tobytes())
         z = x0.copy()
-        if self._jac is None or self._jac[0] != key:
+        if self._jac is None or self._jac[0] != key or self._jac[2] is not G:
             r, J, _, _ = self._residual(G, ufree, P, st, z, build=True)
-            self._jac = (key, self._lu(J))
+            self._jac = (key, self._lu(J), G)
         else:
             r, _, _, _ = self._residual(G, ufree, P, st, z, build=False)
         prev = np.inf
@@ -230,7 +230,7 @@ class CondensedContact:
             prev = size
             r, J, _, _ = self._residual(G, ufree, P, st, z, build=newton)
             if newton:
-                self._jac = (key, self._lu(J))
+                self._jac = (key, self._lu(J), G)
         else:
             raise _NoConvergence()
         r, _, ux, uy = self._residual(G, ufree, P, st, z, build=False)
