@@ -60,7 +60,13 @@ def geometric_sizes(length: float, n: int, first: float) -> np.ndarray:
     def total(q: float) -> float:
         return first * (q**n - 1.0) / (q - 1.0) - length if abs(q - 1.0) > 1e-12 else first * n - length
 
-    q = brentq(total, 1.0 + 1e-9, 10.0) if first * n < length else brentq(total, 1e-3, 1.0 - 1e-9)
+    if first * n < length:
+        hi = 2.0
+        while total(hi) < 0.0:
+            hi *= 2.0
+        q = brentq(total, 1.0 + 1e-12, hi)
+    else:
+        q = brentq(total, 1e-6, 1.0 - 1e-12)
     sizes = first * q ** np.arange(n)
     return sizes * (length / sizes.sum())
 
