@@ -50,8 +50,12 @@ class GaussData:
     edofs: np.ndarray
 
 
-def gauss_data(mesh: Mesh, axisymmetric: bool = False) -> GaussData:
-    """Strain-displacement matrices and weights at the 2 x 2 Gauss points of every element."""
+def gauss_data(mesh: Mesh, axisymmetric: bool = False, bbar: bool = False) -> GaussData:
+    """Strain-displacement matrices and weights at the 2 x 2 Gauss points of every element.
+
+    bbar: replace the volumetric part of B by its element mean (Hughes' B-bar), which removes the
+    volumetric locking of full integration as nu -> 0.5; False is plain 2 x 2 Gauss (the seed's).
+    """
     xe = mesh.nodes[mesh.elements]  # (ne, 4, 2)
     N, dN = shape_functions(GAUSS)  # (4q, 4n), (4q, 4n, 2)
     J = np.einsum("qna,enb->eqab", dN, xe)  # J[a, b] = d x_b / d xi_a
@@ -76,6 +80,13 @@ def gauss_data(mesh: Mesh, axisymmetric: bool = False) -> GaussData:
         r = xy[..., 0]
         B[:, :, 3, 0::2] = N[None, :, :] / r[..., None]
         w = w * 2.0 * np.pi * r
+    if bbar:
+        # volumetric row b = B_xx + B_yy + B_zz; B_bar = B + (1/3) (mean_e(b) - b) on the normal rows
+        b = B[:, :, 0] + B[:, :, 1] + B[:, :, 3]  # (ne, 4q, 8)
+        mean = np.einsum("eq,eqj->ej", w, b) / w.sum(axis=1)[:, None]
+        corr = (mean[:, None, :] - b) / 3.0
+        for k in (0, 1, 3):
+            B[:, :, k] += corr
     edofs = np.empty((ne, 8), dtype=np.int64)
     edofs[:, 0::2] = 2 * mesh.elements
     edofs[:, 1::2] = 2 * mesh.elements + 1

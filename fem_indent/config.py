@@ -99,6 +99,14 @@ KEYS: tuple[Key, ...] = (
         low=0.05,
         high=1.0,
     ),
+    Key(
+        "mesh",
+        "integration",
+        "str",
+        "full",
+        "element integration: full 2 x 2 Gauss (the seed's) or B-bar (no volumetric locking as nu -> 0.5)",
+        choices=("full", "bbar"),
+    ),
     # layer
     Key(
         "layer",

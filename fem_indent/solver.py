@@ -72,7 +72,7 @@ class IndentModel:
         self.mesh: Mesh = layered_strip(
             g.half_width, g.depth, g.layer_thickness, focus, cfg.mesh.refinement, cfg.mesh.edge_grading
         )
-        self.gd = assembly.gauss_data(self.mesh, self.axisymmetric)
+        self.gd = assembly.gauss_data(self.mesh, self.axisymmetric, bbar=cfg.mesh.integration == "bbar")
         self.n_dof = 2 * self.mesh.n_nodes
         mat = self.mesh.material
         self.D_layer = unit_elasticity(cfg.layer.nu)

@@ -69,3 +69,21 @@ def test_axisymmetric_hoop_strain_and_ring_weights():
     gauss_strain(gd.B, gd.edofs, u, out)
     assert np.allclose(out, [c, 0.0, 0.0, c], atol=1e-14)
     assert np.isclose(gd.w.sum(), np.pi * 50.0**2 * 40.0)  # volume of the cylinder
+
+
+def test_bbar_passes_the_patch_test_and_keeps_rigid_modes():
+    m = small_mesh()
+    for axi in (False, True):
+        gd = gauss_data(m, axisymmetric=axi, bbar=True)
+        x, y = m.nodes[:, 0], m.nodes[:, 1]
+        e = (1e-3, -4e-4, 2.5e-4)
+        # axisymmetric: shear from u_z = g r keeps the hoop strain u_r / r uniform
+        u = (np.c_[e[0] * x, e[1] * y + e[2] * x] if axi else np.c_[e[0] * x + e[2] * y, e[1] * y]).ravel()
+        out = np.zeros((gd.B.shape[0], 4))
+        gauss_strain(gd.B, gd.edofs, u, out)
+        assert np.allclose(out, [e[0], e[1], e[2], e[0] if axi else 0.0], atol=1e-14)
+    gd = gauss_data(m, bbar=True)
+    ke = element_stiffness(gd, np.broadcast_to(unit_elasticity(0.3), (m.n_elements, 4, 4)))
+    K = assemble(gd.edofs, ke, 2 * m.n_nodes)
+    for mode in (np.c_[np.ones_like(x), 0 * x], np.c_[0 * x, np.ones_like(x)], np.c_[-y, x]):
+        assert np.abs(K @ mode.ravel()).max() < 1e-9

@@ -129,3 +129,15 @@ def test_thin_layer_on_a_rigid_base_is_in_uniaxial_strain_under_the_centre():
     delta = res.summary["depth_mm"].iloc[0]
     ratio = p[0] * h / (constrained_modulus(E, nu) * delta)
     assert abs(ratio - 1.0) < 0.01, f"p(0) h / (M delta) = {ratio:.4f}"
+
+
+def test_bbar_removes_volumetric_locking():
+    """Near incompressibility the full 2 x 2 Gauss Q4 locks; B-bar converges as nu -> 0.5 and
+    agrees with full integration at the seed's nu = 0.33."""
+
+    def depth(nu, integ):
+        return run_indent(elastic(**{"substrate.nu": nu, "mesh.integration": integ})).summary["depth_mm"].iloc[0]
+
+    assert abs(depth(0.4999, "bbar") / depth(0.499, "bbar") - 1.0) < 0.01
+    assert depth(0.4999, "full") / depth(0.499, "full") < 0.8, "full integration should show locking"
+    assert abs(depth(0.33, "bbar") / depth(0.33, "full") - 1.0) < 0.005
