@@ -1,12 +1,14 @@
 """The FE model of a run and its time loop (seed section IV).
 
 Per step of length dt the stiffness K(dt) = K_layer + C_eff(dt) K_substrate(unit) (eq. 21) is the
-same for every step of that length, so it is factored once (SuperLU) together with the contact
-flexibility G = (K^{-1})_cc of the contact dofs. A step then costs: the relaxation forces of the
-Maxwell arms (numba kernel), one back-substitution for the displacement they cause with the
-contact forces held, the adaptive contact procedure on the condensed N-node problem
-(:class:`fem_indent.contact.CondensedContact`), one back-substitution for the change of the
-contact forces, and the Gauss-point update of strain and arm stresses (numba kernels).
+same for every step of that length, so it is factored once (SuperLU, nested dissection with the
+contact dofs last, :mod:`fem_indent.linalg`), and the contact flexibility G = (K^{-1})_cc comes
+from the trailing block of the factors. A step then costs: the relaxation forces of the Maxwell
+arms (numba kernel), a forward substitution, the adaptive contact procedure on the condensed
+N-node problem (:class:`fem_indent.contact.CondensedContact`, small dense solves), the change of
+the contact forces added through the trailing block, one backward substitution, and the
+Gauss-point update of strain and arm stresses (numba kernels). The loop over steps is Python; all
+per-step work is in compiled code (numba kernels, LAPACK).
 
 The load history: ``step`` applies the load at t = 0 as an instantaneous (dt = 0) step with the
 instantaneous moduli; ``ramp`` raises it linearly over ``ramp_time``. Between the step times the
@@ -274,7 +276,6 @@ def simulate(
     outputs = sorted(set(float(t) for t in cfg.time.output_times))
     grid = time_grid(cfg.time.end, cfg.time.dt, tuple(outputs))
     P = 0.0
-    t_loop = 0.0
 
     def emit(t: float) -> None:
         snap = Snapshot(
