@@ -233,6 +233,9 @@ class CondensedContact:
                 self._jac = (key, self._lu(J), G)
         else:
             raise _NoConvergence()
+        # rows that only say "this force is zero": make it exactly zero (not LU round-off)
+        z[:N][~((self.mu > 0.0) & closed & ~self.fixed_x)] = 0.0
+        z[N : 2 * N][~closed] = 0.0
         r, _, ux, uy = self._residual(G, ufree, P, st, z, build=False)
         return z, ux, uy
 

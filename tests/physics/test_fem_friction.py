@@ -136,3 +136,33 @@ def test_cylinder_contact_grows_by_events_to_the_hertz_width():
     s = res.surface
     assert abs(s["sigma_n_MPa"].iloc[0] / p0 - 1.0) < 0.03, f"p(0) = {s['sigma_n_MPa'].iloc[0]:.3f} vs Hertz {p0:.3f}"
     assert abs(res.summary["contact_force"].iloc[0] / P - 1.0) < 1e-10
+
+
+def test_cylinder_creep_grows_the_contact_and_keeps_the_law():
+    """Viscoelastic creep under a cylinder: contact events during the time steps, the micro-slip law
+    and the load balance hold at every output time, and the contact only grows."""
+    cfg = default_config().replace(
+        {
+            "geometry.indenter": "cylinder",
+            "geometry.indenter_radius": 3000.0,
+            "time.end": 30.0,
+            "time.dt": 1.0,
+            "time.output_times": [0.0, 10.0, 30.0],
+        }
+    )
+    res = run_indent(cfg)
+    widths = res.summary["contact_width_mm"].to_numpy()
+    assert widths[2] > widths[0], f"contact should grow under creep: {widths}"
+    assert np.all(np.diff(widths) >= 0.0)
+    assert res.snapshots[2].events > res.snapshots[0].events, "contact events during the time steps"
+    for snap in res.snapshots:
+        st = snap.contact
+        closed = st.status != OPEN
+        assert abs(2.0 * st.lam_n.sum() / F - 1.0) < 1e-10
+        assert np.all(st.lam_n >= -1e-9 * F) and np.all(st.lam_n[~closed] == 0.0)
+        ut = np.where(closed, st.ux - st.ref, 0.0)
+        law = np.where(closed, friction_force(ut, st.lam_n, 0.3, 0.75), 0.0)
+        law[res.model.fixed[2 * res.model.cnodes]] = 0.0
+        assert np.abs(st.lam_t - law).max() < 1e-9 * np.abs(law).max()
+        gap = res.model.cphi - st.delta - st.uy
+        assert np.all(gap[closed] > -1e-9) and np.all(gap[~closed] >= -1e-9), "penetration"
