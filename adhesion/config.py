@@ -89,7 +89,7 @@ def _keys() -> list[Key]:
         Key(B, "damping", "float", 200.0, "damping of the ball's velocity relative to the drive", "m/t", low=0.0),
         Key(B, "repulsion_energy", "float", 1.0, "U0_rep of eq. (6)", "k1 a^2", low=0.0, low_open=True),
         Key(B, "repulsion_length", "float", 0.1, "R_rep of eq. (6)", "a", low=0.0, low_open=True),
-        Key(B, "adhesion_energy", "float", 0.02, "|U0_adh| of eq. (7); 0 = no adhesive belt", "k1 a^2", low=0.0),
+        Key(B, "adhesion_energy", "float", 0.3, "|U0_adh| of eq. (7); 0 = no adhesive belt", "k1 a^2", low=0.0),
         Key(B, "adhesion_length", "float", 0.3, "R_adh of eq. (7)", "a", low=0.0, low_open=True),
         Key(
             B,

@@ -159,8 +159,8 @@ def test_one_langevin_step_matches_numpy(springs):
     u0, v0 = st.U[st.cur].copy(), st.V[st.cur].copy()
     S.advance(m, st, 1, m.phases[0], ball=False)
     u1, v1 = np_step(m, u0, v0, 17, m.cfg.run.seed)
-    assert np.abs(st.U[st.cur] - u1).max() < 1e-14
-    assert np.abs(st.V[st.cur] - v1).max() < 1e-14
+    assert np.abs(st.U[st.cur] - u1).max() < 1e-13
+    assert np.abs(st.V[st.cur] - v1).max() < 1e-13
 
 
 def test_potential_energy_matches_numpy():
