@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import pandas as pd
@@ -26,6 +27,9 @@ def test_atomic_write_replaces_whole_file(tmp_path: Path):
     write_text(target, "second")
     assert target.read_text() == "second"
     assert [p.name for p in tmp_path.iterdir()] == ["a.txt"]
+    mask = os.umask(0)
+    os.umask(mask)
+    assert target.stat().st_mode & 0o777 == 0o666 & ~mask, "atomic files get the usual permissions"
 
 
 def test_prepare_out_dir_refuses_non_empty(tmp_path: Path):
