@@ -174,15 +174,186 @@ def ball_node_force(
     return s * rx, s * ry, s * rz
 
 
+@nb.njit(inline="always", cache=True)
+def _row(
+    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h, central, block
+):
+    """Force and BAOAB update (damping c1i, no noise) of nodes base+i0 .. base+i1-1; a branch-free loop.
+
+    Returns the flat index of the first node whose new state is not finite, or -1.
+    """
+    acc = 0.0
+    for i in range(i0, i1):
+        n = base + i
+        fx, fy, fz = node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
+        ax = vx[n] + dtm * fx
+        ay = vy[n] + dtm * fy
+        az = vz[n] + dtm * fz
+        bx = c1i * ax
+        by = c1i * ay
+        bz = c1i * az
+        nux = ux[n] + h * (ax + bx)
+        nuy = uy[n] + h * (ay + by)
+        nuz = uz[n] + h * (az + bz)
+        acc += nux + nuy + nuz + bx + by + bz
+        tx[n] = nux
+        ty[n] = nuy
+        tz[n] = nuz
+        wx[n] = bx
+        wy[n] = by
+        wz[n] = bz
+    if acc - acc == 0.0:
+        return -1
+    for i in range(i0, i1):
+        n = base + i
+        c = tx[n] + ty[n] + tz[n] + wx[n] + wy[n] + wz[n]
+        if c - c != 0.0:
+            return n
+    return -1
+
+
+@nb.njit(cache=True)
+def _row_c_block(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h):
+    """Nodes base+i0 .. base+i1-1 of a row: central = True, block = True (see _row)."""
+    return _row(
+        ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h, True, True
+    )
+
+
+@nb.njit(cache=True)
+def _row_c_layer(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h):
+    """Nodes base+i0 .. base+i1-1 of a row: central = True, block = False (see _row)."""
+    return _row(
+        ux,
+        uy,
+        uz,
+        vx,
+        vy,
+        vz,
+        tx,
+        ty,
+        tz,
+        wx,
+        wy,
+        wz,
+        w,
+        base,
+        i0,
+        i1,
+        sx,
+        sy,
+        sz,
+        k1,
+        k2,
+        kf,
+        dtm,
+        c1i,
+        h,
+        True,
+        False,
+    )
+
+
+@nb.njit(cache=True)
+def _row_w_block(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h):
+    """Nodes base+i0 .. base+i1-1 of a row: central = False, block = True (see _row)."""
+    return _row(
+        ux,
+        uy,
+        uz,
+        vx,
+        vy,
+        vz,
+        tx,
+        ty,
+        tz,
+        wx,
+        wy,
+        wz,
+        w,
+        base,
+        i0,
+        i1,
+        sx,
+        sy,
+        sz,
+        k1,
+        k2,
+        kf,
+        dtm,
+        c1i,
+        h,
+        False,
+        True,
+    )
+
+
+@nb.njit(cache=True)
+def _row_w_layer(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h):
+    """Nodes base+i0 .. base+i1-1 of a row: central = False, block = False (see _row)."""
+    return _row(
+        ux,
+        uy,
+        uz,
+        vx,
+        vy,
+        vz,
+        tx,
+        ty,
+        tz,
+        wx,
+        wy,
+        wz,
+        w,
+        base,
+        i0,
+        i1,
+        sx,
+        sy,
+        sz,
+        k1,
+        k2,
+        kf,
+        dtm,
+        c1i,
+        h,
+        False,
+        False,
+    )
+
+
+@nb.njit(cache=True)
+def _langevin(therm, tx, ty, tz, wx, wy, wz, step, ntot, seed, c1, c2, c1i, h):
+    """O step of the thermostatted nodes after the sweep: their c1i a becomes c1 a + c2 xi (u follows)."""
+    for q in range(therm.size):
+        n = therm[q]
+        cnt = (step * ntot + n) * 3
+        ax = wx[n] / c1i
+        ay = wy[n] / c1i
+        az = wz[n] / c1i
+        bx = c1 * ax + c2 * gauss(seed, cnt)
+        by = c1 * ay + c2 * gauss(seed, cnt + 1)
+        bz = c1 * az + c2 * gauss(seed, cnt + 2)
+        tx[n] += h * (bx - wx[n])
+        ty[n] += h * (by - wy[n])
+        tz[n] += h * (bz - wz[n])
+        wx[n] = bx
+        wy[n] = by
+        wz[n] = bz
+
+
 @nb.njit(parallel=True, cache=True)
-def run_chunk(U, V, cur, w, kind, glue, gs, fbrow, bad, p, ip, ball, fball):
+def run_chunk(U, V, cur, w, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
     """Advance the lattice and the ball ``ip[I_NSTEPS]`` steps; the time loop is compiled.
 
-    U, V: (2, 3, N) ping-pong buffers, ``cur`` the present one; w, kind: (N,) see the module doc;
-    glue (int8, NY*NX) glued flags of the surface nodes and gs (3, NY*NX) their offsets from the
-    ball centre; fbrow (NY, 3) and bad (rows,) scratch; p, ip parameters (P_*, I_* indices);
-    ball (6,) position and velocity of the ball (updated); fball (3,) last substrate force on the
-    ball. Only surface nodes with i in [BI0, BI1) and j in [BJ0, BJ1) interact with the ball.
+    U, V: (2, 3, N) ping-pong buffers, ``cur`` the present one; w: (N,) see the module doc;
+    therm: flat indices of the thermostatted nodes (their O step gets the Langevin source after
+    the sweep; a glued one is then overwritten by the ball's motion); glue (int8, NY*NX) glued
+    flags of the surface nodes and gs (3, NY*NX) their offsets from the ball centre; fbrow (NY, 3)
+    and bad (rows,) scratch; p, ip parameters (P_*, I_* indices); ball (6,) position and velocity
+    of the ball (updated); fball (3,) last substrate force on the ball. Only surface nodes with
+    i in [BI0, BI1) and j in [BJ0, BJ1) interact with the ball; the other nodes run through one
+    branch-free loop per spring model and geometry (_row_*).
 
     Returns (steps done, flat index of the first node whose new state was not finite or -1,
     the buffer now holding the state). On a non-finite value the step is not taken.
@@ -237,6 +408,7 @@ def run_chunk(U, V, cur, w, kind, glue, gs, fbrow, bad, p, ip, ball, fball):
     zsurf_off = ksurf  # rest z = k - ksurf
     nrows = nzm * (ny - 2)
     ntot = nz * ny * nx
+    nth = therm.size
     for s in range(nsteps):
         step = step0 + s
         nxt = 1 - cur
@@ -259,15 +431,246 @@ def run_chunk(U, V, cur, w, kind, glue, gs, fbrow, bad, p, ip, ball, fball):
             k = r // (ny - 2) + kmin
             j = r % (ny - 2) + 1
             with_ball = ball_on and k == ksurf and j >= bj0 and j < bj1
-            fbx = 0.0
-            fby = 0.0
-            fbz = 0.0
-            badi = -1
             base = (k * ny + j) * nx
-            for i in range(1, nx - 1):
-                n = base + i
-                fx, fy, fz = node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
-                if with_ball and i >= bi0 and i < bi1:
+            if with_ball:
+                lo = bi0
+                hi = bi1
+            else:
+                lo = nx - 1
+                hi = nx - 1
+            # the plain nodes: one branch-free loop per spring model and geometry
+            if central:
+                if block:
+                    badi = _row_c_block(
+                        ux,
+                        uy,
+                        uz,
+                        vx,
+                        vy,
+                        vz,
+                        tx,
+                        ty,
+                        tz,
+                        wx,
+                        wy,
+                        wz,
+                        w,
+                        base,
+                        1,
+                        lo,
+                        sx,
+                        sy,
+                        sz,
+                        k1,
+                        k2,
+                        kf,
+                        dtm,
+                        c1i,
+                        h,
+                    )
+                    b2 = _row_c_block(
+                        ux,
+                        uy,
+                        uz,
+                        vx,
+                        vy,
+                        vz,
+                        tx,
+                        ty,
+                        tz,
+                        wx,
+                        wy,
+                        wz,
+                        w,
+                        base,
+                        hi,
+                        nx - 1,
+                        sx,
+                        sy,
+                        sz,
+                        k1,
+                        k2,
+                        kf,
+                        dtm,
+                        c1i,
+                        h,
+                    )
+                else:
+                    badi = _row_c_layer(
+                        ux,
+                        uy,
+                        uz,
+                        vx,
+                        vy,
+                        vz,
+                        tx,
+                        ty,
+                        tz,
+                        wx,
+                        wy,
+                        wz,
+                        w,
+                        base,
+                        1,
+                        lo,
+                        sx,
+                        sy,
+                        sz,
+                        k1,
+                        k2,
+                        kf,
+                        dtm,
+                        c1i,
+                        h,
+                    )
+                    b2 = _row_c_layer(
+                        ux,
+                        uy,
+                        uz,
+                        vx,
+                        vy,
+                        vz,
+                        tx,
+                        ty,
+                        tz,
+                        wx,
+                        wy,
+                        wz,
+                        w,
+                        base,
+                        hi,
+                        nx - 1,
+                        sx,
+                        sy,
+                        sz,
+                        k1,
+                        k2,
+                        kf,
+                        dtm,
+                        c1i,
+                        h,
+                    )
+            else:
+                if block:
+                    badi = _row_w_block(
+                        ux,
+                        uy,
+                        uz,
+                        vx,
+                        vy,
+                        vz,
+                        tx,
+                        ty,
+                        tz,
+                        wx,
+                        wy,
+                        wz,
+                        w,
+                        base,
+                        1,
+                        lo,
+                        sx,
+                        sy,
+                        sz,
+                        k1,
+                        k2,
+                        kf,
+                        dtm,
+                        c1i,
+                        h,
+                    )
+                    b2 = _row_w_block(
+                        ux,
+                        uy,
+                        uz,
+                        vx,
+                        vy,
+                        vz,
+                        tx,
+                        ty,
+                        tz,
+                        wx,
+                        wy,
+                        wz,
+                        w,
+                        base,
+                        hi,
+                        nx - 1,
+                        sx,
+                        sy,
+                        sz,
+                        k1,
+                        k2,
+                        kf,
+                        dtm,
+                        c1i,
+                        h,
+                    )
+                else:
+                    badi = _row_w_layer(
+                        ux,
+                        uy,
+                        uz,
+                        vx,
+                        vy,
+                        vz,
+                        tx,
+                        ty,
+                        tz,
+                        wx,
+                        wy,
+                        wz,
+                        w,
+                        base,
+                        1,
+                        lo,
+                        sx,
+                        sy,
+                        sz,
+                        k1,
+                        k2,
+                        kf,
+                        dtm,
+                        c1i,
+                        h,
+                    )
+                    b2 = _row_w_layer(
+                        ux,
+                        uy,
+                        uz,
+                        vx,
+                        vy,
+                        vz,
+                        tx,
+                        ty,
+                        tz,
+                        wx,
+                        wy,
+                        wz,
+                        w,
+                        base,
+                        hi,
+                        nx - 1,
+                        sx,
+                        sy,
+                        sz,
+                        k1,
+                        k2,
+                        kf,
+                        dtm,
+                        c1i,
+                        h,
+                    )
+            if badi < 0:
+                badi = b2
+            if with_ball:
+                # the nodes under the ball: ball forces, glued nodes
+                fbx = 0.0
+                fby = 0.0
+                fbz = 0.0
+                for i in range(lo, hi):
+                    n = base + i
+                    fx, fy, fz = node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
                     ns = j * nx + i
                     if glue[ns] != 0:
                         # glued: moves with the ball (set after the ball update); the substrate's
@@ -299,35 +702,31 @@ def run_chunk(U, V, cur, w, kind, glue, gs, fbrow, bad, p, ip, ball, fball):
                     fbx -= gx
                     fby -= gy
                     fbz -= gz
-                ax = vx[n] + dtm * fx
-                ay = vy[n] + dtm * fy
-                az = vz[n] + dtm * fz
-                if kind[n] == 3:
-                    cnt = ((step * ntot + n) * 3) * 1
-                    bx = c1 * ax + c2 * gauss(seed, cnt)
-                    by = c1 * ay + c2 * gauss(seed, cnt + 1)
-                    bz = c1 * az + c2 * gauss(seed, cnt + 2)
-                else:
+                    ax = vx[n] + dtm * fx
+                    ay = vy[n] + dtm * fy
+                    az = vz[n] + dtm * fz
                     bx = c1i * ax
                     by = c1i * ay
                     bz = c1i * az
-                nux = ux[n] + h * (ax + bx)
-                nuy = uy[n] + h * (ay + by)
-                nuz = uz[n] + h * (az + bz)
-                chk = nux + nuy + nuz + bx + by + bz
-                if chk - chk != 0.0 and badi < 0:
-                    badi = n
-                tx[n] = nux
-                ty[n] = nuy
-                tz[n] = nuz
-                wx[n] = bx
-                wy[n] = by
-                wz[n] = bz
-            if with_ball:
+                    nux = ux[n] + h * (ax + bx)
+                    nuy = uy[n] + h * (ay + by)
+                    nuz = uz[n] + h * (az + bz)
+                    chk = nux + nuy + nuz + bx + by + bz
+                    if chk - chk != 0.0 and badi < 0:
+                        badi = n
+                    tx[n] = nux
+                    ty[n] = nuy
+                    tz[n] = nuz
+                    wx[n] = bx
+                    wy[n] = by
+                    wz[n] = bz
                 fbrow[j, 0] = fbx
                 fbrow[j, 1] = fby
                 fbrow[j, 2] = fbz
             bad[r] = badi
+        # Langevin sources (O step of the thermostatted nodes): replace c1i a by c1 a + c2 xi
+        if nth > 0:
+            _langevin(therm, tx, ty, tz, wx, wy, wz, step, ntot, seed, c1, c2, c1i, h)
         for r in range(nrows):
             if bad[r] >= 0:
                 return s, bad[r], cur

@@ -38,6 +38,7 @@ class Model:
     grid: L.Grid
     kind: np.ndarray
     w: np.ndarray
+    therm: np.ndarray
     p: np.ndarray
     ip: np.ndarray
     phases: list[Phase]
@@ -103,7 +104,10 @@ def build_model(cfg: Config) -> Model:
     ip[K.I_BLOCK] = int(lat.geometry == "block")
     x_start, y_start = start_position(cfg)
     phases = protocol(cfg, x_start, y_start, dt)
-    return Model(cfg, grid, kind, w, p, ip, phases, dtype, ua, ra, cutoff)
+    therm = np.flatnonzero(kind.ravel() == L.KIND_THERMO).astype(np.int64)
+    if c2 == 0 and c1i == c1:
+        therm = therm[:0]  # no sources and the same damping everywhere: nothing to correct
+    return Model(cfg, grid, kind, w, therm, p, ip, phases, dtype, ua, ra, cutoff)
 
 
 def start_position(cfg: Config) -> tuple[float, float]:
@@ -190,7 +194,7 @@ def advance(model: Model, state: SlideState, nsteps: int, phase: Phase, ball: bo
         state.V,
         state.cur,
         model.w,
-        model.kind.ravel(),
+        model.therm,
         state.glue,
         state.gs,
         fbrow,
