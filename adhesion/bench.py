@@ -45,11 +45,21 @@ def _block_rate(springs: str, nx: int, nz: int, steps: int, repeats: int, precis
     from adhesion import simulate as S
     from adhesion.config import schema
 
-    cfg = schema().load(None, [
-        "lattice.geometry='block'", f"lattice.nx={nx}", f"lattice.ny={nx}", f"lattice.nz={nz}",
-        f"lattice.springs='{springs}'", "ball.radius=2.0", "protocol.indentation=0.0", "protocol.slide_distance=0",
-        "lattice.thermostat='none'", f"run.precision='{precision}'",
-    ])
+    cfg = schema().load(
+        None,
+        [
+            "lattice.geometry='block'",
+            f"lattice.nx={nx}",
+            f"lattice.ny={nx}",
+            f"lattice.nz={nz}",
+            f"lattice.springs='{springs}'",
+            "ball.radius=2.0",
+            "protocol.indentation=0.0",
+            "protocol.slide_distance=0",
+            "lattice.thermostat='none'",
+            f"run.precision='{precision}'",
+        ],
+    )
     m = S.build_model(cfg)
     st = S.initial_state(m)
     rng = np.random.default_rng(0)
@@ -69,10 +79,19 @@ def _layer_ball_rate(n: int, steps: int, repeats: int) -> float:
     from adhesion import simulate as S
     from adhesion.config import schema
 
-    cfg = schema().load(None, [
-        f"lattice.nx={n}", f"lattice.ny={n}", "protocol.approach_time=5", "protocol.hold_time=0",
-        "protocol.slide_distance=20", "run.snapshot_every=0", "protocol.indentation=1.0",
-    ] + (["ball.radius=20"] if n < 200 else []))
+    cfg = schema().load(
+        None,
+        [
+            f"lattice.nx={n}",
+            f"lattice.ny={n}",
+            "protocol.approach_time=5",
+            "protocol.hold_time=0",
+            "protocol.slide_distance=20",
+            "run.snapshot_every=0",
+            "protocol.indentation=1.0",
+        ]
+        + (["ball.radius=20"] if n < 200 else []),
+    )
     m = S.build_model(cfg)
     st = S.initial_state(m)
     app = m.phases[0]

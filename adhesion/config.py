@@ -1,9 +1,22 @@
 """The ``[slide]`` configuration: every key with unit, range and doc, and the cross-key checks.
 
-Lattice units: a = k1 = m = 1 and 1/gamma the time unit (gamma = 1 by default). The defaults
-are the documented parameter set of the README (a 200 x 200 elastic-foundation layer, the
-seed's R = 80 ball, k2 = k1/2): chosen so that the stiction spike, the tau plateau, stick-slip at
-small indentation, elastic waves and the sign change of mu(t -> inf) with the indentation appear.
+Lattice units: a = k1 = m = 1 and 1/gamma the time unit (gamma = 1 by default).
+
+The default parameter set (the seed gives only R = 80, k2 = k1/2, a = k1 = 1, gamma = 1 and
+d of order a; the rest is chosen here):
+
+- substrate: a 200 x 200 ``layer`` (the seed's elastic foundation, kf = 0.05), componentwise
+  springs (the seed's Hooke law), open sides, T = 0, dt = 0.05 (stability limit 0.707);
+- ball: R = 80, M = 1000, K = 100 (stiff, heavy: x follows the drive, eq. 5), damping 200
+  relative to the drive; repulsion U0 = 1, R_rep = 0.1; adhesive belt |U0_adh| = 0.3,
+  R_adh = 0.3 (well depth 0.067 per node at h = 0.25); gluing dR_crit = 0.3, f_crit = 0.6;
+- protocol: d = 1, t0 = 20 from a 1 a clearance, hold 10, slide 40 at V = 0.05, return, pull-off.
+
+What it shows (layer 140 x 80, slide 40, measured): a stiction spike at the start of sliding
+(Fx_peak 26-48 against a stationary Fx of 0.6-2.5: the glued patch formed at rest, A_adh ~ 450,
+tears), a flat tau plateau afterwards, waves at the contact rim in the velocity maps, and the
+sign change of mu(t -> inf) = <Fx>/<FN>: the stationary FN is adhesive (< 0) for d <= 0.8 and
+compressive for d >= 0.9 (FN = -2.19 at d = 0.8, +0.50 at d = 0.9: d_c ~ 0.88; seed 0.79).
 """
 
 from __future__ import annotations
