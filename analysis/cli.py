@@ -19,7 +19,7 @@ import contactlab
 from contactlab.commands import Command, Context
 from contactlab.config import Config
 from contactlab.errors import InputError, RunFailure
-from contactlab.progress import configure
+from contactlab.progress import configure, numba_compile_time
 from contactlab.rundir import RunDir, prepare_out_dir
 
 log = logging.getLogger("contactlab")
@@ -115,7 +115,10 @@ def execute(command: Command, args: argparse.Namespace, argv: list[str]) -> int:
             run_dir = RunDir(args.out, command=command.name, argv=argv)
             if config is not None:
                 run_dir.write_text("config.toml", config.to_toml())
-        code = command.run(Context(args=args, config=config, run_dir=run_dir, quiet=args.quiet)) or 0
+        with numba_compile_time() as compiled:
+            code = command.run(Context(args=args, config=config, run_dir=run_dir, quiet=args.quiet)) or 0
+        if run_dir is not None:
+            run_dir.record(numba_compile_s=compiled.seconds, numba_functions_compiled=compiled.functions)
         message = "ok" if code == 0 else f"exit code {code}"
     except InputError as exc:
         code, message = 2, str(exc)

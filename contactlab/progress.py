@@ -6,10 +6,12 @@ Messages go through :mod:`logging` under the ``contactlab`` logger; ``-v`` shows
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import sys
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
 from typing import Any, TypeVar
 
 from tqdm.auto import tqdm
@@ -60,3 +62,42 @@ def timed_first_call(name: str, fn: Callable[..., T], *args: Any, **kwargs: Any)
         _compiled.add(name)
         log.info("numba: %s compiled/loaded in %.2f s (first call)", name, dt)
     return out, dt
+
+
+@dataclass
+class CompileTime:
+    """Numba compilation seen inside a :func:`numba_compile_time` block (filled in at its end)."""
+
+    seconds: float = 0.0
+    functions: int = 0
+
+
+@contextlib.contextmanager
+def numba_compile_time() -> Iterator[CompileTime]:
+    """Measure the wall time numba spends compiling inside the block (loading from cache is not
+    compiling, so a second run of the same code shows 0) and log it when there was any."""
+    from numba.core import event
+
+    result = CompileTime()
+    with event.install_recorder("numba:compile") as recorder:
+        try:
+            yield result
+        finally:
+            depth, start = 0, 0.0
+            # compile events nest (a kernel compiles the functions it calls): count the outermost
+            for stamp, ev in sorted(recorder.buffer, key=lambda item: item[0]):
+                if ev.is_start:
+                    if depth == 0:
+                        start = stamp
+                    depth += 1
+                elif ev.is_end and depth > 0:
+                    depth -= 1
+                    if depth == 0:
+                        result.seconds += stamp - start
+                        result.functions += 1
+    if result.functions:
+        log.info(
+            "numba: compiled %d function(s) in %.1f s (first run; later runs load them from the cache)",
+            result.functions,
+            result.seconds,
+        )

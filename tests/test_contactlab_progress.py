@@ -1,0 +1,30 @@
+"""Progress bars, logging and the numba compile-time report."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from contactlab import progress as prog
+
+
+def test_bars_off_when_quiet_or_not_a_terminal():
+    prog.configure(quiet=True)
+    assert not prog.bars_enabled()
+    assert prog.progress(range(3)).disable
+    prog.configure(quiet=False)
+    # pytest captures stderr, so it is not a terminal: still no bar
+    assert not prog.bars_enabled()
+
+
+def test_compile_time_is_measured_then_zero_from_the_cache():
+    @numba.njit
+    def triple(x):
+        return 3.0 * x.sum()
+
+    with prog.numba_compile_time() as first:
+        assert triple(np.ones(4)) == 12.0
+    assert first.functions >= 1 and first.seconds > 0
+    with prog.numba_compile_time() as again:
+        triple(np.ones(5))
+    assert again.functions == 0 and again.seconds == 0.0
