@@ -254,9 +254,59 @@ def _row_c_layer(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1
     )
 
 
+@nb.njit(inline="always", cache=True)
+def _lap_layer(uc, w, out, base, i0, i1, sx, sy, k1, k2, kf):
+    """Componentwise spring and foundation force on one component (layer stencil) into out."""
+    for i in range(i0, i1):
+        n = base + i
+        u = uc[n]
+        f1 = (
+            w[n + sx] * (uc[n + sx] - u)
+            + w[n - sx] * (uc[n - sx] - u)
+            + w[n + sy] * (uc[n + sy] - u)
+            + w[n - sy] * (uc[n - sy] - u)
+        )
+        f2 = (
+            w[n + sx + sy] * (uc[n + sx + sy] - u)
+            + w[n - sx - sy] * (uc[n - sx - sy] - u)
+            + w[n + sx - sy] * (uc[n + sx - sy] - u)
+            + w[n - sx + sy] * (uc[n - sx + sy] - u)
+        )
+        out[n] = k1 * f1 + k2 * f2 - kf * u
+
+
+@nb.njit(inline="always", cache=True)
+def _kick_drift(uc, vc, tc, wc, base, i0, i1, dtm, c1i, h):
+    """BAOAB update of one component with the force stored in wc (the new velocity buffer)."""
+    for i in range(i0, i1):
+        n = base + i
+        a = vc[n] + dtm * wc[n]
+        b = c1i * a
+        tc[n] = uc[n] + h * (a + b)
+        wc[n] = b
+
+
+@nb.njit(cache=True, fastmath={"reassoc"})
+def _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1):
+    """Flat index of the first node in base+i0..base+i1-1 with a non-finite new state, or -1."""
+    acc = 0.0
+    for i in range(i0, i1):
+        n = base + i
+        acc += tx[n] + ty[n] + tz[n] + wx[n] + wy[n] + wz[n]
+    if math.isfinite(acc):
+        return -1
+    for i in range(i0, i1):
+        n = base + i
+        if not math.isfinite(tx[n] + ty[n] + tz[n] + wx[n] + wy[n] + wz[n]):
+            return n
+    return -1
+
+
 @nb.njit(cache=True)
 def _row_w_block(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h):
-    """Nodes base+i0 .. base+i1-1 of a row: central = False, block = True (see _row)."""
+    """Componentwise block row: the fused scalar loop (see _row). The split, vectorised form of
+    _row_w_layer measured slower here (40 against 56 M node-steps/s on 128 x 128 x 32): its three
+    passes over the 3-plane stencil miss the cache more than they gain from SIMD."""
     return _row(
         ux,
         uy,
@@ -290,36 +340,16 @@ def _row_w_block(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1
 
 @nb.njit(cache=True)
 def _row_w_layer(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h):
-    """Nodes base+i0 .. base+i1-1 of a row: central = False, block = False (see _row)."""
-    return _row(
-        ux,
-        uy,
-        uz,
-        vx,
-        vy,
-        vz,
-        tx,
-        ty,
-        tz,
-        wx,
-        wy,
-        wz,
-        w,
-        base,
-        i0,
-        i1,
-        sx,
-        sy,
-        sz,
-        k1,
-        k2,
-        kf,
-        dtm,
-        c1i,
-        h,
-        False,
-        False,
-    )
+    """Componentwise layer row: the components decouple, so each is a stencil loop (force into the
+    new-velocity buffer) and a pointwise update: short loops over few arrays that LLVM vectorizes
+    (numba gives no noalias on arguments, so the fused 13-array loop stays scalar)."""
+    _lap_layer(ux, w, wx, base, i0, i1, sx, sy, k1, k2, kf)
+    _kick_drift(ux, vx, tx, wx, base, i0, i1, dtm, c1i, h)
+    _lap_layer(uy, w, wy, base, i0, i1, sx, sy, k1, k2, kf)
+    _kick_drift(uy, vy, ty, wy, base, i0, i1, dtm, c1i, h)
+    _lap_layer(uz, w, wz, base, i0, i1, sx, sy, k1, k2, kf)
+    _kick_drift(uz, vz, tz, wz, base, i0, i1, dtm, c1i, h)
+    return _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1)
 
 
 @nb.njit(cache=True)
