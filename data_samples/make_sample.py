@@ -5,7 +5,8 @@
 From the model in :mod:`data_samples.model`: the force log every 1 s (``forces.csv``), about
 100 camera frames of the contact spot from below (``frames/t_<seconds>.jpg``: dark spot, 30 %
 vignetting, edge roughness, optical blur, sensor noise, JPEG), the calibration, and the truth
-(``truth.json``, ``truth_area.csv`` with the true area of every frame). Deterministic.
+(``truth.json``, ``truth_area.csv`` with the true area of every frame), and the default
+configurations of both simulators (``slide.toml``, ``indent.toml``). Deterministic.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.synthetic import draw_frame
-from contactlab.rundir import write_bytes, write_csv, write_json
+from contactlab.rundir import write_bytes, write_csv, write_json, write_text
 from data_samples.model import SampleExperiment, simulate
 
 PX_PER_MM = 40.0
@@ -92,7 +93,17 @@ def write_sample(out: Path, params: SampleExperiment | None = None) -> dict:
     }
     write_json(out / "calibration.json", calibration)
     write_json(out / "truth.json", json.loads(json.dumps(truth, default=float)))
+    write_default_configs(out)
     return truth
+
+
+def write_default_configs(out: Path) -> None:
+    """``slide.toml`` and ``indent.toml``: the simulators' full default configurations, commented."""
+    from adhesion.config import schema as slide_schema
+    from fem_indent.config import schema as indent_schema
+
+    write_text(out / "slide.toml", slide_schema().to_toml())
+    write_text(out / "indent.toml", indent_schema().to_toml())
 
 
 if __name__ == "__main__":

@@ -16,7 +16,7 @@ def test_sample_is_complete_and_small():
     root = sample_dir()
     frames = sorted((root / "frames").glob("t_*.jpg"))
     assert 90 <= len(frames) <= 110
-    for name in ("forces.csv", "calibration.json", "truth.json", "truth_area.csv"):
+    for name in ("forces.csv", "calibration.json", "truth.json", "truth_area.csv", "slide.toml", "indent.toml"):
         assert (root / name).is_file(), name
     size = sum(f.stat().st_size for f in root.rglob("*") if f.is_file())
     assert size < 10e6, f"sample is {size / 1e6:.1f} MB"
@@ -33,6 +33,14 @@ def test_truth_area_matches_model_area():
     contact = truth["model_area_mm2"] > 1.0
     rel = (truth.loc[contact, "area_mm2"] / truth.loc[contact, "model_area_mm2"] - 1).abs()
     assert rel.max() < 0.02, f"drawn spots differ from the model area by up to {rel.max():.3f}"
+
+
+def test_bundled_configs_are_the_defaults():
+    from adhesion.config import schema as slide_schema
+    from fem_indent.config import schema as indent_schema
+
+    for name, schema in (("slide.toml", slide_schema()), ("indent.toml", indent_schema())):
+        assert schema.load(sample_dir() / name) == schema.defaults(), f"{name}: rerun data_samples/make_sample.py"
 
 
 def test_generator_is_deterministic(tmp_path: Path):
