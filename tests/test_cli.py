@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import tomllib
 from pathlib import Path
 
@@ -100,3 +101,17 @@ def test_non_empty_out_is_refused_without_force(cli, tmp_path: Path):
 def test_bench_without_target_is_a_usage_error(cli):
     res = cli("bench")
     assert res.returncode == 2
+
+
+def test_a_run_repeats_from_its_saved_config_alone(cli, tmp_path: Path):
+    first = tmp_path / "first"
+    res = cli("indent", "--set", "time.end=5", "--set", "time.output_times=[0, 5]", "--set", "contact.mu=0.5",
+              "--out", first, "--quiet")  # fmt: skip
+    assert res.returncode == 0, res.stderr
+    again = tmp_path / "again"
+    res = cli("indent", first / "config.toml", "--out", again, "--quiet")
+    assert res.returncode == 0, res.stderr
+    assert (first / "config.toml").read_text() == (again / "config.toml").read_text()
+    assert (first / "summary.csv").read_text() == (again / "summary.csv").read_text()
+    info = json.loads((again / "run.json").read_text())
+    assert info["status"] == "ok" and info["exit_code"] == 0 and "solve" in info["stages"]
