@@ -20,7 +20,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
-from contactlab.rundir import atomic_path
+from contactlab.rundir import atomic_path, save_figure
 
 PHASE_COLORS = {
     "approach": "#dddddd",
@@ -45,9 +45,7 @@ def _phases(ax, ts: pd.DataFrame) -> None:
 
 def _save(fig: Figure, path: Path) -> Path:
     FigureCanvasAgg(fig)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    return Path(path)
+    return save_figure(fig, path, bbox_inches="tight")
 
 
 def plot_timeseries(ts: pd.DataFrame, path: Path, title: str = "") -> Path:

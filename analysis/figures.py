@@ -36,12 +36,9 @@ def _figure(figsize):
 
 
 def _save(fig, path: str | Path) -> Path:
-    from contactlab.rundir import atomic_path
+    from contactlab.rundir import save_figure
 
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png")
-    return path
+    return save_figure(fig, path, dpi=fig.dpi)
 
 
 def _tscale(unit: str) -> tuple[float, str]:

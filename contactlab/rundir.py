@@ -89,6 +89,13 @@ def write_csv(target: str | Path, frame: Any, **kwargs: Any) -> Path:
     return Path(target)
 
 
+def save_figure(fig: Any, target: str | Path, dpi: int = 110, **kwargs: Any) -> Path:
+    """Save a matplotlib Figure as PNG atomically (the format is fixed, the name may be anything)."""
+    with atomic_path(target) as tmp:
+        fig.savefig(tmp, format="png", dpi=dpi, **kwargs)
+    return Path(target)
+
+
 def _json_default(o: Any) -> Any:
     try:
         import numpy as np

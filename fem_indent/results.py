@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from contactlab.rundir import atomic_path, write_csv
+from contactlab.rundir import atomic_path, save_figure, write_csv
 from fem_indent.solver import IndentModel, Snapshot, summary_row, surface_table
 
 SURFACE_COLUMNS = ["time_s", "x_mm", "sigma_n_MPa", "sigma_t_MPa", "u_n_mm", "u_t_mm", "state"]
@@ -136,10 +136,7 @@ def plot_profiles(
     axes[0, 0].legend(fontsize=8)
     if title:
         fig.suptitle(title)
-    target = Path(path)
-    with atomic_path(target) as tmp:
-        fig.savefig(tmp, dpi=110)
-    return target
+    return save_figure(fig, path)
 
 
 def plot_maxima(
@@ -166,7 +163,4 @@ def plot_maxima(
     axes[0, 0].legend(fontsize=8)
     if title:
         fig.suptitle(title)
-    target = Path(path)
-    with atomic_path(target) as tmp:
-        fig.savefig(tmp, dpi=110)
-    return target
+    return save_figure(fig, path)
