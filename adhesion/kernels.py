@@ -33,8 +33,17 @@ from __future__ import annotations
 
 import math
 
+import llvmlite.binding as _llvm
 import numba as nb
 import numpy as np
+
+# numba gives no noalias on array arguments, so LLVM vectorizes a row loop only behind runtime
+# overlap checks between every written and every read pointer: the fused block row (13 arrays,
+# 19 stencil offsets) needs hundreds, far above LLVM's defaults (8, and 128 under a pragma), and
+# stayed scalar. The checks run once per row call; set before any kernel compiles (a cached kernel
+# keeps the code it was compiled with).
+_llvm.set_option("", "-runtime-memory-check-threshold=4096")
+_llvm.set_option("", "-vectorize-memory-check-threshold=4096")
 
 # float parameters, p[...]
 P_DT, P_MASS, P_K1, P_K2, P_KF = 0, 1, 2, 3, 4
@@ -174,45 +183,58 @@ def ball_node_force(
     return s * rx, s * ry, s * rz
 
 
+@nb.njit(cache=True, fastmath={"reassoc"})
+def _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1):
+    """Flat index of the first node in base+i0..base+i1-1 with a non-finite new state, or -1."""
+    acc = 0.0
+    ub = np.uint64(base)
+    for i in range(i0, i1):
+        n = ub + np.uint64(i)
+        acc += tx[n] + ty[n] + tz[n] + wx[n] + wy[n] + wz[n]
+    if math.isfinite(acc):
+        return -1
+    for i in range(i0, i1):
+        n = base + i
+        if not math.isfinite(tx[n] + ty[n] + tz[n] + wx[n] + wy[n] + wz[n]):
+            return n
+    return -1
+
+
 @nb.njit(inline="always", cache=True)
 def _row(
     ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h, central, block
 ):
     """Force and BAOAB update (damping c1i, no noise) of nodes base+i0 .. base+i1-1; a branch-free loop.
 
-    Returns the flat index of the first node whose new state is not finite, or -1.
+    Returns the flat index of the first node whose new state is not finite, or -1. The callers
+    compile with error_model="numpy": a zero-length central spring gives inf/nan (caught by the
+    non-finite check) instead of an exception branch that would keep the loop scalar.
     """
-    acc = 0.0
+    # unsigned indices: numba then emits no negative-index wraparound, so the loads stay
+    # contiguous (packed) instead of becoming gathers
+    ub = np.uint64(base)
+    usx = np.uint64(sx)
+    usy = np.uint64(sy)
+    usz = np.uint64(sz)
     for i in range(i0, i1):
-        n = base + i
-        fx, fy, fz = node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
+        n = ub + np.uint64(i)
+        fx, fy, fz = node_force(ux, uy, uz, w, n, usx, usy, usz, k1, k2, kf, central, block)
         ax = vx[n] + dtm * fx
         ay = vy[n] + dtm * fy
         az = vz[n] + dtm * fz
         bx = c1i * ax
         by = c1i * ay
         bz = c1i * az
-        nux = ux[n] + h * (ax + bx)
-        nuy = uy[n] + h * (ay + by)
-        nuz = uz[n] + h * (az + bz)
-        acc += nux + nuy + nuz + bx + by + bz
-        tx[n] = nux
-        ty[n] = nuy
-        tz[n] = nuz
+        tx[n] = ux[n] + h * (ax + bx)
+        ty[n] = uy[n] + h * (ay + by)
+        tz[n] = uz[n] + h * (az + bz)
         wx[n] = bx
         wy[n] = by
         wz[n] = bz
-    if acc - acc == 0.0:
-        return -1
-    for i in range(i0, i1):
-        n = base + i
-        c = tx[n] + ty[n] + tz[n] + wx[n] + wy[n] + wz[n]
-        if c - c != 0.0:
-            return n
-    return -1
+    return _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _row_c_block(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h):
     """Nodes base+i0 .. base+i1-1 of a row: central = True, block = True (see _row)."""
     return _row(
@@ -220,7 +242,7 @@ def _row_c_block(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1
     )
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _row_c_layer(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h):
     """Nodes base+i0 .. base+i1-1 of a row: central = True, block = False (see _row)."""
     return _row(
@@ -257,8 +279,11 @@ def _row_c_layer(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1
 @nb.njit(inline="always", cache=True)
 def _lap_layer(uc, w, out, base, i0, i1, sx, sy, k1, k2, kf):
     """Componentwise spring and foundation force on one component (layer stencil) into out."""
+    ub = np.uint64(base)
+    sx = np.uint64(sx)
+    sy = np.uint64(sy)
     for i in range(i0, i1):
-        n = base + i
+        n = ub + np.uint64(i)
         u = uc[n]
         f1 = (
             w[n + sx] * (uc[n + sx] - u)
@@ -278,35 +303,21 @@ def _lap_layer(uc, w, out, base, i0, i1, sx, sy, k1, k2, kf):
 @nb.njit(inline="always", cache=True)
 def _kick_drift(uc, vc, tc, wc, base, i0, i1, dtm, c1i, h):
     """BAOAB update of one component with the force stored in wc (the new velocity buffer)."""
+    ub = np.uint64(base)
     for i in range(i0, i1):
-        n = base + i
+        n = ub + np.uint64(i)
         a = vc[n] + dtm * wc[n]
         b = c1i * a
         tc[n] = uc[n] + h * (a + b)
         wc[n] = b
 
 
-@nb.njit(cache=True, fastmath={"reassoc"})
-def _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1):
-    """Flat index of the first node in base+i0..base+i1-1 with a non-finite new state, or -1."""
-    acc = 0.0
-    for i in range(i0, i1):
-        n = base + i
-        acc += tx[n] + ty[n] + tz[n] + wx[n] + wy[n] + wz[n]
-    if math.isfinite(acc):
-        return -1
-    for i in range(i0, i1):
-        n = base + i
-        if not math.isfinite(tx[n] + ty[n] + tz[n] + wx[n] + wy[n] + wz[n]):
-            return n
-    return -1
-
-
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _row_w_block(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h):
-    """Componentwise block row: the fused scalar loop (see _row). The split, vectorised form of
-    _row_w_layer measured slower here (40 against 56 M node-steps/s on 128 x 128 x 32): its three
-    passes over the 3-plane stencil miss the cache more than they gain from SIMD."""
+    """Componentwise block row: the fused loop (see _row), vectorized (runtime overlap checks,
+    unsigned indices). The split form of _row_w_layer measured slower here when both were scalar
+    (40 against 56 M node-steps/s on 128 x 128 x 32): its three passes over the 3-plane stencil
+    miss the cache more."""
     return _row(
         ux,
         uy,
@@ -342,7 +353,7 @@ def _row_w_block(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1
 def _row_w_layer(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h):
     """Componentwise layer row: the components decouple, so each is a stencil loop (force into the
     new-velocity buffer) and a pointwise update: short loops over few arrays that LLVM vectorizes
-    (numba gives no noalias on arguments, so the fused 13-array loop stays scalar)."""
+    (kept from when the fused 13-array loop was scalar: numba gives no noalias on arguments)."""
     _lap_layer(ux, w, wx, base, i0, i1, sx, sy, k1, k2, kf)
     _kick_drift(ux, vx, tx, wx, base, i0, i1, dtm, c1i, h)
     _lap_layer(uy, w, wy, base, i0, i1, sx, sy, k1, k2, kf)
