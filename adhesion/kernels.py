@@ -32,10 +32,14 @@ same for any thread count and on resume.
 from __future__ import annotations
 
 import math
+import platform
 
 import llvmlite.binding as _llvm
 import numba as nb
 import numpy as np
+from llvmlite import ir
+from numba.core import cgutils, types
+from numba.extending import intrinsic
 
 # numba gives no noalias on array arguments, so LLVM vectorizes a row loop only behind runtime
 # overlap checks between every written and every read pointer: the fused block row (13 arrays,
@@ -64,6 +68,53 @@ _M2 = np.uint64(0x94D049BB133111EB)
 _G = np.uint64(0x9E3779B97F4A7C15)
 _S30, _S27, _S31, _S11 = np.uint64(30), np.uint64(27), np.uint64(31), np.uint64(11)
 _TWO53 = 1.0 / 9007199254740992.0
+
+
+_X86 = platform.machine().lower() in ("x86_64", "amd64", "i386", "i686")
+_FTZ_DAZ = 0x8040  # MXCSR flush-to-zero (bit 15) and denormals-are-zero (bit 6)
+
+
+def _ldmxcsr(builder, slot):
+    fnty = ir.FunctionType(ir.VoidType(), [slot.type])
+    builder.call(cgutils.get_or_insert_function(builder.module, fnty, "llvm.x86.sse.ldmxcsr"), [slot])
+
+
+@intrinsic
+def _flush_subnormals(typingctx):
+    """Set FTZ and DAZ in this thread's MXCSR; returns the previous MXCSR (0 off x86, a no-op).
+
+    A wave spreading into a lattice at rest leaves tails of subnormal displacements (< 2.2e-308)
+    whose arithmetic costs ~100 cycles each (microcode assists): the 512 x 512 layer ran 3-4x
+    slower for its first ~1000 slide steps. Flushing them to zero changes values by < 1e-307.
+    """
+
+    def codegen(context, builder, signature, args):
+        i32 = ir.IntType(32)
+        if not _X86:
+            return ir.Constant(i32, 0)
+        slot = cgutils.alloca_once(builder, i32)
+        fnty = ir.FunctionType(ir.VoidType(), [slot.type])
+        builder.call(cgutils.get_or_insert_function(builder.module, fnty, "llvm.x86.sse.stmxcsr"), [slot])
+        old = builder.load(slot)
+        builder.store(builder.or_(old, ir.Constant(i32, _FTZ_DAZ)), slot)
+        _ldmxcsr(builder, slot)
+        return old
+
+    return types.uint32(), codegen
+
+
+@intrinsic
+def _restore_mxcsr(typingctx, old):
+    """Restore the MXCSR returned by _flush_subnormals (a no-op off x86)."""
+
+    def codegen(context, builder, signature, args):
+        if _X86:
+            slot = cgutils.alloca_once(builder, ir.IntType(32))
+            builder.store(args[0], slot)
+            _ldmxcsr(builder, slot)
+        return context.get_dummy_value()
+
+    return types.none(old), codegen
 
 
 @nb.njit(inline="always", cache=True)
@@ -469,6 +520,8 @@ def run_chunk(U, V, cur, w, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
         yb = ball[1]
         zb = ball[2]
         for r in nb.prange(nrows):
+            # every row with subnormals flushed (the same on every thread: deterministic)
+            mxcsr = _flush_subnormals()
             k = r // (ny - 2) + kmin
             j = r % (ny - 2) + 1
             with_ball = ball_on and k == ksurf and j >= bj0 and j < bj1
@@ -765,6 +818,7 @@ def run_chunk(U, V, cur, w, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
                 fbrow[j, 1] = fby
                 fbrow[j, 2] = fbz
             bad[r] = badi
+            _restore_mxcsr(mxcsr)
         # Langevin sources (O step of the thermostatted nodes): replace c1i a by c1 a + c2 xi
         if nth > 0:
             _langevin(therm, tx, ty, tz, wx, wy, wz, step, ntot, seed, c1, c2, c1i, h)
