@@ -4,10 +4,12 @@
   float64, all cores (numba threads), damping on, no ball.
 - ``layer_with_ball_node_steps_per_s``: the 512 x 512 layer while the ball slides (default
   interaction parameters, d = 1), including the per-sample observables.
-- ``memory_bandwidth_GBps``: a measured parallel triad (a = b + s c), and
-  ``bound_node_steps_per_s`` = bandwidth / bytes per node-step: the kernel streams 12 field
-  words per node (u, v read; u', v' written: ping-pong) plus w (one word) and kind (1 byte) =
-  ``bytes_per_node_step`` (105 for float64); the neighbours' u come from cache.
+- ``memory_bandwidth_GBps``: a measured parallel triad (a = b + s c, counted as 24 bytes per
+  element like STREAM), and ``bound_node_steps_per_s`` = bandwidth / ``bytes_per_node_step``:
+  the row sweep streams 13 words per node (u, v and w read; u', v' written: ping-pong) = 104
+  bytes in float64 (52 in float32); the neighbours' u and w come from cache. Counted with the
+  write-allocate reads that both the triad (32 bytes moved per element) and the sweep (6 more
+  words: 152 bytes) really cause, the bound is ``bound_rfo_node_steps_per_s``.
 
 Each figure is the median of ``repeats`` timings (the machine is shared; say so when quoting).
 """
@@ -125,9 +127,10 @@ def run_bench(quick: bool = False) -> dict[str, float]:
     out["componentwise_float32_node_steps_per_s"] = _block_rate("componentwise", nx, nz, steps, rep, "float32")
     bw = memory_bandwidth(bw_n, rep)
     out["memory_bandwidth_GBps"] = bw / 1e9
-    out["bytes_per_node_step"] = 105.0
-    out["bound_node_steps_per_s"] = bw / 105.0
-    out["bound_float32_node_steps_per_s"] = bw / 53.0
+    out["bytes_per_node_step"] = 104.0
+    out["bound_node_steps_per_s"] = bw / 104.0
+    out["bound_rfo_node_steps_per_s"] = bw * (32.0 / 24.0) / 152.0
+    out["bound_float32_node_steps_per_s"] = bw / 52.0
     out["threads"] = float(nb.get_num_threads())
     return out
 
