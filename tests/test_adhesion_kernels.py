@@ -14,12 +14,6 @@ from adhesion.ball import pair_force
 from adhesion.config import schema
 
 
-def _toml(v):
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    return repr(v) if isinstance(v, str) else str(v)
-
-
 def model(**kv):
     base = {
         "ball.radius": 2.0,
@@ -29,7 +23,7 @@ def model(**kv):
         "lattice.ny": 8,
     }
     base.update(kv)
-    return S.build_model(schema().load(None, [f"{k}={_toml(v)}" for k, v in base.items()]))
+    return S.build_model(schema().defaults().replace(base))
 
 
 # ----------------------------------------------------------------------------- NumPy twins

@@ -21,13 +21,7 @@ def model(**kv):
         "lattice.thermostat": "none",
     }
     base.update(kv)
-    return S.build_model(schema().load(None, [f"{k}={_toml(v)}" for k, v in base.items()]))
-
-
-def _toml(v):
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    return repr(v) if isinstance(v, str) else str(v)
+    return S.build_model(schema().defaults().replace(base))
 
 
 def _smooth_field(m, amp, rng):
