@@ -209,41 +209,52 @@ def advance(model: Model, state: SlideState, nsteps: int, phase: Phase, ball: bo
     return int(done), int(badn)
 
 
+def _ball_contact(model: Model, state: SlideState, u: np.ndarray, box: tuple, fmap: np.ndarray) -> tuple[int, int]:
+    """Forces of the surface nodes on the ball into ``fmap`` (3, ny*nx), over the interaction box
+    ``(i0, i1, j0, j1)``; returns (nodes in contact, glued nodes)."""
+    grid = model.grid
+    _, NY, NX = grid.shape
+    b = model.cfg.ball
+    X, Y, Z = state.ball[:3]
+    i0, i1, j0, j1 = box
+    nc, ng = K.ball_contact(
+        u[0],
+        u[1],
+        u[2],
+        state.glue,
+        NX,
+        NY,
+        grid.ksurf,
+        X,
+        Y,
+        Z,
+        b.radius,
+        b.repulsion_energy,
+        b.repulsion_length,
+        model.ua,
+        model.ra,
+        model.cutoff,
+        b.contact_distance,
+        i0,
+        i1,
+        j0,
+        j1,
+        fmap,
+    )
+    return int(nc), int(ng)
+
+
 def observe(model: Model, state: SlideState, phase_name: str) -> dict[str, Any]:
     """One time-series row (see COLUMNS and CONTRACT.md for the sign conventions)."""
     grid = model.grid
     NZ, NY, NX = grid.shape
     u, _ = state.present()
-    b = model.cfg.ball
     X, Y, Z = state.ball[:3]
     i0, i1, j0, j1, on = interaction_box(model, state, 0)
     nc = ng = 0
     if on:
         fmap = np.zeros((3, NY * NX))
-        nc, ng = K.ball_contact(
-            u[0],
-            u[1],
-            u[2],
-            state.glue,
-            NX,
-            NY,
-            grid.ksurf,
-            X,
-            Y,
-            Z,
-            b.radius,
-            b.repulsion_energy,
-            b.repulsion_length,
-            model.ua,
-            model.ra,
-            model.cutoff,
-            b.contact_distance,
-            i0,
-            i1,
-            j0,
-            j1,
-            fmap,
-        )
+        nc, ng = _ball_contact(model, state, u, (i0, i1, j0, j1), fmap)
     fb = state.fball
     Fx, Fy, FN = -float(fb[0]), -float(fb[1]), float(fb[2])
     A, Aadh = float(nc), float(ng)
@@ -286,30 +297,7 @@ def snapshot(model: Model, state: SlideState) -> dict[str, np.ndarray]:
     i0, i1, j0, j1, on = interaction_box(model, state, 0)
     contact = np.zeros(NY * NX, dtype=bool)
     if on:
-        K.ball_contact(
-            u[0],
-            u[1],
-            u[2],
-            state.glue,
-            NX,
-            NY,
-            k,
-            X,
-            Y,
-            Z,
-            b.radius,
-            b.repulsion_energy,
-            b.repulsion_length,
-            model.ua,
-            model.ra,
-            model.cutoff,
-            b.contact_distance,
-            i0,
-            i1,
-            j0,
-            j1,
-            fmap,
-        )
+        _ball_contact(model, state, u, (i0, i1, j0, j1), fmap)
         xr, yr, zr = grid.rest_positions()
         pos = [
             (xr.ravel() + u[0]).reshape(grid.shape)[k],
