@@ -214,6 +214,155 @@ def node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
 
 
 @nb.njit(inline="always", cache=True)
+def _sum6(u, n, sx, sy, sz):
+    """Sum of ``u`` over the six nearest neighbours of node ``n`` (block)."""
+    return (u[n + sx] + u[n - sx]) + (u[n + sy] + u[n - sy]) + (u[n + sz] + u[n - sz])
+
+
+@nb.njit(inline="always", cache=True)
+def _sum12(u, n, sx, sy, sz):
+    """Sum of ``u`` over the twelve face-diagonal neighbours of node ``n`` (block)."""
+    a = (u[n + sx + sy] + u[n - sx - sy]) + (u[n + sx - sy] + u[n - sx + sy])
+    b = (u[n + sx + sz] + u[n - sx - sz]) + (u[n + sx - sz] + u[n - sx + sz])
+    c = (u[n + sy + sz] + u[n - sy - sz]) + (u[n + sy - sz] + u[n - sy + sz])
+    return a + b + c
+
+
+@nb.njit(inline="always", cache=True)
+def componentwise_block_force(ux, uy, uz, diag, n, sx, sy, sz, k1, k2):
+    """Componentwise block force on node ``n``: ``k1 sum_nn u + k2 sum_nnn u - diag[n] u_n``.
+
+    Equal to the sum of ``k w_m (u_m - u_n)`` over the 18 springs because an absent node keeps
+    ``u = 0`` (the halo is never written) and ``diag = k1 sum_nn w + k2 sum_nnn w``
+    (:func:`adhesion.lattice.diagonal_stiffness`): 58 loads a node instead of 75, no weights.
+    """
+    d = diag[n]
+    fx = k1 * _sum6(ux, n, sx, sy, sz) + k2 * _sum12(ux, n, sx, sy, sz) - d * ux[n]
+    fy = k1 * _sum6(uy, n, sx, sy, sz) + k2 * _sum12(uy, n, sx, sy, sz) - d * uy[n]
+    fz = k1 * _sum6(uz, n, sx, sy, sz) + k2 * _sum12(uz, n, sx, sy, sz) - d * uz[n]
+    return fx, fy, fz
+
+
+# the nine forward springs of a block node (flat offset > 0): rest vector, rest length, nearest?
+# The force on node n is the sum over its forward springs and over the forward springs of the
+# nodes n - offset that end at n, so each spring's length (a square root and a division) is
+# computed once per step, in _spring_row, instead of once from each end.
+N_FORWARD = 9
+
+
+@nb.njit(inline="always", cache=True)
+def _length(ux, uy, uz, n, m, ex, ey, ez):
+    """Length ``|e + u_m - u_n|`` of the spring n -> m with rest vector e."""
+    dx = ex + (ux[m] - ux[n])
+    dy = ey + (uy[m] - uy[n])
+    dz = ez + (uz[m] - uz[n])
+    return math.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@nb.njit(inline="always", cache=True)
+def _recip3(a, b, c, scale):
+    """``1/a, 1/b, 1/c`` given ``scale = 1/(a b c)``, by multiplications."""
+    return scale * (b * c), scale * (a * c), scale * (a * b)
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz"})
+def _spring_row(ux, uy, uz, w, S, n0, n1, sx, sy, sz, k1, k2):
+    """Tensions ``S[b, n] = k w_n w_m (1 - l0/r)`` of the nine forward central springs of nodes
+    n0 .. n1-1 (block; r the spring's length, l0 its rest length).
+
+    Forward directions b: +x, +y, +z, +x+y, -x+y, +x+z, -x+z, +y+z, -y+z (all positive flat
+    offsets, so any node but those of the top plane can be swept without bounds checks). The
+    nine reciprocal lengths come from one division (batch inversion: the divider also serves
+    the square roots and bounds this loop); a zero length gives inf/nan, which the row's
+    non-finite check catches.
+    """
+    q = SQRT2
+    usx = np.uint64(sx)
+    usy = np.uint64(sy)
+    usz = np.uint64(sz)
+    s0, s1, s2, s3, s4, s5, s6, s7, s8 = S[0], S[1], S[2], S[3], S[4], S[5], S[6], S[7], S[8]
+    for i in range(n0, n1):
+        n = np.uint64(i)
+        r0 = _length(ux, uy, uz, n, n + usx, 1.0, 0.0, 0.0)
+        r1 = _length(ux, uy, uz, n, n + usy, 0.0, 1.0, 0.0)
+        r2 = _length(ux, uy, uz, n, n + usz, 0.0, 0.0, 1.0)
+        r3 = _length(ux, uy, uz, n, n + usy + usx, 1.0, 1.0, 0.0)
+        r4 = _length(ux, uy, uz, n, n + usy - usx, -1.0, 1.0, 0.0)
+        r5 = _length(ux, uy, uz, n, n + usz + usx, 1.0, 0.0, 1.0)
+        r6 = _length(ux, uy, uz, n, n + usz - usx, -1.0, 0.0, 1.0)
+        r7 = _length(ux, uy, uz, n, n + usz + usy, 0.0, 1.0, 1.0)
+        r8 = _length(ux, uy, uz, n, n + usz - usy, 0.0, -1.0, 1.0)
+        pa = r0 * r1 * r2
+        pb = r3 * r4 * r5
+        pc = r6 * r7 * r8
+        inv = 1.0 / (pa * pb * pc)
+        i0, i1, i2 = _recip3(r0, r1, r2, inv * (pb * pc))
+        i3, i4, i5 = _recip3(r3, r4, r5, inv * (pa * pc))
+        i6, i7, i8 = _recip3(r6, r7, r8, inv * (pa * pb))
+        wn = w[n]
+        s0[n] = (k1 * (wn * w[n + usx])) * (1.0 - i0)
+        s1[n] = (k1 * (wn * w[n + usy])) * (1.0 - i1)
+        s2[n] = (k1 * (wn * w[n + usz])) * (1.0 - i2)
+        s3[n] = (k2 * (wn * w[n + usy + usx])) * (1.0 - q * i3)
+        s4[n] = (k2 * (wn * w[n + usy - usx])) * (1.0 - q * i4)
+        s5[n] = (k2 * (wn * w[n + usz + usx])) * (1.0 - q * i5)
+        s6[n] = (k2 * (wn * w[n + usz - usx])) * (1.0 - q * i6)
+        s7[n] = (k2 * (wn * w[n + usz + usy])) * (1.0 - q * i7)
+        s8[n] = (k2 * (wn * w[n + usz - usy])) * (1.0 - q * i8)
+
+
+@nb.njit(inline="always", cache=True)
+def _ends(u, S, b, n, off):
+    """``s_f u_(n+off) + s_b u_(n-off)`` and ``s_f + s_b`` of spring direction b at node n."""
+    sf = S[b, n]
+    sb = S[b, n - off]
+    return sf * u[n + off] + sb * u[n - off], sf + sb, sf - sb
+
+
+@nb.njit(inline="always", cache=True)
+def central_block_force(ux, uy, uz, S, n, sx, sy, sz):
+    """Central-force block force on node ``n`` from the spring tensions of :func:`_spring_row`.
+
+    ``f = sum_b s_b (e_b + u_m - u_n) = sum_b s_b u_m - u_n sum_b s_b + sum_b s_b e_b``: the same
+    forces as :func:`node_force` (central, block) to rounding, in three multiply-adds a spring.
+    A forward spring has rest vector e, the backward one (from n - off) -e, so the e-terms take
+    the difference ``sf - sb`` of each direction.
+    """
+    x0, s0, d0 = _ends(ux, S, 0, n, sx)  # +x
+    y0 = _ends(uy, S, 0, n, sx)[0]
+    z0 = _ends(uz, S, 0, n, sx)[0]
+    x1, s1, d1 = _ends(ux, S, 1, n, sy)  # +y
+    y1 = _ends(uy, S, 1, n, sy)[0]
+    z1 = _ends(uz, S, 1, n, sy)[0]
+    x2, s2, d2 = _ends(ux, S, 2, n, sz)  # +z
+    y2 = _ends(uy, S, 2, n, sz)[0]
+    z2 = _ends(uz, S, 2, n, sz)[0]
+    x3, s3, d3 = _ends(ux, S, 3, n, sy + sx)  # +x+y
+    y3 = _ends(uy, S, 3, n, sy + sx)[0]
+    z3 = _ends(uz, S, 3, n, sy + sx)[0]
+    x4, s4, d4 = _ends(ux, S, 4, n, sy - sx)  # -x+y
+    y4 = _ends(uy, S, 4, n, sy - sx)[0]
+    z4 = _ends(uz, S, 4, n, sy - sx)[0]
+    x5, s5, d5 = _ends(ux, S, 5, n, sz + sx)  # +x+z
+    y5 = _ends(uy, S, 5, n, sz + sx)[0]
+    z5 = _ends(uz, S, 5, n, sz + sx)[0]
+    x6, s6, d6 = _ends(ux, S, 6, n, sz - sx)  # -x+z
+    y6 = _ends(uy, S, 6, n, sz - sx)[0]
+    z6 = _ends(uz, S, 6, n, sz - sx)[0]
+    x7, s7, d7 = _ends(ux, S, 7, n, sz + sy)  # +y+z
+    y7 = _ends(uy, S, 7, n, sz + sy)[0]
+    z7 = _ends(uz, S, 7, n, sz + sy)[0]
+    x8, s8, d8 = _ends(ux, S, 8, n, sz - sy)  # -y+z
+    y8 = _ends(uy, S, 8, n, sz - sy)[0]
+    z8 = _ends(uz, S, 8, n, sz - sy)[0]
+    ssum = ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7)) + s8
+    fx = ((x0 + x1) + (x2 + x3)) + ((x4 + x5) + (x6 + x7)) + x8 + (((d0 + d3) + (d5 - d4)) - d6)
+    fy = ((y0 + y1) + (y2 + y3)) + ((y4 + y5) + (y6 + y7)) + y8 + (((d1 + d3) + (d4 + d7)) - d8)
+    fz = ((z0 + z1) + (z2 + z3)) + ((z4 + z5) + (z6 + z7)) + z8 + (((d2 + d5) + (d6 + d7)) + d8)
+    return fx - ssum * ux[n], fy - ssum * uy[n], fz - ssum * uz[n]
+
+
+@nb.njit(inline="always", cache=True)
 def ball_node_force(
     rx: float, ry: float, rz: float, R: float, u0r: float, rr: float, ua: float, ra: float, cut: float
 ) -> tuple:
@@ -253,7 +402,35 @@ def _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1):
 
 @nb.njit(inline="always", cache=True)
 def _row(
-    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h, central, block
+    ux,
+    uy,
+    uz,
+    vx,
+    vy,
+    vz,
+    tx,
+    ty,
+    tz,
+    wx,
+    wy,
+    wz,
+    w,
+    diag,
+    tension,
+    base,
+    i0,
+    i1,
+    sx,
+    sy,
+    sz,
+    k1,
+    k2,
+    kf,
+    dtm,
+    c1i,
+    h,
+    central,
+    block,
 ):
     """Force and BAOAB update (damping c1i, no noise) of nodes base+i0 .. base+i1-1; a branch-free loop.
 
@@ -267,35 +444,41 @@ def _row(
     usx = np.uint64(sx)
     usy = np.uint64(sy)
     usz = np.uint64(sz)
+    chk = 0.0  # a non-finite value anywhere makes the sum non-finite (the callers allow reassociation)
     for i in range(i0, i1):
         n = ub + np.uint64(i)
-        fx, fy, fz = node_force(ux, uy, uz, w, n, usx, usy, usz, k1, k2, kf, central, block)
+        if block and central:
+            fx, fy, fz = central_block_force(ux, uy, uz, tension, n, usx, usy, usz)
+        elif block:
+            fx, fy, fz = componentwise_block_force(ux, uy, uz, diag, n, usx, usy, usz, k1, k2)
+        else:
+            fx, fy, fz = node_force(ux, uy, uz, w, n, usx, usy, usz, k1, k2, kf, central, block)
         ax = vx[n] + dtm * fx
         ay = vy[n] + dtm * fy
         az = vz[n] + dtm * fz
         bx = c1i * ax
         by = c1i * ay
         bz = c1i * az
-        tx[n] = ux[n] + h * (ax + bx)
-        ty[n] = uy[n] + h * (ay + by)
-        tz[n] = uz[n] + h * (az + bz)
+        nux = ux[n] + h * (ax + bx)
+        nuy = uy[n] + h * (ay + by)
+        nuz = uz[n] + h * (az + bz)
+        tx[n] = nux
+        ty[n] = nuy
+        tz[n] = nuz
         wx[n] = bx
         wy[n] = by
         wz[n] = bz
+        chk += (nux + nuy + nuz) + (bx + by + bz)
+    if math.isfinite(chk):
+        return -1
     return _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1)
 
 
-@nb.njit(cache=True, error_model="numpy")
-def _row_c_block(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h):
-    """Nodes base+i0 .. base+i1-1 of a row: central = True, block = True (see _row)."""
-    return _row(
-        ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h, True, True
-    )
-
-
-@nb.njit(cache=True, error_model="numpy")
-def _row_c_layer(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h):
-    """Nodes base+i0 .. base+i1-1 of a row: central = True, block = False (see _row)."""
+@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
+def _row_c_block(
+    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, diag, tension, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h
+):
+    """Central block row (see _row): 18 square roots and one division a node."""
     return _row(
         ux,
         uy,
@@ -310,6 +493,46 @@ def _row_c_layer(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1
         wy,
         wz,
         w,
+        diag,
+        tension,
+        base,
+        i0,
+        i1,
+        sx,
+        sy,
+        sz,
+        k1,
+        k2,
+        kf,
+        dtm,
+        c1i,
+        h,
+        True,
+        True,
+    )
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
+def _row_c_layer(
+    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, diag, tension, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h
+):
+    """Central layer row (see _row)."""
+    return _row(
+        ux,
+        uy,
+        uz,
+        vx,
+        vy,
+        vz,
+        tx,
+        ty,
+        tz,
+        wx,
+        wy,
+        wz,
+        w,
+        diag,
+        tension,
         base,
         i0,
         i1,
@@ -324,6 +547,47 @@ def _row_c_layer(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1
         h,
         True,
         False,
+    )
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
+def _row_w_block(
+    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, diag, tension, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h
+):
+    """Componentwise block row: the fused loop (see _row), vectorized (runtime overlap checks,
+    unsigned indices) and weight-free (:func:`componentwise_block_force`). The split form of
+    _row_w_layer measured slower here when both were scalar (40 against 56 M node-steps/s on
+    128 x 128 x 32): its three passes over the 3-plane stencil miss the cache more."""
+    return _row(
+        ux,
+        uy,
+        uz,
+        vx,
+        vy,
+        vz,
+        tx,
+        ty,
+        tz,
+        wx,
+        wy,
+        wz,
+        w,
+        diag,
+        tension,
+        base,
+        i0,
+        i1,
+        sx,
+        sy,
+        sz,
+        k1,
+        k2,
+        kf,
+        dtm,
+        c1i,
+        h,
+        False,
+        True,
     )
 
 
@@ -363,13 +627,146 @@ def _kick_drift(uc, vc, tc, wc, base, i0, i1, dtm, c1i, h):
         wc[n] = b
 
 
-@nb.njit(cache=True, error_model="numpy")
-def _row_w_block(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h):
-    """Componentwise block row: the fused loop (see _row), vectorized (runtime overlap checks,
-    unsigned indices). The split form of _row_w_layer measured slower here when both were scalar
-    (40 against 56 M node-steps/s on 128 x 128 x 32): its three passes over the 3-plane stencil
-    miss the cache more."""
-    return _row(
+@nb.njit(cache=True)
+def _row_w_layer(
+    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, diag, tension, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h
+):
+    """Componentwise layer row: the components decouple, so each is a stencil loop (force into the
+    new-velocity buffer) and a pointwise update: short loops over few arrays that LLVM vectorizes
+    (kept from when the fused 13-array loop was scalar: numba gives no noalias on arguments)."""
+    _lap_layer(ux, w, wx, base, i0, i1, sx, sy, k1, k2, kf)
+    _kick_drift(ux, vx, tx, wx, base, i0, i1, dtm, c1i, h)
+    _lap_layer(uy, w, wy, base, i0, i1, sx, sy, k1, k2, kf)
+    _kick_drift(uy, vy, ty, wy, base, i0, i1, dtm, c1i, h)
+    _lap_layer(uz, w, wz, base, i0, i1, sx, sy, k1, k2, kf)
+    _kick_drift(uz, vz, tz, wz, base, i0, i1, dtm, c1i, h)
+    return _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1)
+
+
+@nb.njit(inline="always", cache=True)
+def _plain_row(
+    ux,
+    uy,
+    uz,
+    vx,
+    vy,
+    vz,
+    tx,
+    ty,
+    tz,
+    wx,
+    wy,
+    wz,
+    w,
+    diag,
+    tension,
+    base,
+    i0,
+    i1,
+    sx,
+    sy,
+    sz,
+    k1,
+    k2,
+    kf,
+    dtm,
+    c1i,
+    h,
+    central,
+    block,
+):
+    """The branch-free row kernel for the spring model and geometry, over nodes base+i0 .. base+i1-1."""
+    if central:
+        if block:
+            return _row_c_block(
+                ux,
+                uy,
+                uz,
+                vx,
+                vy,
+                vz,
+                tx,
+                ty,
+                tz,
+                wx,
+                wy,
+                wz,
+                w,
+                diag,
+                tension,
+                base,
+                i0,
+                i1,
+                sx,
+                sy,
+                sz,
+                k1,
+                k2,
+                kf,
+                dtm,
+                c1i,
+                h,
+            )
+        return _row_c_layer(
+            ux,
+            uy,
+            uz,
+            vx,
+            vy,
+            vz,
+            tx,
+            ty,
+            tz,
+            wx,
+            wy,
+            wz,
+            w,
+            diag,
+            tension,
+            base,
+            i0,
+            i1,
+            sx,
+            sy,
+            sz,
+            k1,
+            k2,
+            kf,
+            dtm,
+            c1i,
+            h,
+        )
+    if block:
+        return _row_w_block(
+            ux,
+            uy,
+            uz,
+            vx,
+            vy,
+            vz,
+            tx,
+            ty,
+            tz,
+            wx,
+            wy,
+            wz,
+            w,
+            diag,
+            tension,
+            base,
+            i0,
+            i1,
+            sx,
+            sy,
+            sz,
+            k1,
+            k2,
+            kf,
+            dtm,
+            c1i,
+            h,
+        )
+    return _row_w_layer(
         ux,
         uy,
         uz,
@@ -383,6 +780,8 @@ def _row_w_block(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1
         wy,
         wz,
         w,
+        diag,
+        tension,
         base,
         i0,
         i1,
@@ -395,23 +794,7 @@ def _row_w_block(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1
         dtm,
         c1i,
         h,
-        False,
-        True,
     )
-
-
-@nb.njit(cache=True)
-def _row_w_layer(ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h):
-    """Componentwise layer row: the components decouple, so each is a stencil loop (force into the
-    new-velocity buffer) and a pointwise update: short loops over few arrays that LLVM vectorizes
-    (kept from when the fused 13-array loop was scalar: numba gives no noalias on arguments)."""
-    _lap_layer(ux, w, wx, base, i0, i1, sx, sy, k1, k2, kf)
-    _kick_drift(ux, vx, tx, wx, base, i0, i1, dtm, c1i, h)
-    _lap_layer(uy, w, wy, base, i0, i1, sx, sy, k1, k2, kf)
-    _kick_drift(uy, vy, ty, wy, base, i0, i1, dtm, c1i, h)
-    _lap_layer(uz, w, wz, base, i0, i1, sx, sy, k1, k2, kf)
-    _kick_drift(uz, vz, tz, wz, base, i0, i1, dtm, c1i, h)
-    return _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1)
 
 
 @nb.njit(cache=True)
@@ -435,10 +818,12 @@ def _langevin(therm, tx, ty, tz, wx, wy, wz, step, ntot, seed, c1, c2, c1i, h):
 
 
 @nb.njit(parallel=True, cache=True)
-def run_chunk(U, V, cur, w, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
+def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
     """Advance the lattice and the ball ``ip[I_NSTEPS]`` steps; the time loop is compiled.
 
-    U, V: (2, 3, N) ping-pong buffers, ``cur`` the present one; w: (N,) see the module doc;
+    U, V: (2, 3, N) ping-pong buffers, ``cur`` the present one; w: (N,) see the module doc; diag
+    (N,): the componentwise block's diagonal stiffness (:func:`adhesion.lattice.diagonal_stiffness`);
+    tension (9, N): scratch for the central block's spring tensions (:func:`_spring_row`);
     therm: flat indices of the thermostatted nodes (their O step gets the Langevin source after
     the sweep; a glued one is then overwritten by the ball's motion); glue (int8, NY*NX) glued
     flags of the surface nodes and gs (3, NY*NX) their offsets from the ball centre; fbrow (NY, 3)
@@ -519,6 +904,14 @@ def run_chunk(U, V, cur, w, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
         xb = ball[0]
         yb = ball[1]
         zb = ball[2]
+        if central and block:
+            # the spring tensions of the padded rows 0 .. (nz-1)*ny-2 (flat rows: plane*ny + row),
+            # where every mobile node's backward springs start; their forward ends stay in bounds
+            for r in nb.prange((nz - 1) * ny - 1):
+                mxcsr = _flush_subnormals()
+                b0 = r * nx
+                _spring_row(ux, uy, uz, w, tension, b0, b0 + nx, sx, sy, sz, k1, k2)
+                _restore_mxcsr(mxcsr)
         for r in nb.prange(nrows):
             # every row with subnormals flushed (the same on every thread: deterministic)
             mxcsr = _flush_subnormals()
@@ -533,228 +926,68 @@ def run_chunk(U, V, cur, w, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
                 lo = nx - 1
                 hi = nx - 1
             # the plain nodes: one branch-free loop per spring model and geometry
-            if central:
-                if block:
-                    badi = _row_c_block(
-                        ux,
-                        uy,
-                        uz,
-                        vx,
-                        vy,
-                        vz,
-                        tx,
-                        ty,
-                        tz,
-                        wx,
-                        wy,
-                        wz,
-                        w,
-                        base,
-                        1,
-                        lo,
-                        sx,
-                        sy,
-                        sz,
-                        k1,
-                        k2,
-                        kf,
-                        dtm,
-                        c1i,
-                        h,
-                    )
-                    b2 = _row_c_block(
-                        ux,
-                        uy,
-                        uz,
-                        vx,
-                        vy,
-                        vz,
-                        tx,
-                        ty,
-                        tz,
-                        wx,
-                        wy,
-                        wz,
-                        w,
-                        base,
-                        hi,
-                        nx - 1,
-                        sx,
-                        sy,
-                        sz,
-                        k1,
-                        k2,
-                        kf,
-                        dtm,
-                        c1i,
-                        h,
-                    )
-                else:
-                    badi = _row_c_layer(
-                        ux,
-                        uy,
-                        uz,
-                        vx,
-                        vy,
-                        vz,
-                        tx,
-                        ty,
-                        tz,
-                        wx,
-                        wy,
-                        wz,
-                        w,
-                        base,
-                        1,
-                        lo,
-                        sx,
-                        sy,
-                        sz,
-                        k1,
-                        k2,
-                        kf,
-                        dtm,
-                        c1i,
-                        h,
-                    )
-                    b2 = _row_c_layer(
-                        ux,
-                        uy,
-                        uz,
-                        vx,
-                        vy,
-                        vz,
-                        tx,
-                        ty,
-                        tz,
-                        wx,
-                        wy,
-                        wz,
-                        w,
-                        base,
-                        hi,
-                        nx - 1,
-                        sx,
-                        sy,
-                        sz,
-                        k1,
-                        k2,
-                        kf,
-                        dtm,
-                        c1i,
-                        h,
-                    )
-            else:
-                if block:
-                    badi = _row_w_block(
-                        ux,
-                        uy,
-                        uz,
-                        vx,
-                        vy,
-                        vz,
-                        tx,
-                        ty,
-                        tz,
-                        wx,
-                        wy,
-                        wz,
-                        w,
-                        base,
-                        1,
-                        lo,
-                        sx,
-                        sy,
-                        sz,
-                        k1,
-                        k2,
-                        kf,
-                        dtm,
-                        c1i,
-                        h,
-                    )
-                    b2 = _row_w_block(
-                        ux,
-                        uy,
-                        uz,
-                        vx,
-                        vy,
-                        vz,
-                        tx,
-                        ty,
-                        tz,
-                        wx,
-                        wy,
-                        wz,
-                        w,
-                        base,
-                        hi,
-                        nx - 1,
-                        sx,
-                        sy,
-                        sz,
-                        k1,
-                        k2,
-                        kf,
-                        dtm,
-                        c1i,
-                        h,
-                    )
-                else:
-                    badi = _row_w_layer(
-                        ux,
-                        uy,
-                        uz,
-                        vx,
-                        vy,
-                        vz,
-                        tx,
-                        ty,
-                        tz,
-                        wx,
-                        wy,
-                        wz,
-                        w,
-                        base,
-                        1,
-                        lo,
-                        sx,
-                        sy,
-                        sz,
-                        k1,
-                        k2,
-                        kf,
-                        dtm,
-                        c1i,
-                        h,
-                    )
-                    b2 = _row_w_layer(
-                        ux,
-                        uy,
-                        uz,
-                        vx,
-                        vy,
-                        vz,
-                        tx,
-                        ty,
-                        tz,
-                        wx,
-                        wy,
-                        wz,
-                        w,
-                        base,
-                        hi,
-                        nx - 1,
-                        sx,
-                        sy,
-                        sz,
-                        k1,
-                        k2,
-                        kf,
-                        dtm,
-                        c1i,
-                        h,
-                    )
+            badi = _plain_row(
+                ux,
+                uy,
+                uz,
+                vx,
+                vy,
+                vz,
+                tx,
+                ty,
+                tz,
+                wx,
+                wy,
+                wz,
+                w,
+                diag,
+                tension,
+                base,
+                1,
+                lo,
+                sx,
+                sy,
+                sz,
+                k1,
+                k2,
+                kf,
+                dtm,
+                c1i,
+                h,
+                central,
+                block,
+            )
+            b2 = _plain_row(
+                ux,
+                uy,
+                uz,
+                vx,
+                vy,
+                vz,
+                tx,
+                ty,
+                tz,
+                wx,
+                wy,
+                wz,
+                w,
+                diag,
+                tension,
+                base,
+                hi,
+                nx - 1,
+                sx,
+                sy,
+                sz,
+                k1,
+                k2,
+                kf,
+                dtm,
+                c1i,
+                h,
+                central,
+                block,
+            )
             if badi < 0:
                 badi = b2
             if with_ball:

@@ -244,6 +244,24 @@ def weights(kind: np.ndarray, dtype: type = np.float64) -> np.ndarray:
     return (kind > 0).astype(dtype)
 
 
+def diagonal_stiffness(kind: np.ndarray, geometry: str, k1: float, k2: float, dtype: type = np.float64) -> np.ndarray:
+    """Per node ``k1 sum_nn w + k2 sum_nnn w`` over its existing neighbours (flat, padded grid).
+
+    The diagonal of the componentwise stiffness: the block kernel forms the force as
+    ``k1 sum_nn u + k2 sum_nnn u - diag u_n`` (absent halo nodes keep u = 0). Zero on the halo.
+    """
+    w = weights(kind, np.float64)
+    vec, nearest = stencil(geometry)
+    pad = np.pad(w, 1)
+    diag = np.zeros_like(w)
+    for v, nn in zip(vec.astype(int), nearest, strict=True):
+        k, j, i = v[2], v[1], v[0]
+        shifted = pad[1 + k : pad.shape[0] - 1 + k, 1 + j : pad.shape[1] - 1 + j, 1 + i : pad.shape[2] - 1 + i]
+        diag += (k1 if nn else k2) * shifted
+    diag[(kind != KIND_MOBILE) & (kind != KIND_THERMO)] = 0.0
+    return diag.astype(dtype).ravel()
+
+
 def flat_forces(
     grid: Grid, u: np.ndarray, kind: np.ndarray, springs: str, k1: float, k2: float, kf: float
 ) -> np.ndarray:

@@ -38,6 +38,7 @@ class Model:
     grid: L.Grid
     kind: np.ndarray
     w: np.ndarray
+    diag: np.ndarray
     therm: np.ndarray
     p: np.ndarray
     ip: np.ndarray
@@ -75,6 +76,7 @@ def build_model(cfg: Config) -> Model:
     thermostat = lat.thermostat
     kind = L.node_kinds(grid, lat.sides, thermostat)
     w = L.weights(kind, dtype).ravel()
+    diag = L.diagonal_stiffness(kind, lat.geometry, lat.k1, lat.k2, dtype)
     ra = b.interaction_range if b.interaction_range > 0 else b.adhesion_length
     ua = (
         adhesion_energy_for_w(b.work_of_adhesion, b.repulsion_energy, b.repulsion_length, ra)
@@ -107,7 +109,7 @@ def build_model(cfg: Config) -> Model:
     therm = np.flatnonzero(kind.ravel() == L.KIND_THERMO).astype(np.int64)
     if c2 == 0 and c1i == c1:
         therm = therm[:0]  # no sources and the same damping everywhere: nothing to correct
-    return Model(cfg, grid, kind, w, therm, p, ip, phases, dtype, ua, ra, cutoff)
+    return Model(cfg, grid, kind, w, diag, therm, p, ip, phases, dtype, ua, ra, cutoff)
 
 
 def start_position(cfg: Config) -> tuple[float, float]:
@@ -189,11 +191,15 @@ def advance(model: Model, state: SlideState, nsteps: int, phase: Phase, ball: bo
     fbrow = np.zeros((NY, 3))
     nzm = 1 if grid.geometry == "layer" else grid.nz
     bad = np.full(nzm * (NY - 2), -1, dtype=np.int64)
+    central_block = grid.geometry == "block" and model.cfg.lattice.springs == "central"
+    tension = np.empty((K.N_FORWARD, grid.size) if central_block else (K.N_FORWARD, 1), dtype=model.dtype)
     done, badn, cur = K.run_chunk(
         state.U,
         state.V,
         state.cur,
         model.w,
+        model.diag,
+        tension,
         model.therm,
         state.glue,
         state.gs,

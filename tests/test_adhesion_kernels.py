@@ -134,27 +134,35 @@ def test_gauss_matches_numpy_twin_and_is_standard_normal():
 
 
 @pytest.mark.parametrize("springs", ["componentwise", "central"])
-def test_one_langevin_step_matches_numpy(springs):
+@pytest.mark.parametrize(("geometry", "sides"), [("layer", "fixed"), ("block", "open"), ("block", "periodic")])
+def test_one_langevin_step_matches_numpy(springs, geometry, sides):
+    """The run kernel (the block's weight-free componentwise and once-per-spring central forms
+    included) against the NumPy twin of the spring sum."""
     m = model(
         **{
+            "lattice.geometry": geometry,
+            "lattice.nz": 5,
             "lattice.springs": springs,
             "lattice.temperature": 0.3,
             "lattice.thermostat": "boundary",
-            "lattice.sides": "fixed",
+            "lattice.sides": sides,
             "lattice.damp_interior": False,
         }
     )
     st = S.initial_state(m)
     rng = np.random.default_rng(1)
-    mob = m.kind.ravel() >= 2
+    mob = (m.kind.ravel() == L.KIND_MOBILE) | (m.kind.ravel() == L.KIND_THERMO)
     st.U[st.cur][:, mob] = 0.1 * rng.standard_normal((3, mob.sum()))
     st.V[st.cur][:, mob] = 0.1 * rng.standard_normal((3, mob.sum()))
+    if sides == "periodic":
+        K._periodic_halo(*st.U[st.cur], *m.grid.shape[::-1])
     st.step = 17
     u0, v0 = st.U[st.cur].copy(), st.V[st.cur].copy()
     S.advance(m, st, 1, m.phases[0], ball=False)
     u1, v1 = np_step(m, u0, v0, 17, m.cfg.run.seed)
-    assert np.abs(st.U[st.cur] - u1).max() < 1e-13
-    assert np.abs(st.V[st.cur] - v1).max() < 1e-13
+    assert np.abs(st.U[st.cur][:, mob] - u1[:, mob]).max() < 1e-13
+    assert np.abs(st.V[st.cur][:, mob] - v1[:, mob]).max() < 1e-13
+    assert not st.U[st.cur][:, m.kind.ravel() == L.KIND_ABSENT].any()  # the halo stays at rest
 
 
 def test_potential_energy_matches_numpy():
