@@ -6,10 +6,14 @@
   interaction parameters, d = 1), including the per-sample observables.
 - ``memory_bandwidth_GBps``: a measured parallel triad (a = b + s c, counted as 24 bytes per
   element like STREAM), and ``bound_node_steps_per_s`` = bandwidth / ``bytes_per_node_step``:
-  the row sweep streams 13 words per node (u, v and w read; u', v' written: ping-pong) = 104
-  bytes in float64 (52 in float32); the neighbours' u and w come from cache. Counted with the
-  write-allocate reads that both the triad (32 bytes moved per element) and the sweep (6 more
-  words: 152 bytes) really cause, the bound is ``bound_rfo_node_steps_per_s``.
+  the componentwise sweep streams 13 words per node (u, v and the diagonal stiffness read;
+  u', v' written: ping-pong) = 104 bytes in float64 (52 in float32); the neighbours' u come
+  from cache. Counted with the write-allocate reads that both the triad (32 bytes moved per
+  element) and the sweep (6 more words: 152 bytes) really cause, the bound is
+  ``bound_rfo_node_steps_per_s``. The central block streams 32 words
+  (``central_bytes_per_node_step`` = 256: the tension pass reads u and w and writes nine
+  tensions, the force pass reads u, v, the nine tensions and the diagonal and writes u', v'),
+  so its bound is ``bound_central_node_steps_per_s``.
 
 Each figure is the median of ``repeats`` timings (the machine is shared; say so when quoting).
 """
@@ -131,6 +135,8 @@ def run_bench(quick: bool = False) -> dict[str, float]:
     out["bound_node_steps_per_s"] = bw / 104.0
     out["bound_rfo_node_steps_per_s"] = bw * (32.0 / 24.0) / 152.0
     out["bound_float32_node_steps_per_s"] = bw / 52.0
+    out["central_bytes_per_node_step"] = 256.0
+    out["bound_central_node_steps_per_s"] = bw / 256.0
     out["threads"] = float(nb.get_num_threads())
     return out
 

@@ -462,6 +462,16 @@ def _row(
         nux = ux[n] + h * (ax + bx)
         nuy = uy[n] + h * (ay + by)
         nuz = uz[n] + h * (az + bz)
+        if block:
+            # a block range may span whole rows, side halo nodes included: those (diag = 0) keep
+            # their state (a select, so the loop stays branch-free)
+            mobile = diag[n] != 0.0
+            nux = nux if mobile else ux[n]
+            nuy = nuy if mobile else uy[n]
+            nuz = nuz if mobile else uz[n]
+            bx = bx if mobile else vx[n]
+            by = by if mobile else vy[n]
+            bz = bz if mobile else vz[n]
         tx[n] = nux
         ty[n] = nuy
         tz[n] = nuz
@@ -884,6 +894,10 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
         ksurf = 0
     zsurf_off = ksurf  # rest z = k - ksurf
     nrows = nzm * (ny - 2)
+    # parallel tasks: block planes in groups of rows (one loop each), layer rows one by one
+    rows_per_task = 32 if block else 1
+    nblk = (ny - 2 + rows_per_task - 1) // rows_per_task
+    ntask = nzm * nblk
     ntot = nz * ny * nx
     nth = therm.size
     for s in range(nsteps):
@@ -907,149 +921,189 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
         if central and block:
             # the spring tensions of the padded rows 0 .. (nz-1)*ny-2 (flat rows: plane*ny + row),
             # where every mobile node's backward springs start; their forward ends stay in bounds
-            for r in nb.prange((nz - 1) * ny - 1):
+            nr1 = (nz - 1) * ny - 1
+            for r in nb.prange((nr1 + rows_per_task - 1) // rows_per_task):
                 mxcsr = _flush_subnormals()
-                b0 = r * nx
-                _spring_row(ux, uy, uz, w, tension, b0, b0 + nx, sx, sy, sz, k1, k2)
+                b0 = r * rows_per_task * nx
+                _spring_row(ux, uy, uz, w, tension, b0, min(b0 + rows_per_task * nx, nr1 * nx), sx, sy, sz, k1, k2)
                 _restore_mxcsr(mxcsr)
-        for r in nb.prange(nrows):
-            # every row with subnormals flushed (the same on every thread: deterministic)
+        for r in nb.prange(ntask):
+            # every task with subnormals flushed (the same on every thread: deterministic)
             mxcsr = _flush_subnormals()
-            k = r // (ny - 2) + kmin
-            j = r % (ny - 2) + 1
-            with_ball = ball_on and k == ksurf and j >= bj0 and j < bj1
-            base = (k * ny + j) * nx
-            if with_ball:
-                lo = bi0
-                hi = bi1
-            else:
-                lo = nx - 1
-                hi = nx - 1
-            # the plain nodes: one branch-free loop per spring model and geometry
-            badi = _plain_row(
-                ux,
-                uy,
-                uz,
-                vx,
-                vy,
-                vz,
-                tx,
-                ty,
-                tz,
-                wx,
-                wy,
-                wz,
-                w,
-                diag,
-                tension,
-                base,
-                1,
-                lo,
-                sx,
-                sy,
-                sz,
-                k1,
-                k2,
-                kf,
-                dtm,
-                c1i,
-                h,
-                central,
-                block,
-            )
-            b2 = _plain_row(
-                ux,
-                uy,
-                uz,
-                vx,
-                vy,
-                vz,
-                tx,
-                ty,
-                tz,
-                wx,
-                wy,
-                wz,
-                w,
-                diag,
-                tension,
-                base,
-                hi,
-                nx - 1,
-                sx,
-                sy,
-                sz,
-                k1,
-                k2,
-                kf,
-                dtm,
-                c1i,
-                h,
-                central,
-                block,
-            )
-            if badi < 0:
-                badi = b2
-            if with_ball:
-                # the nodes under the ball: ball forces, glued nodes
-                fbx = 0.0
-                fby = 0.0
-                fbz = 0.0
-                for i in range(lo, hi):
-                    n = base + i
-                    fx, fy, fz = node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
-                    ns = j * nx + i
-                    if glue[ns] != 0:
-                        # glued: moves with the ball (set after the ball update); the substrate's
-                        # force on it is passed to the ball
-                        fbx += fx
-                        fby += fy
-                        fbz += fz
-                        tx[n] = ux[n]
-                        ty[n] = uy[n]
-                        tz[n] = uz[n]
-                        wx[n] = vx[n]
-                        wy[n] = vy[n]
-                        wz[n] = vz[n]
-                        continue
-                    gx, gy, gz = ball_node_force(
-                        (i - 1) + ux[n] - xb,
-                        (j - 1) + uy[n] - yb,
-                        (k - zsurf_off) + uz[n] - zb,
-                        R,
-                        u0r,
-                        rr,
-                        ua,
-                        ra,
-                        cut,
-                    )
-                    fx += gx
-                    fy += gy
-                    fz += gz
-                    fbx -= gx
-                    fby -= gy
-                    fbz -= gz
-                    ax = vx[n] + dtm * fx
-                    ay = vy[n] + dtm * fy
-                    az = vz[n] + dtm * fz
-                    bx = c1i * ax
-                    by = c1i * ay
-                    bz = c1i * az
-                    nux = ux[n] + h * (ax + bx)
-                    nuy = uy[n] + h * (ay + by)
-                    nuz = uz[n] + h * (az + bz)
-                    chk = nux + nuy + nuz + bx + by + bz
-                    if chk - chk != 0.0 and badi < 0:
-                        badi = n
-                    tx[n] = nux
-                    ty[n] = nuy
-                    tz[n] = nuz
-                    wx[n] = bx
-                    wy[n] = by
-                    wz[n] = bz
-                fbrow[j, 0] = fbx
-                fbrow[j, 1] = fby
-                fbrow[j, 2] = fbz
+            k = r // nblk + kmin
+            j0 = (r % nblk) * rows_per_task + 1
+            j1 = min(j0 + rows_per_task, ny - 1)
+            badi = -1
+            if block and not (ball_on and k == ksurf and j0 < bj1 and j1 > bj0):
+                # rows j0 .. j1-1 as one range (fewer loop set-ups; the halo between them is masked)
+                badi = _plain_row(
+                    ux,
+                    uy,
+                    uz,
+                    vx,
+                    vy,
+                    vz,
+                    tx,
+                    ty,
+                    tz,
+                    wx,
+                    wy,
+                    wz,
+                    w,
+                    diag,
+                    tension,
+                    (k * ny + j0) * nx,
+                    1,
+                    (j1 - j0 - 1) * nx + nx - 1,
+                    sx,
+                    sy,
+                    sz,
+                    k1,
+                    k2,
+                    kf,
+                    dtm,
+                    c1i,
+                    h,
+                    central,
+                    block,
+                )
+                j1 = j0  # no row left
+            for j in range(j0, j1):
+                with_ball = ball_on and k == ksurf and j >= bj0 and j < bj1
+                base = (k * ny + j) * nx
+                if with_ball:
+                    lo = bi0
+                    hi = bi1
+                else:
+                    lo = nx - 1
+                    hi = nx - 1
+                # the plain nodes: one branch-free loop per spring model and geometry
+                b1 = _plain_row(
+                    ux,
+                    uy,
+                    uz,
+                    vx,
+                    vy,
+                    vz,
+                    tx,
+                    ty,
+                    tz,
+                    wx,
+                    wy,
+                    wz,
+                    w,
+                    diag,
+                    tension,
+                    base,
+                    1,
+                    lo,
+                    sx,
+                    sy,
+                    sz,
+                    k1,
+                    k2,
+                    kf,
+                    dtm,
+                    c1i,
+                    h,
+                    central,
+                    block,
+                )
+                b2 = _plain_row(
+                    ux,
+                    uy,
+                    uz,
+                    vx,
+                    vy,
+                    vz,
+                    tx,
+                    ty,
+                    tz,
+                    wx,
+                    wy,
+                    wz,
+                    w,
+                    diag,
+                    tension,
+                    base,
+                    hi,
+                    nx - 1,
+                    sx,
+                    sy,
+                    sz,
+                    k1,
+                    k2,
+                    kf,
+                    dtm,
+                    c1i,
+                    h,
+                    central,
+                    block,
+                )
+                if b1 < 0:
+                    b1 = b2
+                if with_ball:
+                    # the nodes under the ball: ball forces, glued nodes
+                    fbx = 0.0
+                    fby = 0.0
+                    fbz = 0.0
+                    for i in range(lo, hi):
+                        n = base + i
+                        fx, fy, fz = node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
+                        ns = j * nx + i
+                        if glue[ns] != 0:
+                            # glued: moves with the ball (set after the ball update); the substrate's
+                            # force on it is passed to the ball
+                            fbx += fx
+                            fby += fy
+                            fbz += fz
+                            tx[n] = ux[n]
+                            ty[n] = uy[n]
+                            tz[n] = uz[n]
+                            wx[n] = vx[n]
+                            wy[n] = vy[n]
+                            wz[n] = vz[n]
+                            continue
+                        gx, gy, gz = ball_node_force(
+                            (i - 1) + ux[n] - xb,
+                            (j - 1) + uy[n] - yb,
+                            (k - zsurf_off) + uz[n] - zb,
+                            R,
+                            u0r,
+                            rr,
+                            ua,
+                            ra,
+                            cut,
+                        )
+                        fx += gx
+                        fy += gy
+                        fz += gz
+                        fbx -= gx
+                        fby -= gy
+                        fbz -= gz
+                        ax = vx[n] + dtm * fx
+                        ay = vy[n] + dtm * fy
+                        az = vz[n] + dtm * fz
+                        bx = c1i * ax
+                        by = c1i * ay
+                        bz = c1i * az
+                        nux = ux[n] + h * (ax + bx)
+                        nuy = uy[n] + h * (ay + by)
+                        nuz = uz[n] + h * (az + bz)
+                        chk = nux + nuy + nuz + bx + by + bz
+                        if chk - chk != 0.0 and b1 < 0:
+                            b1 = n
+                        tx[n] = nux
+                        ty[n] = nuy
+                        tz[n] = nuz
+                        wx[n] = bx
+                        wy[n] = by
+                        wz[n] = bz
+                    fbrow[j, 0] = fbx
+                    fbrow[j, 1] = fby
+                    fbrow[j, 2] = fbz
+                if badi < 0:
+                    badi = b1
             bad[r] = badi
             _restore_mxcsr(mxcsr)
         # Langevin sources (O step of the thermostatted nodes): replace c1i a by c1 a + c2 xi
