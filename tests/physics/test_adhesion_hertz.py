@@ -7,8 +7,8 @@ towards 1, and that the thickness extrapolation (three-point, r(h) = r_inf + c h
 within 10 % of Hertz. The direct 10 % at the largest block of the test is not reached
 (F/F_Hertz = 1.29 at 64 x 64 x 32): it needs h of order 100 and more, see the xfail below.
 
-d is the ball's penetration below first contact with the undeformed surface, corrected for the
-exponential wall (R_rep = 0.02): the gap at the mean node force, R_rep ln(U0/(R_rep f)).
+The runs are :func:`adhesion.hertz.indent` (its docstring defines d; ``python -m adhesion.hertz``
+runs bigger blocks, see the README for the sequence up to 192 x 192 x 96).
 """
 
 from __future__ import annotations
@@ -17,51 +17,7 @@ import math
 
 import pytest
 
-from adhesion import lattice as L
-from adhesion import run_slide
-from adhesion.config import schema
-
-ES = L.contact_modulus("block", "central", 1.0, 1.0)
-R = 80.0
-
-
-def hertz_force(d):
-    return 4.0 / 3.0 * ES * math.sqrt(R) * d**1.5
-
-
-def indent(nx, nz, d):
-    over = [
-        f"lattice.nx={nx}",
-        f"lattice.ny={nx}",
-        f"lattice.nz={nz}",
-        "lattice.geometry='block'",
-        "lattice.springs='central'",
-        "lattice.k2=1.0",
-        f"ball.radius={R}",
-        f"protocol.indentation={d}",
-        "protocol.approach_time=40",
-        "protocol.start_gap=0.5",
-        "protocol.hold_time=150",
-        "protocol.slide_distance=0",
-        "protocol.pull_off=false",
-        "ball.adhesion_energy=0",
-        "ball.detach_force=0",
-        "ball.repulsion_length=0.02",
-        "ball.drive_stiffness=10000",
-        "ball.damping=6000",
-        "lattice.damping=0.3",
-        "run.dt=0.1",
-        "run.snapshot_every=0",
-        "run.sample_every=50",
-        "lattice.thermostat='none'",
-    ]
-    res = run_slide(schema().load(None, over))
-    ts = res.timeseries
-    F, A, Z = float(ts["FN"].iloc[-1]), float(ts["A"].iloc[-1]), float(ts["Z"].iloc[-1])
-    F_before = float(ts["FN"].iloc[-6])
-    gap = 0.02 * math.log(1.0 / (0.02 * F / A))
-    deff = R - Z + gap
-    return {"F": F, "d": deff, "ratio": F / hertz_force(deff), "settled": abs(F / F_before - 1)}
+from adhesion.hertz import indent
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,122 @@
+"""Hertz reference problem: a frictionless, non-adhesive rigid ball on the isotropic block.
+
+The block (central springs, k2 = k1) is isotropic with E* = E/(1 - nu^2) = 8/3 (lattice units,
+:func:`adhesion.lattice.contact_modulus`). The ball (R = 80 by default) is pressed to the drive
+depth d below first contact and held until the lattice has relaxed; the force is compared with
+Hertz's F = 4/3 E* sqrt(R) d^1.5. A block of thickness h on its fixed base is stiffer than the
+half-space by a factor 1 + O((a/h)^p) (a = sqrt(R d) the contact radius), so the agreement
+improves as the block grows: :func:`sequence` runs several block sizes.
+
+d is the ball's penetration below the undeformed surface, corrected for the exponential wall
+(repulsion length R_rep): the gap at the mean node force f is R_rep ln(U0/(R_rep f)).
+
+``python -m adhesion.hertz --sizes 64x32,96x48 --depths 1,2,4`` prints the table as JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from typing import Any
+
+from adhesion import lattice as L
+
+R_BALL = 80.0
+REPULSION_LENGTH = 0.02
+
+
+def contact_modulus() -> float:
+    """E* of the isotropic central block (k2 = k1 = 1), lattice units."""
+    return L.contact_modulus("block", "central", 1.0, 1.0)
+
+
+def hertz_force(d: float, radius: float = R_BALL) -> float:
+    """Hertz's normal force 4/3 E* sqrt(R) d^1.5 (lattice units, d > 0 pressing in)."""
+    return 4.0 / 3.0 * contact_modulus() * math.sqrt(radius) * d**1.5
+
+
+def relaxation_damping(nz: int) -> float:
+    """Node damping that relaxes the block's slowest thickness mode fastest.
+
+    The mode omega = pi c_t / (2 h) (c_t = 1 here) is critically damped at gamma = 2 omega;
+    its decay time is then 1/omega = 2 h / pi.
+    """
+    return max(math.pi / nz, 0.02)
+
+
+def indentation_overrides(nx: int, nz: int, d: float, hold_time: float | None = None) -> dict[str, Any]:
+    """The configuration of one quasi-static indentation of an ``nx x nx x nz`` block to depth d."""
+    hold = hold_time if hold_time is not None else 12.0 * nz / math.pi + 40.0
+    return {
+        "lattice.nx": nx,
+        "lattice.ny": nx,
+        "lattice.nz": nz,
+        "lattice.geometry": "block",
+        "lattice.springs": "central",
+        "lattice.k2": 1.0,
+        "lattice.damping": relaxation_damping(nz),
+        "lattice.thermostat": "none",
+        "ball.radius": R_BALL,
+        "ball.adhesion_energy": 0.0,
+        "ball.detach_force": 0.0,
+        "ball.repulsion_length": REPULSION_LENGTH,
+        "ball.drive_stiffness": 10000.0,
+        "ball.damping": 6000.0,
+        "protocol.indentation": d,
+        "protocol.approach_time": 40.0,
+        "protocol.start_gap": 0.5,
+        "protocol.hold_time": hold,
+        "protocol.slide_distance": 0.0,
+        "protocol.pull_off": False,
+        "run.dt": 0.1,
+        "run.snapshot_every": 0,
+        "run.sample_every": 50,
+        "run.figures": False,
+    }
+
+
+def indent(nx: int, nz: int, d: float, hold_time: float | None = None) -> dict[str, float]:
+    """Relaxed indentation of an ``nx x nx x nz`` block to drive depth d.
+
+    Returns F (normal force at the end of the hold), d (the penetration, wall gap corrected),
+    ratio = F / Hertz(d), settled (relative change of F over the last five samples) and
+    a = sqrt(R d), the Hertz contact radius.
+    """
+    from adhesion import default_config, run_slide
+
+    res = run_slide(default_config().replace(indentation_overrides(nx, nz, d, hold_time)))
+    ts = res.timeseries
+    F, A, Z = float(ts["FN"].iloc[-1]), float(ts["A"].iloc[-1]), float(ts["Z"].iloc[-1])
+    F_before = float(ts["FN"].iloc[-6])
+    gap = REPULSION_LENGTH * math.log(1.0 / (REPULSION_LENGTH * F / A))
+    deff = R_BALL - Z + gap
+    return {
+        "nx": nx,
+        "nz": nz,
+        "F": F,
+        "d": deff,
+        "a": math.sqrt(R_BALL * deff),
+        "ratio": F / hertz_force(deff),
+        "settled": abs(F / F_before - 1),
+    }
+
+
+def sequence(sizes: list[tuple[int, int]], depths: list[float]) -> list[dict[str, float]]:
+    """F/F_Hertz for every block size (nx, nz) and drive depth."""
+    return [indent(nx, nz, d) for nx, nz in sizes for d in depths]
+
+
+def main(argv: list[str] | None = None) -> None:  # pragma: no cover - a measurement, run by hand
+    ap = argparse.ArgumentParser(prog="python -m adhesion.hertz", description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", default="64x32", help="comma-separated NXxNZ blocks (ny = nx)")
+    ap.add_argument("--depths", default="1", help="comma-separated drive depths d [a]")
+    a = ap.parse_args(argv)
+    sizes = [tuple(int(v) for v in s.split("x")) for s in a.sizes.split(",")]
+    depths = [float(v) for v in a.depths.split(",")]
+    for row in sequence(sizes, depths):  # type: ignore[arg-type]
+        print(json.dumps({k: round(v, 4) for k, v in row.items()}), flush=True)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
