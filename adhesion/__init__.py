@@ -7,7 +7,8 @@ Public API::
     res = run_slide(cfg)                # SlideResult
     res.timeseries                      # DataFrame: t, phase, X, Y, Z, Fx, Fy, FN, A, A_adh, tau, mu, ...
     res.summary["mu_stationary"]        # = mu_infinity(res.timeseries)
-    res.save("out/")                    # timeseries.csv, snapshots.npz, summary.json, figures
+    res.save("out/")                    # timeseries.csv, snapshots.npz, waves.npz, summary.json, figures
+    res.probe["vx"]                     # (rows, nx) surface v_x on the central line y = (ny-1)/2
 
 Lattice units a = k1 = m = 1, time 1/gamma; see :mod:`adhesion.config` for every key.
 """
@@ -26,7 +27,12 @@ __all__ = ["SlideResult", "default_config", "demo", "mu_infinity", "run_slide", 
 
 @dataclass
 class SlideResult:
-    """The outcome of one run: configuration, time series, field snapshots, summary, final state."""
+    """The outcome of one run: configuration, time series, field snapshots, summary, final state.
+
+    ``probe``: the line probe, one row per time-series row (:func:`adhesion.simulate.probe_arrays`):
+    ``t`` (1/gamma), ``phase``, ``step``, ``x`` (a, rest x of the nodes), ``vx``, ``vz`` (rows, nx)
+    surface velocities (a gamma) on the central line y = (ny - 1)/2; see :mod:`adhesion.waves`.
+    """
 
     config: Any
     timeseries: Any
@@ -34,6 +40,7 @@ class SlideResult:
     summary: dict
     complete: bool = True
     raw: dict = field(default_factory=dict, repr=False)
+    probe: dict = field(default_factory=dict, repr=False)
 
     def save(self, path: str | Path, figures: bool | None = None, movie: bool | None = None) -> list[Path]:
         """Write timeseries.csv, snapshots.npz, summary.json and the figures into ``path``.
@@ -81,7 +88,7 @@ def run_slide(
         "t_end": float(ts["t"].iloc[-1]) if len(ts) else 0.0,
     }
     summ = observe.summary(ts, out["state"].step, out["node_steps_per_s"], extra)
-    return SlideResult(model.cfg, ts, out["snapshots"], summ, out["complete"], out)
+    return SlideResult(model.cfg, ts, out["snapshots"], summ, out["complete"], out, out["probe"])
 
 
 def mu_infinity(result_or_timeseries: Any, fraction: float = 0.5) -> float:

@@ -27,7 +27,8 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def write_outputs(res: Any, out: Path, figures: bool | None = None, movie: bool | None = None) -> list[Path]:
-    """timeseries.csv, snapshots.npz, summary.json, figures and (optionally) movie.mp4 into ``out``."""
+    """timeseries.csv, snapshots.npz, waves.npz (the line probe), summary.json, figures (waves.png
+    among them) and (optionally) movie.mp4 into ``out``."""
     from adhesion import render, simulate
     from contactlab.rundir import write_bytes, write_csv, write_json
 
@@ -35,6 +36,9 @@ def write_outputs(res: Any, out: Path, figures: bool | None = None, movie: bool 
     out.mkdir(parents=True, exist_ok=True)
     write_csv(out / "timeseries.csv", res.timeseries)
     write_bytes(out / "snapshots.npz", simulate.snapshots_npz_bytes(res.snapshots))
+    probe = getattr(res, "probe", None)
+    if probe:
+        write_bytes(out / "waves.npz", simulate.probe_npz_bytes(probe))
     write_json(out / "summary.json", res.summary)
     figures = cfg.run.figures if figures is None else figures
     movie = cfg.run.movie if movie is None else movie
@@ -54,6 +58,8 @@ def write_outputs(res: Any, out: Path, figures: bool | None = None, movie: bool 
             f"d = {cfg.protocol.indentation}, R = {cfg.ball.radius}"
         )
         pngs.append(render.plot_timeseries(ts, out / "timeseries.png", title=title))
+        if probe and len(probe["t"]) >= 8:
+            pngs.append(render.plot_waves(probe, cfg, out / "waves.png"))
         if snaps:
             sl = [i for i, s in enumerate(snaps) if s["phase"] == "slide"]
             k = sl[len(sl) * 3 // 4] if sl else len(snaps) - 1
@@ -126,7 +132,7 @@ COMMANDS = [
         schema=_schema,
         description=(
             "Approach, hold, slide, return and pull-off of an adhesive rigid ball on a mass-spring lattice "
-            "(lattice seed, section 2.2). Writes timeseries.csv, snapshots.npz, summary.json, figures, "
+            "(lattice seed, section 2.2). Writes timeseries.csv, snapshots.npz, waves.npz, summary.json, figures, "
             "checkpoint.npz (every run.checkpoint_every steps and on SIGINT/SIGTERM) and, with run.movie, "
             "movie.mp4. --resume DIR continues a checkpointed run to the same series as an uninterrupted one."
         ),

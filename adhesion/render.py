@@ -194,3 +194,75 @@ def write_movie(snaps: list[dict], positions: list[tuple[float, float]], half: i
             if writer is not None:
                 writer.release()
     return Path(path)
+
+
+def plot_waves(probe: dict, cfg, path: Path, component: str = "vx", phase: str = "slide") -> Path:
+    """waves.png: left the x-t diagram of ``component`` on the central line y = (ny-1)/2 during
+    ``phase`` (waves: inclined stripes, slope dx/dt = their speed), right log10 P(k, omega) of the
+    stationary part (:func:`adhesion.waves.space_time_spectrum`) with the free-wave branch
+    omega0(k) at ky = 0 (white), the top of the band over all ky (dashed) and omega = k V (the
+    field carried with the ball, dotted); k in rad/a, omega in rad per time unit.
+    """
+    from adhesion import waves as W
+
+    t = np.asarray(probe["t"], dtype=float)
+    ph = np.asarray(probe["phase"])
+    x = np.asarray(probe["x"], dtype=float)
+    v = np.asarray(probe[component], dtype=float)
+    fig = Figure(figsize=(12.5, 5))
+    ax1, ax2 = fig.subplots(1, 2, gridspec_kw={"wspace": 0.4})
+    rows = ph == phase
+    if rows.sum() < 8:
+        rows = np.ones_like(rows, dtype=bool)
+    vv = v[rows]
+    lim = float(np.nanpercentile(np.abs(vv), 99)) or 1e-12
+    im = ax1.imshow(
+        vv,
+        origin="lower",
+        aspect="auto",
+        cmap="RdBu_r",
+        vmin=-lim,
+        vmax=lim,
+        extent=(x[0] - 0.5, x[-1] + 0.5, t[rows][0], t[rows][-1]),
+        interpolation="nearest",
+    )
+    fig.colorbar(im, ax=ax1, shrink=0.85, label=f"{component} [a gamma]")
+    ax1.set_xlabel("x [a]")
+    ax1.set_ylabel("t [1/gamma]")
+    ax1.set_title(f"{component} on the line y = (ny-1)/2 ({phase})", fontsize=9)
+    try:
+        t0, t1 = W.stationary_interval(probe, phase)
+        k, om, P = W.space_time_spectrum(t, x, v, window=(t0, t1))
+    except ValueError as exc:
+        ax2.text(0.5, 0.5, f"no spectrum: {exc}", ha="center", va="center", fontsize=8, transform=ax2.transAxes)
+        return _save(fig, path)
+    logp = np.log10(P.T + P.max() * 1e-12)
+    ax2.imshow(
+        logp,
+        origin="lower",
+        aspect="auto",
+        cmap="viridis",
+        vmin=float(logp.max()) - 6,
+        vmax=float(logp.max()),
+        extent=(k[0], k[-1], om[0], om[-1]),
+        interpolation="nearest",
+    )
+    kk = np.linspace(-np.pi, np.pi, 401)
+    br = W.model_branches(kk, cfg)
+    for b in np.unique(np.round(br, 12), axis=1).T:
+        ax2.plot(kk, b, color="w", lw=0.8)
+        ax2.plot(kk, -b, color="w", lw=0.8)
+    _, hi = W.band_edges(kk, cfg, nky=9)
+    ax2.plot(kk, hi, "w--", lw=0.7)
+    ax2.plot(kk, -hi, "w--", lw=0.7)
+    V = cfg.protocol.velocity
+    ax2.plot(kk, kk * V, "w:", lw=0.8)
+    ax2.set_xlim(k[0], k[-1])
+    ax2.set_ylim(om[0], om[-1])
+    ax2.set_xlabel("k [rad/a]")
+    ax2.set_ylabel("omega [rad gamma]")
+    ax2.set_title(
+        f"log10 P(k, omega), t = {t0:.0f}..{t1:.0f}; white: omega0(k) at ky = 0, dashed: band top, dotted: kV",
+        fontsize=8,
+    )
+    return _save(fig, path)

@@ -28,6 +28,7 @@ from contactlab.errors import InputError, RunFailure
 
 COLUMNS = ("t", "phase", "X", "Y", "Z", "Fx", "Fy", "FN", "A", "A_adh", "tau", "mu", "Xd", "Zd", "step")
 SNAP_FIELDS = ("ux", "uy", "uz", "vx", "vy", "vz", "glued", "contact", "mu_local", "fx_local", "fz_local")
+PROBE_FIELDS = ("vx", "vz")
 
 
 @dataclass
@@ -351,6 +352,61 @@ def snapshot(model: Model, state: SlideState) -> dict[str, np.ndarray]:
     }
 
 
+def probe_rows(grid: L.Grid) -> tuple[int, int]:
+    """Padded row indices (j_a, j_b) of the line probe: the surface row(s) through the ball's y.
+
+    The ball slides along y = (ny - 1)/2: for odd ny that is the row j = (ny - 1)/2 (j_a = j_b),
+    for even ny the line lies midway between rows ny/2 - 1 and ny/2, whose mean is the field
+    on it (linear interpolation). Padded index = physical index + 1.
+    """
+    j = (grid.ny - 1) // 2
+    return j + 1, (j + 1 if grid.ny % 2 else j + 2)
+
+
+def probe(model: Model, state: SlideState) -> dict[str, np.ndarray]:
+    """Surface velocity (vx, vz) on the central line y = (ny - 1)/2 at the present step.
+
+    Each (nx,) float32, a gamma (lattice units), node i at rest x = i; the surface plane is the
+    layer or the block's top plane (k = nz). Taken at every time-series row.
+    """
+    grid = model.grid
+    NZ, NY, NX = grid.shape
+    _, v = state.present()
+    ja, jb = probe_rows(grid)
+    k = grid.ksurf
+    out = {}
+    for name, c in (("vx", 0), ("vz", 2)):
+        a = v[c].reshape(grid.shape)[k]
+        out[name] = (0.5 * (a[ja, 1 : NX - 1].astype(np.float64) + a[jb, 1 : NX - 1])).astype(np.float32)
+    return out
+
+
+def probe_arrays(rows: list[dict], probes: list[dict], nx: int) -> dict[str, np.ndarray]:
+    """The line probe as arrays: t (n,), phase (n,) str, step (n,), x (nx,), vx, vz (n, nx) float32.
+
+    One probe row per time-series row (sign: vx > 0 along +x, the sliding direction; vz > 0 up).
+    """
+    n = len(rows)
+    d: dict[str, np.ndarray] = {
+        "t": np.array([r["t"] for r in rows], dtype=float),
+        "phase": np.array([r["phase"] for r in rows], dtype=str),
+        "step": np.array([r["step"] for r in rows], dtype=np.int64),
+        "x": np.arange(nx, dtype=float),
+    }
+    for f in PROBE_FIELDS:
+        d[f] = np.stack([p[f] for p in probes]).astype(np.float32) if probes else np.zeros((0, nx), np.float32)
+        if d[f].shape != (n, nx):
+            raise ValueError(f"line probe {f}: {d[f].shape} rows for {n} time-series rows of {nx} nodes")
+    return d
+
+
+def probe_npz_bytes(probe_d: dict[str, np.ndarray]) -> bytes:
+    """waves.npz: the line probe (see :func:`probe_arrays`), compressed."""
+    buf = io.BytesIO()
+    np.savez_compressed(buf, **probe_d)
+    return buf.getvalue()
+
+
 # --------------------------------------------------------------------------- checkpoints
 def state_arrays(state: SlideState) -> dict[str, np.ndarray]:
     u, v = state.present()
@@ -380,8 +436,10 @@ def state_from_arrays(model: Model, d: dict[str, np.ndarray]) -> SlideState:
     return st
 
 
-def write_checkpoint(path: Path, model: Model, state: SlideState, rows: list[dict], snaps: list[dict]) -> None:
-    """checkpoint.npz: the state, the series so far, the snapshots so far and the config."""
+def write_checkpoint(
+    path: Path, model: Model, state: SlideState, rows: list[dict], snaps: list[dict], probes: list[dict] | None = None
+) -> None:
+    """checkpoint.npz: the state, the series so far, the snapshots so far, the line probe and the config."""
     from contactlab.rundir import atomic_path
 
     arrs = {f"state_{k}": v for k, v in state_arrays(state).items()}
@@ -396,6 +454,9 @@ def write_checkpoint(path: Path, model: Model, state: SlideState, rows: list[dic
     for f in SNAP_FIELDS:
         if snaps:
             arrs[f"snap_{f}"] = np.stack([s[f] for s in snaps])
+    if probes:
+        for f in PROBE_FIELDS:
+            arrs[f"probe_{f}"] = np.stack([p[f] for p in probes]).reshape(len(probes), model.grid.nx)
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
             np.savez(fh, **arrs)
@@ -425,6 +486,18 @@ def read_checkpoint(path: Path) -> tuple[Config, dict, list[dict], list[dict]]:
                 s[f] = z[f"snap_{f}"][i]
             snaps.append(s)
     return cfg, st, rows, snaps
+
+
+def read_probe_checkpoint(path: Path, nrows: int, nx: int) -> list[dict]:
+    """The line-probe rows saved in checkpoint.npz; NaN rows where the checkpoint has none (a
+    checkpoint written before the probe existed), so the probe stays aligned with the series."""
+    with np.load(path, allow_pickle=False) as z:
+        if all(f"probe_{f}" in z.files for f in PROBE_FIELDS):
+            arr = {f: z[f"probe_{f}"] for f in PROBE_FIELDS}
+            if all(a.shape == (nrows, nx) for a in arr.values()):
+                return [{f: arr[f][i] for f in PROBE_FIELDS} for i in range(nrows)]
+    nan = np.full(nx, np.nan, dtype=np.float32)
+    return [{f: nan for f in PROBE_FIELDS} for _ in range(nrows)]
 
 
 # --------------------------------------------------------------------------- the run
@@ -469,10 +542,12 @@ def run(
 
     rows: list[dict] = []
     snaps: list[dict] = []
+    probes: list[dict] = []
     if resume is not None:
         cfg, st, rows, snaps = read_checkpoint(Path(resume) / "checkpoint.npz")
         model = build_model(cfg)
         state = state_from_arrays(model, st)
+        probes = read_probe_checkpoint(Path(resume) / "checkpoint.npz", len(rows), model.grid.nx)
     else:
         model = build_model(cfg)
         state = initial_state(model)
@@ -483,6 +558,7 @@ def run(
     ce = int(math.ceil(r.checkpoint_every / se) * se) if r.checkpoint_every > 0 else 0
     if not rows:
         rows.append(observe(model, state, model.phases[0].name))
+        probes.append(probe(model, state))
         if sn > 0:
             snaps.append({"t": 0.0, "step": 0, "phase": model.phases[0].name, **snapshot(model, state)})
     t0 = time.perf_counter()
@@ -510,7 +586,7 @@ def run(
             bar.update(done)
             if badn != -1:
                 if ckpt is not None:
-                    write_checkpoint(ckpt, model, state, rows, snaps)
+                    write_checkpoint(ckpt, model, state, rows, snaps, probes)
                 where = "the ball" if badn == -2 else _node_name(model.grid, badn)
                 raise RunFailure(
                     f"non-finite state at step {state.step + 1} (t = {(state.step + 1) * r.dt:g}) at {where}; "
@@ -519,6 +595,7 @@ def run(
                 )
             if state.step % se == 0 or state.step == total:
                 rows.append(observe(model, state, ph.name))
+                probes.append(probe(model, state))
                 if (
                     ph.name == "pull_off"
                     and rows[-1]["A"] == 0
@@ -530,17 +607,17 @@ def run(
                 snaps.append({"t": state.step * r.dt, "step": state.step, "phase": ph.name, **snapshot(model, state)})
             interrupted = stop.signal is not None or (stop_after_steps is not None and state.step >= stop_after_steps)
             if ckpt is not None and ((ce > 0 and state.step % ce == 0) or interrupted):
-                write_checkpoint(ckpt, model, state, rows, snaps)
+                write_checkpoint(ckpt, model, state, rows, snaps, probes)
             if interrupted:
                 bar.close()
                 if stop.signal is not None:
                     raise KeyboardInterrupt(f"signal {stop.signal} at step {state.step}; checkpoint in {ckpt}")
-                return _pack(model, state, rows, snaps, steps_run, time.perf_counter() - t0, compile_s, False)
+                return _pack(model, state, rows, snaps, probes, steps_run, time.perf_counter() - t0, compile_s, False)
     bar.close()
     state.done = True
     if ckpt is not None:
-        write_checkpoint(ckpt, model, state, rows, snaps)
-    return _pack(model, state, rows, snaps, steps_run, time.perf_counter() - t0, compile_s, True)
+        write_checkpoint(ckpt, model, state, rows, snaps, probes)
+    return _pack(model, state, rows, snaps, probes, steps_run, time.perf_counter() - t0, compile_s, True)
 
 
 def _node_name(grid: L.Grid, n: int) -> str:
@@ -550,12 +627,13 @@ def _node_name(grid: L.Grid, n: int) -> str:
     return f"node (i, j, k) = ({i - 1}, {j - 1}, {k - (0 if grid.geometry == 'layer' else 1)}) (flat index {n})"
 
 
-def _pack(model, state, rows, snaps, steps_run, wall, compile_s, complete) -> dict[str, Any]:
+def _pack(model, state, rows, snaps, probes, steps_run, wall, compile_s, complete) -> dict[str, Any]:
     return {
         "model": model,
         "state": state,
         "rows": rows,
         "snapshots": snaps,
+        "probe": probe_arrays(rows, probes, model.grid.nx),
         "steps_run": steps_run,
         "wall_s": wall,
         "compile_s": compile_s,

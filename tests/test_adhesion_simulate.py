@@ -39,6 +39,10 @@ def test_resume_reproduces_the_uninterrupted_series(tmp_path):
     assert len(full.snapshots) == len(rest.snapshots)
     for a, b in zip(full.snapshots, rest.snapshots, strict=True):
         assert np.array_equal(a["uz"], b["uz"]) and np.array_equal(a["glued"], b["glued"])
+    assert full.probe["vx"].shape == (len(full.timeseries), 48)
+    for f in ("t", "phase", "step", "x", "vx", "vz"):
+        assert np.array_equal(full.probe[f], rest.probe[f]), f"line probe {f} after resume"
+    assert np.abs(full.probe["vx"]).max() > 0
     assert full.summary["A_adh_max"] > 0, "the run glued nodes"
     assert set(full.timeseries["phase"]) == {"approach", "hold", "slide", "return", "pull_off"}
 
