@@ -14,10 +14,13 @@ import math
 import signal
 import threading
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numba as nb
 import numpy as np
 
 from adhesion import kernels as K
@@ -67,6 +70,30 @@ class SlideState:
     def present(self) -> tuple[np.ndarray, np.ndarray]:
         """(u, v) of the present state, each (3, N)."""
         return self.U[self.cur], self.V[self.cur]
+
+
+#: below this many mobile nodes the compiled kernels run on one thread: a step is then too short
+#: for a second thread to pay for the per-step barrier, and when another process holds a core the
+#: barrier waits for the scheduler at every step (a 64 x 48 layer ran 100x slower on two threads
+#: of a busy 2-core machine than on one)
+SERIAL_BELOW = 16384
+
+
+@contextmanager
+def kernel_threads(grid: L.Grid) -> Iterator[None]:
+    """Run the enclosed kernel calls on one thread for small lattices, else on all numba threads.
+
+    The results do not depend on it (the kernels are deterministic for any thread count).
+    """
+    n = nb.get_num_threads()
+    want = 1 if grid.mobile_nodes < SERIAL_BELOW else n
+    if want != n:
+        nb.set_num_threads(want)
+    try:
+        yield
+    finally:
+        if want != n:
+            nb.set_num_threads(n)
 
 
 def build_model(cfg: Config) -> Model:
@@ -153,7 +180,8 @@ def interaction_box(model: Model, state: SlideState, nsteps: int) -> tuple[int, 
     grid = model.grid
     NZ, NY, NX = grid.shape
     u, v = state.present()
-    zmax = max(float(K.surface_max_uz(u[2], NX, NY, grid.ksurf)), 0.0) + model.cutoff + 1.0
+    with kernel_threads(grid):
+        zmax = max(float(K.surface_max_uz(u[2], NX, NY, grid.ksurf)), 0.0) + model.cutoff + 1.0
     R = model.cfg.ball.radius
     X, Y, Z = state.ball[:3]
     dz = Z - zmax
@@ -194,23 +222,24 @@ def advance(model: Model, state: SlideState, nsteps: int, phase: Phase, ball: bo
     bad = np.full(nzm * (NY - 2), -1, dtype=np.int64)
     central_block = grid.geometry == "block" and model.cfg.lattice.springs == "central"
     tension = np.empty((K.N_FORWARD, grid.size) if central_block else (K.N_FORWARD, 1), dtype=model.dtype)
-    done, badn, cur = K.run_chunk(
-        state.U,
-        state.V,
-        state.cur,
-        model.w,
-        model.diag,
-        tension,
-        model.therm,
-        state.glue,
-        state.gs,
-        fbrow,
-        bad,
-        p,
-        ip,
-        state.ball,
-        state.fball,
-    )
+    with kernel_threads(grid):
+        done, badn, cur = K.run_chunk(
+            state.U,
+            state.V,
+            state.cur,
+            model.w,
+            model.diag,
+            tension,
+            model.therm,
+            state.glue,
+            state.gs,
+            fbrow,
+            bad,
+            p,
+            ip,
+            state.ball,
+            state.fball,
+        )
     state.cur = int(cur)
     state.step += int(done)
     return int(done), int(badn)

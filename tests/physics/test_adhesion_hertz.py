@@ -1,58 +1,62 @@
 """Hertz: a frictionless, non-adhesive rigid ball (R = 80) on the isotropic block (central, k2 = k1).
 
 The block's E* = E/(1 - nu^2) = 2.5/(15/16) = 8/3 (lattice units). A block of thickness h on a
-fixed base is stiffer than the half-space by a factor 1 + O((a/h)^p); the test runs a sequence
-of thicknesses at d = 1 (contact radius a = 9), checks that F/F_Hertz falls monotonically
-towards 1, and that the thickness extrapolation (three-point, r(h) = r_inf + c h^-p) lands
-within 10 % of Hertz. The direct 10 % at the largest block of the test is not reached
-(F/F_Hertz = 1.29 at 64 x 64 x 32): it needs h of order 100 and more, see the xfail below.
+fixed base is stiffer than the half-space: measured F/F_Hertz grows about linearly with a/h
+(a = sqrt(R d) the contact radius; 1.29 at a/h = 0.30, 1.13 at 0.15 for d = 1). The test runs
+64 x 64 x 16, 64 x 64 x 32 and 96 x 96 x 48 at d = 1 and d = 4, checks that F/F_Hertz falls
+towards 1 as the block grows, and that the extrapolation to a/h -> 0 (linear in a/h through the
+two largest blocks) lands within 10 % of Hertz at both depths. The direct 10 % for
+1 <= d <= 4 needs a/h below about 0.1, i.e. h of about 200 at d = 4 (a 400 x 400 x 200 block,
+32 M nodes): a strict xfail on the largest test block; the README has the sequence up to
+192 x 192 x 96 from ``python -m adhesion.hertz``.
 
-The runs are :func:`adhesion.hertz.indent` (its docstring defines d; ``python -m adhesion.hertz``
-runs bigger blocks, see the README for the sequence up to 192 x 192 x 96).
+The runs are :func:`adhesion.hertz.indent` (its docstring defines d).
 """
 
 from __future__ import annotations
-
-import math
 
 import pytest
 
 from adhesion.hertz import indent
 
+SIZES = ((64, 16), (64, 32), (96, 48))
+DEPTHS = (1.0, 4.0)
+
 
 @pytest.fixture(scope="module")
-def thickness_sequence():
-    return {nz: indent(64, nz, 1.0) for nz in (8, 16, 32)}
+def runs():
+    return {(nz, d): indent(nx, nz, d) for nx, nz in SIZES for d in DEPTHS}
 
 
-def test_hertz_approached_as_the_block_grows(thickness_sequence):
-    seq = thickness_sequence
-    r = [seq[h]["ratio"] for h in (8, 16, 32)]
-    print("F/F_Hertz at d = 1, block 64 x 64 x h, h = 8, 16, 32:", [f"{x:.3f}" for x in r])
-    for h, s in seq.items():
-        assert s["settled"] < 5e-3, f"h = {h} not relaxed"
-        assert 0.95 < s["d"] < 1.2
+@pytest.mark.parametrize("d", DEPTHS)
+def test_hertz_approached_as_the_block_grows(runs, d):
+    seq = [runs[(nz, d)] for _, nz in SIZES]
+    r = [s["ratio"] for s in seq]
+    print(f"F/F_Hertz at d = {d:g} for h = 16, 32, 48:", [f"{x:.3f}" for x in r])
+    for s in seq:
+        assert s["settled"] < 5e-3, f"h = {s['nz']} not relaxed"
+        assert abs(s["d"] - d) < 0.2  # the penetration is the drive depth up to the compliance of the drive and wall
     assert r[0] > r[1] > r[2] > 1.0, r
-    q = (r[0] - r[1]) / (r[1] - r[2])
-    assert q > 1.0
-    r_inf = r[2] - (r[1] - r[2]) / (q - 1.0)
-    print(f"extrapolated to h -> inf: F/F_Hertz = {r_inf:.3f} (exponent p = {math.log2(q):.2f})")
+    x1, x2 = seq[1]["a"] / seq[1]["nz"], seq[2]["a"] / seq[2]["nz"]
+    r_inf = r[2] - (r[1] - r[2]) / (x1 - x2) * x2
+    print(f"extrapolated to a/h -> 0: F/F_Hertz = {r_inf:.3f}")
     assert abs(r_inf - 1.0) < 0.10, f"extrapolated F/F_Hertz = {r_inf:.3f}"
 
 
 @pytest.mark.xfail(
-    reason="a 64 x 64 x 32 block is still 29 % stiffer than the half-space at d = 1 (a/h = 0.3); "
-    "the direct 10 % needs h of order 100, beyond a test's budget",
+    reason="the 96 x 96 x 48 block is 18 % (d = 1) and 35 % (d = 4) stiffer than the half-space: the fixed "
+    "base adds about (a/h) to F/F_Hertz, so 10 % at d = 4 needs h of about 200 (32 M nodes), beyond a test",
     strict=True,
 )
-def test_hertz_within_10_percent_on_the_largest_test_block(thickness_sequence):
-    assert abs(thickness_sequence[32]["ratio"] - 1.0) < 0.10
+@pytest.mark.parametrize("d", DEPTHS)
+def test_hertz_within_10_percent_on_the_largest_test_block(runs, d):
+    assert abs(runs[(48, d)]["ratio"] - 1.0) < 0.10
 
 
 @pytest.mark.slow
-def test_hertz_sequence_continues_on_a_bigger_block(thickness_sequence):
-    """80 x 80 x 40 at d = 1: closer to Hertz than 64 x 64 x 32 (96 x 96 x 48 gives 1.20)."""
-    big = indent(80, 40, 1.0)
-    r32 = thickness_sequence[32]["ratio"]
-    print(f"F/F_Hertz at d = 1: 64x64x32 {r32:.3f}, 80x80x40 {big['ratio']:.3f}")
-    assert 0.9 < big["ratio"] < r32
+def test_hertz_sequence_continues_on_a_bigger_block(runs):
+    """128 x 128 x 64 at d = 1: closer to Hertz than 96 x 96 x 48 (measured 1.13 against 1.18)."""
+    big = indent(128, 64, 1.0)
+    r48 = runs[(48, 1.0)]["ratio"]
+    print(f"F/F_Hertz at d = 1: 96x96x48 {r48:.3f}, 128x128x64 {big['ratio']:.3f}")
+    assert 1.0 < big["ratio"] < r48
