@@ -14,6 +14,10 @@
   (``central_bytes_per_node_step`` = 256: the tension pass reads u and w and writes nine
   tensions, the force pass reads u, v, the nine tensions and the diagonal and writes u', v'),
   so its bound is ``bound_central_node_steps_per_s``.
+- The 128 x 128 x 32 block's state (u, v twice, the diagonal: about 60 MB in float64) fits in
+  this machine's last-level cache, so it can run above the DRAM bound: ``cache_bandwidth_GBps``
+  is the triad over arrays of the same total size (3 x 2 M elements) and
+  ``bound_cache_node_steps_per_s`` the componentwise bound it implies.
 
 Each figure is the median of ``repeats`` timings (the machine is shared; say so when quoting).
 """
@@ -137,6 +141,9 @@ def run_bench(quick: bool = False) -> dict[str, float]:
     out["bound_float32_node_steps_per_s"] = bw / 52.0
     out["central_bytes_per_node_step"] = 256.0
     out["bound_central_node_steps_per_s"] = bw / 256.0
+    cbw = memory_bandwidth(max(bw_n // 10, 1000), rep)
+    out["cache_bandwidth_GBps"] = cbw / 1e9
+    out["bound_cache_node_steps_per_s"] = cbw / 104.0
     out["threads"] = float(nb.get_num_threads())
     return out
 
