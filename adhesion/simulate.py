@@ -72,11 +72,13 @@ class SlideState:
         return self.U[self.cur], self.V[self.cur]
 
 
-#: below this many mobile nodes the compiled kernels run on one thread: a step is then too short
-#: for a second thread to pay for the per-step barrier, and when another process holds a core the
-#: barrier waits for the scheduler at every step (a 64 x 48 layer ran 100x slower on two threads
-#: of a busy 2-core machine than on one)
-SERIAL_BELOW = 16384
+#: below this many mobile nodes the compiled kernels run on one thread. Each step ends in a
+#: barrier; when another process holds a core, that barrier waits for the scheduler at every step.
+#: Measured on the 2-core machine (layer with the ball, M node-steps/s, 1 thread / 2 threads):
+#: 4096 nodes 54 / 68 idle but 55 / 1.7 with the other core busy; 16384 nodes 108 / 163 idle,
+#: 107 / 3.3 busy. Small lattices (tests, quick looks) give up a little idle speed for never
+#: collapsing; bigger ones keep both threads (set NUMBA_NUM_THREADS=1 on a loaded machine).
+SERIAL_BELOW = 8192
 
 
 @contextmanager
