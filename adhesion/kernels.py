@@ -401,43 +401,18 @@ def _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1):
 
 
 @nb.njit(inline="always", cache=True)
-def _row(
-    ux,
-    uy,
-    uz,
-    vx,
-    vy,
-    vz,
-    tx,
-    ty,
-    tz,
-    wx,
-    wy,
-    wz,
-    w,
-    diag,
-    tension,
-    base,
-    i0,
-    i1,
-    sx,
-    sy,
-    sz,
-    k1,
-    k2,
-    kf,
-    dtm,
-    c1i,
-    h,
-    central,
-    block,
-):
+def _row(fields, w, diag, tension, base, i0, i1, strides, coef, central, block):
     """Force and BAOAB update (damping c1i, no noise) of nodes base+i0 .. base+i1-1; a branch-free loop.
 
     Returns the flat index of the first node whose new state is not finite, or -1. The callers
     compile with error_model="numpy": a zero-length central spring gives inf/nan (caught by the
     non-finite check) instead of an exception branch that would keep the loop scalar.
+    fields = (ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz): the present displacement and
+    velocity and the buffers of the new ones; strides = (sx, sy, sz); coef = (k1, k2, kf, dtm, c1i, h).
     """
+    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
+    sx, sy, sz = strides
+    k1, k2, kf, dtm, c1i, h = coef
     # unsigned indices: numba then emits no negative-index wraparound, so the loads stay
     # contiguous (packed) instead of becoming gathers
     ub = np.uint64(base)
@@ -485,120 +460,24 @@ def _row(
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
-def _row_c_block(
-    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, diag, tension, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h
-):
-    """Central block row (see _row): 18 square roots and one division a node."""
-    return _row(
-        ux,
-        uy,
-        uz,
-        vx,
-        vy,
-        vz,
-        tx,
-        ty,
-        tz,
-        wx,
-        wy,
-        wz,
-        w,
-        diag,
-        tension,
-        base,
-        i0,
-        i1,
-        sx,
-        sy,
-        sz,
-        k1,
-        k2,
-        kf,
-        dtm,
-        c1i,
-        h,
-        True,
-        True,
-    )
+def _row_c_block(fields, w, diag, tension, base, i0, i1, strides, coef):
+    """Central block row (see _row): the forces from the spring tensions of _spring_row."""
+    return _row(fields, w, diag, tension, base, i0, i1, strides, coef, True, True)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
-def _row_c_layer(
-    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, diag, tension, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h
-):
+def _row_c_layer(fields, w, diag, tension, base, i0, i1, strides, coef):
     """Central layer row (see _row)."""
-    return _row(
-        ux,
-        uy,
-        uz,
-        vx,
-        vy,
-        vz,
-        tx,
-        ty,
-        tz,
-        wx,
-        wy,
-        wz,
-        w,
-        diag,
-        tension,
-        base,
-        i0,
-        i1,
-        sx,
-        sy,
-        sz,
-        k1,
-        k2,
-        kf,
-        dtm,
-        c1i,
-        h,
-        True,
-        False,
-    )
+    return _row(fields, w, diag, tension, base, i0, i1, strides, coef, True, False)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
-def _row_w_block(
-    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, diag, tension, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h
-):
+def _row_w_block(fields, w, diag, tension, base, i0, i1, strides, coef):
     """Componentwise block row: the fused loop (see _row), vectorized (runtime overlap checks,
     unsigned indices) and weight-free (:func:`componentwise_block_force`). The split form of
     _row_w_layer measured slower here when both were scalar (40 against 56 M node-steps/s on
     128 x 128 x 32): its three passes over the 3-plane stencil miss the cache more."""
-    return _row(
-        ux,
-        uy,
-        uz,
-        vx,
-        vy,
-        vz,
-        tx,
-        ty,
-        tz,
-        wx,
-        wy,
-        wz,
-        w,
-        diag,
-        tension,
-        base,
-        i0,
-        i1,
-        sx,
-        sy,
-        sz,
-        k1,
-        k2,
-        kf,
-        dtm,
-        c1i,
-        h,
-        False,
-        True,
-    )
+    return _row(fields, w, diag, tension, base, i0, i1, strides, coef, False, True)
 
 
 @nb.njit(inline="always", cache=True)
@@ -638,12 +517,13 @@ def _kick_drift(uc, vc, tc, wc, base, i0, i1, dtm, c1i, h):
 
 
 @nb.njit(cache=True)
-def _row_w_layer(
-    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz, w, diag, tension, base, i0, i1, sx, sy, sz, k1, k2, kf, dtm, c1i, h
-):
+def _row_w_layer(fields, w, diag, tension, base, i0, i1, strides, coef):
     """Componentwise layer row: the components decouple, so each is a stencil loop (force into the
     new-velocity buffer) and a pointwise update: short loops over few arrays that LLVM vectorizes
     (kept from when the fused 13-array loop was scalar: numba gives no noalias on arguments)."""
+    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
+    sx, sy, sz = strides
+    k1, k2, kf, dtm, c1i, h = coef
     _lap_layer(ux, w, wx, base, i0, i1, sx, sy, k1, k2, kf)
     _kick_drift(ux, vx, tx, wx, base, i0, i1, dtm, c1i, h)
     _lap_layer(uy, w, wy, base, i0, i1, sx, sy, k1, k2, kf)
@@ -654,157 +534,15 @@ def _row_w_layer(
 
 
 @nb.njit(inline="always", cache=True)
-def _plain_row(
-    ux,
-    uy,
-    uz,
-    vx,
-    vy,
-    vz,
-    tx,
-    ty,
-    tz,
-    wx,
-    wy,
-    wz,
-    w,
-    diag,
-    tension,
-    base,
-    i0,
-    i1,
-    sx,
-    sy,
-    sz,
-    k1,
-    k2,
-    kf,
-    dtm,
-    c1i,
-    h,
-    central,
-    block,
-):
+def _plain_row(fields, w, diag, tension, base, i0, i1, strides, coef, central, block):
     """The branch-free row kernel for the spring model and geometry, over nodes base+i0 .. base+i1-1."""
     if central:
         if block:
-            return _row_c_block(
-                ux,
-                uy,
-                uz,
-                vx,
-                vy,
-                vz,
-                tx,
-                ty,
-                tz,
-                wx,
-                wy,
-                wz,
-                w,
-                diag,
-                tension,
-                base,
-                i0,
-                i1,
-                sx,
-                sy,
-                sz,
-                k1,
-                k2,
-                kf,
-                dtm,
-                c1i,
-                h,
-            )
-        return _row_c_layer(
-            ux,
-            uy,
-            uz,
-            vx,
-            vy,
-            vz,
-            tx,
-            ty,
-            tz,
-            wx,
-            wy,
-            wz,
-            w,
-            diag,
-            tension,
-            base,
-            i0,
-            i1,
-            sx,
-            sy,
-            sz,
-            k1,
-            k2,
-            kf,
-            dtm,
-            c1i,
-            h,
-        )
+            return _row_c_block(fields, w, diag, tension, base, i0, i1, strides, coef)
+        return _row_c_layer(fields, w, diag, tension, base, i0, i1, strides, coef)
     if block:
-        return _row_w_block(
-            ux,
-            uy,
-            uz,
-            vx,
-            vy,
-            vz,
-            tx,
-            ty,
-            tz,
-            wx,
-            wy,
-            wz,
-            w,
-            diag,
-            tension,
-            base,
-            i0,
-            i1,
-            sx,
-            sy,
-            sz,
-            k1,
-            k2,
-            kf,
-            dtm,
-            c1i,
-            h,
-        )
-    return _row_w_layer(
-        ux,
-        uy,
-        uz,
-        vx,
-        vy,
-        vz,
-        tx,
-        ty,
-        tz,
-        wx,
-        wy,
-        wz,
-        w,
-        diag,
-        tension,
-        base,
-        i0,
-        i1,
-        sx,
-        sy,
-        sz,
-        k1,
-        k2,
-        kf,
-        dtm,
-        c1i,
-        h,
-    )
+        return _row_w_block(fields, w, diag, tension, base, i0, i1, strides, coef)
+    return _row_w_layer(fields, w, diag, tension, base, i0, i1, strides, coef)
 
 
 @nb.njit(cache=True)
@@ -884,6 +622,8 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
     sx = 1
     sy = nx
     sz = nx * ny
+    strides = (sx, sy, sz)
+    coef = (k1, k2, kf, dtm, c1i, h)
     if block:
         kmin = 1
         nzm = nz - 2
@@ -915,6 +655,7 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
         wx = V[nxt, 0]
         wy = V[nxt, 1]
         wz = V[nxt, 2]
+        fields = (ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz)
         xb = ball[0]
         yb = ball[1]
         zb = ball[2]
@@ -937,33 +678,15 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
             if block and not (ball_on and k == ksurf and j0 < bj1 and j1 > bj0):
                 # rows j0 .. j1-1 as one range (fewer loop set-ups; the halo between them is masked)
                 badi = _plain_row(
-                    ux,
-                    uy,
-                    uz,
-                    vx,
-                    vy,
-                    vz,
-                    tx,
-                    ty,
-                    tz,
-                    wx,
-                    wy,
-                    wz,
+                    fields,
                     w,
                     diag,
                     tension,
                     (k * ny + j0) * nx,
                     1,
                     (j1 - j0 - 1) * nx + nx - 1,
-                    sx,
-                    sy,
-                    sz,
-                    k1,
-                    k2,
-                    kf,
-                    dtm,
-                    c1i,
-                    h,
+                    strides,
+                    coef,
                     central,
                     block,
                 )
@@ -978,68 +701,8 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
                     lo = nx - 1
                     hi = nx - 1
                 # the plain nodes: one branch-free loop per spring model and geometry
-                b1 = _plain_row(
-                    ux,
-                    uy,
-                    uz,
-                    vx,
-                    vy,
-                    vz,
-                    tx,
-                    ty,
-                    tz,
-                    wx,
-                    wy,
-                    wz,
-                    w,
-                    diag,
-                    tension,
-                    base,
-                    1,
-                    lo,
-                    sx,
-                    sy,
-                    sz,
-                    k1,
-                    k2,
-                    kf,
-                    dtm,
-                    c1i,
-                    h,
-                    central,
-                    block,
-                )
-                b2 = _plain_row(
-                    ux,
-                    uy,
-                    uz,
-                    vx,
-                    vy,
-                    vz,
-                    tx,
-                    ty,
-                    tz,
-                    wx,
-                    wy,
-                    wz,
-                    w,
-                    diag,
-                    tension,
-                    base,
-                    hi,
-                    nx - 1,
-                    sx,
-                    sy,
-                    sz,
-                    k1,
-                    k2,
-                    kf,
-                    dtm,
-                    c1i,
-                    h,
-                    central,
-                    block,
-                )
+                b1 = _plain_row(fields, w, diag, tension, base, 1, lo, strides, coef, central, block)
+                b2 = _plain_row(fields, w, diag, tension, base, hi, nx - 1, strides, coef, central, block)
                 if b1 < 0:
                     b1 = b2
                 if with_ball:
