@@ -11,6 +11,14 @@ side that carries the boundary condition, so the stencil needs no bounds checks:
 - ``U``, ``V``: displacement from the rest position and velocity, shape ``(2, 3, N)``: two
   buffers (ping-pong) of the three components; ``cur`` says which holds the present state, so a
   failed step leaves the last good state untouched.
+- ``diag`` (float): per mobile node ``k1 sum_nn w + k2 sum_nnn w`` (0 on the halo): the block's
+  componentwise force is ``k1 sum_nn u + k2 sum_nnn u - diag u`` (absent nodes keep u = 0), and
+  in a block sweep ``diag = 0`` marks the halo nodes between rows, which keep their state.
+- ``tension`` (9, N): the central block's spring tensions, computed once per spring per step
+  (:func:`_spring_row`) before the force-and-update sweep (:func:`central_block_force`).
+
+Block sweeps run in parallel tasks of 32 rows (one loop over a contiguous range each); the layer
+and the surface rows under the ball run row by row.
 
 The ``layer`` geometry has ``NZ = 1`` and in-plane neighbours (4 + 4) plus a foundation spring
 to the rest position; the ``block`` has 6 + 12 neighbours and ``NZ = nz + 2`` (plane 0 is the
