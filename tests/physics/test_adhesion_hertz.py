@@ -45,8 +45,8 @@ def test_hertz_approached_as_the_block_grows(runs, d):
 
 @pytest.mark.xfail(
     reason="the 96 x 96 x 48 block is 18 % (d = 1) and 35 % (d = 4) stiffer than the half-space: the fixed "
-    "base adds about a/h to F/F_Hertz; the direct 10 % is reached on 256 x 256 x 128 (8.4 M nodes, 1.06, "
-    "1.07, 1.10 at d = 1, 2, 4: python -m adhesion.hertz), half an hour here, beyond a test",
+    "base adds about a/h to F/F_Hertz; the direct 10 % is reached on 256 x 256 x 128 (8.4 M nodes, 1.056, "
+    "1.075, 1.096 at d = 1, 2, 4: python -m adhesion.hertz), half an hour here, beyond a test",
     strict=True,
 )
 @pytest.mark.parametrize("d", DEPTHS)
