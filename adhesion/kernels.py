@@ -336,6 +336,7 @@ def central_block_force(ux, uy, uz, S, n, sx, sy, sz):
     A forward spring has rest vector e, the backward one (from n - off) -e, so the e-terms take
     the difference ``sf - sb`` of each direction.
     """
+    # unrolled by hand: written as a loop over the nine directions the row stayed scalar (measured)
     x0, s0, d0 = _ends(ux, S, 0, n, sx)  # +x
     y0 = _ends(uy, S, 0, n, sx)[0]
     z0 = _ends(uz, S, 0, n, sx)[0]
