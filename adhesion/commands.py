@@ -119,7 +119,7 @@ def _partial(rd) -> None:
 
     ck = rd.path / "checkpoint.npz"
     if ck.exists():
-        _, _, rows, _ = simulate.read_checkpoint(ck)
+        _, _, rows, _, _ = simulate.read_checkpoint(ck)
         rd.write_csv("timeseries.csv", observe.timeseries_frame(rows))
 
 

@@ -43,6 +43,7 @@ class Model:
     kind: np.ndarray
     w: np.ndarray
     diag: np.ndarray
+    tension: np.ndarray  # scratch of the central block's spring tensions (9, N), else (9, 1)
     therm: np.ndarray
     p: np.ndarray
     ip: np.ndarray
@@ -107,6 +108,9 @@ def build_model(cfg: Config) -> Model:
     kind = L.node_kinds(grid, lat.sides, thermostat)
     w = L.weights(kind, dtype).ravel()
     diag = L.diagonal_stiffness(kind, lat.geometry, lat.k1, lat.k2, dtype)
+    central_block = lat.geometry == "block" and lat.springs == "central"
+    # allocated once: a fresh (9, N) array per chunk cost page faults on every sample
+    tension = np.empty((K.N_FORWARD, grid.size) if central_block else (K.N_FORWARD, 1), dtype=dtype)
     ra = b.interaction_range if b.interaction_range > 0 else b.adhesion_length
     ua = (
         adhesion_energy_for_w(b.work_of_adhesion, b.repulsion_energy, b.repulsion_length, ra)
@@ -139,7 +143,7 @@ def build_model(cfg: Config) -> Model:
     therm = np.flatnonzero(kind.ravel() == L.KIND_THERMO).astype(np.int64)
     if c2 == 0 and c1i == c1:
         therm = therm[:0]  # no sources and the same damping everywhere: nothing to correct
-    return Model(cfg, grid, kind, w, diag, therm, p, ip, phases, dtype, ua, ra, cutoff)
+    return Model(cfg, grid, kind, w, diag, tension, therm, p, ip, phases, dtype, ua, ra, cutoff)
 
 
 def start_position(cfg: Config) -> tuple[float, float]:
@@ -222,8 +226,6 @@ def advance(model: Model, state: SlideState, nsteps: int, phase: Phase, ball: bo
     fbrow = np.zeros((NY, 3))
     nzm = 1 if grid.geometry == "layer" else grid.nz
     bad = np.full(nzm * (NY - 2), -1, dtype=np.int64)
-    central_block = grid.geometry == "block" and model.cfg.lattice.springs == "central"
-    tension = np.empty((K.N_FORWARD, grid.size) if central_block else (K.N_FORWARD, 1), dtype=model.dtype)
     with kernel_threads(grid):
         done, badn, cur = K.run_chunk(
             state.U,
@@ -231,7 +233,7 @@ def advance(model: Model, state: SlideState, nsteps: int, phase: Phase, ball: bo
             state.cur,
             model.w,
             model.diag,
-            tension,
+            model.tension,
             model.therm,
             state.glue,
             state.gs,
@@ -493,7 +495,12 @@ def write_checkpoint(
             np.savez(fh, **arrs)
 
 
-def read_checkpoint(path: Path) -> tuple[Config, dict, list[dict], list[dict]]:
+def read_checkpoint(path: Path) -> tuple[Config, dict, list[dict], list[dict], list[dict]]:
+    """checkpoint.npz back: (config, state arrays, series rows, snapshots, line-probe rows).
+
+    The probe has one row per series row; NaN rows where the checkpoint has none (one written
+    before the probe existed), so it stays aligned with the series.
+    """
     from adhesion.config import schema
 
     if not path.exists():
@@ -516,19 +523,14 @@ def read_checkpoint(path: Path) -> tuple[Config, dict, list[dict], list[dict]]:
             for f in SNAP_FIELDS:
                 s[f] = z[f"snap_{f}"][i]
             snaps.append(s)
-    return cfg, st, rows, snaps
-
-
-def read_probe_checkpoint(path: Path, nrows: int, nx: int) -> list[dict]:
-    """The line-probe rows saved in checkpoint.npz; NaN rows where the checkpoint has none (a
-    checkpoint written before the probe existed), so the probe stays aligned with the series."""
-    with np.load(path, allow_pickle=False) as z:
-        if all(f"probe_{f}" in z.files for f in PROBE_FIELDS):
-            arr = {f: z[f"probe_{f}"] for f in PROBE_FIELDS}
-            if all(a.shape == (nrows, nx) for a in arr.values()):
-                return [{f: arr[f][i] for f in PROBE_FIELDS} for i in range(nrows)]
-    nan = np.full(nx, np.nan, dtype=np.float32)
-    return [{f: nan for f in PROBE_FIELDS} for _ in range(nrows)]
+        nrows, nx = len(rows), cfg.lattice.nx
+        arr = {f: z[f"probe_{f}"] for f in PROBE_FIELDS if f"probe_{f}" in z.files}
+        if len(arr) == len(PROBE_FIELDS) and all(a.shape == (nrows, nx) for a in arr.values()):
+            probes = [{f: arr[f][i] for f in PROBE_FIELDS} for i in range(nrows)]
+        else:
+            nan = np.full(nx, np.nan, dtype=np.float32)
+            probes = [{f: nan for f in PROBE_FIELDS} for _ in range(nrows)]
+    return cfg, st, rows, snaps, probes
 
 
 # --------------------------------------------------------------------------- the run
@@ -575,10 +577,9 @@ def run(
     snaps: list[dict] = []
     probes: list[dict] = []
     if resume is not None:
-        cfg, st, rows, snaps = read_checkpoint(Path(resume) / "checkpoint.npz")
+        cfg, st, rows, snaps, probes = read_checkpoint(Path(resume) / "checkpoint.npz")
         model = build_model(cfg)
         state = state_from_arrays(model, st)
-        probes = read_probe_checkpoint(Path(resume) / "checkpoint.npz", len(rows), model.grid.nx)
     else:
         model = build_model(cfg)
         state = initial_state(model)

@@ -67,7 +67,7 @@ def test_non_finite_state_stops_naming_step_and_node(tmp_path):
         run_slide(None, out_dir=tmp_path, resume=tmp_path)
     from adhesion.simulate import read_checkpoint
 
-    _, st, rows, _ = read_checkpoint(ck)
+    _, st, rows, _, _ = read_checkpoint(ck)
     assert int(st["step"]) == 300 and len(rows) == 16
 
 
