@@ -56,8 +56,13 @@ def test_hertz_within_10_percent_on_the_largest_test_block(runs, d):
 
 @pytest.mark.slow
 def test_hertz_sequence_continues_on_a_bigger_block(runs):
-    """128 x 128 x 64 at d = 1: closer to Hertz than 96 x 96 x 48 (measured 1.13 against 1.18)."""
+    """128 x 128 x 64 at d = 1: closer to Hertz than 96 x 96 x 48 (measured 1.13 against 1.18), and
+    where the line in a/h through 64 x 64 x 32 and 96 x 96 x 48 puts it (the base's stiffening is
+    linear in a/h: predicted 1.121, measured 1.128; tolerance 2 %)."""
     big = indent(128, 64, 1.0)
     r48 = runs[(48, 1.0)]["ratio"]
     print(f"F/F_Hertz at d = 1: 96x96x48 {r48:.3f}, 128x128x64 {big['ratio']:.3f}")
     assert 1.0 < big["ratio"] < r48
+    (x1, r1), (x2, r2) = ((runs[(h, 1.0)]["a"] / h, runs[(h, 1.0)]["ratio"]) for h in (32, 48))
+    predicted = r2 + (r1 - r2) / (x1 - x2) * (big["a"] / 64 - x2)
+    assert abs(big["ratio"] / predicted - 1.0) < 0.02, (big["ratio"], predicted)
