@@ -53,18 +53,77 @@ def stick_slip_index(ts: pd.DataFrame, phase: str = "slide", fraction: float = 0
     return float(w["A"].std() / w["A"].mean())
 
 
+#: a stationary Fx with at least this share of its variance in one line spectrum (fundamental and
+#: three harmonics) is a stick-slip cycle; steady sliding measured 0.10-0.25, stick-slip 0.84-0.88
+STICK_SLIP_COHERENCE = 0.5
+
+
+def stick_slip(
+    ts: pd.DataFrame, column: str = "Fx", phase: str = "slide", fraction: float = 0.5, harmonics: int = 4
+) -> dict[str, Any]:
+    """Is the stationary slide a periodic stick-slip cycle? Period and amplitude of ``column``.
+
+    The window (:func:`stationary_window`) is detrended and Hann-windowed; ``coherence`` is the
+    share of its power within one bin of the strongest line and of its first ``harmonics - 1``
+    multiples (a sawtooth holds 6/pi^2 of its variance in the fundamental alone, broadband
+    fluctuations a few per cent per line). ``detected``: coherence >= STICK_SLIP_COHERENCE.
+    ``period`` (1/gamma): the first maximum of the autocorrelation after its first zero, NaN when
+    not detected; ``amplitude``: the 5-95 % range of the column (its units), ``relative_amplitude``
+    that range over |mean|. Needs at least 16 samples.
+    """
+    w = stationary_window(ts, phase, fraction)
+    out: dict[str, Any] = {
+        "detected": False,
+        "period": math.nan,
+        "amplitude": math.nan,
+        "relative_amplitude": math.nan,
+        "coherence": math.nan,
+    }
+    if len(w) < 16:
+        return out
+    t = w["t"].to_numpy(float)
+    y = w[column].to_numpy(float)
+    if not np.all(np.isfinite(y)):
+        return out
+    x = y - np.polyval(np.polyfit(t, y, 1), t)
+    power = np.abs(np.fft.rfft(x * np.hanning(x.size))) ** 2
+    power[0] = 0.0
+    total = float(power.sum())
+    lo, hi = np.percentile(y, [5, 95])
+    out["amplitude"] = float(hi - lo)
+    out["relative_amplitude"] = float((hi - lo) / abs(y.mean())) if y.mean() != 0 else math.nan
+    if total <= 0.0:
+        return out
+    line = int(np.argmax(power))
+    share = sum(
+        power[max(h * line - 1, 1) : h * line + 2].sum() for h in range(1, harmonics + 1) if h * line < power.size
+    )
+    out["coherence"] = float(share / total)
+    out["detected"] = bool(out["coherence"] >= STICK_SLIP_COHERENCE)
+    if out["detected"]:
+        ac = np.correlate(x, x, "full")[x.size - 1 :]
+        neg = np.flatnonzero(ac < 0)
+        if neg.size and neg[0] < x.size // 2:
+            lag = neg[0] + int(np.argmax(ac[neg[0] : x.size // 2]))
+            out["period"] = float(lag * np.median(np.diff(t)))
+    return out
+
+
 def summary(ts: pd.DataFrame, steps: int, node_steps_per_s: float, extra: dict[str, Any] | None = None) -> dict:
     """summary.json: stationary tau and mu, stiction peak, A_max, pull-off force, speed.
 
     ``Fx_peak``: the largest Fx in the first half of the slide (the stiction spike);
     ``stiction_ratio`` = Fx_peak / stationary Fx; ``pull_off_force``: the largest adhesive pull
-    max(-FN) during the pull-off (k1 a, >= 0; NaN without a pull-off phase).
+    max(-FN) during the pull-off (k1 a, >= 0; NaN without a pull-off phase);
+    ``stick_slip``, ``stick_slip_period``, ``stick_slip_coherence``: :func:`stick_slip` of Fx;
+    ``glue_fluctuation``: std(A_adh)/mean(A) in the stationary window.
     """
     w = stationary_window(ts)
     slide = ts[ts["phase"] == "slide"]
     first = slide.iloc[: max(len(slide) // 2, 1)] if not slide.empty else slide
     pull = ts[ts["phase"] == "pull_off"]
     fx_stat = float(w["Fx"].mean()) if not w.empty else math.nan
+    ss = stick_slip(ts)
     fx_peak = float(first["Fx"].max()) if not first.empty else math.nan
     out = {
         "tau_stationary": float(w["Fx"].mean() / w["A"].mean()) if not w.empty and w["A"].mean() > 0 else math.nan,
@@ -79,6 +138,10 @@ def summary(ts: pd.DataFrame, steps: int, node_steps_per_s: float, extra: dict[s
         "A_adh_max": float(ts["A_adh"].max()) if not ts.empty else math.nan,
         "pull_off_force": float(max(-pull["FN"].min(), 0.0)) if not pull.empty else math.nan,
         "stick_slip_index": stick_slip_index(ts),
+        "stick_slip": ss["detected"],
+        "stick_slip_period": ss["period"],
+        "stick_slip_coherence": ss["coherence"],
+        "glue_fluctuation": float(w["A_adh"].std() / w["A"].mean()) if not w.empty and w["A"].mean() > 0 else math.nan,
         "steps": int(steps),
         "node_steps_per_s": float(node_steps_per_s),
     }
