@@ -56,6 +56,11 @@ def stick_slip_index(ts: pd.DataFrame, phase: str = "slide", fraction: float = 0
 #: a stationary Fx with at least this share of its variance in one line spectrum (fundamental and
 #: three harmonics) is a stick-slip cycle; steady sliding measured 0.10-0.25, stick-slip 0.84-0.88
 STICK_SLIP_COHERENCE = 0.5
+#: ... with a 5-95 % range of at least this fraction of its mean (a small periodic ripple, such as
+#: the lattice's washboard, is not stick-slip) and at least this many cycles in the window (a slow
+#: drift puts its power in the lowest lines)
+STICK_SLIP_AMPLITUDE = 0.2
+MIN_CYCLES = 3
 
 
 def stick_slip(
@@ -66,7 +71,8 @@ def stick_slip(
     The window (:func:`stationary_window`) is detrended and Hann-windowed; ``coherence`` is the
     share of its power within one bin of the strongest line and of its first ``harmonics - 1``
     multiples (a sawtooth holds 6/pi^2 of its variance in the fundamental alone, broadband
-    fluctuations a few per cent per line). ``detected``: coherence >= STICK_SLIP_COHERENCE.
+    fluctuations a few per cent per line). ``detected``: coherence >= STICK_SLIP_COHERENCE, a
+    relative amplitude >= STICK_SLIP_AMPLITUDE and at least MIN_CYCLES cycles in the window.
     ``period`` (1/gamma): the first maximum of the autocorrelation after its first zero, NaN when
     not detected; ``amplitude``: the 5-95 % range of the column (its units), ``relative_amplitude``
     that range over |mean|. Needs at least 16 samples.
@@ -95,11 +101,15 @@ def stick_slip(
     if total <= 0.0:
         return out
     line = int(np.argmax(power))
-    share = sum(
-        power[max(h * line - 1, 1) : h * line + 2].sum() for h in range(1, harmonics + 1) if h * line < power.size
+    lines = np.zeros(power.size, dtype=bool)
+    for h in range(1, harmonics + 1):
+        lines[max(h * line - 1, 1) : h * line + 2] = True
+    out["coherence"] = float(power[lines].sum() / total)
+    out["detected"] = bool(
+        out["coherence"] >= STICK_SLIP_COHERENCE
+        and line >= MIN_CYCLES
+        and out["relative_amplitude"] >= STICK_SLIP_AMPLITUDE
     )
-    out["coherence"] = float(share / total)
-    out["detected"] = bool(out["coherence"] >= STICK_SLIP_COHERENCE)
     if out["detected"]:
         ac = np.correlate(x, x, "full")[x.size - 1 :]
         neg = np.flatnonzero(ac < 0)

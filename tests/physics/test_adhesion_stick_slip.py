@@ -57,6 +57,19 @@ def test_detector_calls_noise_and_drift_steady(drift):
     assert np.isnan(s["period"])
 
 
+@pytest.mark.parametrize(
+    "shape",
+    [
+        lambda t: 0.8 + 0.1 * np.sqrt(t / 800.0),  # still settling: smooth, all its power in the lowest lines
+        lambda t: 5.0 + 0.05 * np.sin(2 * np.pi * t / 20.0),  # a 2 % washboard ripple
+    ],
+    ids=["settling", "ripple"],
+)
+def test_detector_calls_smooth_settling_and_small_ripples_steady(shape):
+    s = stick_slip(_series(shape(np.arange(800.0))))
+    assert not s["detected"], s
+
+
 def _ball_speed(res) -> np.ndarray:
     w = stationary_window(res.timeseries)
     return np.diff(w["X"].to_numpy()) / np.diff(w["t"].to_numpy())
