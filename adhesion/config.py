@@ -143,6 +143,16 @@ def _keys() -> list[Key]:
         ),
         Key(
             B,
+            "release",
+            "str",
+            "displacement",
+            "what f_crit is compared with: 'displacement': eq. (8), k1 |r - r0| (glue while <= f_crit, "
+            "release above); 'force': the force holding the node on the ball (the substrate's pull, "
+            "tangential plus tensile normal)",
+            choices=("displacement", "force"),
+        ),
+        Key(
+            B,
             "contact_distance",
             "float",
             0.5,

@@ -68,7 +68,8 @@ N_P = 24
 I_NX, I_NY, I_NZ, I_NSTEPS, I_STEP0, I_PSTEP0, I_SEED = 0, 1, 2, 3, 4, 5, 6
 I_PERIODIC, I_CENTRAL, I_BLOCK, I_BALL = 7, 8, 9, 10
 I_BI0, I_BI1, I_BJ0, I_BJ1 = 11, 12, 13, 14
-N_IP = 15
+I_RELEASE = 15  # 0: eq. (8), k1 |u| against f_crit; 1: the force that holds the node (holding_force)
+N_IP = 16
 
 SQRT2 = math.sqrt(2.0)
 _M1 = np.uint64(0xBF58476D1CE4E5B9)
@@ -580,6 +581,23 @@ def _langevin(therm, tx, ty, tz, wx, wy, wz, step, ntot, seed, c1, c2, c1i, h):
         wz[n] = bz
 
 
+@nb.njit(cache=True, inline="always")
+def holding_force(ux, uy, uz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block):
+    """The force the ball must exert to hold node ``n`` where it is (``ball.release = 'force'``).
+
+    The substrate's force on the node, split along the outward normal (rx, ry, rz) of the sphere
+    at the node: its tangential part always needs the glue, its normal part only where it pulls
+    the node off the ball (a push into the sphere is carried by the repulsion). Returns
+    sqrt(f_t^2 + max(f_n, 0)^2) (k1 a).
+    """
+    fx, fy, fz = node_force(ux, uy, uz, w, n, strides[0], strides[1], strides[2], k1, k2, kf, central, block)
+    r = math.sqrt(rx * rx + ry * ry + rz * rz)
+    fn = (fx * rx + fy * ry + fz * rz) / r
+    ft2 = fx * fx + fy * fy + fz * fz - fn * fn
+    pull = fn if fn > 0.0 else 0.0
+    return math.sqrt(max(ft2, 0.0) + pull * pull)
+
+
 @nb.njit(parallel=True, cache=True)
 def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
     """Advance the lattice and the ball ``ip[I_NSTEPS]`` steps; the time loop is compiled.
@@ -613,6 +631,7 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
     bi1 = ip[I_BI1]
     bj0 = ip[I_BJ0]
     bj1 = ip[I_BJ1]
+    by_force = ip[I_RELEASE] != 0
     dt = p[P_DT]
     m = p[P_MASS]
     k1 = p[P_K1]
@@ -835,18 +854,29 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
                         wx[n] = bx
                         wy[n] = by
                         wz[n] = bz
-                        if k1 * math.sqrt(tx[n] ** 2 + ty[n] ** 2 + tz[n] ** 2) > fc:
+                        if by_force:
+                            load = holding_force(
+                                tx, ty, tz, w, n, gs[0, ns], gs[1, ns], gs[2, ns], strides, k1, k2, kf, central, block
+                            )
+                        else:
+                            load = k1 * math.sqrt(tx[n] ** 2 + ty[n] ** 2 + tz[n] ** 2)
+                        if load > fc:
                             glue[ns] = 0
                     else:
                         rx = xr + tx[n] - xb
                         ry = yr + ty[n] - yb
                         rz = zr + tz[n] - zb
                         dist = math.sqrt(rx * rx + ry * ry + rz * rz) - R
-                        if abs(dist) < drc and k1 * math.sqrt(tx[n] ** 2 + ty[n] ** 2 + tz[n] ** 2) <= fc:
-                            glue[ns] = 1
-                            gs[0, ns] = rx
-                            gs[1, ns] = ry
-                            gs[2, ns] = rz
+                        if abs(dist) < drc:
+                            if by_force:
+                                load = holding_force(tx, ty, tz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block)
+                            else:
+                                load = k1 * math.sqrt(tx[n] ** 2 + ty[n] ** 2 + tz[n] ** 2)
+                            if load <= fc:
+                                glue[ns] = 1
+                                gs[0, ns] = rx
+                                gs[1, ns] = ry
+                                gs[2, ns] = rz
         if periodic:
             _periodic_halo(tx, ty, tz, nx, ny, nz)
         cur = nxt

@@ -136,6 +136,7 @@ def build_model(cfg: Config) -> Model:
     ip = np.zeros(K.N_IP, dtype=np.int64)
     ip[K.I_NX], ip[K.I_NY], ip[K.I_NZ] = NX, NY, NZ
     ip[K.I_SEED] = r.seed
+    ip[K.I_RELEASE] = int(b.release == "force")
     ip[K.I_PERIODIC] = int(lat.sides == "periodic")
     ip[K.I_CENTRAL] = int(lat.springs == "central")
     ip[K.I_BLOCK] = int(lat.geometry == "block")

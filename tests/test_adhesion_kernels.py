@@ -201,6 +201,31 @@ def test_ball_node_force_matches_pair_force():
         assert math.isclose(-fz, ref, rel_tol=1e-12, abs_tol=1e-15), (h, fz, ref)
 
 
+@pytest.mark.parametrize("springs", ["componentwise", "central"])
+@pytest.mark.parametrize("geometry", ["layer", "block"])
+def test_holding_force_is_the_pull_off_and_tangential_part_of_the_node_force(geometry, springs):
+    """ball.release = 'force': the force the ball must exert to hold a node, from the NumPy twin."""
+    m = model(**{"lattice.geometry": geometry, "lattice.springs": springs, "lattice.nz": 3})
+    rng = np.random.default_rng(1)
+    u = 0.2 * rng.standard_normal((3, m.grid.size))
+    u[:, m.kind.ravel() <= 1] = 0.0
+    f = np_forces(u, m.kind, geometry, springs, 1.0, 0.5, m.p[K.P_KF])
+    NZ, NY, NX = m.grid.shape
+    ksurf = NZ - 2 if geometry == "block" else 0
+    w = (m.kind > 0).astype(float).ravel()
+    central, block = springs == "central", geometry == "block"
+    for n in ((ksurf * NY + 3) * NX + 4, (ksurf * NY + 1) * NX + 1, (ksurf * NY + NY - 2) * NX + NX - 2):
+        for normal in rng.standard_normal((4, 3)):
+            e = normal / np.linalg.norm(normal)
+            fn = float(f[:, n] @ e)
+            ft = f[:, n] - fn * e
+            want = math.hypot(np.linalg.norm(ft), max(fn, 0.0))
+            got = K.holding_force(
+                u[0], u[1], u[2], w, n, *(3.0 * normal), (1, NX, NX * NY), 1.0, 0.5, m.p[K.P_KF], central, block
+            )
+            assert math.isclose(got, want, rel_tol=1e-12, abs_tol=1e-14), (n, got, want)
+
+
 def test_surface_max_and_contact_kernels_match_numpy():
     m = model(**{"lattice.nx": 30, "lattice.ny": 30, "ball.radius": 5.0})
     NZ, NY, NX = m.grid.shape
