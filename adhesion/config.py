@@ -7,16 +7,26 @@ d of order a; the rest is chosen here):
 
 - substrate: a 200 x 200 ``layer`` (the seed's elastic foundation, kf = 0.05), componentwise
   springs (the seed's Hooke law), open sides, T = 0, dt = 0.05 (stability limit 0.707);
-- ball: R = 80, M = 1000, K = 100 (stiff, heavy: x follows the drive, eq. 5), damping 200
-  relative to the drive; repulsion U0 = 1, R_rep = 0.1; adhesive belt |U0_adh| = 0.3,
-  R_adh = 0.3 (well depth 0.067 per node at h = 0.25); gluing dR_crit = 0.3, f_crit = 0.6;
+- ball: R = 80, M = 1000, K = 100 (stiff, heavy), damping 2000 relative to the drive (damping
+  ratio 3.2: the ball moves at the drive's "practically constant velocity" of eq. 5, as the
+  experiment's indenter does); repulsion U0 = 1, R_rep = 0.1; adhesive belt |U0_adh| = 0.3,
+  R_adh = 0.3 (well depth 0.067 per node at h = 0.25); gluing dR_crit = 0.3, f_crit = 0.4 with
+  ``release = 'force'``: eq. (8)'s "critical force" is the force that holds the node on the ball
+  (the substrate's tangential pull plus its tensile normal pull), not k1 |r - r0| with r0 the
+  rest position (``release = 'displacement'``, the literal eq. 8);
 - protocol: d = 1, t0 = 20 from a 1 a clearance, hold 10, slide 40 at V = 0.05, return, pull-off.
 
-What it shows (layer 140 x 80, slide 40, measured): a stiction spike at the start of sliding
-(Fx_peak 26-48 against a stationary Fx of 0.6-2.5: the glued patch formed at rest, A_adh ~ 450,
-tears), a flat tau plateau afterwards, waves at the contact rim in the velocity maps, and the
-sign change of mu(t -> inf) = <Fx>/<FN>: the stationary FN is adhesive (< 0) for d <= 0.8 and
-compressive for d >= 0.9 (FN = -2.19 at d = 0.8, +0.50 at d = 0.9: d_c ~ 0.88; seed 0.79).
+Why the force rule: with k1 |r - r0| a node glues only while its displacement from rest is below
+f_crit/k1, so the gluable part of the contact is a zone of the sphere of height about f_crit/k1,
+of the same area at every d (Archimedes), and the glue sawtooth it gives at larger f_crit is the
+ball's own stick-slip on its drive, setting in at large d first. With the force rule every node
+in contact can glue, the sliding contact carries a shear stress set by f_crit, and the seed's
+experimental findings follow (200 x 200 layer, measured): tau = Fx/A in steady sliding is
+0.067-0.076 from d = 0 to d = 4 while A grows 2.7x (the experiment's tau0 independent of d), the
+same with the opposite sign on the return; a stiction spike of 2.7-3.1 times the stationary Fx;
+a sawtooth of Fx and A_adh with the lattice period a/V (the leading edge advancing row by row),
+9 % of Fx at d = 0 and 2-3 % at d >= 2.4 (stick-slip at small indentation); and the sign change
+of mu(t -> inf) = <Fx>/<FN>: FN = -4.7 at d = 0.6 and +0.7 at d = 0.8, d_c ~ 0.77 (seed 0.79).
 """
 
 from __future__ import annotations
@@ -99,7 +109,17 @@ def _keys() -> list[Key]:
             low=0.0,
             low_open=True,
         ),
-        Key(B, "damping", "float", 200.0, "damping of the ball's velocity relative to the drive", "m/t", low=0.0),
+        Key(
+            B,
+            "damping",
+            "float",
+            2000.0,
+            "damping of the ball's velocity relative to the drive (default: damping ratio 3.2, so the ball "
+            "moves at the drive's velocity, as eq. 5 intends; below about 400 a glue sawtooth makes the ball "
+            "itself stick and slip)",
+            "m/t",
+            low=0.0,
+        ),
         Key(B, "repulsion_energy", "float", 1.0, "U0_rep of eq. (6)", "k1 a^2", low=0.0, low_open=True),
         Key(B, "repulsion_length", "float", 0.1, "R_rep of eq. (6)", "a", low=0.0, low_open=True),
         Key(B, "adhesion_energy", "float", 0.3, "|U0_adh| of eq. (7); 0 = no adhesive belt", "k1 a^2", low=0.0),
@@ -136,8 +156,9 @@ def _keys() -> list[Key]:
             B,
             "detach_force",
             "float",
-            0.6,
-            "f_crit of eq. (8): a glued node is released when k1 |r - r0| > f_crit; 0 = never glue",
+            0.4,
+            "f_crit of eq. (8): the critical force above which a glued node is released (see ball.release); "
+            "0 = never glue",
             "k1 a",
             low=0.0,
         ),
@@ -145,7 +166,7 @@ def _keys() -> list[Key]:
             B,
             "release",
             "str",
-            "displacement",
+            "force",
             "what f_crit is compared with: 'displacement': eq. (8), k1 |r - r0| (glue while <= f_crit, "
             "release above); 'force': the force holding the node on the ball (the substrate's pull, "
             "tangential plus tensile normal)",

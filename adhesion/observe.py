@@ -119,6 +119,29 @@ def stick_slip(
     return out
 
 
+def row_sawtooth(
+    ts: pd.DataFrame, column: str = "Fx", phase: str = "slide", fraction: float = 0.5, harmonics: int = 4
+) -> float:
+    """Relative amplitude of ``column`` at the lattice period: the contact advancing row by row.
+
+    The drive moves one lattice spacing a every a/V; this is sqrt(sum_h |c_h|^2)/|mean| over the
+    Fourier amplitudes c_h of the detrended stationary window at h V/a, h = 1..``harmonics``,
+    with V the drive's speed in the window (from ``Xd``). Broadband noise of relative size s
+    gives about 2 s sqrt(harmonics / rows). NaN without a moving drive or with fewer than 16 rows.
+    """
+    w = stationary_window(ts, phase, fraction)
+    if len(w) < 16 or "Xd" not in w:
+        return math.nan
+    t = w["t"].to_numpy(float)
+    y = w[column].to_numpy(float)
+    speed = abs(float(np.polyfit(t, w["Xd"].to_numpy(float), 1)[0]))
+    if speed == 0.0 or not np.all(np.isfinite(y)) or y.mean() == 0:
+        return math.nan
+    x = y - np.polyval(np.polyfit(t, y, 1), t)
+    amps = [2.0 * abs(np.sum(x * np.exp(-2j * np.pi * h * speed * t))) / x.size for h in range(1, harmonics + 1)]
+    return float(math.sqrt(sum(a * a for a in amps)) / abs(y.mean()))
+
+
 def summary(ts: pd.DataFrame, steps: int, node_steps_per_s: float, extra: dict[str, Any] | None = None) -> dict:
     """summary.json: stationary tau and mu, stiction peak, A_max, pull-off force, speed.
 
@@ -126,7 +149,8 @@ def summary(ts: pd.DataFrame, steps: int, node_steps_per_s: float, extra: dict[s
     ``stiction_ratio`` = Fx_peak / stationary Fx; ``pull_off_force``: the largest adhesive pull
     max(-FN) during the pull-off (k1 a, >= 0; NaN without a pull-off phase);
     ``stick_slip``, ``stick_slip_period``, ``stick_slip_coherence``: :func:`stick_slip` of Fx;
-    ``glue_fluctuation``: std(A_adh)/mean(A) in the stationary window.
+    ``glue_fluctuation``: std(A_adh)/mean(A) in the stationary window; ``row_sawtooth``:
+    :func:`row_sawtooth` of Fx.
     """
     w = stationary_window(ts)
     slide = ts[ts["phase"] == "slide"]
@@ -151,6 +175,7 @@ def summary(ts: pd.DataFrame, steps: int, node_steps_per_s: float, extra: dict[s
         "stick_slip": ss["detected"],
         "stick_slip_period": ss["period"],
         "stick_slip_coherence": ss["coherence"],
+        "row_sawtooth": row_sawtooth(ts),
         "glue_fluctuation": float(w["A_adh"].std() / w["A"].mean()) if not w.empty and w["A"].mean() > 0 else math.nan,
         "steps": int(steps),
         "node_steps_per_s": float(node_steps_per_s),

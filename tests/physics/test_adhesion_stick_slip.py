@@ -1,12 +1,13 @@
 """Stick-slip on the lattice: the detector against known signals, and what the glue sawtooth is.
 
 The detector (:func:`adhesion.observe.stick_slip`) must find a sawtooth of known period in noise
-(period within 5 %) and call broadband noise and a drifting steady force steady. On the lattice,
-the glue sawtooth that a large f_crit brings is classical stick-slip of the ball on its drive:
+(period within 5 %) and call broadband noise and a drifting steady force steady. On the lattice
+with the literal eq. (8) (``ball.release = 'displacement'``) and the ball damped at 200 (damping
+ratio 0.32), the glue sawtooth that a large f_crit brings is classical stick-slip of the ball on its drive:
 the ball stands still and then slips faster than the drive (measured on this run: its velocity
 swings from -1.2 V to 3.5 V, coherence 0.88). With the same gluing and an overdamped drive
-(ball.damping = 2000, damping ratio 3.2 instead of 0.32) the ball follows the drive within 1 %
-and the slide is steady (coherence 0.10), like the default f_crit = 0.6 (0.25).
+(ball.damping = 2000, damping ratio 3.2, the default) the ball follows the drive within 1 %
+and the slide is steady (coherence 0.10), like f_crit = 0.6 (0.25).
 """
 
 from __future__ import annotations
@@ -26,6 +27,8 @@ SLIDE = {
     "protocol.pull_off": False,
     "run.snapshot_every": 0,
     "ball.detach_force": 1.0,
+    "ball.release": "displacement",
+    "ball.damping": 200.0,
 }
 
 
@@ -86,7 +89,7 @@ def test_glue_sawtooth_is_the_ball_slipping_on_its_drive():
 
 
 @pytest.mark.parametrize(
-    "over", [{"ball.damping": 2000.0}, {"ball.detach_force": 0.6}], ids=["overdamped", "default_fcrit"]
+    "over", [{"ball.damping": 2000.0}, {"ball.detach_force": 0.6}], ids=["overdamped", "fcrit_0.6"]
 )
 def test_steady_sliding_without_the_ball_slipping(over):
     res = run_slide(schema().defaults().replace({**SLIDE, **over}))

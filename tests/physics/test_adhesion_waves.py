@@ -268,9 +268,9 @@ def slide_analysis():
 @pytest.mark.xfail(
     strict=True,
     reason="measured: the waves on the central line during steady sliding are not the lattice's free "
-    "waves; on this run the ridge deviates from omega0(k) by 18 % (median), 9 % of the wave-region "
-    "power lies within +-10 % of the ky = 0 branch, 31 % above the band top; on the default 200x200 "
-    "run (sample_every 5) 2.4x (median), 1.7 % near the branch, 89 % above the band, localised at the "
+    "waves; on this run the ridge deviates from omega0(k) by 34 % (median), 4 % of the wave-region "
+    "power lies within +-10 % of the ky = 0 branch, 65 % above the band top; on the default 200x200 "
+    "run (sample_every 5) 59 % (median), 3.7 % near the branch, 71 % above the band, localised at the "
     "contact edges (see wave_analysis and the report)",
 )
 def test_slide_ridge_lies_on_the_branch(slide_analysis):
@@ -278,15 +278,22 @@ def test_slide_ridge_lies_on_the_branch(slide_analysis):
     assert a["median_rel_dev"] < 0.1 and a["power_in_branch_band"] > 0.5
 
 
+#: the literal eq. (8) at f_crit = 0.6 with the ball damped at 200: few glued nodes, so the contact
+#: edges ring little and the radiated waves dominate the spectrum
+SPARSE_GLUE = {"ball.release": "displacement", "ball.detach_force": 0.6, "ball.damping": 200.0}
+
+
 def test_slide_waves_with_an_undamped_interior_are_the_lattice_waves():
-    """The same slide with damping only on the boundary nodes (lattice.damp_interior = false):
-    the contact now radiates the lattice's own waves. Measured on this run: the ridge within
-    5.1 % of omega0(k) (median), 85 % of the wave-region power inside the free-wave band, 7.5 %
-    above it (on the default 200 x 200 run: 3.3 %, 79 %, 19 %, group velocity 1.205 against the
-    branch's 1.168). With gamma on every node (the seed's eq. 4; gamma = m = k1 = 1, so the modes
-    have Q of order 1) the same run puts 31 % above the band (the strict xfail above).
+    """The same slide with damping only on the boundary nodes (lattice.damp_interior = false) and
+    sparse gluing (SPARSE_GLUE): the contact radiates the lattice's own waves. Measured on this
+    run: the ridge within 5.1 % of omega0(k) (median), 85 % of the wave-region power inside the
+    free-wave band, 7.5 % above it. With the default gluing (the force rule at f_crit = 0.4, more
+    glued nodes whose release rings at the contact edges) the ridge is still within 3.7 % of the
+    branch, but only 53 % of the power is in the band and 31 % above it; on the default
+    200 x 200 run 2.0 %, 55 %, 35 %. With gamma on every node (the seed's eq. 4; gamma = m = k1 = 1,
+    so the modes have Q of order 1) the same run puts 65 % above the band (the strict xfail above).
     Tolerances: 10 %, 70 %, 15 %."""
-    res = run_slide(schema().defaults().replace({**SLIDE, "lattice.damp_interior": False}))
+    res = run_slide(schema().defaults().replace({**SLIDE, **SPARSE_GLUE, "lattice.damp_interior": False}))
     a = W.wave_analysis(res, component="vx")
     print({k: round(a[k], 3) for k in ("median_rel_dev", "power_in_continuum", "power_above_band")})
     assert a["median_rel_dev"] < 0.10
@@ -296,7 +303,7 @@ def test_slide_waves_with_an_undamped_interior_are_the_lattice_waves():
 
 def test_slide_waves_are_localised_contact_vibrations(slide_analysis):
     """What the spectrum does show (measured on this run: 98 % of the vx power in the wave region
-    |omega| > 2 k V, 31 % above the free-wave band, centred within the contact): the probe, the
+    |omega| > 2 k V, 65 % above the free-wave band, centred within the contact): the probe, the
     analysis and the contact region agree."""
     res, a = slide_analysis
     p = res.probe

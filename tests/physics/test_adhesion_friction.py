@@ -1,0 +1,79 @@
+"""The default gluing (ball.release = 'force') against the lattice seed's experimental findings.
+
+The seed's experiment (section 3.1, Fig. 2, eq. 10): in steady sliding the tangential stress
+tau = Fx/A is a constant tau0 that does not depend on the indentation, the same on the way back;
+Fx has a stiction spike at the start of sliding; a stick-slip sawtooth at small indentation
+gives way to steady sliding with small fluctuations at large indentation, because the contact's
+advancing edge matters less as the contact grows. Its simulation (Fig. 8): mu(t -> inf) changes
+sign at d_c ~ 0.79. Measured on this 100 x 70 layer (R = 80, slide 20, the 200 x 200 default
+layer agrees within 2 %): tau = 0.0669, 0.0693, 0.0711 at d = 0, 0.8, 2.4 while A grows 2.1x;
+stiction ratio 2.7-2.9; Fx's sawtooth at the lattice period a/V 10.8 % of Fx at d = 0 and 3.1 %
+at d = 2.4; FN = -4.6 at d = 0.6 and +6.3 at d = 1.0.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from adhesion import run_slide, schema
+from adhesion.observe import stationary_window
+
+LAYER = {
+    "lattice.nx": 100,
+    "lattice.ny": 70,
+    "protocol.slide_distance": 20.0,
+    "protocol.return": False,
+    "protocol.pull_off": False,
+    "run.snapshot_every": 0,
+}
+DEPTHS = (0.0, 0.6, 0.8, 1.0, 2.4)
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {d: run_slide(schema().defaults().replace({**LAYER, "protocol.indentation": d})) for d in DEPTHS}
+
+
+def test_stationary_shear_stress_does_not_depend_on_the_indentation(runs):
+    """tau0 within +-10 % over d = 0..2.4 (measured: +6 %) while the contact area doubles."""
+    tau = np.array([runs[d].summary["tau_stationary"] for d in DEPTHS])
+    area = np.array([runs[d].summary["A_stationary"] for d in DEPTHS])
+    print(dict(zip(DEPTHS, tau.round(4), strict=True)))
+    assert area.max() / area.min() > 1.8
+    assert tau.max() / tau.min() < 1.2 and np.all(np.abs(tau / tau.mean() - 1) < 0.1)
+
+
+def test_stiction_spike_at_the_start_of_sliding(runs):
+    for d in DEPTHS:
+        s = runs[d].summary
+        assert s["stiction_ratio"] > 2.0, (d, s["stiction_ratio"])
+
+
+def test_stick_slip_at_small_indentation_fades_at_large(runs):
+    """The sawtooth of Fx at a/V (the advancing edge jumping row by row): at d = 0 a stick-slip
+    cycle by the detector and at least twice the relative amplitude it has at d = 2.4."""
+    small, large = runs[0.0].summary, runs[2.4].summary
+    print(small["row_sawtooth"], large["row_sawtooth"], small["stick_slip_period"])
+    assert small["stick_slip"] and not large["stick_slip"]
+    assert small["stick_slip_period"] == pytest.approx(1.0 / 0.05, rel=0.05)
+    assert small["row_sawtooth"] > 2.0 * large["row_sawtooth"]
+
+
+def test_mu_changes_sign_near_the_seeds_critical_indentation(runs):
+    """The stationary FN is adhesive below d_c and compressive above: d_c in (0.6, 1.0), the
+    seed's 0.79 within 0.2."""
+    assert runs[0.6].summary["FN_stationary"] < 0 < runs[1.0].summary["FN_stationary"]
+    assert runs[0.6].summary["mu_stationary"] < 0 < runs[1.0].summary["mu_stationary"]
+
+
+def test_the_return_slides_at_minus_tau0():
+    """After the reversal (its own stiction spike, -0.11, decays over about 10 a) the return
+    slides at -tau0: the last fifth of each phase, within 5 % (measured 1.3 %)."""
+    res = run_slide(schema().defaults().replace({**LAYER, "protocol.indentation": 0.8, "protocol.return": True}))
+    fwd = stationary_window(res.timeseries, "slide", fraction=0.2)
+    back = stationary_window(res.timeseries, "return", fraction=0.2)
+    tau_fwd = fwd["Fx"].mean() / fwd["A"].mean()
+    tau_back = back["Fx"].mean() / back["A"].mean()
+    print(tau_fwd, tau_back)
+    assert tau_back == pytest.approx(-tau_fwd, rel=0.05)
