@@ -501,7 +501,8 @@ def read_checkpoint(path: Path) -> tuple[Config, dict, list[dict], list[dict], l
     """checkpoint.npz back: (config, state arrays, series rows, snapshots, line-probe rows).
 
     The probe has one row per series row; NaN rows where the checkpoint has none (one written
-    before the probe existed), so it stays aligned with the series.
+    before the probe existed), so it stays aligned with the series. A checkpoint without
+    ``ball.release`` predates the key and resumes with ``"displacement"``, the rule it ran with.
     """
     from adhesion.config import schema
 
@@ -510,7 +511,10 @@ def read_checkpoint(path: Path) -> tuple[Config, dict, list[dict], list[dict], l
     with np.load(path, allow_pickle=False) as z:
         import tomllib
 
-        cfg = schema().from_dict(tomllib.loads(str(z["config_toml"])), where=str(path))
+        data = tomllib.loads(str(z["config_toml"]))
+        # written before ball.release existed, when eq. (8) glued by displacement: continue so
+        data.setdefault("ball", {}).setdefault("release", "displacement")
+        cfg = schema().from_dict(data, where=str(path))
         st = {k[6:]: z[k] for k in z.files if k.startswith("state_")}
         names = [c for c in COLUMNS if c != "phase"]
         rows = []

@@ -47,6 +47,24 @@ def test_resume_reproduces_the_uninterrupted_series(tmp_path):
     assert set(full.timeseries["phase"]) == {"approach", "hold", "slide", "return", "pull_off"}
 
 
+def test_a_checkpoint_from_before_ball_release_resumes_with_the_rule_it_ran_with(tmp_path):
+    """Checkpoints written before ball.release existed glued by eq. (8)'s displacement."""
+    cfg = schema().load(None, [*SMALL, "ball.release=displacement"])
+    full = run_slide(cfg, out_dir=tmp_path / "a")
+    run_slide(cfg, out_dir=tmp_path / "b", stop_after_steps=900)
+    ck = tmp_path / "b" / "checkpoint.npz"
+    with np.load(ck, allow_pickle=False) as z:
+        arrs = {k: z[k] for k in z.files}
+    text = str(arrs["config_toml"])
+    assert 'release = "displacement"' in text
+    arrs["config_toml"] = np.array(text.replace('release = "displacement"\n', ""))
+    assert "release" not in str(arrs["config_toml"])
+    np.savez(ck, **arrs)
+    rest = run_slide(None, out_dir=tmp_path / "b", resume=tmp_path / "b")
+    assert rest.config.get("ball.release") == "displacement"
+    pd.testing.assert_frame_equal(full.timeseries, rest.timeseries, check_exact=True)
+
+
 def test_non_finite_state_stops_naming_step_and_node(tmp_path):
     """An Inf planted in a checkpoint: the resumed run stops at its first step, names the node,
     keeps the series and leaves the last good state (the planted one) in checkpoint.npz."""
