@@ -19,7 +19,6 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
@@ -104,8 +103,7 @@ def main(argv: list[str] | None = None) -> None:  # pragma: no cover - a measure
     table, results = compare(cfg, _parse_depths(args.depths), out)
     table.to_csv(out / "depths.csv", index=False)
     plot_depths(results, out / "depths.png")
-    with np.printoptions(precision=4):
-        print(table.to_string(index=False))
+    print(table.to_string(index=False))
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -598,6 +598,15 @@ def holding_force(ux, uy, uz, w, n, rx, ry, rz, strides, k1, k2, kf, central, bl
     return math.sqrt(max(ft2, 0.0) + pull * pull)
 
 
+@nb.njit(cache=True, inline="always")
+def _glue_load(by_force, ux, uy, uz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block):
+    """What eq. (8) compares with f_crit for node ``n``: :func:`holding_force` (``by_force``) or
+    k1 |r - r0|, its displacement from rest times k1; (rx, ry, rz) its offset from the ball."""
+    if by_force:
+        return holding_force(ux, uy, uz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block)
+    return k1 * math.sqrt(ux[n] ** 2 + uy[n] ** 2 + uz[n] ** 2)
+
+
 @nb.njit(parallel=True, cache=True)
 def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
     """Advance the lattice and the ball ``ip[I_NSTEPS]`` steps; the time loop is compiled.
@@ -854,12 +863,23 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
                         wx[n] = bx
                         wy[n] = by
                         wz[n] = bz
-                        if by_force:
-                            load = holding_force(
-                                tx, ty, tz, w, n, gs[0, ns], gs[1, ns], gs[2, ns], strides, k1, k2, kf, central, block
-                            )
-                        else:
-                            load = k1 * math.sqrt(tx[n] ** 2 + ty[n] ** 2 + tz[n] ** 2)
+                        load = _glue_load(
+                            by_force,
+                            tx,
+                            ty,
+                            tz,
+                            w,
+                            n,
+                            gs[0, ns],
+                            gs[1, ns],
+                            gs[2, ns],
+                            strides,
+                            k1,
+                            k2,
+                            kf,
+                            central,
+                            block,
+                        )
                         if load > fc:
                             glue[ns] = 0
                     else:
@@ -868,10 +888,9 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
                         rz = zr + tz[n] - zb
                         dist = math.sqrt(rx * rx + ry * ry + rz * rz) - R
                         if abs(dist) < drc:
-                            if by_force:
-                                load = holding_force(tx, ty, tz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block)
-                            else:
-                                load = k1 * math.sqrt(tx[n] ** 2 + ty[n] ** 2 + tz[n] ** 2)
+                            load = _glue_load(
+                                by_force, tx, ty, tz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block
+                            )
                             if load <= fc:
                                 glue[ns] = 1
                                 gs[0, ns] = rx

@@ -54,13 +54,27 @@ def stick_slip_index(ts: pd.DataFrame, phase: str = "slide", fraction: float = 0
 
 
 #: a stationary Fx with at least this share of its variance in one line spectrum (fundamental and
-#: three harmonics) is a stick-slip cycle; steady sliding measured 0.10-0.25, stick-slip 0.84-0.88
+#: three harmonics) is a stick-slip cycle; steady sliding measured 0.10-0.25, the ball's stick-slip
+#: on its drive 0.84-0.88, the default gluing's row sawtooth at d = 0 0.55-0.68
 STICK_SLIP_COHERENCE = 0.5
 #: ... with a 5-95 % range of at least this fraction of its mean (a small periodic ripple, such as
 #: the lattice's washboard, is not stick-slip) and at least this many cycles in the window (a slow
 #: drift puts its power in the lowest lines)
 STICK_SLIP_AMPLITUDE = 0.2
 MIN_CYCLES = 3
+
+
+def _detrended(ts: pd.DataFrame, column: str, phase: str, fraction: float):
+    """(window, t, column values, the values less their linear trend), or None when the stationary
+    window has fewer than 16 rows or a non-finite value."""
+    w = stationary_window(ts, phase, fraction)
+    if len(w) < 16:
+        return None
+    t = w["t"].to_numpy(float)
+    y = w[column].to_numpy(float)
+    if not np.all(np.isfinite(y)):
+        return None
+    return w, t, y, y - np.polyval(np.polyfit(t, y, 1), t)
 
 
 def stick_slip(
@@ -77,7 +91,6 @@ def stick_slip(
     not detected; ``amplitude``: the 5-95 % range of the column (its units), ``relative_amplitude``
     that range over |mean|. Needs at least 16 samples.
     """
-    w = stationary_window(ts, phase, fraction)
     out: dict[str, Any] = {
         "detected": False,
         "period": math.nan,
@@ -85,13 +98,10 @@ def stick_slip(
         "relative_amplitude": math.nan,
         "coherence": math.nan,
     }
-    if len(w) < 16:
+    window = _detrended(ts, column, phase, fraction)
+    if window is None:
         return out
-    t = w["t"].to_numpy(float)
-    y = w[column].to_numpy(float)
-    if not np.all(np.isfinite(y)):
-        return out
-    x = y - np.polyval(np.polyfit(t, y, 1), t)
+    _, t, y, x = window
     power = np.abs(np.fft.rfft(x * np.hanning(x.size))) ** 2
     power[0] = 0.0
     total = float(power.sum())
@@ -129,15 +139,13 @@ def row_sawtooth(
     with V the drive's speed in the window (from ``Xd``). Broadband noise of relative size s
     gives about 2 s sqrt(harmonics / rows). NaN without a moving drive or with fewer than 16 rows.
     """
-    w = stationary_window(ts, phase, fraction)
-    if len(w) < 16 or "Xd" not in w:
+    window = _detrended(ts, column, phase, fraction)
+    if window is None or "Xd" not in window[0]:
         return math.nan
-    t = w["t"].to_numpy(float)
-    y = w[column].to_numpy(float)
+    w, t, y, x = window
     speed = abs(float(np.polyfit(t, w["Xd"].to_numpy(float), 1)[0]))
-    if speed == 0.0 or not np.all(np.isfinite(y)) or y.mean() == 0:
+    if speed == 0.0 or y.mean() == 0:
         return math.nan
-    x = y - np.polyval(np.polyfit(t, y, 1), t)
     amps = [2.0 * abs(np.sum(x * np.exp(-2j * np.pi * h * speed * t))) / x.size for h in range(1, harmonics + 1)]
     return float(math.sqrt(sum(a * a for a in amps)) / abs(y.mean()))
 
