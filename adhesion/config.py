@@ -97,6 +97,18 @@ def _keys() -> list[Key]:
             "false: only thermostatted nodes are damped",
         ),
         Key(L, "sides", "str", "open", "lateral boundaries", choices=("open", "fixed", "periodic")),
+        Key(
+            L,
+            "symmetry",
+            "str",
+            "none",
+            "mirror planes through the ball's path, so that a symmetric problem runs on part of the lattice: "
+            "'y' models the half y >= 0 of a lattice of 2 ny rows (mirror plane y = -1/2, the ball slides "
+            "along it); 'xy' the quarter x, y >= 0 of a 2 nx x 2 ny lattice (planes x = -1/2 and y = -1/2; "
+            "indentation only, slide_distance = 0). Forces and areas are those of the whole lattice; the "
+            "fields, noise included, are mirror-symmetric",
+            choices=("none", "y", "xy"),
+        ),
         Key(B, "radius", "float", 80.0, "R of the rigid sphere", "a", low=0.0, low_open=True),
         Key(B, "mass", "float", 1000.0, "M of the ball", "m", low=0.0, low_open=True),
         Key(
@@ -271,6 +283,11 @@ def footprint_radius(cfg: Config) -> float:
     return math.sqrt(max(2 * b.radius * h - h * h, 0.0))
 
 
+def mirror_planes(symmetry: str) -> tuple[bool, bool]:
+    """(mirror plane x = -1/2, mirror plane y = -1/2) of a ``lattice.symmetry`` value."""
+    return symmetry == "xy", symmetry in ("y", "xy")
+
+
 def _adh_length(cfg: Config) -> float:
     return cfg.ball.interaction_range if cfg.ball.interaction_range > 0 else cfg.ball.adhesion_length
 
@@ -306,15 +323,30 @@ def _check_geometry(cfg: Config) -> None:
         )
     if pr.indentation >= b.radius:
         raise InputError(f"protocol.indentation = {pr.indentation!r}: must be < ball.radius = {b.radius}")
+    mx, my = mirror_planes(lat.symmetry)
+    if lat.symmetry != "none" and lat.sides == "periodic":
+        raise InputError(
+            f"lattice.symmetry = {lat.symmetry!r}: mirror planes need open or fixed sides; must be 'none' "
+            "with lattice.sides = 'periodic'"
+        )
+    if mx and pr.slide_distance > 0:
+        raise InputError(
+            f"protocol.slide_distance = {pr.slide_distance!r}: lattice.symmetry = 'xy' has a mirror plane "
+            "across the slide; must be 0, or lattice.symmetry = 'y' for a slide"
+        )
+    # the whole lattice the model stands for: a mirrored side counts twice
+    nx_all, ny_all = lat.nx * (2 if mx else 1), lat.ny * (2 if my else 1)
     rho = footprint_radius(cfg)
-    if 2 * rho + 2 > min(lat.nx, lat.ny):
+    if 2 * rho + 2 > min(nx_all, ny_all):
+        whole = " (mirrored whole)" if lat.symmetry != "none" else ""
+        span = math.ceil(2 * rho + 2)
         raise InputError(
             f"ball.radius = {b.radius!r}: its footprint (diameter {2 * rho:.1f} a at the interaction height) is "
-            f"larger than the lattice ({lat.nx} x {lat.ny}); must be smaller, or lattice.nx/ny "
-            f">= {math.ceil(2 * rho + 2)}"
+            f"larger than the lattice{whole} ({nx_all} x {ny_all}); must be smaller, or lattice.nx >= "
+            f"{math.ceil(span / 2) if mx else span} and lattice.ny >= {math.ceil(span / 2) if my else span}"
         )
     need = pr.slide_distance + 2 * rho + 2
-    if need > lat.nx:
+    if need > nx_all:
         raise InputError(
             f"protocol.slide_distance = {pr.slide_distance!r}: the slide leaves the lattice (footprint radius "
             f"{rho:.1f} a, nx = {lat.nx}); must be <= {lat.nx - 2 * rho - 2:.1f}"

@@ -6,6 +6,10 @@ depth d below first contact and held until the lattice has relaxed; the force is
 Hertz's F = 4/3 E* sqrt(R) d^1.5. A block of thickness h on its fixed base is stiffer than the
 half-space by the factor :func:`bonded_layer_factor` of chi = a/h (a = sqrt(R d) the contact
 radius), so the agreement improves as the block grows: :func:`sequence` runs several block sizes.
+Each runs as the quarter under the ball between the mirror planes x = y = -1/2
+(``lattice.symmetry = 'xy'``), which gives the whole block's force to round-off in a quarter of
+the time: 256 x 256 x 128 (8.4 M nodes, the size that meets Hertz within 10 % for d <= 4) takes
+about a minute per depth on 2 cores.
 
 d is the ball's penetration below the undeformed surface, corrected for the exponential wall
 (repulsion length R_rep): the gap at the mean node force f is R_rep ln(U0/(R_rep f)).
@@ -25,6 +29,10 @@ from adhesion import lattice as L
 
 R_BALL = 80.0
 REPULSION_LENGTH = 0.02
+#: time step of the relaxation: the wall adds f/R_rep to a contact node's stiffness (about 20 at
+#: the centre for d = 4, where the node force is 0.4), so omega_max ~ sqrt(12 + 20); 0.25 blew up
+#: in the approach to d = 4 on 192 x 192 x 96. F agrees with dt = 0.1 to 1e-4 (128 x 128 x 64, d = 1, 4)
+RELAX_DT = 0.2
 
 
 def contact_modulus() -> float:
@@ -77,12 +85,23 @@ def relaxation_damping(nz: int) -> float:
     return max(math.pi / nz, 0.02)
 
 
-def indentation_overrides(nx: int, nz: int, d: float, hold_time: float | None = None) -> dict[str, Any]:
-    """The configuration of one quasi-static indentation of an ``nx x nx x nz`` block to depth d."""
+def indentation_overrides(
+    nx: int, nz: int, d: float, hold_time: float | None = None, quarter: bool = True
+) -> dict[str, Any]:
+    """The configuration of one quasi-static indentation of an ``nx x nx x nz`` block to depth d.
+
+    quarter: run the quarter under the ball between the mirror planes x = y = -1/2
+    (``lattice.symmetry = 'xy'``, nx even), which gives the whole block's force exactly in a
+    quarter of the time; False runs the whole block.
+    """
     hold = hold_time if hold_time is not None else 12.0 * nz / math.pi + 40.0
+    if quarter and nx % 2:
+        raise ValueError(f"nx = {nx}: a quarter model needs an even block width")
+    side = nx // 2 if quarter else nx
     return {
-        "lattice.nx": nx,
-        "lattice.ny": nx,
+        "lattice.nx": side,
+        "lattice.ny": side,
+        "lattice.symmetry": "xy" if quarter else "none",
         "lattice.nz": nz,
         "lattice.geometry": "block",
         "lattice.springs": "central",
@@ -101,15 +120,16 @@ def indentation_overrides(nx: int, nz: int, d: float, hold_time: float | None = 
         "protocol.hold_time": hold,
         "protocol.slide_distance": 0.0,
         "protocol.pull_off": False,
-        "run.dt": 0.1,
+        "run.dt": RELAX_DT,
         "run.snapshot_every": 0,
-        "run.sample_every": 50,
+        "run.sample_every": 20,
         "run.figures": False,
     }
 
 
-def indent(nx: int, nz: int, d: float, hold_time: float | None = None) -> dict[str, float]:
-    """Relaxed indentation of an ``nx x nx x nz`` block to drive depth d.
+def indent(nx: int, nz: int, d: float, hold_time: float | None = None, quarter: bool = True) -> dict[str, float]:
+    """Relaxed indentation of an ``nx x nx x nz`` block to drive depth d (``quarter``: see
+    :func:`indentation_overrides`).
 
     Returns F (normal force at the end of the hold), d (the penetration, wall gap corrected),
     a = sqrt(R d) (the Hertz contact radius), ratio = F / Hertz(d), layer_ratio = F over Hertz
@@ -118,7 +138,7 @@ def indent(nx: int, nz: int, d: float, hold_time: float | None = None) -> dict[s
     """
     from adhesion import default_config, run_slide
 
-    res = run_slide(default_config().replace(indentation_overrides(nx, nz, d, hold_time)))
+    res = run_slide(default_config().replace(indentation_overrides(nx, nz, d, hold_time, quarter)))
     ts = res.timeseries
     F, A, Z = float(ts["FN"].iloc[-1]), float(ts["A"].iloc[-1]), float(ts["Z"].iloc[-1])
     F_before = float(ts["FN"].iloc[-6])

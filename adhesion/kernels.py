@@ -69,7 +69,8 @@ I_NX, I_NY, I_NZ, I_NSTEPS, I_STEP0, I_PSTEP0, I_SEED = 0, 1, 2, 3, 4, 5, 6
 I_PERIODIC, I_CENTRAL, I_BLOCK, I_BALL = 7, 8, 9, 10
 I_BI0, I_BI1, I_BJ0, I_BJ1 = 11, 12, 13, 14
 I_RELEASE = 15  # 0: eq. (8), k1 |u| against f_crit; 1: the force that holds the node (holding_force)
-N_IP = 16
+I_MIRROR = 16  # bit 0: mirror plane x = -1/2, bit 1: y = -1/2 (:func:`_mirror_halo`)
+N_IP = 17
 
 SQRT2 = math.sqrt(2.0)
 _M1 = np.uint64(0xBF58476D1CE4E5B9)
@@ -641,6 +642,8 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
     bj0 = ip[I_BJ0]
     bj1 = ip[I_BJ1]
     by_force = ip[I_RELEASE] != 0
+    mirror_x = (ip[I_MIRROR] & 1) != 0
+    mirror_y = (ip[I_MIRROR] & 2) != 0
     dt = p[P_DT]
     m = p[P_MASS]
     k1 = p[P_K1]
@@ -821,6 +824,15 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
                 gx += fbrow[j, 0]
                 gy += fbrow[j, 1]
                 gz += fbrow[j, 2]
+        # a mirror plane adds the image half: the force across it cancels, the others double
+        if mirror_x:
+            gx = 0.0
+            gy *= 2.0
+            gz *= 2.0
+        if mirror_y:
+            gy = 0.0
+            gx *= 2.0
+            gz *= 2.0
         fball[0] = gx
         fball[1] = gy
         fball[2] = gz
@@ -847,22 +859,33 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
         ball[3] = bx
         ball[4] = by
         ball[5] = bz
-        # gluing, eqs. (8)-(9), over the nodes under the ball
-        if ball_on and fc > 0.0:
+        # gluing, eqs. (8)-(9), over the nodes under the ball. First the glued nodes move with the
+        # ball and the halo is filled; then every release and attachment is decided from those same
+        # positions, so the outcome does not depend on the loop order (a mirror-symmetric contact
+        # stays symmetric)
+        gluing = ball_on and fc > 0.0
+        if gluing:
+            for j in range(bj0, bj1):
+                for i in range(bi0, bi1):
+                    ns = j * nx + i
+                    if glue[ns] != 0:
+                        n = (ksurf * ny + j) * nx + i
+                        tx[n] = xb + gs[0, ns] - float(i - 1)
+                        ty[n] = yb + gs[1, ns] - float(j - 1)
+                        tz[n] = zb + gs[2, ns] - float(ksurf - zsurf_off)
+                        wx[n] = bx
+                        wy[n] = by
+                        wz[n] = bz
+        if periodic:
+            _periodic_halo(tx, ty, tz, nx, ny, nz)
+        if mirror_x or mirror_y:
+            _mirror_halo(tx, ty, tz, nx, ny, nz, mirror_x, mirror_y)
+        if gluing:
             for j in range(bj0, bj1):
                 for i in range(bi0, bi1):
                     ns = j * nx + i
                     n = (ksurf * ny + j) * nx + i
-                    xr = float(i - 1)
-                    yr = float(j - 1)
-                    zr = float(ksurf - zsurf_off)
                     if glue[ns] != 0:
-                        tx[n] = xb + gs[0, ns] - xr
-                        ty[n] = yb + gs[1, ns] - yr
-                        tz[n] = zb + gs[2, ns] - zr
-                        wx[n] = bx
-                        wy[n] = by
-                        wz[n] = bz
                         load = _glue_load(
                             by_force,
                             tx,
@@ -883,9 +906,9 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
                         if load > fc:
                             glue[ns] = 0
                     else:
-                        rx = xr + tx[n] - xb
-                        ry = yr + ty[n] - yb
-                        rz = zr + tz[n] - zb
+                        rx = float(i - 1) + tx[n] - xb
+                        ry = float(j - 1) + ty[n] - yb
+                        rz = float(ksurf - zsurf_off) + tz[n] - zb
                         dist = math.sqrt(rx * rx + ry * ry + rz * rz) - R
                         if abs(dist) < drc:
                             load = _glue_load(
@@ -896,8 +919,6 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
                                 gs[0, ns] = rx
                                 gs[1, ns] = ry
                                 gs[2, ns] = rz
-        if periodic:
-            _periodic_halo(tx, ty, tz, nx, ny, nz)
         cur = nxt
     return nsteps, -1, cur
 
@@ -923,6 +944,30 @@ def _periodic_halo(tx, ty, tz, nx, ny, nz):
             tx[hi] = tx[lo + nx]
             ty[hi] = ty[lo + nx]
             tz[hi] = tz[lo + nx]
+
+
+@nb.njit(cache=True)
+def _mirror_halo(tx, ty, tz, nx, ny, nz, mirror_x, mirror_y):
+    """Fill the low-x / low-y halo with the mirror image of the first column / row.
+
+    The plane x = -1/2 (y = -1/2) lies midway between the halo and the first mobile column (row),
+    so the image of node i = 1 is the halo node i = 0 with u_x negated (u_y for y). x first, then
+    whole rows, so the corner halo is the image in both planes.
+    """
+    if mirror_x:
+        for k in range(nz):
+            for j in range(ny):
+                b = (k * ny + j) * nx
+                tx[b] = -tx[b + 1]
+                ty[b] = ty[b + 1]
+                tz[b] = tz[b + 1]
+    if mirror_y:
+        for k in range(nz):
+            lo = (k * ny) * nx
+            for i in range(nx):
+                tx[lo + i] = tx[lo + nx + i]
+                ty[lo + i] = -ty[lo + nx + i]
+                tz[lo + i] = tz[lo + nx + i]
 
 
 @nb.njit(parallel=True, cache=True)

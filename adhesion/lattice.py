@@ -11,7 +11,8 @@ Two geometries (lattice units a = k1 = m = 1):
 Springs: ``central`` (geometrically exact central force k (|d| - l0) d/|d|) or
 ``componentwise`` (the seed's Hooke law on relative displacements, k (u_nb - u), which is not
 rotation invariant). Sides: ``open`` (no springs to the halo), ``fixed`` (springs to halo nodes
-that never move) or ``periodic``.
+that never move) or ``periodic``; the low-x and low-y sides may instead be mirror planes
+(``lattice.symmetry``), whose halo holds the mirror image of the first column or row.
 
 Elastic constants are those of the displacement gradient G = du/dx: the stress is
 sigma_iJ = C_iJkL G_kL, with the Cauchy (virial) stress of the springs. For central springs
@@ -200,11 +201,14 @@ class Grid:
         return (ii - 1).astype(float), (jj - 1).astype(float), z
 
 
-def node_kinds(grid: Grid, sides: str, thermostat: str) -> np.ndarray:
+def node_kinds(grid: Grid, sides: str, thermostat: str, mirror_x: bool = False, mirror_y: bool = False) -> np.ndarray:
     """The ``kind`` array (uint8, padded shape): absent/fixed/mobile/thermostatted/periodic image.
 
     thermostat: ``boundary`` (Langevin sources on the nodes next to the sides and, for the
-    block, on the layer above the fixed bottom), ``all`` or ``none``.
+    block, on the layer above the fixed bottom), ``all`` or ``none``. mirror_x / mirror_y: the
+    low-x / low-y halo is the mirror image of the first column / row (a symmetry plane at
+    x = -1/2 / y = -1/2, kind image, filled by the kernel); the nodes next to a mirror plane are
+    interior nodes of the whole, so they carry no boundary sources.
     """
     kind = np.zeros(grid.shape, dtype=np.uint8)
     side_kind = {"open": KIND_ABSENT, "fixed": KIND_FIXED, "periodic": KIND_IMAGE}[sides]
@@ -221,15 +225,20 @@ def node_kinds(grid: Grid, sides: str, thermostat: str) -> np.ndarray:
         kind[0, :, :] = KIND_FIXED
         kind[-1, :, :] = KIND_ABSENT
     kind[inner] = KIND_MOBILE
+    # a mirror halo is the image of the first column/row: a mobile node there, the side's kind at its ends
+    if mirror_x:
+        kind[:, :, 0] = np.where(kind[:, :, 1] == KIND_MOBILE, KIND_IMAGE, kind[:, :, 1])
+    if mirror_y:
+        kind[:, 0, :] = np.where(kind[:, 1, :] == KIND_MOBILE, KIND_IMAGE, kind[:, 1, :])
     if thermostat == "all":
         kind[inner] = KIND_THERMO
     elif thermostat == "boundary":
         mob = kind == KIND_MOBILE
         edge = np.zeros_like(mob)
         if sides != "periodic":
-            edge[:, 1, :] = True
+            edge[:, 1, :] = not mirror_y
             edge[:, -2, :] = True
-            edge[:, :, 1] = True
+            edge[:, :, 1] |= not mirror_x
             edge[:, :, -2] = True
         if grid.geometry == "block":
             edge[1, :, :] = True

@@ -26,6 +26,7 @@ import numpy as np
 from adhesion import kernels as K
 from adhesion import lattice as L
 from adhesion.ball import PHASES, Phase, adhesion_energy_for_w, interaction_cutoff, protocol
+from adhesion.config import mirror_planes
 from contactlab.config import Config
 from contactlab.errors import InputError, RunFailure
 
@@ -106,7 +107,8 @@ def build_model(cfg: Config) -> Model:
     dtype = np.float32 if r.precision == "float32" else np.float64
     grid = L.Grid(lat.geometry, lat.nx, lat.ny, lat.nz if lat.geometry == "block" else 1)
     thermostat = lat.thermostat
-    kind = L.node_kinds(grid, lat.sides, thermostat)
+    mirror_x, mirror_y = mirror_planes(lat.symmetry)
+    kind = L.node_kinds(grid, lat.sides, thermostat, mirror_x, mirror_y)
     w = L.weights(kind, dtype).ravel()
     diag = L.diagonal_stiffness(kind, lat.geometry, lat.k1, lat.k2, dtype)
     central_block = lat.geometry == "block" and lat.springs == "central"
@@ -138,6 +140,7 @@ def build_model(cfg: Config) -> Model:
     ip[K.I_SEED] = r.seed
     ip[K.I_RELEASE] = int(b.release == "force")
     ip[K.I_PERIODIC] = int(lat.sides == "periodic")
+    ip[K.I_MIRROR] = int(mirror_x) + 2 * int(mirror_y)
     ip[K.I_CENTRAL] = int(lat.springs == "central")
     ip[K.I_BLOCK] = int(lat.geometry == "block")
     x_start, y_start = start_position(cfg)
@@ -149,9 +152,17 @@ def build_model(cfg: Config) -> Model:
 
 
 def start_position(cfg: Config) -> tuple[float, float]:
-    """Ball's start (x, y): the slide centred on the lattice."""
+    """Ball's start (x, y): the slide centred on the lattice, or on its mirror planes (x, y = -1/2)."""
     lat = cfg.lattice
-    return (lat.nx - 1) / 2.0 - cfg.protocol.slide_distance / 2.0, (lat.ny - 1) / 2.0
+    mirror_x, mirror_y = mirror_planes(lat.symmetry)
+    x0 = -0.5 if mirror_x else (lat.nx - 1) / 2.0 - cfg.protocol.slide_distance / 2.0
+    return x0, -0.5 if mirror_y else (lat.ny - 1) / 2.0
+
+
+def multiplicity(cfg: Config) -> int:
+    """How many mirror images of the modelled lattice make the whole (1, 2 or 4)."""
+    mirror_x, mirror_y = mirror_planes(cfg.lattice.symmetry)
+    return (2 if mirror_x else 1) * (2 if mirror_y else 1)
 
 
 def initial_state(model: Model) -> SlideState:
@@ -297,9 +308,9 @@ def observe(model: Model, state: SlideState, phase_name: str) -> dict[str, Any]:
     if on:
         fmap = np.zeros((3, NY * NX))
         nc, ng = _ball_contact(model, state, u, (i0, i1, j0, j1), fmap)
-    fb = state.fball
+    fb = state.fball  # the whole ball's (the kernel adds the mirror images)
     Fx, Fy, FN = -float(fb[0]), -float(fb[1]), float(fb[2])
-    A, Aadh = float(nc), float(ng)
+    A, Aadh = float(nc * multiplicity(model.cfg)), float(ng * multiplicity(model.cfg))
     ph = model.phases[phase_at(model, max(state.step - 1, 0))]
     tph = (state.step - ph.start) * model.p[K.P_DT]
     return {
@@ -387,13 +398,16 @@ def snapshot(model: Model, state: SlideState) -> dict[str, np.ndarray]:
     }
 
 
-def probe_rows(grid: L.Grid) -> tuple[int, int]:
+def probe_rows(grid: L.Grid, mirror_y: bool = False) -> tuple[int, int]:
     """Padded row indices (j_a, j_b) of the line probe: the surface row(s) through the ball's y.
 
     The ball slides along y = (ny - 1)/2: for odd ny that is the row j = (ny - 1)/2 (j_a = j_b),
     for even ny the line lies midway between rows ny/2 - 1 and ny/2, whose mean is the field
-    on it (linear interpolation). Padded index = physical index + 1.
+    on it (linear interpolation). Padded index = physical index + 1. With the mirror plane
+    y = -1/2 the ball slides on it, where vx and vz equal those of the first row.
     """
+    if mirror_y:
+        return 1, 1
     j = (grid.ny - 1) // 2
     return j + 1, (j + 1 if grid.ny % 2 else j + 2)
 
@@ -407,7 +421,7 @@ def probe(model: Model, state: SlideState) -> dict[str, np.ndarray]:
     grid = model.grid
     NZ, NY, NX = grid.shape
     _, v = state.present()
-    ja, jb = probe_rows(grid)
+    ja, jb = probe_rows(grid, mirror_planes(model.cfg.lattice.symmetry)[1])
     k = grid.ksurf
     out = {}
     for name, c in (("vx", 0), ("vz", 2)):

@@ -95,6 +95,17 @@ def test_slide_leaving_the_lattice():
         load("protocol.slide_distance=190.0")
 
 
+def test_mirror_planes_need_open_or_fixed_sides_and_no_slide_across_them():
+    with pytest.raises(InputError, match=r"lattice.symmetry = 'y': mirror planes need open or fixed sides"):
+        load("lattice.symmetry='y'", "lattice.sides='periodic'", "lattice.ny=100")
+    with pytest.raises(InputError, match=r"protocol.slide_distance = 40.0: lattice.symmetry = 'xy' has a mirror"):
+        load("lattice.symmetry='xy'", "lattice.nx=100", "lattice.ny=100")
+    # the half stands for a lattice twice as wide: 200 x 100 holds the default ball, 200 x 40 does not
+    load("lattice.symmetry='y'", "lattice.ny=100")
+    with pytest.raises(InputError, match=r"larger than the lattice \(mirrored whole\) \(200 x 40\).*lattice.ny >= "):
+        load("lattice.symmetry='y'", "lattice.ny=20")
+
+
 def test_unknown_key_and_bad_choice():
     with pytest.raises(InputError, match="did you mean 'lattice.springs'"):
         load("lattice.spring='central'")

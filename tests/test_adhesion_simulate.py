@@ -1,4 +1,5 @@
-"""The driver: resume reproduces the uninterrupted series; a non-finite state stops with its step and node."""
+"""The driver: resume reproduces the uninterrupted series; a non-finite state stops with its step and node;
+a mirror-symmetric half or quarter gives the whole lattice's series."""
 
 from __future__ import annotations
 
@@ -95,3 +96,60 @@ def test_float32_runs_and_is_close_to_float64():
     b = run_slide(cfg.replace({"run.precision": "float32"})).timeseries
     hold = a["phase"] == "hold"
     assert np.allclose(a.loc[hold, "FN"], b.loc[hold, "FN"], rtol=1e-3, atol=1e-3)
+
+
+#: a symmetric slide (T = 0, the ball on the centre line between two rows) with gluing by force
+SYMMETRIC = {
+    "lattice.nx": 60,
+    "lattice.ny": 40,
+    "ball.radius": 20.0,
+    "protocol.slide_distance": 10.0,
+    "lattice.thermostat": "none",
+    "run.sample_every": 20,
+    "run.snapshot_every": 0,
+}
+
+
+@pytest.mark.parametrize("release", ["force", "displacement"])
+def test_mirrored_half_gives_the_whole_lattices_slide(release):
+    """lattice.symmetry = 'y' on ny/2 rows against the whole layer: the same forces, areas and ball
+    path (to 1e-9; the gluing decisions do not depend on the loop order, so the whole stays
+    symmetric), with Fy = 0."""
+    whole = run_slide(schema().defaults().replace({**SYMMETRIC, "ball.release": release})).timeseries
+    half = run_slide(
+        schema().defaults().replace({**SYMMETRIC, "ball.release": release, "lattice.ny": 20, "lattice.symmetry": "y"})
+    ).timeseries
+    assert whole["A_adh"].max() > 20  # the gluing is on
+    for col in ("Fx", "FN", "A", "A_adh", "X", "Z"):
+        scale = max(float(whole[col].abs().max()), 1.0)
+        np.testing.assert_allclose(half[col], whole[col], rtol=0, atol=1e-9 * scale, err_msg=col)
+    assert np.all(half["Fy"] == 0) and half["Y"].eq(-0.5).all()
+
+
+def test_mirrored_quarter_gives_the_whole_blocks_indentation():
+    """lattice.symmetry = 'xy' on a quarter of a central block under the ball: FN, A and Z of the whole."""
+    cfg = {
+        "lattice.geometry": "block",
+        "lattice.springs": "central",
+        "lattice.k2": 1.0,
+        "lattice.nz": 8,
+        "lattice.thermostat": "none",
+        "ball.radius": 20.0,
+        "ball.adhesion_energy": 0.0,
+        "ball.detach_force": 0.0,
+        "ball.repulsion_length": 0.02,
+        "protocol.slide_distance": 0.0,
+        "protocol.hold_time": 20.0,
+        "protocol.pull_off": False,
+        "run.dt": 0.1,
+        "run.sample_every": 20,
+        "run.snapshot_every": 0,
+    }
+    whole = run_slide(schema().defaults().replace({**cfg, "lattice.nx": 24, "lattice.ny": 24})).timeseries
+    quarter = run_slide(
+        schema().defaults().replace({**cfg, "lattice.nx": 12, "lattice.ny": 12, "lattice.symmetry": "xy"})
+    ).timeseries
+    assert whole["FN"].iloc[-1] > 10
+    for col in ("FN", "A", "Z"):
+        np.testing.assert_allclose(quarter[col], whole[col], rtol=0, atol=1e-9 * float(whole[col].abs().max()))
+    assert np.all(quarter[["Fx", "Fy"]].to_numpy() == 0)

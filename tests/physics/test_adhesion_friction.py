@@ -5,10 +5,12 @@ tau = Fx/A is a constant tau0 that does not depend on the indentation, the same 
 Fx has a stiction spike at the start of sliding; a stick-slip sawtooth at small indentation
 gives way to steady sliding with small fluctuations at large indentation, because the contact's
 advancing edge matters less as the contact grows. Its simulation (Fig. 8): mu(t -> inf) changes
-sign at d_c ~ 0.79. Measured on this 100 x 70 layer (R = 80, slide 20, the 200 x 200 default
-layer agrees within 2 %): tau = 0.0669, 0.0693, 0.0711 at d = 0, 0.8, 2.4 while A grows 2.1x;
-stiction ratio 2.7-2.9; Fx's sawtooth at the lattice period a/V 10.8 % of Fx at d = 0 and 3.1 %
-at d = 2.4; FN = -4.6 at d = 0.6 and +6.3 at d = 1.0.
+sign at d_c ~ 0.79. Measured on the default 200 x 200 layer (run as its mirrored half,
+``lattice.symmetry = 'y'``, which gives the whole layer's series to 1e-14, in half the time):
+tau = 0.0661, 0.0686, 0.0720 at d = 0, 0.8, 2.4 while A grows 2.1x; stiction ratio 2.8-3.0;
+Fx's sawtooth at the lattice period a/V 11.9 % of Fx at d = 0 (stick-slip, coherence 0.53 against
+the detector's 0.5) and 3.7 % at d = 2.4 (steady, 0.13); FN = -4.5 at d = 0.6 and +6.4 at
+d = 1.0; the return at -0.0684 against +0.0687.
 
 Stick-slip (second part): the detector against known signals, and what the glue sawtooth is.
 
@@ -32,10 +34,10 @@ import pytest
 from adhesion import run_slide, schema
 from adhesion.observe import STICK_SLIP_COHERENCE, stationary_window, stick_slip
 
-LAYER = {
-    "lattice.nx": 100,
-    "lattice.ny": 70,
-    "protocol.slide_distance": 20.0,
+#: the default slide without return and pull-off, on the mirrored half of the default layer
+DEFAULT = {
+    "lattice.ny": 100,
+    "lattice.symmetry": "y",
     "protocol.return": False,
     "protocol.pull_off": False,
     "run.snapshot_every": 0,
@@ -45,11 +47,11 @@ DEPTHS = (0.0, 0.6, 0.8, 1.0, 2.4)
 
 @pytest.fixture(scope="module")
 def runs():
-    return {d: run_slide(schema().defaults().replace({**LAYER, "protocol.indentation": d})) for d in DEPTHS}
+    return {d: run_slide(schema().defaults().replace({**DEFAULT, "protocol.indentation": d})) for d in DEPTHS}
 
 
 def test_stationary_shear_stress_does_not_depend_on_the_indentation(runs):
-    """tau0 within +-10 % over d = 0..2.4 (measured: +6 %) while the contact area doubles."""
+    """tau0 within +-10 % over d = 0..2.4 (measured: +9 %) while the contact area doubles."""
     tau = np.array([runs[d].summary["tau_stationary"] for d in DEPTHS])
     area = np.array([runs[d].summary["A_stationary"] for d in DEPTHS])
     print(dict(zip(DEPTHS, tau.round(4), strict=True)))
@@ -81,9 +83,9 @@ def test_mu_changes_sign_near_the_seeds_critical_indentation(runs):
 
 
 def test_the_return_slides_at_minus_tau0():
-    """After the reversal (its own stiction spike, -0.11, decays over about 10 a) the return
-    slides at -tau0: the last fifth of each phase, within 5 % (measured 1.3 %)."""
-    res = run_slide(schema().defaults().replace({**LAYER, "protocol.indentation": 0.8, "protocol.return": True}))
+    """After the reversal (its own stiction spike decays over about 10 a) the return slides at
+    -tau0: the last fifth of each phase, within 5 % (measured 0.3 %)."""
+    res = run_slide(schema().defaults().replace({**DEFAULT, "protocol.indentation": 0.8, "protocol.return": True}))
     fwd = stationary_window(res.timeseries, "slide", fraction=0.2)
     back = stationary_window(res.timeseries, "return", fraction=0.2)
     tau_fwd = fwd["Fx"].mean() / fwd["A"].mean()
@@ -93,6 +95,15 @@ def test_the_return_slides_at_minus_tau0():
 
 
 # ----------------------------------------------------------------------------- stick-slip
+#: a smaller layer and slide for the drive's stick-slip
+LAYER = {
+    "lattice.nx": 100,
+    "lattice.ny": 70,
+    "protocol.slide_distance": 20.0,
+    "protocol.return": False,
+    "protocol.pull_off": False,
+    "run.snapshot_every": 0,
+}
 #: the literal eq. (8) with a large f_crit and the ball damped at 200 (damping ratio 0.32)
 SLIDE = {**LAYER, "ball.detach_force": 1.0, "ball.release": "displacement", "ball.damping": 200.0}
 
