@@ -22,11 +22,11 @@ of the same area at every d (Archimedes), and the glue sawtooth it gives at larg
 ball's own stick-slip on its drive, setting in at large d first. With the force rule every node
 in contact can glue, the sliding contact carries a shear stress set by f_crit, and the seed's
 experimental findings follow (200 x 200 layer, measured): tau = Fx/A in steady sliding is
-0.067-0.076 from d = 0 to d = 4 while A grows 2.7x (the experiment's tau0 independent of d), the
-same with the opposite sign on the return; a stiction spike of 2.7-3.1 times the stationary Fx;
+0.066-0.075 from d = 0 to d = 4 while A grows 2.7x (the experiment's tau0 independent of d), the
+same with the opposite sign on the return; a stiction spike of 2.8-3.1 times the stationary Fx;
 a sawtooth of Fx and A_adh with the lattice period a/V (the leading edge advancing row by row),
-9 % of Fx at d = 0 and 2-3 % at d >= 2.4 (stick-slip at small indentation); and the sign change
-of mu(t -> inf) = <Fx>/<FN>: FN = -4.7 at d = 0.6 and +0.7 at d = 0.8, d_c ~ 0.77 (seed 0.79).
+12 % of Fx at d = 0 and 2-4 % at d >= 2.4 (stick-slip at small indentation); and the sign change
+of mu(t -> inf) = <Fx>/<FN>: FN = -4.5 at d = 0.6 and +0.8 at d = 0.8, d_c ~ 0.77 (seed 0.79).
 """
 
 from __future__ import annotations
