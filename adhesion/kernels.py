@@ -5,7 +5,8 @@ Layout (see :mod:`adhesion.lattice`): every field is a flat array over a padded 
 side that carries the boundary condition, so the stencil needs no bounds checks:
 
 - ``kind`` (uint8): 0 absent (open side, open top), 1 fixed (fixed side, the block's fixed
-  bottom layer), 2 mobile, 3 mobile and thermostatted (Langevin source), 4 periodic image.
+  bottom layer), 2 mobile, 3 mobile and thermostatted (Langevin source), 4 periodic or mirror
+  image (filled after every step by :func:`_periodic_halo` or :func:`_mirror_halo`).
 - ``w`` (float): 1 where a node exists (kind > 0), else 0; a spring to a halo node is multiplied
   by it, so an open side has no spring, a fixed side a spring to a node that never moves.
 - ``U``, ``V``: displacement from the rest position and velocity, shape ``(2, 3, N)``: two
@@ -621,7 +622,8 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
     and bad (rows,) scratch; p, ip parameters (P_*, I_* indices); ball (6,) position and velocity
     of the ball (updated); fball (3,) last substrate force on the ball. Only surface nodes with
     i in [BI0, BI1) and j in [BJ0, BJ1) interact with the ball; the other nodes run through one
-    branch-free loop per spring model and geometry (_row_*).
+    branch-free loop per spring model and geometry (_row_*). With mirror planes (``ip[I_MIRROR]``)
+    the ball feels the whole lattice: the force across a plane cancels, the others double.
 
     Returns (steps done, flat index of the first node whose new state was not finite or -1,
     the buffer now holding the state). On a non-finite value the step is not taken.

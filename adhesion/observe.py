@@ -54,7 +54,7 @@ def stick_slip_index(ts: pd.DataFrame, phase: str = "slide", fraction: float = 0
 
 
 #: a stationary Fx with at least this share of its variance in one line spectrum (fundamental and
-#: three harmonics) is a stick-slip cycle; steady sliding measured 0.10-0.25, the ball's stick-slip
+#: three harmonics) is a stick-slip cycle; steady sliding measured 0.10-0.41, the ball's stick-slip
 #: on its drive 0.84-0.88, the default gluing's row sawtooth at d = 0 0.53 (0.45 sampled every 4
 #: steps instead of 20: the finer sampling sees more of the lattice's fast vibration)
 STICK_SLIP_COHERENCE = 0.5
