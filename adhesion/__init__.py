@@ -85,6 +85,7 @@ def run_slide(
         "adhesion_energy_used": model.ua,
         "adhesion_length_used": model.ra,
         "interaction_cutoff": model.cutoff,
+        "glue_interval_used": simulate.glue_steps(model.cfg) * model.cfg.run.dt,
         "t_end": float(ts["t"].iloc[-1]) if len(ts) else 0.0,
     }
     summ = observe.summary(ts, out["state"].step, out["node_steps_per_s"], extra)

@@ -186,6 +186,19 @@ def _keys() -> list[Key]:
         ),
         Key(
             B,
+            "glue_interval",
+            "float",
+            0.05,
+            "how often eq. (8) is checked (rounded to a whole number of steps, at least one; glued nodes "
+            "move with the ball every step). Each check that releases a node and glues it again dissipates "
+            "the elastic energy it stored since, so the gluing's friction grows with this interval; checked "
+            "every step, it would change with run.dt",
+            "1/gamma",
+            low=0.0,
+            low_open=True,
+        ),
+        Key(
+            B,
             "contact_distance",
             "float",
             0.5,

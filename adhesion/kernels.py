@@ -71,7 +71,8 @@ I_PERIODIC, I_CENTRAL, I_BLOCK, I_BALL = 7, 8, 9, 10
 I_BI0, I_BI1, I_BJ0, I_BJ1 = 11, 12, 13, 14
 I_RELEASE = 15  # 0: eq. (8), k1 |u| against f_crit; 1: the force that holds the node (holding_force)
 I_MIRROR = 16  # bit 0: mirror plane x = -1/2, bit 1: y = -1/2 (:func:`_mirror_halo`)
-N_IP = 17
+I_GLUE_EVERY = 17  # eq. (8) is checked on the steps that are multiples of this
+N_IP = 18
 
 SQRT2 = math.sqrt(2.0)
 _M1 = np.uint64(0xBF58476D1CE4E5B9)
@@ -646,6 +647,7 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
     by_force = ip[I_RELEASE] != 0
     mirror_x = (ip[I_MIRROR] & 1) != 0
     mirror_y = (ip[I_MIRROR] & 2) != 0
+    glue_every = max(ip[I_GLUE_EVERY], 1)
     dt = p[P_DT]
     m = p[P_MASS]
     k1 = p[P_K1]
@@ -862,9 +864,9 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
         ball[4] = by
         ball[5] = bz
         # gluing, eqs. (8)-(9), over the nodes under the ball. First the glued nodes move with the
-        # ball and the halo is filled; then every release and attachment is decided from those same
-        # positions, so the outcome does not depend on the loop order (a mirror-symmetric contact
-        # stays symmetric)
+        # ball and the halo is filled; then (every glue_every steps: a fixed time, so the result does
+        # not change with dt) every release and attachment is decided from those same positions, so
+        # the outcome does not depend on the loop order (a mirror-symmetric contact stays symmetric)
         gluing = ball_on and fc > 0.0
         if gluing:
             for j in range(bj0, bj1):
@@ -882,7 +884,7 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
             _periodic_halo(tx, ty, tz, nx, ny, nz)
         if mirror_x or mirror_y:
             _mirror_halo(tx, ty, tz, nx, ny, nz, mirror_x, mirror_y)
-        if gluing:
+        if gluing and step % glue_every == 0:
             for j in range(bj0, bj1):
                 for i in range(bi0, bi1):
                     ns = j * nx + i

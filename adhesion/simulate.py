@@ -141,6 +141,7 @@ def build_model(cfg: Config) -> Model:
     ip[K.I_RELEASE] = int(b.release == "force")
     ip[K.I_PERIODIC] = int(lat.sides == "periodic")
     ip[K.I_MIRROR] = int(mirror_x) + 2 * int(mirror_y)
+    ip[K.I_GLUE_EVERY] = glue_steps(cfg)
     ip[K.I_CENTRAL] = int(lat.springs == "central")
     ip[K.I_BLOCK] = int(lat.geometry == "block")
     x_start, y_start = start_position(cfg)
@@ -157,6 +158,11 @@ def start_position(cfg: Config) -> tuple[float, float]:
     mirror_x, mirror_y = mirror_planes(lat.symmetry)
     x0 = -0.5 if mirror_x else (lat.nx - 1) / 2.0 - cfg.protocol.slide_distance / 2.0
     return x0, -0.5 if mirror_y else (lat.ny - 1) / 2.0
+
+
+def glue_steps(cfg: Config) -> int:
+    """Steps between two checks of eq. (8): ball.glue_interval / run.dt, rounded, at least 1."""
+    return max(1, round(cfg.ball.glue_interval / cfg.run.dt))
 
 
 def multiplicity(cfg: Config) -> int:
@@ -516,7 +522,8 @@ def read_checkpoint(path: Path) -> tuple[Config, dict, list[dict], list[dict], l
 
     The probe has one row per series row; NaN rows where the checkpoint has none (one written
     before the probe existed), so it stays aligned with the series. A checkpoint without
-    ``ball.release`` predates the key and resumes with ``"displacement"``, the rule it ran with.
+    ``ball.release`` predates the key and resumes with ``"displacement"``, the rule it ran with;
+    one without ``ball.glue_interval`` checked eq. (8) every step and goes on doing so.
     """
     from adhesion.config import schema
 
@@ -528,6 +535,7 @@ def read_checkpoint(path: Path) -> tuple[Config, dict, list[dict], list[dict], l
         data = tomllib.loads(str(z["config_toml"]))
         # written before ball.release existed, when eq. (8) glued by displacement: continue so
         data.setdefault("ball", {}).setdefault("release", "displacement")
+        data["ball"].setdefault("glue_interval", data.get("run", {}).get("dt", schema().defaults().run.dt))
         cfg = schema().from_dict(data, where=str(path))
         st = {k[6:]: z[k] for k in z.files if k.startswith("state_")}
         names = [c for c in COLUMNS if c != "phase"]

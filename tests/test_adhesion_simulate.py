@@ -28,8 +28,10 @@ SMALL = [
 ]
 
 
-def test_resume_reproduces_the_uninterrupted_series(tmp_path):
-    cfg = schema().load(None, SMALL)
+@pytest.mark.parametrize("extra", [[], ["ball.glue_interval=0.35"]], ids=["every-step", "every-7-steps"])
+def test_resume_reproduces_the_uninterrupted_series(tmp_path, extra):
+    """Also with eq. (8) checked every 7 steps: the checkpoint at step 900 falls between two checks."""
+    cfg = schema().load(None, SMALL + extra)
     full = run_slide(cfg, out_dir=tmp_path / "a")
     part = run_slide(cfg, out_dir=tmp_path / "b", stop_after_steps=900)
     assert not part.complete and part.summary["steps"] == 900

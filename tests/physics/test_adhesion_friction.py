@@ -94,6 +94,33 @@ def test_the_return_slides_at_minus_tau0():
     assert tau_back == pytest.approx(-tau_fwd, rel=0.05)
 
 
+def _default_at(d: float, dt: float) -> dict:
+    """Summary of the default slide (mirrored half) at depth d and time step dt, sampled every 1/gamma."""
+    over = {**DEFAULT, "protocol.indentation": d, "run.dt": dt, "run.sample_every": round(1.0 / dt)}
+    return run_slide(schema().defaults().replace(over)).summary
+
+
+def test_the_gluing_friction_converges_in_dt():
+    """eq. (8) is checked every ball.glue_interval = 0.05, whatever dt: tau0 at d = 1 with dt = 0.025
+    and 0.0125 within 3 % (measured 0.0658 and 0.0661; at d = 0 and 2.4: 0.0620 / 0.0623 and
+    0.0691 / 0.0689; the default dt = 0.05, one step per check, is 4-6 % above). Checked every step instead, tau0
+    fell with dt: 0.066, 0.038, 0.021 at dt = 0.05, 0.025, 0.0125 (d = 0): the friction was the
+    energy each check's release and re-gluing dissipates, at a rate set by the time step."""
+    coarse, fine = (_default_at(1.0, dt)["tau_stationary"] for dt in (0.025, 0.0125))
+    print(coarse, fine)
+    assert coarse == pytest.approx(fine, rel=0.03)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="measured: the d = 0 sawtooth is not converged in dt; at glue_interval 0.05 its coherence is "
+    "0.53, 0.47, 0.32 and row_sawtooth 0.119, 0.099, 0.081 at dt = 0.05, 0.025, 0.0125 (d = 2.4: 0.037, "
+    "0.031, 0.021), so the detector's stick-slip at d = 0 holds at the default dt only",
+)
+def test_stick_slip_at_small_indentation_survives_a_finer_time_step():
+    assert _default_at(0.0, 0.0125)["stick_slip"]
+
+
 # ----------------------------------------------------------------------------- stick-slip
 #: a smaller layer and slide for the drive's stick-slip
 LAYER = {
