@@ -13,7 +13,8 @@ d of order a; the rest is chosen here):
   R_adh = 0.3 (well depth 0.067 per node at h = 0.25); gluing dR_crit = 0.3, f_crit = 0.4 with
   ``release = 'force'``: eq. (8)'s "critical force" is the force that holds the node on the ball
   (the substrate's tangential pull plus its tensile normal pull), not k1 |r - r0| with r0 the
-  rest position (``release = 'displacement'``, the literal eq. 8);
+  rest position (``release = 'displacement'``, the literal eq. 8), checked every 0.05 time units
+  (``glue_interval``: the friction of the gluing is set by it; checked every step it changed with dt);
 - protocol: d = 1, t0 = 20 from a 1 a clearance, hold 10, slide 40 at V = 0.05, return, pull-off.
 
 Why the force rule: with k1 |r - r0| a node glues only while its displacement from rest is below
