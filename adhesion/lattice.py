@@ -236,10 +236,12 @@ def node_kinds(grid: Grid, sides: str, thermostat: str, mirror_x: bool = False, 
         mob = kind == KIND_MOBILE
         edge = np.zeros_like(mob)
         if sides != "periodic":
-            edge[:, 1, :] = not mirror_y
             edge[:, -2, :] = True
-            edge[:, :, 1] |= not mirror_x
             edge[:, :, -2] = True
+            if not mirror_y:  # a mirror plane is no boundary of the whole
+                edge[:, 1, :] = True
+            if not mirror_x:
+                edge[:, :, 1] = True
         if grid.geometry == "block":
             edge[1, :, :] = True
         elif sides == "periodic":

@@ -316,7 +316,8 @@ def observe(model: Model, state: SlideState, phase_name: str) -> dict[str, Any]:
         nc, ng = _ball_contact(model, state, u, (i0, i1, j0, j1), fmap)
     fb = state.fball  # the whole ball's (the kernel adds the mirror images)
     Fx, Fy, FN = -float(fb[0]), -float(fb[1]), float(fb[2])
-    A, Aadh = float(nc * multiplicity(model.cfg)), float(ng * multiplicity(model.cfg))
+    images = multiplicity(model.cfg)
+    A, Aadh = float(nc * images), float(ng * images)
     ph = model.phases[phase_at(model, max(state.step - 1, 0))]
     tph = (state.step - ph.start) * model.p[K.P_DT]
     return {
