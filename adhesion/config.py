@@ -14,7 +14,8 @@ d of order a; the rest is chosen here):
   ``release = 'force'``: eq. (8)'s "critical force" is the force that holds the node on the ball
   (the substrate's tangential pull plus its tensile normal pull), not k1 |r - r0| with r0 the
   rest position (``release = 'displacement'``, the literal eq. 8), checked every 0.05 time units
-  (``glue_interval``: the friction of the gluing is set by it; checked every step it changed with dt);
+  (``glue_interval``); a free node glues only while its load is at most ``attach_fraction`` = 0.5
+  of f_crit (see below);
 - protocol: d = 1, t0 = 20 from a 1 a clearance, hold 10, slide 40 at V = 0.05, return, pull-off.
 
 Why the force rule: with k1 |r - r0| a node glues only while its displacement from rest is below
@@ -116,7 +117,7 @@ def _keys() -> list[Key]:
             B,
             "drive_stiffness",
             "float",
-            100.0,
+            1000.0,
             "K of the Prandtl-Tomlinson spring (x, y and z)",
             "k1",
             low=0.0,
@@ -191,11 +192,24 @@ def _keys() -> list[Key]:
             "float",
             0.05,
             "how often eq. (8) is checked (rounded to a whole number of steps, at least one; glued nodes "
-            "move with the ball every step). Each check that releases a node and glues it again dissipates "
-            "the elastic energy it stored since, so the gluing's friction grows with this interval; checked "
-            "every step, it would change with run.dt",
+            "move with the ball every step). With the default attach_fraction the result hardly depends on "
+            "it; with attach_fraction = 1 a released node glues again at the next check, still loaded near "
+            "f_crit, and the gluing's friction is set by this interval",
             "1/gamma",
             low=0.0,
+            low_open=True,
+        ),
+        Key(
+            B,
+            "attach_fraction",
+            "float",
+            0.5,
+            "a free node in the attach shell glues only while its load (see ball.release) is at most this "
+            "fraction of f_crit; released above f_crit. 1 = eq. (8) as written, which in continuous time "
+            "has no friction: a released node is glued again at once, still loaded near f_crit",
+            "",
+            low=0.0,
+            high=1.0,
             low_open=True,
         ),
         Key(

@@ -64,7 +64,8 @@ P_C1, P_C2, P_C1I = 5, 6, 7
 P_R, P_MB, P_KD, P_C1B = 8, 9, 10, 11
 P_U0R, P_RR, P_UA, P_RA, P_DRC, P_FC, P_CUT = 12, 13, 14, 15, 16, 17, 18
 P_XD0, P_YD0, P_ZD0, P_VXD, P_VZD = 19, 20, 21, 22, 23
-N_P = 24
+P_FA = 24  # a free node in the attach shell glues only while its load is at most this (attach_fraction f_crit)
+N_P = 25
 # integer parameters, ip[...]
 I_NX, I_NY, I_NZ, I_NSTEPS, I_STEP0, I_PSTEP0, I_SEED = 0, 1, 2, 3, 4, 5, 6
 I_PERIODIC, I_CENTRAL, I_BLOCK, I_BALL = 7, 8, 9, 10
@@ -648,6 +649,7 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
     mirror_x = (ip[I_MIRROR] & 1) != 0
     mirror_y = (ip[I_MIRROR] & 2) != 0
     glue_every = max(ip[I_GLUE_EVERY], 1)
+    fa = p[P_FA]
     dt = p[P_DT]
     m = p[P_MASS]
     k1 = p[P_K1]
@@ -864,9 +866,11 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
         ball[4] = by
         ball[5] = bz
         # gluing, eqs. (8)-(9), over the nodes under the ball. First the glued nodes move with the
-        # ball and the halo is filled; then (every glue_every steps: a fixed time, so the result does
-        # not change with dt) every release and attachment is decided from those same positions, so
-        # the outcome does not depend on the loop order (a mirror-symmetric contact stays symmetric)
+        # ball and the halo is filled; then (every glue_every steps) every release and attachment is
+        # decided from those same positions, so the outcome does not depend on the loop order (a
+        # mirror-symmetric contact stays symmetric). A node is released above f_crit but glues only
+        # at or below fa: with fa = f_crit a released node glues again at the next check, still
+        # loaded near f_crit, and the friction becomes a per-check flicker set by the check interval
         gluing = ball_on and fc > 0.0
         if gluing:
             for j in range(bj0, bj1):
@@ -918,7 +922,7 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
                             load = _glue_load(
                                 by_force, tx, ty, tz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block
                             )
-                            if load <= fc:
+                            if load <= fa:
                                 glue[ns] = 1
                                 gs[0, ns] = rx
                                 gs[1, ns] = ry

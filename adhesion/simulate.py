@@ -134,6 +134,7 @@ def build_model(cfg: Config) -> Model:
     p[K.P_C1B] = math.exp(-b.damping * dt / b.mass)
     p[K.P_U0R], p[K.P_RR], p[K.P_UA], p[K.P_RA] = b.repulsion_energy, b.repulsion_length, ua, ra
     p[K.P_DRC], p[K.P_FC], p[K.P_CUT] = b.attach_distance, b.detach_force, cutoff
+    p[K.P_FA] = b.attach_fraction * b.detach_force
     NZ, NY, NX = grid.shape
     ip = np.zeros(K.N_IP, dtype=np.int64)
     ip[K.I_NX], ip[K.I_NY], ip[K.I_NZ] = NX, NY, NZ
@@ -524,7 +525,8 @@ def read_checkpoint(path: Path) -> tuple[Config, dict, list[dict], list[dict], l
     The probe has one row per series row; NaN rows where the checkpoint has none (one written
     before the probe existed), so it stays aligned with the series. A checkpoint without
     ``ball.release`` predates the key and resumes with ``"displacement"``, the rule it ran with;
-    one without ``ball.glue_interval`` checked eq. (8) every step and goes on doing so.
+    one without ``ball.glue_interval`` checked eq. (8) every step and goes on doing so; one without
+    ``ball.attach_fraction`` glued up to f_crit (1.0) and goes on doing so.
     """
     from adhesion.config import schema
 
@@ -537,6 +539,7 @@ def read_checkpoint(path: Path) -> tuple[Config, dict, list[dict], list[dict], l
         # written before ball.release existed, when eq. (8) glued by displacement: continue so
         data.setdefault("ball", {}).setdefault("release", "displacement")
         data["ball"].setdefault("glue_interval", data.get("run", {}).get("dt", schema().defaults().run.dt))
+        data["ball"].setdefault("attach_fraction", 1.0)
         cfg = schema().from_dict(data, where=str(path))
         st = {k[6:]: z[k] for k in z.files if k.startswith("state_")}
         names = [c for c in COLUMNS if c != "phase"]

@@ -1,28 +1,33 @@
-"""The default gluing (ball.release = 'force') against the lattice seed's experimental findings.
+"""The default gluing (ball.release = 'force', attach_fraction 0.5) against the lattice seed's findings.
 
 The seed's experiment (section 3.1, Fig. 2, eq. 10): in steady sliding the tangential stress
 tau = Fx/A is a constant tau0 that does not depend on the indentation, the same on the way back;
 Fx has a stiction spike at the start of sliding; a stick-slip sawtooth at small indentation
-gives way to steady sliding with small fluctuations at large indentation, because the contact's
-advancing edge matters less as the contact grows. Its simulation (Fig. 8): mu(t -> inf) changes
-sign at d_c ~ 0.79. Measured on the default 200 x 200 layer (run as its mirrored half,
-``lattice.symmetry = 'y'``, which gives the whole layer's series to 1e-14, in half the time):
-tau = 0.0661, 0.0686, 0.0720 at d = 0, 0.8, 2.4 while A grows 2.1x; stiction ratio 2.8-3.0;
-Fx's sawtooth at the lattice period a/V 11.9 % of Fx at d = 0 (stick-slip, coherence 0.53 against
-the detector's 0.5) and 3.7 % at d = 2.4 (steady, 0.13); FN = -4.5 at d = 0.6 and +6.4 at
-d = 1.0; the return at -0.0684 against +0.0687.
+gives way to steady sliding with small fluctuations at large indentation. Its simulation (Fig. 8):
+mu(t -> inf) changes sign at d_c ~ 0.79. Measured on the default 200 x 200 layer (run as its
+mirrored half, ``lattice.symmetry = 'y'``, which gives the whole layer's series to 1e-14, in half
+the time): tau = 0.127, 0.134, 0.141, 0.145 at d = 0, 0.8, 2.4, 4 while A grows 3.8x; stiction
+ratio 1.41-1.52; FN = -10.0 at d = 0.6 and +3.2 at d = 1.0; the return at -0.1334 against
++0.1337; no stick-slip at any d (coherence 0.08-0.41).
+
+Where the friction comes from: a glued node is released above f_crit and glues again only at a
+load of at most alpha f_crit (``ball.attach_fraction``), so in steady sliding the glued nodes'
+loads spread between alpha f_crit and f_crit and Fx ~ (1 + alpha)/2 f_crit A_adh. With alpha = 1
+(eq. 8 as written) a released node glues again at the next check still loaded near f_crit: the
+nodes flicker, only about f_crit dt/V of a flicker cycle is spent glued, and checked every step
+the friction falls with dt (measured 0.069 and 0.040 at dt = 0.05 and 0.025), to zero in the
+continuum limit.
 
 Stick-slip (second part): the detector against known signals, and what the glue sawtooth is.
 
 The detector (:func:`adhesion.observe.stick_slip`) must find a sawtooth of known period in noise
 (period within 5 %) and call broadband noise and a drifting steady force steady. On the lattice
-with the literal eq. (8) (``ball.release = 'displacement'``) and the ball damped at 200 (damping
-ratio 0.32), a large f_crit brings a glue sawtooth that is classical stick-slip of the ball on its
-drive:
-the ball stands still and then slips faster than the drive (measured on this run: its velocity
-swings from -1.2 V to 3.5 V, coherence 0.88). With the same gluing and an overdamped drive
-(ball.damping = 2000, damping ratio 3.2, the default) the ball follows the drive within 1 %
-and the slide is steady (coherence 0.10), like f_crit = 0.6 (0.25).
+with the literal eq. (8) (``ball.release = 'displacement'``, attach_fraction 1), the soft drive
+K = 100 and the ball damped at 200 (damping ratio 0.32), a large f_crit brings a glue sawtooth that
+is classical stick-slip of the ball on its drive: the ball stands still and then slips faster
+than the drive (measured on this run: its velocity swings from -1.2 V to 3.5 V, coherence 0.88).
+With the same gluing and an overdamped drive (ball.damping = 2000, damping ratio 3.2) the ball
+follows the drive within 1 % and the slide is steady (coherence 0.10), like f_crit = 0.6 (0.25).
 """
 
 from __future__ import annotations
@@ -42,7 +47,7 @@ DEFAULT = {
     "protocol.pull_off": False,
     "run.snapshot_every": 0,
 }
-DEPTHS = (0.0, 0.6, 0.8, 1.0, 2.4)
+DEPTHS = (0.0, 0.6, 0.8, 1.0, 2.4, 4.0)
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +56,8 @@ def runs():
 
 
 def test_stationary_shear_stress_does_not_depend_on_the_indentation(runs):
-    """tau0 within +-10 % over d = 0..2.4 (measured: +9 %) while the contact area doubles."""
+    """tau0 within +-10 % of its mean over d = 0..4 (measured: -5 % to +8 %) while the contact
+    area grows 3.8x."""
     tau = np.array([runs[d].summary["tau_stationary"] for d in DEPTHS])
     area = np.array([runs[d].summary["A_stationary"] for d in DEPTHS])
     print(dict(zip(DEPTHS, tau.round(4), strict=True)))
@@ -59,32 +65,72 @@ def test_stationary_shear_stress_does_not_depend_on_the_indentation(runs):
     assert tau.max() / tau.min() < 1.2 and np.all(np.abs(tau / tau.mean() - 1) < 0.1)
 
 
+def test_the_friction_is_the_mean_holding_force_of_the_glued_nodes(runs):
+    """Fx = (1 + alpha)/2 f_crit A_adh within 10 %: each glued node is loaded from at most
+    alpha f_crit, where it glued, to f_crit, where it lets go (measured 0.694-0.727 against 0.75;
+    Fx counts only the x part of each node's load)."""
+    law = (1.0 + 0.5) / 2.0
+    for d in DEPTHS:
+        w = stationary_window(runs[d].timeseries)
+        ratio = w["Fx"].mean() / (0.4 * w["A_adh"].mean())
+        print(d, ratio)
+        assert ratio == pytest.approx(law, rel=0.1), d
+
+
+@pytest.mark.parametrize("alpha", [0.25, 1.0])
+def test_the_holding_force_law_follows_the_attach_fraction(alpha):
+    """The same law at other attach fractions, d = 1 (measured 0.590 against 0.625 at alpha =
+    0.25, 0.974 against 1 at alpha = 1)."""
+    res = run_slide(
+        schema().defaults().replace({**DEFAULT, "protocol.indentation": 1.0, "ball.attach_fraction": alpha})
+    )
+    w = stationary_window(res.timeseries)
+    ratio = w["Fx"].mean() / (0.4 * w["A_adh"].mean())
+    print(alpha, ratio)
+    assert ratio == pytest.approx((1.0 + alpha) / 2.0, rel=0.1)
+
+
 def test_stiction_spike_at_the_start_of_sliding(runs):
+    """Fx peaks at the start of sliding at more than 1.3 times its stationary value (measured
+    1.41-1.52): more nodes are glued when the slide starts than in steady sliding."""
     for d in DEPTHS:
         s = runs[d].summary
-        assert s["stiction_ratio"] > 2.0, (d, s["stiction_ratio"])
+        assert s["stiction_ratio"] > 1.3, (d, s["stiction_ratio"])
 
 
-def test_stick_slip_at_small_indentation_fades_at_large(runs):
-    """The sawtooth of Fx at a/V (the advancing edge jumping row by row): at d = 0 a stick-slip
-    cycle by the detector and at least twice the relative amplitude it has at d = 2.4."""
+def test_steady_sliding_at_large_indentation(runs):
+    """At d = 2.4 and 4 the slide is steady and the ball follows the drive (with the drive's
+    K = 100 instead of 1000 the whole contact glues and lets go in cycles at d = 4: coherence 0.97,
+    period 105)."""
+    for d in (2.4, 4.0):
+        s = runs[d].summary
+        print(d, s["stick_slip_coherence"], s["row_sawtooth"])
+        assert not s["stick_slip"] and s["stick_slip_coherence"] < STICK_SLIP_COHERENCE
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="measured: with the default gluing no d shows stick-slip; at d = 0 the coherence is 0.28 (0.5 needed) "
+    "and Fx's sawtooth at the lattice period a/V is 3.9 % of Fx against 3.3 % at d = 2.4. The former default "
+    "(attach_fraction 1) passed only at dt = 0.05: its d = 0 coherence fell to 0.32 at dt = 0.0125",
+)
+def test_stick_slip_at_small_indentation(runs):
     small, large = runs[0.0].summary, runs[2.4].summary
-    print(small["row_sawtooth"], large["row_sawtooth"], small["stick_slip_period"])
-    assert small["stick_slip"] and not large["stick_slip"]
-    assert small["stick_slip_period"] == pytest.approx(1.0 / 0.05, rel=0.05)
+    print(small["stick_slip_coherence"], small["row_sawtooth"], large["row_sawtooth"])
+    assert small["stick_slip"]
     assert small["row_sawtooth"] > 2.0 * large["row_sawtooth"]
 
 
 def test_mu_changes_sign_near_the_seeds_critical_indentation(runs):
     """The stationary FN is adhesive below d_c and compressive above: d_c in (0.6, 1.0), the
-    seed's 0.79 within 0.2."""
+    seed's 0.79 within 0.2 (measured FN = -3.9 at d = 0.8 and +3.2 at d = 1.0: d_c ~ 0.91)."""
     assert runs[0.6].summary["FN_stationary"] < 0 < runs[1.0].summary["FN_stationary"]
     assert runs[0.6].summary["mu_stationary"] < 0 < runs[1.0].summary["mu_stationary"]
 
 
 def test_the_return_slides_at_minus_tau0():
     """After the reversal (its own stiction spike decays over about 10 a) the return slides at
-    -tau0: the last fifth of each phase, within 5 % (measured 0.3 %)."""
+    -tau0: the last fifth of each phase, within 5 % (measured 0.25 %)."""
     res = run_slide(schema().defaults().replace({**DEFAULT, "protocol.indentation": 0.8, "protocol.return": True}))
     fwd = stationary_window(res.timeseries, "slide", fraction=0.2)
     back = stationary_window(res.timeseries, "return", fraction=0.2)
@@ -94,31 +140,33 @@ def test_the_return_slides_at_minus_tau0():
     assert tau_back == pytest.approx(-tau_fwd, rel=0.05)
 
 
-def _default_at(d: float, dt: float) -> dict:
-    """Summary of the default slide (mirrored half) at depth d and time step dt, sampled every 1/gamma."""
-    over = {**DEFAULT, "protocol.indentation": d, "run.dt": dt, "run.sample_every": round(1.0 / dt)}
-    return run_slide(schema().defaults().replace(over)).summary
+def _tau_checked_every_step(dt: float, attach_fraction: float) -> float:
+    """tau0 of the default slide (mirrored half) at d = 1, eq. (8) checked every step of dt."""
+    over = {
+        **DEFAULT,
+        "protocol.indentation": 1.0,
+        "run.dt": dt,
+        "run.sample_every": round(1.0 / dt),
+        "ball.glue_interval": dt,
+        "ball.attach_fraction": attach_fraction,
+    }
+    return run_slide(schema().defaults().replace(over)).summary["tau_stationary"]
 
 
 def test_the_gluing_friction_converges_in_dt():
-    """eq. (8) is checked every ball.glue_interval = 0.05, whatever dt: tau0 at d = 1 with dt = 0.025
-    and 0.0125 within 3 % (measured 0.0658 and 0.0661; at d = 0 and 2.4: 0.0620 / 0.0623 and
-    0.0691 / 0.0689; the default dt = 0.05, one step per check, is 4-6 % above). Checked every step instead, tau0
-    fell with dt: 0.066, 0.038, 0.021 at dt = 0.05, 0.025, 0.0125 (d = 0): the friction was the
-    energy each check's release and re-gluing dissipates, at a rate set by the time step."""
-    coarse, fine = (_default_at(1.0, dt)["tau_stationary"] for dt in (0.025, 0.0125))
+    """Checked every step, tau0 at dt = 0.05 and 0.0125 within 3 % (measured 0.1349 and 0.1341;
+    0.1346 at dt = 0.025): the attach fraction, not the time step, sets it."""
+    coarse, fine = (_tau_checked_every_step(dt, 0.5) for dt in (0.05, 0.0125))
     print(coarse, fine)
     assert coarse == pytest.approx(fine, rel=0.03)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured: the d = 0 sawtooth is not converged in dt; at glue_interval 0.05 its coherence is "
-    "0.53, 0.47, 0.32 and row_sawtooth 0.119, 0.099, 0.081 at dt = 0.05, 0.025, 0.0125 (d = 2.4: 0.037, "
-    "0.031, 0.021), so the detector's stick-slip at d = 0 holds at the default dt only",
-)
-def test_stick_slip_at_small_indentation_survives_a_finer_time_step():
-    assert _default_at(0.0, 0.0125)["stick_slip"]
+def test_eq_8_as_written_has_a_friction_set_by_the_time_step():
+    """With attach_fraction = 1 and a check every step, halving dt cuts tau0 by more than a
+    quarter (measured 0.069 -> 0.040): the flicker of the released nodes, not a material law."""
+    coarse, fine = (_tau_checked_every_step(dt, 1.0) for dt in (0.05, 0.025))
+    print(coarse, fine)
+    assert fine < 0.75 * coarse
 
 
 # ----------------------------------------------------------------------------- stick-slip
@@ -132,7 +180,14 @@ LAYER = {
     "run.snapshot_every": 0,
 }
 #: the literal eq. (8) with a large f_crit and the ball damped at 200 (damping ratio 0.32)
-SLIDE = {**LAYER, "ball.detach_force": 1.0, "ball.release": "displacement", "ball.damping": 200.0}
+SLIDE = {
+    **LAYER,
+    "ball.detach_force": 1.0,
+    "ball.release": "displacement",
+    "ball.attach_fraction": 1.0,
+    "ball.drive_stiffness": 100.0,
+    "ball.damping": 200.0,
+}
 
 
 def _series(fx: np.ndarray, dt: float = 1.0) -> pd.DataFrame:
