@@ -278,8 +278,8 @@ def test_slide_ridge_lies_on_the_branch(slide_analysis):
     assert a["median_rel_dev"] < 0.1 and a["power_in_branch_band"] > 0.5
 
 
-#: the literal eq. (8) at f_crit = 0.6 on the soft drive K = 100 with the ball damped at 200: few glued nodes, so the contact
-#: edges ring little and the radiated waves dominate the spectrum
+#: the literal eq. (8) at f_crit = 0.6 on the soft drive K = 100 with the ball damped at 200: few
+#: glued nodes, so the contact edges ring little and the radiated waves dominate the spectrum
 SPARSE_GLUE = {
     "ball.release": "displacement",
     "ball.attach_fraction": 1.0,
