@@ -7,28 +7,41 @@ d of order a; the rest is chosen here):
 
 - substrate: a 200 x 200 ``layer`` (the seed's elastic foundation, kf = 0.05), componentwise
   springs (the seed's Hooke law), open sides, T = 0, dt = 0.05 (stability limit 0.707);
-- ball: R = 80, M = 1000, K = 100 (stiff, heavy), damping 2000 relative to the drive (damping
-  ratio 3.2: the ball moves at the drive's "practically constant velocity" of eq. 5, as the
+- ball: R = 80, M = 1000, K = 1000 (stiff, heavy), damping 2000 relative to the drive (critical
+  damping: the ball moves at the drive's "practically constant velocity" of eq. 5, as the
   experiment's indenter does); repulsion U0 = 1, R_rep = 0.1; adhesive belt |U0_adh| = 0.3,
   R_adh = 0.3 (well depth 0.067 per node at h = 0.25); gluing dR_crit = 0.3, f_crit = 0.4 with
   ``release = 'force'``: eq. (8)'s "critical force" is the force that holds the node on the ball
   (the substrate's tangential pull plus its tensile normal pull), not k1 |r - r0| with r0 the
-  rest position (``release = 'displacement'``, the literal eq. 8), checked every 0.05 time units
-  (``glue_interval``); a free node glues only while its load is at most ``attach_fraction`` = 0.5
-  of f_crit (see below);
+  rest position (``release = 'displacement'``, the literal eq. 8); a free node glues only while
+  that load is at most ``attach_fraction`` = 0.5 of f_crit; checked every 0.05 time units
+  (``glue_interval``);
 - protocol: d = 1, t0 = 20 from a 1 a clearance, hold 10, slide 40 at V = 0.05, return, pull-off.
 
 Why the force rule: with k1 |r - r0| a node glues only while its displacement from rest is below
 f_crit/k1, so the gluable part of the contact is a zone of the sphere of height about f_crit/k1,
 of the same area at every d (Archimedes), and the glue sawtooth it gives at larger f_crit is the
 ball's own stick-slip on its drive, setting in at large d first. With the force rule every node
-in contact can glue, the sliding contact carries a shear stress set by f_crit, and the seed's
-experimental findings follow (200 x 200 layer, measured): tau = Fx/A in steady sliding is
-0.066-0.075 from d = 0 to d = 4 while A grows 2.7x (the experiment's tau0 independent of d), the
-same with the opposite sign on the return; a stiction spike of 2.8-3.1 times the stationary Fx;
-a sawtooth of Fx and A_adh with the lattice period a/V (the leading edge advancing row by row),
-12 % of Fx at d = 0 and 2-4 % at d >= 2.4 (stick-slip at small indentation); and the sign change
-of mu(t -> inf) = <Fx>/<FN>: FN = -4.5 at d = 0.6 and +0.8 at d = 0.8, d_c ~ 0.77 (seed 0.79).
+in contact can glue and the sliding contact carries a shear stress set by f_crit.
+
+Why attach below f_crit: with attach_fraction = 1 (eq. 8 as written) a node released above f_crit
+glues again at the next check, still loaded near f_crit, and is released again: the nodes
+flicker, a node spends about f_crit dt/V of each flicker cycle glued, and Fx = f_crit A_adh
+follows the check interval (checked every step, tau0 = 0.069 and 0.040 at dt = 0.05 and 0.025;
+zero in the continuum limit). Gluing at <= alpha f_crit and letting go above f_crit spreads the
+glued nodes' loads between the two, Fx = (1 + alpha)/2 f_crit A_adh (measured 0.70-0.73 against
+0.75), converged in dt (tau0 0.1349, 0.1341 at dt = 0.05, 0.0125). The seed's own reading of the
+experiment has that hysteresis: new areas enter the contact without tangential stress, and the
+trailing edge lets go only above the critical stress.
+
+Why K = 1000: with K = 100 the whole contact glued and let go in cycles at d = 4 (the ball's
+stick-slip on its drive, at large indentation, against the seed).
+
+The seed's experimental findings that follow (200 x 200 layer, measured): tau = Fx/A in steady
+sliding is 0.127-0.145 from d = 0 to d = 4 while A grows 3.8x (the experiment's tau0 independent of
+d), the same with the opposite sign on the return; a stiction spike of 1.4-1.5 times the
+stationary Fx; and the sign change of mu(t -> inf) = <Fx>/<FN>: FN = -3.9 at d = 0.8 and +3.2 at
+d = 1.0, d_c ~ 0.91 (seed 0.79). Not found: stick-slip at small indentation (no d is stick-slip).
 """
 
 from __future__ import annotations
@@ -128,9 +141,10 @@ def _keys() -> list[Key]:
             "damping",
             "float",
             2000.0,
-            "damping of the ball's velocity relative to the drive (default: damping ratio 3.2, so the ball "
-            "moves at the drive's velocity, as eq. 5 intends; below about 400 a glue sawtooth makes the ball "
-            "itself stick and slip)",
+            "damping of the ball's velocity relative to the drive (default: critical damping on the default "
+            "drive, so the ball moves at the drive's velocity, as eq. 5 intends; on the soft drive K = 100 with "
+            "the literal eq. 8 and a large f_crit, below about 400 a glue sawtooth makes the ball itself stick "
+            "and slip)",
             "m/t",
             low=0.0,
         ),

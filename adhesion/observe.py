@@ -54,9 +54,8 @@ def stick_slip_index(ts: pd.DataFrame, phase: str = "slide", fraction: float = 0
 
 
 #: a stationary Fx with at least this share of its variance in one line spectrum (fundamental and
-#: three harmonics) is a stick-slip cycle; steady sliding measured 0.10-0.41, the ball's stick-slip
-#: on its drive 0.84-0.88, the default gluing's row sawtooth at d = 0 0.53 (0.45 sampled every 4
-#: steps instead of 20: the finer sampling sees more of the lattice's fast vibration)
+#: three harmonics) is a stick-slip cycle; steady sliding measured 0.08-0.41 (the default gluing at
+#: d = 0..4), the ball's stick-slip on its drive 0.84-0.97
 STICK_SLIP_COHERENCE = 0.5
 #: ... with a 5-95 % range of at least this fraction of its mean (a small periodic ripple, such as
 #: the lattice's washboard, is not stick-slip) and at least this many cycles in the window (a slow

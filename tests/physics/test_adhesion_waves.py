@@ -268,10 +268,10 @@ def slide_analysis():
 @pytest.mark.xfail(
     strict=True,
     reason="measured: the waves on the central line during steady sliding are not the lattice's free "
-    "waves; on this run the ridge deviates from omega0(k) by 95 % (median), 3.6 % of the wave-region "
-    "power lies within +-10 % of the ky = 0 branch, 73 % above the band top; on the default 200x200 "
-    "run (sample_every 5) 215 % (median), 3.0 % near the branch, 76 % above the band, localised at the "
-    "contact edges (see wave_analysis and the report)",
+    "waves; on this run the ridge deviates from omega0(k) by 98 % (median), 0.9 % of the wave-region "
+    "power lies within +-10 % of the ky = 0 branch, 90 % above the band top; on the default 200x200 "
+    "run (sample_every 5) 103 % (median), 0.7 % near the branch, 91 % above the band: the released "
+    "nodes ringing against the ball inside the contact (see wave_analysis and the report)",
 )
 def test_slide_ridge_lies_on_the_branch(slide_analysis):
     _, a = slide_analysis
@@ -293,12 +293,13 @@ def test_slide_waves_with_an_undamped_interior_are_the_lattice_waves():
     """The same slide with damping only on the boundary nodes (lattice.damp_interior = false) and
     sparse gluing (SPARSE_GLUE): the contact radiates the lattice's own waves. Measured on this
     run: the ridge within 5.1 % of omega0(k) (median), 85 % of the wave-region power inside the
-    free-wave band, 7.5 % above it. With the default gluing (the force rule at f_crit = 0.4, more
-    glued nodes whose release rings at the contact edges) the ridge is still within 5.5 % of the
-    branch, but only 37 % of the power is in the band and 49 % above it; on the default
-    200 x 200 run 1.3 %, 39 %, 52 %. With gamma on every node (the seed's eq. 4; gamma = m = k1 = 1,
-    so the modes have Q of order 1) the same run puts 73 % above the band (the strict xfail above).
-    Tolerances: 10 %, 70 %, 15 %."""
+    free-wave band, 7.5 % above it. With the default gluing (the force rule at f_crit = 0.4, half
+    the contact glued, its nodes letting go and gluing again all over the contact) the undamped
+    interior does not help: the ridge is 104 % off the branch, 18 % of the power is in the band and
+    78 % above it (the default 200 x 200 run: 99 %, 19 %, 79 %). With gamma on every node (the
+    seed's eq. 4; gamma = m = k1 = 1, so the modes have Q of order 1) the sparse gluing's ridge is
+    18 % off the branch, with 31 % of the power in the band and 31 % above it. Tolerances: 10 %,
+    70 %, 15 %."""
     res = run_slide(schema().defaults().replace({**SLIDE, **SPARSE_GLUE, "lattice.damp_interior": False}))
     a = W.wave_analysis(res, component="vx")
     print({k: round(a[k], 3) for k in ("median_rel_dev", "power_in_continuum", "power_above_band")})
@@ -308,8 +309,8 @@ def test_slide_waves_with_an_undamped_interior_are_the_lattice_waves():
 
 
 def test_slide_waves_are_localised_contact_vibrations(slide_analysis):
-    """What the spectrum does show (measured on this run: 99 % of the vx power in the wave region
-    |omega| > 2 k V, 73 % above the free-wave band, centred within the contact): the probe, the
+    """What the spectrum does show (measured on this run: 99.9 % of the vx power in the wave region
+    |omega| > 2 k V, 90 % above the free-wave band, centred within the contact): the probe, the
     analysis and the contact region agree."""
     res, a = slide_analysis
     p = res.probe
