@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from adhesion.bench import run_bench
 
 
@@ -15,4 +17,6 @@ def test_run_bench_quick_reports_the_contract_keys():
         "bound_node_steps_per_s",
     ):
         assert out[k] > 0, k
-    assert out["bound_node_steps_per_s"] == out["memory_bandwidth_GBps"] * 1e9 / out["bytes_per_node_step"]
+    # GB/s -> B/s does not round-trip exactly in floating point
+    bound = out["memory_bandwidth_GBps"] * 1e9 / out["bytes_per_node_step"]
+    assert out["bound_node_steps_per_s"] == pytest.approx(bound, rel=1e-12)
