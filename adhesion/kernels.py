@@ -186,7 +186,14 @@ def _bond(ux, uy, uz, w, n, m, ex, ey, ez, l0, k, central):
 
 @nb.njit(inline="always", cache=True)
 def node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
-    """Total spring (and foundation) force on node ``n``; the stencil unrolled."""
+    """Total spring (and foundation) force on node ``n``; the stencil unrolled.
+
+    Inlined at numba's IR level only into small kernels that evaluate it node by node
+    (:func:`_ball_row`, :func:`holding_force`, :func:`forces`): its 26 unrolled springs are
+    retyped at every inlined call, untaken branches included, and inlined into :func:`run_chunk`
+    and every row kernel they made the first compilation take over three minutes. The row loops
+    call :func:`_node_force_call`.
+    """
     q = SQRT2
     if block:
         a0, a1, a2 = _bond(ux, uy, uz, w, n, n + sx, 1.0, 0.0, 0.0, 1.0, k1, central)
@@ -236,6 +243,14 @@ def node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
     fy += a1 + b1 + c1 + d1
     fz += a2 + b2 + c2 + d2
     return fx, fy, fz
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
+def _node_force_call(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
+    """:func:`node_force` as a function of its own, for the central layer's row loop (LLVM inlines
+    it there, with the row kernels' flags); error_model="numpy": a zero-length central spring gives
+    inf/nan (caught by the row's non-finite check), with no exception branch."""
+    return node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
 
 
 @nb.njit(inline="always", cache=True)
@@ -453,7 +468,9 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, central, block):
         elif block:
             fx, fy, fz = componentwise_block_force(ux, uy, uz, diag, n, usx, usy, usz, k1, k2)
         else:
-            fx, fy, fz = node_force(ux, uy, uz, w, n, usx, usy, usz, k1, k2, kf, central, block)
+            # only the central layer comes here (the componentwise layer has _row_w_layer); the
+            # constant flags give every row kernel the same, single, specialization of the call
+            fx, fy, fz = _node_force_call(ux, uy, uz, w, n, usx, usy, usz, k1, k2, kf, True, False)
         nux, bx = _step_component(ux[n], vx[n], fx, dtm, c1i, h)
         nuy, by = _step_component(uy[n], vy[n], fy, dtm, c1i, h)
         nuz, bz = _step_component(uz[n], vz[n], fz, dtm, c1i, h)
@@ -585,7 +602,7 @@ def _langevin(therm, tx, ty, tz, wx, wy, wz, step, ntot, seed, c1, c2, c1i, h):
         wz[n] = bz
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def holding_force(ux, uy, uz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block):
     """The force the ball must exert to hold node ``n`` where it is (``ball.release = 'force'``).
 
@@ -602,13 +619,153 @@ def holding_force(ux, uy, uz, w, n, rx, ry, rz, strides, k1, k2, kf, central, bl
     return math.sqrt(max(ft2, 0.0) + pull * pull)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def _glue_load(by_force, ux, uy, uz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block):
     """What eq. (8) compares with f_crit for node ``n``: :func:`holding_force` (``by_force``) or
     k1 |r - r0|, its displacement from rest times k1; (rx, ry, rz) its offset from the ball."""
     if by_force:
         return holding_force(ux, uy, uz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block)
     return k1 * math.sqrt(ux[n] ** 2 + uy[n] ** 2 + uz[n] ** 2)
+
+
+@nb.njit(cache=True)
+def _ball_row(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere, central, block):
+    """Step the surface nodes base+i0 .. base+i1-1 of row ``j`` under the ball; returns the first
+    non-finite node or -1.
+
+    A free node feels the springs and the ball (eqs. 6-7) and takes a BAOAB step (no noise); a
+    glued one keeps its state here (it is moved with the ball after the ball's update) and its
+    spring force goes to the ball. fbrow[j] gets the row's force on the ball. z0: the rest z of
+    the row; sphere = (xb, yb, zb, R, u0r, rr, ua, ra, cut): the ball's centre at the start of the
+    step and the parameters of :func:`ball_node_force`. A function of its own (not inlined into
+    :func:`run_chunk`): the unrolled stencil inlined there made the first compilation minutes long.
+    """
+    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
+    sx, sy, sz = strides
+    k1, k2, kf, dtm, c1i, h = coef
+    xb, yb, zb, R, u0r, rr, ua, ra, cut = sphere
+    nx = sy  # the surface index of node (i, j) is j * nx + i
+    bad = -1
+    fbx = 0.0
+    fby = 0.0
+    fbz = 0.0
+    for i in range(i0, i1):
+        n = base + i
+        fx, fy, fz = node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
+        ns = j * nx + i
+        if glue[ns] != 0:
+            fbx += fx
+            fby += fy
+            fbz += fz
+            tx[n] = ux[n]
+            ty[n] = uy[n]
+            tz[n] = uz[n]
+            wx[n] = vx[n]
+            wy[n] = vy[n]
+            wz[n] = vz[n]
+            continue
+        gx, gy, gz = ball_node_force(
+            (i - 1) + ux[n] - xb, (j - 1) + uy[n] - yb, z0 + uz[n] - zb, R, u0r, rr, ua, ra, cut
+        )
+        fx += gx
+        fy += gy
+        fz += gz
+        fbx -= gx
+        fby -= gy
+        fbz -= gz
+        nux, bx = _step_component(ux[n], vx[n], fx, dtm, c1i, h)
+        nuy, by = _step_component(uy[n], vy[n], fy, dtm, c1i, h)
+        nuz, bz = _step_component(uz[n], vz[n], fz, dtm, c1i, h)
+        chk = nux + nuy + nuz + bx + by + bz
+        if chk - chk != 0.0 and bad < 0:
+            bad = n
+        tx[n] = nux
+        ty[n] = nuy
+        tz[n] = nuz
+        wx[n] = bx
+        wy[n] = by
+        wz[n] = bz
+    fbrow[j, 0] = fbx
+    fbrow[j, 1] = fby
+    fbrow[j, 2] = fbz
+    return bad
+
+
+@nb.njit(cache=True)
+def _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, nx, ny, ksurf, z0, bi0, bi1, bj0, bj1, ball):
+    """Put every glued surface node at its offset gs from the ball's (updated) centre, with the
+    ball's velocity; z0: the surface's rest z."""
+    for j in range(bj0, bj1):
+        for i in range(bi0, bi1):
+            ns = j * nx + i
+            if glue[ns] != 0:
+                n = (ksurf * ny + j) * nx + i
+                tx[n] = ball[0] + gs[0, ns] - float(i - 1)
+                ty[n] = ball[1] + gs[1, ns] - float(j - 1)
+                tz[n] = ball[2] + gs[2, ns] - z0
+                wx[n] = ball[3]
+                wy[n] = ball[4]
+                wz[n] = ball[5]
+
+
+@nb.njit(cache=True)
+def _update_glue(
+    tx,
+    ty,
+    tz,
+    w,
+    glue,
+    gs,
+    nx,
+    ny,
+    ksurf,
+    z0,
+    bi0,
+    bi1,
+    bj0,
+    bj1,
+    ball,
+    glue_p,
+    strides,
+    k1,
+    k2,
+    kf,
+    by_force,
+    central,
+    block,
+):
+    """Eqs. (8)-(9) for the surface nodes under the ball, all decided from the same positions.
+
+    glue_p = (R, dR_crit, f_crit, f_attach): a glued node whose load (:func:`_glue_load`)
+    exceeds f_crit is released; a free node within dR_crit of the sphere glues, at its present
+    offset from the ball's centre, if its load is at most f_attach.
+    """
+    R, drc, fc, fa = glue_p
+    xb = ball[0]
+    yb = ball[1]
+    zb = ball[2]
+    for j in range(bj0, bj1):
+        for i in range(bi0, bi1):
+            ns = j * nx + i
+            n = (ksurf * ny + j) * nx + i
+            if glue[ns] != 0:
+                load = _glue_load(
+                    by_force, tx, ty, tz, w, n, gs[0, ns], gs[1, ns], gs[2, ns], strides, k1, k2, kf, central, block
+                )
+                if load > fc:
+                    glue[ns] = 0
+            else:
+                rx = float(i - 1) + tx[n] - xb
+                ry = float(j - 1) + ty[n] - yb
+                rz = z0 + tz[n] - zb
+                dist = math.sqrt(rx * rx + ry * ry + rz * rz) - R
+                if abs(dist) < drc:
+                    load = _glue_load(by_force, tx, ty, tz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block)
+                    if load <= fa:
+                        glue[ns] = 1
+                        gs[0, ns] = rx
+                        gs[1, ns] = ry
+                        gs[2, ns] = rz
 
 
 @nb.njit(parallel=True, cache=True)
@@ -692,6 +849,10 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
     ntask = nzm * nblk
     ntot = nz * ny * nx
     nth = therm.size
+    glue_p = (R, drc, fc, fa)
+    # the first mobile column, typed int64: a literal 1 would compile every row kernel a second
+    # time, for the argument type Literal[int](1)
+    i_first = np.int64(1)
     for s in range(nsteps):
         step = step0 + s
         nxt = 1 - cur
@@ -711,6 +872,7 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
         xb = ball[0]
         yb = ball[1]
         zb = ball[2]
+        sphere = (xb, yb, zb, R, u0r, rr, ua, ra, cut)
         if central and block:
             # the spring tensions of the padded rows 0 .. (nz-1)*ny-2 (flat rows: plane*ny + row),
             # where every mobile node's backward springs start; their forward ends stay in bounds
@@ -735,7 +897,7 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
                     diag,
                     tension,
                     (k * ny + j0) * nx,
-                    1,
+                    i_first,
                     (j1 - j0 - 1) * nx + nx - 1,
                     strides,
                     coef,
@@ -753,64 +915,17 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
                     lo = nx - 1
                     hi = nx - 1
                 # the plain nodes: one branch-free loop per spring model and geometry
-                b1 = _plain_row(fields, w, diag, tension, base, 1, lo, strides, coef, central, block)
+                b1 = _plain_row(fields, w, diag, tension, base, i_first, lo, strides, coef, central, block)
                 b2 = _plain_row(fields, w, diag, tension, base, hi, nx - 1, strides, coef, central, block)
                 if b1 < 0:
                     b1 = b2
                 if with_ball:
                     # the nodes under the ball: ball forces, glued nodes
-                    fbx = 0.0
-                    fby = 0.0
-                    fbz = 0.0
-                    for i in range(lo, hi):
-                        n = base + i
-                        fx, fy, fz = node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
-                        ns = j * nx + i
-                        if glue[ns] != 0:
-                            # glued: moves with the ball (set after the ball update); the substrate's
-                            # force on it is passed to the ball
-                            fbx += fx
-                            fby += fy
-                            fbz += fz
-                            tx[n] = ux[n]
-                            ty[n] = uy[n]
-                            tz[n] = uz[n]
-                            wx[n] = vx[n]
-                            wy[n] = vy[n]
-                            wz[n] = vz[n]
-                            continue
-                        gx, gy, gz = ball_node_force(
-                            (i - 1) + ux[n] - xb,
-                            (j - 1) + uy[n] - yb,
-                            (k - zsurf_off) + uz[n] - zb,
-                            R,
-                            u0r,
-                            rr,
-                            ua,
-                            ra,
-                            cut,
-                        )
-                        fx += gx
-                        fy += gy
-                        fz += gz
-                        fbx -= gx
-                        fby -= gy
-                        fbz -= gz
-                        nux, bx = _step_component(ux[n], vx[n], fx, dtm, c1i, h)
-                        nuy, by = _step_component(uy[n], vy[n], fy, dtm, c1i, h)
-                        nuz, bz = _step_component(uz[n], vz[n], fz, dtm, c1i, h)
-                        chk = nux + nuy + nuz + bx + by + bz
-                        if chk - chk != 0.0 and b1 < 0:
-                            b1 = n
-                        tx[n] = nux
-                        ty[n] = nuy
-                        tz[n] = nuz
-                        wx[n] = bx
-                        wy[n] = by
-                        wz[n] = bz
-                    fbrow[j, 0] = fbx
-                    fbrow[j, 1] = fby
-                    fbrow[j, 2] = fbz
+                    bb = _ball_row(
+                        fields, w, glue, fbrow, base, j, k - zsurf_off, lo, hi, strides, coef, sphere, central, block
+                    )
+                    if b1 < 0:
+                        b1 = bb
                 if badi < 0:
                     badi = b1
             bad[r] = badi
@@ -873,60 +988,37 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
         # loaded near f_crit, and the friction becomes a per-check flicker set by the check interval
         gluing = ball_on and fc > 0.0
         if gluing:
-            for j in range(bj0, bj1):
-                for i in range(bi0, bi1):
-                    ns = j * nx + i
-                    if glue[ns] != 0:
-                        n = (ksurf * ny + j) * nx + i
-                        tx[n] = xb + gs[0, ns] - float(i - 1)
-                        ty[n] = yb + gs[1, ns] - float(j - 1)
-                        tz[n] = zb + gs[2, ns] - float(ksurf - zsurf_off)
-                        wx[n] = bx
-                        wy[n] = by
-                        wz[n] = bz
+            _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, nx, ny, ksurf, ksurf - zsurf_off, bi0, bi1, bj0, bj1, ball)
         if periodic:
             _periodic_halo(tx, ty, tz, nx, ny, nz)
         if mirror_x or mirror_y:
             _mirror_halo(tx, ty, tz, nx, ny, nz, mirror_x, mirror_y)
         if gluing and step % glue_every == 0:
-            for j in range(bj0, bj1):
-                for i in range(bi0, bi1):
-                    ns = j * nx + i
-                    n = (ksurf * ny + j) * nx + i
-                    if glue[ns] != 0:
-                        load = _glue_load(
-                            by_force,
-                            tx,
-                            ty,
-                            tz,
-                            w,
-                            n,
-                            gs[0, ns],
-                            gs[1, ns],
-                            gs[2, ns],
-                            strides,
-                            k1,
-                            k2,
-                            kf,
-                            central,
-                            block,
-                        )
-                        if load > fc:
-                            glue[ns] = 0
-                    else:
-                        rx = float(i - 1) + tx[n] - xb
-                        ry = float(j - 1) + ty[n] - yb
-                        rz = float(ksurf - zsurf_off) + tz[n] - zb
-                        dist = math.sqrt(rx * rx + ry * ry + rz * rz) - R
-                        if abs(dist) < drc:
-                            load = _glue_load(
-                                by_force, tx, ty, tz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block
-                            )
-                            if load <= fa:
-                                glue[ns] = 1
-                                gs[0, ns] = rx
-                                gs[1, ns] = ry
-                                gs[2, ns] = rz
+            _update_glue(
+                tx,
+                ty,
+                tz,
+                w,
+                glue,
+                gs,
+                nx,
+                ny,
+                ksurf,
+                ksurf - zsurf_off,
+                bi0,
+                bi1,
+                bj0,
+                bj1,
+                ball,
+                glue_p,
+                strides,
+                k1,
+                k2,
+                kf,
+                by_force,
+                central,
+                block,
+            )
         cur = nxt
     return nsteps, -1, cur
 
