@@ -692,9 +692,11 @@ def _ball_row(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere
 
 
 @nb.njit(cache=True)
-def _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, nx, ny, ksurf, z0, bi0, bi1, bj0, bj1, ball):
+def _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, surf, ball):
     """Put every glued surface node at its offset gs from the ball's (updated) centre, with the
-    ball's velocity; z0: the surface's rest z."""
+    ball's velocity. surf = (nx, ny, ksurf, z0, bi0, bi1, bj0, bj1): the padded sizes, the
+    surface plane and its rest z, and the nodes under the ball."""
+    nx, ny, ksurf, z0, bi0, bi1, bj0, bj1 = surf
     for j in range(bj0, bj1):
         for i in range(bi0, bi1):
             ns = j * nx + i
@@ -702,44 +704,23 @@ def _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, nx, ny, ksurf, z0, bi0, bi1, b
                 n = (ksurf * ny + j) * nx + i
                 tx[n] = ball[0] + gs[0, ns] - float(i - 1)
                 ty[n] = ball[1] + gs[1, ns] - float(j - 1)
-                tz[n] = ball[2] + gs[2, ns] - z0
+                tz[n] = ball[2] + gs[2, ns] - float(z0)
                 wx[n] = ball[3]
                 wy[n] = ball[4]
                 wz[n] = ball[5]
 
 
 @nb.njit(cache=True)
-def _update_glue(
-    tx,
-    ty,
-    tz,
-    w,
-    glue,
-    gs,
-    nx,
-    ny,
-    ksurf,
-    z0,
-    bi0,
-    bi1,
-    bj0,
-    bj1,
-    ball,
-    glue_p,
-    strides,
-    k1,
-    k2,
-    kf,
-    by_force,
-    central,
-    block,
-):
+def _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block):
     """Eqs. (8)-(9) for the surface nodes under the ball, all decided from the same positions.
 
-    glue_p = (R, dR_crit, f_crit, f_attach): a glued node whose load (:func:`_glue_load`)
-    exceeds f_crit is released; a free node within dR_crit of the sphere glues, at its present
-    offset from the ball's centre, if its load is at most f_attach.
+    surf as in :func:`_move_glued`; springs = (k1, k2, kf); glue_p = (R, dR_crit, f_crit,
+    f_attach): a glued node whose load (:func:`_glue_load`) exceeds f_crit is released; a free
+    node within dR_crit of the sphere glues, at its present offset from the ball's centre, if its
+    load is at most f_attach.
     """
+    nx, ny, ksurf, z0, bi0, bi1, bj0, bj1 = surf
+    k1, k2, kf = springs
     R, drc, fc, fa = glue_p
     xb = ball[0]
     yb = ball[1]
@@ -757,7 +738,7 @@ def _update_glue(
             else:
                 rx = float(i - 1) + tx[n] - xb
                 ry = float(j - 1) + ty[n] - yb
-                rz = z0 + tz[n] - zb
+                rz = float(z0) + tz[n] - zb
                 dist = math.sqrt(rx * rx + ry * ry + rz * rz) - R
                 if abs(dist) < drc:
                     load = _glue_load(by_force, tx, ty, tz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block)
@@ -850,6 +831,8 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
     ntot = nz * ny * nx
     nth = therm.size
     glue_p = (R, drc, fc, fa)
+    surf = (nx, ny, ksurf, ksurf - zsurf_off, bi0, bi1, bj0, bj1)
+    springs = (k1, k2, kf)
     # the first mobile column, typed int64: a literal 1 would compile every row kernel a second
     # time, for the argument type Literal[int](1)
     i_first = np.int64(1)
@@ -988,37 +971,13 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
         # loaded near f_crit, and the friction becomes a per-check flicker set by the check interval
         gluing = ball_on and fc > 0.0
         if gluing:
-            _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, nx, ny, ksurf, ksurf - zsurf_off, bi0, bi1, bj0, bj1, ball)
+            _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, surf, ball)
         if periodic:
             _periodic_halo(tx, ty, tz, nx, ny, nz)
         if mirror_x or mirror_y:
             _mirror_halo(tx, ty, tz, nx, ny, nz, mirror_x, mirror_y)
         if gluing and step % glue_every == 0:
-            _update_glue(
-                tx,
-                ty,
-                tz,
-                w,
-                glue,
-                gs,
-                nx,
-                ny,
-                ksurf,
-                ksurf - zsurf_off,
-                bi0,
-                bi1,
-                bj0,
-                bj1,
-                ball,
-                glue_p,
-                strides,
-                k1,
-                k2,
-                kf,
-                by_force,
-                central,
-                block,
-            )
+            _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block)
         cur = nxt
     return nsteps, -1, cur
 
