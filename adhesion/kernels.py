@@ -189,7 +189,7 @@ def node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
     """Total spring (and foundation) force on node ``n``; the stencil unrolled.
 
     Inlined at numba's IR level only into small kernels that evaluate it node by node
-    (:func:`_ball_row`, :func:`holding_force`, :func:`forces`): its 26 unrolled springs are
+    (:func:`_ball_row`, :func:`_update_glue`, :func:`holding_force`, :func:`forces`): its 26 springs are
     retyped at every inlined call, untaken branches included, and inlined into :func:`run_chunk`
     and every row kernel they made the first compilation take over three minutes. The row loops
     call :func:`_node_force_call`.
@@ -602,16 +602,12 @@ def _langevin(therm, tx, ty, tz, wx, wy, wz, step, ntot, seed, c1, c2, c1i, h):
         wz[n] = bz
 
 
-@nb.njit(cache=True)
-def holding_force(ux, uy, uz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block):
-    """The force the ball must exert to hold node ``n`` where it is (``ball.release = 'force'``).
-
-    The substrate's force on the node, split along the outward normal (rx, ry, rz) of the sphere
-    at the node: its tangential part always needs the glue, its normal part only where it pulls
-    the node off the ball (a push into the sphere is carried by the repulsion). Returns
-    sqrt(f_t^2 + max(f_n, 0)^2) (k1 a).
-    """
-    fx, fy, fz = node_force(ux, uy, uz, w, n, strides[0], strides[1], strides[2], k1, k2, kf, central, block)
+@nb.njit(cache=True, inline="always")
+def _holding_load(fx, fy, fz, rx, ry, rz):
+    """The part of the substrate's force (fx, fy, fz) on a node that the glue must carry, with
+    (rx, ry, rz) the sphere's outward normal at the node: the tangential part always, the normal
+    part only where it pulls the node off the ball (a push into the sphere is carried by the
+    repulsion). Returns sqrt(f_t^2 + max(f_n, 0)^2) (k1 a)."""
     r = math.sqrt(rx * rx + ry * ry + rz * rz)
     fn = (fx * rx + fy * ry + fz * rz) / r
     ft2 = fx * fx + fy * fy + fz * fz - fn * fn
@@ -620,12 +616,12 @@ def holding_force(ux, uy, uz, w, n, rx, ry, rz, strides, k1, k2, kf, central, bl
 
 
 @nb.njit(cache=True)
-def _glue_load(by_force, ux, uy, uz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block):
-    """What eq. (8) compares with f_crit for node ``n``: :func:`holding_force` (``by_force``) or
-    k1 |r - r0|, its displacement from rest times k1; (rx, ry, rz) its offset from the ball."""
-    if by_force:
-        return holding_force(ux, uy, uz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block)
-    return k1 * math.sqrt(ux[n] ** 2 + uy[n] ** 2 + uz[n] ** 2)
+def holding_force(ux, uy, uz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block):
+    """The force the ball must exert to hold node ``n`` where it is (``ball.release = 'force'``):
+    :func:`_holding_load` of the substrate's force on it; (rx, ry, rz) its offset from the ball's
+    centre (k1 a)."""
+    fx, fy, fz = node_force(ux, uy, uz, w, n, strides[0], strides[1], strides[2], k1, k2, kf, central, block)
+    return _holding_load(fx, fy, fz, rx, ry, rz)
 
 
 @nb.njit(cache=True)
@@ -715,7 +711,7 @@ def _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, 
     """Eqs. (8)-(9) for the surface nodes under the ball, all decided from the same positions.
 
     surf as in :func:`_move_glued`; springs = (k1, k2, kf); glue_p = (R, dR_crit, f_crit,
-    f_attach): a glued node whose load (:func:`_glue_load`) exceeds f_crit is released; a free
+    f_attach): a glued node whose load (see I_RELEASE) exceeds f_crit is released; a free
     node within dR_crit of the sphere glues, at its present offset from the ball's centre, if its
     load is at most f_attach.
     """
@@ -729,24 +725,34 @@ def _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, 
         for i in range(bi0, bi1):
             ns = j * nx + i
             n = (ksurf * ny + j) * nx + i
-            if glue[ns] != 0:
-                load = _glue_load(
-                    by_force, tx, ty, tz, w, n, gs[0, ns], gs[1, ns], gs[2, ns], strides, k1, k2, kf, central, block
-                )
-                if load > fc:
-                    glue[ns] = 0
+            glued = glue[ns] != 0
+            if glued:
+                rx = gs[0, ns]
+                ry = gs[1, ns]
+                rz = gs[2, ns]
             else:
                 rx = float(i - 1) + tx[n] - xb
                 ry = float(j - 1) + ty[n] - yb
                 rz = float(z0) + tz[n] - zb
-                dist = math.sqrt(rx * rx + ry * ry + rz * rz) - R
-                if abs(dist) < drc:
-                    load = _glue_load(by_force, tx, ty, tz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block)
-                    if load <= fa:
-                        glue[ns] = 1
-                        gs[0, ns] = rx
-                        gs[1, ns] = ry
-                        gs[2, ns] = rz
+                if abs(math.sqrt(rx * rx + ry * ry + rz * rz) - R) >= drc:
+                    continue
+            # the load eq. (8) compares with f_crit: the holding force (ball.release = 'force') or
+            # k1 |r - r0|; one inlined node_force for both cases (each inlined copy is retyped)
+            if by_force:
+                fx, fy, fz = node_force(
+                    tx, ty, tz, w, n, strides[0], strides[1], strides[2], k1, k2, kf, central, block
+                )
+                load = _holding_load(fx, fy, fz, rx, ry, rz)
+            else:
+                load = k1 * math.sqrt(tx[n] ** 2 + ty[n] ** 2 + tz[n] ** 2)
+            if glued:
+                if load > fc:
+                    glue[ns] = 0
+            elif load <= fa:
+                glue[ns] = 1
+                gs[0, ns] = rx
+                gs[1, ns] = ry
+                gs[2, ns] = rz
 
 
 @nb.njit(parallel=True, cache=True)
