@@ -188,11 +188,11 @@ def _bond(ux, uy, uz, w, n, m, ex, ey, ez, l0, k, central):
 def node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
     """Total spring (and foundation) force on node ``n``; the stencil unrolled.
 
-    Inlined at numba's IR level only into small kernels that evaluate it node by node
-    (:func:`_ball_row`, :func:`_update_glue`, :func:`holding_force`, :func:`forces`): its 26 springs are
-    retyped at every inlined call, untaken branches included, and inlined into :func:`run_chunk`
-    and every row kernel they made the first compilation take over three minutes. The row loops
-    call :func:`_node_force_call`.
+    numba retypes inlined IR at every inlined call, untaken branches included, so this is inlined
+    only once into each small kernel that evaluates it node by node (:func:`_ball_row`,
+    :func:`_update_glue`, :func:`holding_force`, :func:`forces`); the row loops call
+    :func:`_node_force_call`. Inlined into :func:`run_chunk` and every row kernel, its 26 springs
+    made the first compilation take over three minutes.
     """
     q = SQRT2
     if block:
