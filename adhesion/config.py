@@ -42,6 +42,9 @@ sliding is 0.127-0.145 from d = 0 to d = 4 while A grows 3.8x (the experiment's 
 d), the same with the opposite sign on the return; a stiction spike of 1.4-1.5 times the
 stationary Fx; and the sign change of mu(t -> inf) = <Fx>/<FN>: FN = -3.9 at d = 0.8 and +3.2 at
 d = 1.0, d_c ~ 0.91 (seed 0.79). Not found: stick-slip at small indentation (no d is stick-slip).
+The literal eq. (8) with the same hysteresis and drive (release = 'displacement', f_crit = 1)
+sticks and slips at d <= 1.2 with the ball at the drive's speed, and not at d = 4, but its tau0
+falls with d (0.036 at d = 0, 0.024 at d = 4): see the README.
 """
 
 from __future__ import annotations

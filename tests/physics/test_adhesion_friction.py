@@ -28,6 +28,9 @@ is classical stick-slip of the ball on its drive: the ball stands still and then
 than the drive (measured on this run: its velocity swings from -1.2 V to 3.5 V, coherence 0.88).
 With the same gluing and an overdamped drive (ball.damping = 2000, damping ratio 3.2) the ball
 follows the drive within 1 % and the slide is steady (coherence 0.10), like f_crit = 0.6 (0.25).
+With the hysteresis (attach_fraction 0.5) and the stiff drive, the literal eq. (8) at f_crit = 1
+does stick and slip at d = 0 with the ball at the drive's speed: the gluing's own cycle, the one
+the seed describes, at the cost of a tau0 that falls with d (last test).
 """
 
 from __future__ import annotations
@@ -112,7 +115,8 @@ def test_steady_sliding_at_large_indentation(runs):
     strict=True,
     reason="measured: with the default gluing no d shows stick-slip; at d = 0 the coherence is 0.28 (0.5 needed) "
     "and Fx's sawtooth at the lattice period a/V is 3.9 % of Fx against 3.3 % at d = 2.4. The former default "
-    "(attach_fraction 1) passed only at dt = 0.05: its d = 0 coherence fell to 0.32 at dt = 0.0125",
+    "(attach_fraction 1) passed only at dt = 0.05: its d = 0 coherence fell to 0.32 at dt = 0.0125. The literal "
+    "eq. (8) with the same hysteresis does stick and slip at d = 0 (the last test), with a tau0 35 % lower at d = 4",
 )
 def test_stick_slip_at_small_indentation(runs):
     small, large = runs[0.0].summary, runs[2.4].summary
@@ -256,3 +260,43 @@ def test_steady_sliding_without_the_ball_slipping(over):
     print(s["stick_slip_coherence"], v.min(), v.max())
     assert not s["stick_slip"] and s["stick_slip_coherence"] < 0.35
     assert np.all(np.abs(v - 1.0) < 0.05), "the ball follows the drive"
+
+
+# ------------------------------------------------------- the literal eq. (8) with the hysteresis
+#: eq. (8) as written (k1 |r - r0| against f_crit = 1) with the default attach fraction and drive
+EQ8 = {**DEFAULT, "ball.release": "displacement", "ball.detach_force": 1.0}
+
+
+def _eq8_slide(d: float, dt: float):
+    over = {
+        **EQ8,
+        "protocol.indentation": d,
+        "run.dt": dt,
+        "run.sample_every": round(1.0 / dt),
+        "ball.glue_interval": dt,
+    }
+    return run_slide(schema().defaults().replace(over))
+
+
+def test_literal_eq_8_with_the_hysteresis_sticks_and_slips_at_small_indentation():
+    """With the literal eq. (8), attach_fraction 0.5 and the stiff drive, d = 0 is a stick-slip of
+    the gluing itself, converged in dt, while the ball moves at the drive's speed: the glued patch
+    is dragged and loaded until its nodes let go together, and glues again unloaded (measured:
+    coherence 0.96 and 0.95 at dt = 0.05 and 0.025, period 17.0 both, Fx's 5-95 % range 1.6
+    times its mean, the ball at 0.92-1.11 V). With attach_fraction 1 the same slide is steady
+    (coherence 0.12). At d = 4 it is not stick-slip (coherence 0.41), but tau0 there is 35 %
+    below d = 0 (0.0235 against 0.0360): only a zone of the sphere of height f_crit/k1 can glue."""
+    periods = []
+    for dt in (0.05, 0.025):
+        res = _eq8_slide(0.0, dt)
+        ss = stick_slip(res.timeseries)
+        v = _ball_speed(res) / res.config.get("protocol.velocity")
+        print(dt, ss, v.min(), v.max())
+        assert ss["detected"] and ss["coherence"] > 0.8 and ss["relative_amplitude"] > 1.0
+        assert v.min() > 0.8 and v.max() < 1.2, "the ball does not stop: the sawtooth is the gluing's"
+        periods.append(ss["period"])
+    assert periods[1] == pytest.approx(periods[0], rel=0.05)
+    deep, shallow = _eq8_slide(4.0, 0.05).summary, res.summary
+    print(deep["stick_slip_coherence"], deep["tau_stationary"], shallow["tau_stationary"])
+    assert not deep["stick_slip"]
+    assert deep["tau_stationary"] < 0.8 * shallow["tau_stationary"]
