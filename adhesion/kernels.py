@@ -176,8 +176,13 @@ def spring_force(dx: float, dy: float, dz: float, l0: float, k: float, central: 
     return k * dx, k * dy, k * dz
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _bond(ux, uy, uz, w, n, m, ex, ey, ez, l0, k, central):
+    """Force on node ``n`` from its spring to node ``m`` (rest vector ``e``, length ``l0``, weight
+    ``w[m]``). A function of its own, not inlined by numba: typing 26 inlined copies per
+    :func:`node_force` doubled the first compilation; LLVM inlines the calls (no call is left in
+    the machine code of the kernels). error_model="numpy": a zero-length central spring gives
+    inf/nan, caught by the non-finite checks, with no exception branch."""
     kk = k * w[m]
     if central:
         return spring_force(ex + (ux[m] - ux[n]), ey + (uy[m] - uy[n]), ez + (uz[m] - uz[n]), l0, kk, True)
@@ -191,8 +196,8 @@ def node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
     numba retypes inlined IR at every inlined call, untaken branches included, so this is inlined
     only once into each small kernel that evaluates it node by node (:func:`_ball_row`,
     :func:`_update_glue`, :func:`holding_force`, :func:`forces`); the row loops call
-    :func:`_node_force_call`. Inlined into :func:`run_chunk` and every row kernel, its 26 springs
-    made the first compilation take over three minutes.
+    :func:`_node_force_call`. Inlined into :func:`run_chunk` and every row kernel, with its 26
+    springs inlined too, it made the first compilation take over three minutes.
     """
     q = SQRT2
     if block:
