@@ -59,7 +59,7 @@ def write_outputs(res: Any, out: Path, figures: bool | None = None, movie: bool 
         )
         pngs.append(render.plot_timeseries(ts, out / "timeseries.png", title=title))
         if probe and len(probe["t"]) >= 8:
-            pngs.append(render.plot_waves(probe, cfg, out / "waves.png"))
+            pngs.append(render.plot_waves(probe, cfg, out / "waves.png", timeseries=ts))
         if snaps:
             sl = [i for i, s in enumerate(snaps) if s["phase"] == "slide"]
             k = sl[len(sl) * 3 // 4] if sl else len(snaps) - 1

@@ -196,12 +196,17 @@ def write_movie(snaps: list[dict], positions: list[tuple[float, float]], half: i
     return Path(path)
 
 
-def plot_waves(probe: dict, cfg, path: Path, component: str = "vx", phase: str = "slide") -> Path:
+def plot_waves(
+    probe: dict, cfg, path: Path, component: str = "vx", phase: str = "slide", timeseries: pd.DataFrame | None = None
+) -> Path:
     """waves.png: left the x-t diagram of ``component`` on the central line y = (ny-1)/2 during
-    ``phase`` (waves: inclined stripes, slope dx/dt = their speed), right log10 P(k, omega) of the
+    ``phase`` (waves: inclined stripes, slope dx/dt = their speed), middle log10 P(k, omega) of the
     stationary part (:func:`adhesion.waves.space_time_spectrum`) with the free-wave branch
     omega0(k) at ky = 0 (white), the top of the band over all ky (dashed) and omega = k V (the
-    field carried with the ball, dotted); k in rad/a, omega in rad per time unit.
+    field carried with the ball, dotted); k in rad/a, omega in rad per time unit. With the
+    ``timeseries`` (its rows are the probe's), right: the contact seen from the ball over the last
+    12 time units of the stationary window (:func:`adhesion.waves.ball_frame`), the waves of local
+    slip as stripes, with the velocity :func:`adhesion.waves.contact_waves` measures (dashed).
     """
     from adhesion import waves as W
 
@@ -209,8 +214,11 @@ def plot_waves(probe: dict, cfg, path: Path, component: str = "vx", phase: str =
     ph = np.asarray(probe["phase"])
     x = np.asarray(probe["x"], dtype=float)
     v = np.asarray(probe[component], dtype=float)
-    fig = Figure(figsize=(12.5, 5))
-    ax1, ax2 = fig.subplots(1, 2, gridspec_kw={"wspace": 0.4})
+    fig = Figure(figsize=(18.5 if timeseries is not None else 12.5, 5))
+    axes = fig.subplots(1, 3 if timeseries is not None else 2, gridspec_kw={"wspace": 0.4})
+    ax1, ax2 = axes[0], axes[1]
+    if timeseries is not None:
+        _plot_contact_waves(axes[2], probe, timeseries, component, phase)
     rows = ph == phase
     if rows.sum() < 8:
         rows = np.ones_like(rows, dtype=bool)
@@ -266,3 +274,47 @@ def plot_waves(probe: dict, cfg, path: Path, component: str = "vx", phase: str =
         fontsize=8,
     )
     return _save(fig, path)
+
+
+def _plot_contact_waves(ax, probe: dict, timeseries: pd.DataFrame, component: str, phase: str, span: float = 12.0):
+    """The ball-frame x-t diagram of the contact (see :func:`plot_waves`) on ``ax``."""
+    from adhesion import waves as W
+
+    try:
+        a = W.contact_waves(probe, timeseries, component, phase)
+        t, xi, v, _, r_c = W.ball_frame(probe, timeseries, component, phase, half_width=a["half_width"] + 6)
+    except ValueError as exc:
+        ax.text(0.5, 0.5, f"no ball-frame view: {exc}", ha="center", va="center", fontsize=8, transform=ax.transAxes)
+        return
+    sel = t >= t[-1] - span
+    t, v = t[sel], v[sel] - v[sel].mean(axis=0)
+    lim = float(np.nanpercentile(np.abs(v), 99)) or 1e-12
+    ax.imshow(
+        v,
+        origin="lower",
+        aspect="auto",
+        cmap="RdBu_r",
+        vmin=-lim,
+        vmax=lim,
+        extent=(xi[0] - 0.5, xi[-1] + 0.5, t[0], t[-1]),
+        interpolation="nearest",
+    )
+    for edge in (-r_c, r_c):
+        ax.axvline(edge, color="k", lw=0.6, ls=":")
+    ax.set_xlim(xi[0] - 0.5, xi[-1] + 0.5)
+    ax.set_xlabel("x - X [a] (ball frame; dotted: contact radius)")
+    ax.set_ylabel("t [1/gamma]")
+    if a["resolved"]:
+        c = a["velocity"]
+        x0 = xi[-1] - 2 if c < 0 else xi[0] + 2
+        tt = np.array([t[0], t[-1]])
+        ax.plot(x0 + c * (tt - t[0]), tt, "k--", lw=0.9)
+        ax.set_title(
+            f"waves of local slip: {c:+.2f} a gamma = {a['speed_over_drive']:.0f} V, "
+            f"{100 * a['rearward_share']:.0f} % running rear-ward",
+            fontsize=8,
+        )
+    else:
+        ax.set_title(
+            f"probe every {a['probe_interval']:.2g}: too coarse for the slip waves (run.sample_every <= 4)", fontsize=8
+        )

@@ -391,3 +391,192 @@ def wave_analysis(
         )
     out["on_branch"] = bool(out["median_rel_dev"] < band and out["power_in_branch_band"] > 0.5)
     return out
+
+
+# --------------------------------------------------------------------------- waves of local slip
+
+
+def ball_frame(
+    probe: dict,
+    timeseries: Any,
+    component: str = "vx",
+    phase: str = "slide",
+    fraction: float = 0.5,
+    half_width: int | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, float]:
+    """The line probe seen from the ball over the contact, in the stationary part of ``phase``.
+
+    Returns t (nt,), xi (2h + 1,) = x - X (a, integers), v (nt, 2h + 1) (``component`` linearly
+    interpolated along the line at X(t) + xi, the ball's x from the time series, whose rows are
+    the probe's), the ball's velocity U (a per time unit, from a line fit of X(t)) and the contact
+    radius r_c = sqrt(<A>/pi) (a). h = half_width, by default 0.8 r_c (at least 3), limited to
+    what stays on the lattice.
+    """
+    if component not in ("vx", "vz"):
+        raise ValueError(f"component {component!r}: must be 'vx' or 'vz'")
+    t = np.asarray(probe["t"], dtype=float)
+    if len(timeseries) != t.size:
+        raise ValueError(f"the time series has {len(timeseries)} rows, the probe {t.size}")
+    t0, t1 = stationary_interval(probe, phase, fraction)
+    rows = (t >= t0) & (t <= t1) & (np.asarray(probe["phase"]) == phase)
+    tw = t[rows]
+    X = np.asarray(timeseries["X"], dtype=float)[rows]
+    area = float(np.asarray(timeseries["A"], dtype=float)[rows].mean())
+    r_c = math.sqrt(max(area, 0.0) / math.pi)
+    U = float(np.polyfit(tw, X, 1)[0])
+    x = np.asarray(probe["x"], dtype=float)
+    h = int(half_width) if half_width is not None else max(int(0.8 * r_c), 3)
+    h = min(h, int(math.floor(min(X.min() - x[0], x[-1] - X.max()))))
+    if h < 3:
+        raise ValueError(f"contact_waves: the ball comes within {h} a of the lattice's ends (need 3)")
+    xi = np.arange(-h, h + 1, dtype=float)
+    val = np.asarray(probe[component], dtype=float)[rows]
+    v = np.stack([np.interp(Xn + xi, x, row) for Xn, row in zip(X, val, strict=True)])
+    return tw, xi, v, U, r_c
+
+
+def slant_stack(
+    t: np.ndarray, xi: np.ndarray, v: np.ndarray, slowness: np.ndarray, omega_min: float = 0.0
+) -> np.ndarray:
+    """Semblance S(p) of v(t, xi) along the lines t - p xi = const, for each slowness p (time/a).
+
+    S(p) = sum_omega |sum_xi V(omega, xi) exp(i omega p xi)|^2 / (n_xi sum_omega sum_xi |V|^2)
+    over |omega| > omega_min, V the temporal Fourier transform of each column (mean removed): 1
+    when every column is the same signal delayed by p xi, 1/n_xi on average for unrelated
+    columns. A pulse v = f(t - xi/c) gives its maximum at p = 1/c (c in a per time unit, + along
+    +xi; p = 0: all columns at once). t uniform.
+    """
+    v = np.asarray(v, dtype=float)
+    v = v - v.mean(axis=0, keepdims=True)
+    F = np.fft.rfft(v, axis=0)  # sum_t v exp(-i omega t)
+    om = 2 * np.pi * np.fft.rfftfreq(v.shape[0], d=float(np.median(np.diff(t))))
+    keep = om > omega_min
+    F, om = F[keep], om[keep]
+    norm = xi.size * float((np.abs(F) ** 2).sum())
+    if norm == 0:
+        return np.zeros(np.size(slowness))
+    out = np.empty(np.size(slowness))
+    for i, q in enumerate(np.atleast_1d(slowness)):
+        out[i] = float((np.abs((F * np.exp(1j * np.outer(om, q * xi))).sum(axis=1)) ** 2).sum()) / norm
+    return out
+
+
+def _lagged_correlation(a: np.ndarray, b: np.ndarray, lags: np.ndarray) -> np.ndarray:
+    """sum_t a(t) b(t + lag) / sqrt(sum a^2 sum b^2) for each lag (samples), over the overlap."""
+    nt = a.shape[0]
+    norm = math.sqrt(float((a * a).sum()) * float((b * b).sum())) or 1.0
+    out = np.empty(lags.size)
+    for i, lag in enumerate(lags):
+        out[i] = float((a[: nt - lag] * b[lag:]).sum() if lag >= 0 else (a[-lag:] * b[: nt + lag]).sum()) / norm
+    return out
+
+
+def contact_waves(
+    result_or_probe: Any,
+    timeseries: Any | None = None,
+    component: str = "vx",
+    phase: str = "slide",
+    fraction: float = 0.5,
+    half_width: int | None = None,
+    max_shift: int = 8,
+) -> dict[str, Any]:
+    """Waves of local slip in the contact (Schallamach waves): which way they run, how fast.
+
+    In steady sliding the glued nodes let go and glue again in trains of pulses that cross the
+    contact (the seed's "series of local slips"); seen from the ball (:func:`ball_frame`) they
+    are inclined stripes of ``component``. The measures, over the last ``fraction`` of ``phase``:
+
+    - ``rearward_share``: of the power of the ball-frame spectrum (:func:`space_time_spectrum`)
+      with |omega| > ``omega_min`` = 4 pi |U| / a (twice the washboard frequency; the field
+      carried with the ball sits at omega = 0), the share running towards the trailing edge
+      (k omega of the sign opposite to U); 0.5 for waves running both ways alike.
+      ``moving_share``: that power's share of the whole.
+    - ``velocity_rearward`` and ``velocity_forward`` (a per time unit, ball frame, + along +x):
+      1/p at the maximum of the slant stack (:func:`slant_stack`, same omega range) over the
+      slownesses p of each sign with |p| <= min(pi / omega_peak, 1/(2 |U|)) (a longer delay per
+      node is the lattice's alias of a faster stripe), ``semblance_rearward`` and
+      ``semblance_forward`` there (about ``semblance_floor`` = 1/n_xi for unrelated columns).
+      ``velocity``, ``semblance`` and ``delay_per_node`` = |p| belong to the larger semblance;
+      pulses that run towards the trailing edge have velocity * U < 0.
+    - ``correlations``: the correlation of the column at xi with the one s nodes further along
+      the stripes, delayed by s |p|, s = 1..``max_shift``: how far the pulses stay alike.
+
+    ``resolved``: the delay per node is at least one probe interval (with the defaults it is
+    about 0.4: ``run.sample_every`` <= 4 at dt = 0.05; the default 20 aliases the pulses).
+    ``propagating``: resolved, rearward_share > 0.5, velocity * U < 0, semblance > 3 / n_xi and a
+    one-node correlation > 0.3. Also ``speed_over_drive`` = |velocity / U|, ``omega_peak`` and
+    ``wavelength`` = 2 pi / |k| at the strongest line of the spectrum, ``contact_radius``,
+    ``half_width``, ``probe_interval``. Raises ValueError when the ball does not move in ``phase``
+    or the probe has too few rows there.
+    """
+    p = _probe_of(result_or_probe)
+    if timeseries is None:
+        timeseries = getattr(result_or_probe, "timeseries", None)
+    if timeseries is None:
+        raise ValueError("contact_waves needs the run's time series (the ball's X and the contact area A)")
+    t, xi, v, U, r_c = ball_frame(p, timeseries, component, phase, fraction, half_width)
+    if U == 0.0:
+        raise ValueError(f"contact_waves: the ball does not move in phase {phase!r}")
+    direction = 1.0 if U > 0 else -1.0
+    dt = float(np.median(np.diff(t)))
+    v = v - v.mean(axis=0, keepdims=True)
+    k, om, P = space_time_spectrum(t, xi, v)
+    omega_min = 4 * math.pi * abs(U)
+    moving = (np.abs(om)[None, :] > omega_min) & (k[:, None] != 0)
+    kw = k[:, None] * om[None, :]
+    total = float(P[moving].sum())
+    rear = float(P[moving & (kw * direction < 0)].sum()) / total if total > 0 else math.nan
+    ik, iw = np.unravel_index(int(np.argmax(np.where(moving, P, 0.0))), P.shape)
+    omega_peak = abs(float(om[iw]))
+    # the velocities: the best slant stack towards each edge. On a lattice a stripe delayed by
+    # more than half a period per node is the alias of a faster one (k and k - 2 pi/a are one
+    # wave), so |p| < pi / omega_peak, and the speed stays above 2 |U|
+    p_max = min(math.pi / omega_peak if omega_peak > 0 else math.inf, 1.0 / (2 * abs(U)))
+    slowness = np.linspace(-p_max, p_max, 801)
+    semblance = slant_stack(t, xi, v, slowness, omega_min)
+    rearward = slowness * direction < 0
+    forward = slowness * direction > 0
+    i_rear = int(np.flatnonzero(rearward)[np.argmax(semblance[rearward])])
+    i_front = int(np.flatnonzero(forward)[np.argmax(semblance[forward])])
+    best = i_rear if semblance[i_rear] >= semblance[i_front] else i_front
+    velocity = float(1.0 / slowness[best])
+    # how far the pulses stay alike: the column at xi against the one s nodes further along the
+    # stripes, delayed by s |slowness| (the nearest sample)
+    n = xi.size
+    max_shift = max(1, min(int(max_shift), n - 2))
+    corrs: list[float] = []
+    for s in range(1, max_shift + 1):
+        a, b = (v[:, : n - s], v[:, s:]) if velocity > 0 else (v[:, s:], v[:, : n - s])
+        lag = int(round(s * abs(slowness[best]) / dt))
+        corrs.append(float(_lagged_correlation(a, b, np.array([lag]))[0]))
+    delay = float(abs(slowness[best]))  # per node
+    resolved = delay >= dt
+    out: dict[str, Any] = {
+        "component": component,
+        "phase": phase,
+        "t_window": [float(t[0]), float(t[-1])],
+        "probe_interval": dt,
+        "ball_velocity": U,
+        "contact_radius": r_c,
+        "half_width": int(xi[-1]),
+        "omega_min": omega_min,
+        "moving_share": total / float(P.sum()) if P.sum() > 0 else math.nan,
+        "rearward_share": rear,
+        "omega_peak": omega_peak,
+        "wavelength": 2 * math.pi / abs(float(k[ik])) if k[ik] != 0 else math.nan,
+        "semblance": float(semblance[best]),
+        "velocity_rearward": float(1.0 / slowness[i_rear]),
+        "semblance_rearward": float(semblance[i_rear]),
+        "velocity_forward": float(1.0 / slowness[i_front]),
+        "semblance_forward": float(semblance[i_front]),
+        "semblance_floor": 1.0 / n,
+        "delay_per_node": delay,
+        "correlations": corrs,
+        "velocity": velocity,
+        "speed_over_drive": abs(velocity / U),
+        "resolved": bool(resolved),
+    }
+    out["propagating"] = bool(
+        rear > 0.5 and corrs[0] > 0.3 and resolved and velocity * U < 0 and semblance[best] > 3.0 / n
+    )
+    return out

@@ -2,7 +2,10 @@
 
 References: the Bloch dynamical matrix of the stencil (adhesion.waves module doc), checked against
 the compiled force kernel (flat_forces) on small periodic lattices and against the frequency of a
-single plane-wave mode integrated by the kernels' own time loop.
+single plane-wave mode integrated by the kernels' own time loop. The waves of a slide: with the
+default gluing the contact's waves are waves of local slip, not free waves (last tests; their
+speed and direction in test_adhesion_contact_waves); the lattice's own waves are radiated with
+sparse gluing and an undamped interior.
 """
 
 from __future__ import annotations
@@ -265,19 +268,6 @@ def slide_analysis():
     return res, W.wave_analysis(res, component="vx")
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured: the waves on the central line during steady sliding are not the lattice's free "
-    "waves; on this run the ridge deviates from omega0(k) by 98 % (median), 0.9 % of the wave-region "
-    "power lies within +-10 % of the ky = 0 branch, 90 % above the band top; on the default 200x200 "
-    "run (sample_every 5) 103 % (median), 0.7 % near the branch, 91 % above the band: the released "
-    "nodes ringing against the ball inside the contact (see wave_analysis and the report)",
-)
-def test_slide_ridge_lies_on_the_branch(slide_analysis):
-    _, a = slide_analysis
-    assert a["median_rel_dev"] < 0.1 and a["power_in_branch_band"] > 0.5
-
-
 #: the literal eq. (8) at f_crit = 0.6 on the soft drive K = 100 with the ball damped at 200: few
 #: glued nodes, so the contact edges ring little and the radiated waves dominate the spectrum
 SPARSE_GLUE = {
@@ -308,10 +298,14 @@ def test_slide_waves_with_an_undamped_interior_are_the_lattice_waves():
     assert a["power_above_band"] < 0.15
 
 
-def test_slide_waves_are_localised_contact_vibrations(slide_analysis):
-    """What the spectrum does show (measured on this run: 99.9 % of the vx power in the wave region
-    |omega| > 2 k V, 90 % above the free-wave band, centred within the contact): the probe, the
-    analysis and the contact region agree."""
+def test_slide_waves_are_not_the_lattices_free_waves(slide_analysis):
+    """With the default gluing the waves in the contact are not free waves of the lattice: on this
+    run 99.9 % of the vx power lies in the wave region |omega| > 2 k V, 90 % above the free-wave
+    band (top 2.84), 0.9 % within 10 % of the ky = 0 branch, the ridge 98 % off it (median), all
+    centred within the contact. They are the waves of local slip that run from the contact's
+    leading edge to its trailing edge (Schallamach waves, the seed's "series of local slips";
+    test_adhesion_contact_waves), pulses of release and gluing whose frequencies, about 4.4, no
+    free wave has."""
     res, a = slide_analysis
     p = res.probe
     assert p["vx"].shape == (len(res.timeseries), 64) and p["vz"].shape == p["vx"].shape
@@ -319,6 +313,7 @@ def test_slide_waves_are_localised_contact_vibrations(slide_analysis):
     assert a["power_wave_region"] > 0.9
     assert a["power_above_band"] > 0.2
     assert a["power_in_branch_band"] < 0.2
+    assert a["median_rel_dev"] > 0.5 and not a["on_branch"]
     X = res.timeseries.loc[res.timeseries["phase"] == "slide", "X"].to_numpy()
     footprint = math.sqrt(2 * 16.0 * 1.0) + 3.0
     assert X[len(X) // 2] - footprint < a["x_centroid"] < X[-1] + footprint
