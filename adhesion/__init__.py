@@ -88,8 +88,30 @@ def run_slide(
         "glue_interval_used": simulate.glue_steps(model.cfg) * model.cfg.run.dt,
         "t_end": float(ts["t"].iloc[-1]) if len(ts) else 0.0,
     }
+    extra.update(_slip_wave_summary(out["probe"], ts))
     summ = observe.summary(ts, out["state"].step, out["node_steps_per_s"], extra)
     return SlideResult(model.cfg, ts, out["snapshots"], summ, out["complete"], out, out["probe"])
+
+
+def _slip_wave_summary(probe: dict, ts: Any) -> dict[str, Any]:
+    """summary.json's ``slip_wave_velocity`` (a gamma, ball frame), ``slip_wave_rearward_share``
+    and ``slip_wave_propagating`` of the slide (:func:`adhesion.waves.contact_waves`); None where
+    there is no slide or the probe does not resolve coherent pulses (``run.sample_every`` at most
+    4 with the defaults)."""
+    from adhesion.waves import contact_waves
+
+    out: dict[str, Any] = {"slip_wave_velocity": None, "slip_wave_rearward_share": None, "slip_wave_propagating": None}
+    try:
+        a = contact_waves(probe, ts)
+    except ValueError:
+        return out
+    if a["resolved"] and a["coherent"]:
+        out.update(
+            slip_wave_velocity=a["velocity"],
+            slip_wave_rearward_share=a["rearward_share"],
+            slip_wave_propagating=a["propagating"],
+        )
+    return out
 
 
 def mu_infinity(result_or_timeseries: Any, fraction: float = 0.5) -> float:

@@ -304,7 +304,7 @@ def _plot_contact_waves(ax, probe: dict, timeseries: pd.DataFrame, component: st
     ax.set_xlim(xi[0] - 0.5, xi[-1] + 0.5)
     ax.set_xlabel("x - X [a] (ball frame; dotted: contact radius)")
     ax.set_ylabel("t [1/gamma]")
-    if a["resolved"]:
+    if a["resolved"] and a["coherent"]:
         c = a["velocity"]
         x0 = xi[-1] - 2 if c < 0 else xi[0] + 2
         tt = np.array([t[0], t[-1]])
@@ -316,5 +316,7 @@ def _plot_contact_waves(ax, probe: dict, timeseries: pd.DataFrame, component: st
         )
     else:
         ax.set_title(
-            f"probe every {a['probe_interval']:.2g}: too coarse for the slip waves (run.sample_every <= 4)", fontsize=8
+            f"no coherent slip waves resolved with the probe every {a['probe_interval']:.2g} "
+            "(the defaults' need run.sample_every <= 4)",
+            fontsize=8,
         )

@@ -503,11 +503,11 @@ def contact_waves(
 
     ``resolved``: the delay per node is at least one probe interval (with the defaults it is
     about 0.4: ``run.sample_every`` <= 4 at dt = 0.05; the default 20 aliases the pulses).
-    ``propagating``: resolved, rearward_share > 0.5, velocity * U < 0, semblance > 3 / n_xi and a
-    one-node correlation > 0.3. Also ``speed_over_drive`` = |velocity / U|, ``omega_peak`` and
-    ``wavelength`` = 2 pi / |k| at the strongest line of the spectrum, ``contact_radius``,
-    ``half_width``, ``probe_interval``. Raises ValueError when the ball does not move in ``phase``
-    or the probe has too few rows there.
+    ``coherent``: semblance > 3 / n_xi and a one-node correlation > 0.3 (an aliased probe gives
+    neither). ``propagating``: coherent, resolved, rearward_share > 0.5 and velocity * U < 0.
+    Also ``speed_over_drive`` = |velocity / U|, ``omega_peak`` and ``wavelength`` = 2 pi / |k| at
+    the strongest line of the spectrum, ``contact_radius``, ``half_width``, ``probe_interval``.
+    Raises ValueError when the ball does not move in ``phase`` or the probe has too few rows there.
     """
     p = _probe_of(result_or_probe)
     if timeseries is None:
@@ -532,7 +532,7 @@ def contact_waves(
     # more than half a period per node is the alias of a faster one (k and k - 2 pi/a are one
     # wave), so |p| < pi / omega_peak, and the speed stays above 2 |U|
     p_max = min(math.pi / omega_peak if omega_peak > 0 else math.inf, 1.0 / (2 * abs(U)))
-    slowness = np.linspace(-p_max, p_max, 801)
+    slowness = np.linspace(-p_max, p_max, 401)
     semblance = slant_stack(t, xi, v, slowness, omega_min)
     rearward = slowness * direction < 0
     forward = slowness * direction > 0
@@ -576,7 +576,6 @@ def contact_waves(
         "speed_over_drive": abs(velocity / U),
         "resolved": bool(resolved),
     }
-    out["propagating"] = bool(
-        rear > 0.5 and corrs[0] > 0.3 and resolved and velocity * U < 0 and semblance[best] > 3.0 / n
-    )
+    out["coherent"] = bool(semblance[best] > 3.0 / n and corrs[0] > 0.3)
+    out["propagating"] = bool(out["coherent"] and resolved and rear > 0.5 and velocity * U < 0)
     return out

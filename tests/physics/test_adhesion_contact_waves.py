@@ -10,13 +10,13 @@ its leading to its trailing edge, much faster than the sliding.
 What the default gluing does (``adhesion.waves.contact_waves``, the line probe through the
 ball seen from the ball): the glued nodes let go and glue again in trains of pulses that run
 from the leading edge to the trailing edge at about 50 times the drive's speed. Measured on the
-mirrored half of the default layer, slide 20, probe every 0.1: velocity -2.79, -2.53, -2.61 a
+mirrored half of the default layer, slide 20, probe every 0.1: velocity -2.80, -2.53, -2.61 a
 per time unit at d = 0, 1.2, 4 (drive +0.05), 69-78 % of the moving power running rear-ward;
 -2.44 at dt = 0.025; on the way back +2.68 (towards the new trailing edge); without gluing 1.4 %
 of the power moves at all. They are not the lattice's free waves (their frequencies, about 4.4,
 lie above the free-wave band, top 2.84: ``test_adhesion_waves``), and they run at about twice
-the long-wave sound speed sqrt((k1 + 2 k2)/m) = 1.41; four times the node mass slows them by
-0.56 (1/2 for a speed set by sqrt(k1/m)).
+the long-wave sound speed sqrt((k1 + 2 k2)/m) = 1.41; four times the node mass slows them to
+0.55 times (1/2 for a speed set by sqrt(k1/m)).
 """
 
 from __future__ import annotations
@@ -116,7 +116,7 @@ def test_slip_waves_run_from_the_leading_to_the_trailing_edge(by_depth):
 
 def test_slip_wave_speed_does_not_depend_on_the_contact(by_depth):
     """The contact radius grows from 13 to 25 a between d = 0 and 4; the speed stays within 10 %
-    of its mean (measured -2.79, -2.53, -2.61: within 6 %): a property of the lattice and the
+    of its mean (measured -2.80, -2.53, -2.61: within 6 %): a property of the lattice and the
     gluing, not of the contact's size."""
     v = np.array([by_depth[d]["velocity"] for d in DEPTHS])
     r = np.array([by_depth[d]["contact_radius"] for d in DEPTHS])
@@ -141,6 +141,16 @@ def test_on_the_way_back_they_run_the_other_way():
     assert back["ball_velocity"] < 0 and back["propagating"]
     assert back["velocity"] > 0 and back["rearward_share"] > 0.6
     assert back["velocity"] == pytest.approx(-fwd["velocity"], rel=0.1)
+    assert res.summary["slip_wave_velocity"] == fwd["velocity"] and res.summary["slip_wave_propagating"]
+
+
+def test_the_default_probe_interval_does_not_resolve_them():
+    """Probed every time unit (run.sample_every = 20) the pulses, 0.4 per node, are aliased: no
+    coherent stripes (semblance and correlation low), and summary.json says nothing about them."""
+    res = run_slide(schema().defaults().replace({**BASE, "protocol.indentation": 1.2, "run.sample_every": 20}))
+    a = W.contact_waves(res)
+    assert not a["coherent"] and not a["propagating"]
+    assert res.summary["slip_wave_velocity"] is None
 
 
 def test_no_slip_waves_without_gluing():
@@ -153,7 +163,7 @@ def test_no_slip_waves_without_gluing():
 
 def test_slip_wave_speed_is_set_by_inertia(by_depth):
     """Four times the node mass (gamma and k1 unchanged): the rear-ward pulses slow to 1/2 within
-    20 % (measured 0.56), as a speed set by sqrt(k1/m) like the sound speed; pulses set by
+    20 % (measured 0.55), as a speed set by sqrt(k1/m) like the sound speed; pulses set by
     the relaxation of overdamped nodes (k1/gamma) would keep their speed."""
     heavy = _waves({"protocol.indentation": 1.2, "lattice.mass": 4.0})
     ratio = heavy["velocity_rearward"] / by_depth[1.2]["velocity"]
