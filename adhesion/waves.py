@@ -428,7 +428,7 @@ def ball_frame(
     h = int(half_width) if half_width is not None else max(int(0.8 * r_c), 3)
     h = min(h, int(math.floor(min(X.min() - x[0], x[-1] - X.max()))))
     if h < 3:
-        raise ValueError(f"contact_waves: the ball comes within {h} a of the lattice's ends (need 3)")
+        raise ValueError(f"ball_frame: the ball comes within {h} a of the lattice's ends (need 3)")
     xi = np.arange(-h, h + 1, dtype=float)
     val = np.asarray(probe[component], dtype=float)[rows]
     v = np.stack([np.interp(Xn + xi, x, row) for Xn, row in zip(X, val, strict=True)])
@@ -515,7 +515,7 @@ def contact_waves(
     if timeseries is None:
         raise ValueError("contact_waves needs the run's time series (the ball's X and the contact area A)")
     t, xi, v, U, r_c = ball_frame(p, timeseries, component, phase, fraction, half_width)
-    if U == 0.0:
+    if abs(U) < 1e-9:
         raise ValueError(f"contact_waves: the ball does not move in phase {phase!r}")
     direction = 1.0 if U > 0 else -1.0
     dt = float(np.median(np.diff(t)))

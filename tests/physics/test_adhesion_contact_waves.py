@@ -92,6 +92,16 @@ def test_contact_waves_sees_no_pulses_in_noise():
     assert not a["propagating"]
 
 
+def test_contact_waves_needs_a_moving_ball_and_the_series():
+    probe, ts = _pulse_probe(-2.5, drive=0.0)
+    with pytest.raises(ValueError, match="does not move"):
+        W.contact_waves(probe, ts)
+    with pytest.raises(ValueError, match="time series"):
+        W.contact_waves(probe)
+    with pytest.raises(ValueError, match="rows"):
+        W.contact_waves(probe, ts.iloc[:-1])
+
+
 def test_slant_stack_peaks_at_the_pulse_slowness():
     t = np.arange(2000) * 0.1
     xi = np.arange(-8, 9, dtype=float)
