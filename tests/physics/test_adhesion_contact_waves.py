@@ -12,7 +12,7 @@ ball seen from the ball): the glued nodes let go and glue again in trains of pul
 from the leading edge to the trailing edge at about 50 times the drive's speed. Measured on the
 mirrored half of the default layer, slide 20, probe every 0.1: velocity -2.80, -2.53, -2.61 a
 per time unit at d = 0, 1.2, 4 (drive +0.05), 69-78 % of the moving power running rear-ward;
--2.44 at dt = 0.025; on the way back +2.68 (towards the new trailing edge); without gluing 1.4 %
+-2.44 at dt = 0.025; on the way back +2.67 (towards the new trailing edge); without gluing 1.4 %
 of the power moves at all. They are not the lattice's free waves (their frequencies, about 4.4,
 lie above the free-wave band, top 2.84: ``test_adhesion_waves``), and they run at about twice
 the long-wave sound speed sqrt((k1 + 2 k2)/m) = 1.41; four times the node mass slows them to
@@ -144,7 +144,7 @@ def test_slip_wave_speed_is_converged_in_dt(by_depth):
 
 def test_on_the_way_back_they_run_the_other_way():
     """After the reversal the trailing edge is at +x: the pulses run towards +x, more than 60 %
-    of the moving power (measured 73 %), at the same speed within 10 % (measured +2.68 against
+    of the moving power (measured 73 %), at the same speed within 10 % (measured +2.67 against
     -2.53)."""
     res = run_slide(schema().defaults().replace({**BASE, "protocol.indentation": 1.2, "protocol.return": True}))
     fwd, back = W.contact_waves(res, phase="slide"), W.contact_waves(res, phase="return")
