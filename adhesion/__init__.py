@@ -105,6 +105,11 @@ def _slip_wave_summary(probe: dict, ts: Any) -> dict[str, Any]:
         a = contact_waves(probe, ts)
     except ValueError:
         return out
+    except Exception as exc:  # an analysis must not lose a finished run
+        from contactlab.progress import log
+
+        log.warning("slip-wave analysis skipped: %s: %s", type(exc).__name__, exc)
+        return out
     if a["resolved"] and a["coherent"]:
         out.update(
             slip_wave_velocity=a["velocity"],
