@@ -214,10 +214,11 @@ def plot_waves(
     ph = np.asarray(probe["phase"])
     x = np.asarray(probe["x"], dtype=float)
     v = np.asarray(probe[component], dtype=float)
-    fig = Figure(figsize=(18.5 if timeseries is not None else 12.5, 5))
-    axes = fig.subplots(1, 3 if timeseries is not None else 2, gridspec_kw={"wspace": 0.4})
+    ball_view = timeseries is not None
+    fig = Figure(figsize=(18.5 if ball_view else 12.5, 5))
+    axes = fig.subplots(1, 3 if ball_view else 2, gridspec_kw={"wspace": 0.4})
     ax1, ax2 = axes[0], axes[1]
-    if timeseries is not None:
+    if ball_view:
         _plot_contact_waves(axes[2], probe, timeseries, component, phase)
     rows = ph == phase
     if rows.sum() < 8:
