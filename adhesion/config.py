@@ -39,7 +39,8 @@ stick-slip on its drive, at large indentation, against the seed).
 
 The seed's experimental findings that follow (200 x 200 layer, measured): tau = Fx/A in steady
 sliding is 0.127-0.145 from d = 0 to d = 4 while A grows 3.8x (the experiment's tau0 independent of
-d), the same with the opposite sign on the return; a stiction spike of 1.4-1.5 times the
+d; at V = 0.05: it falls with V, 0.228 at V = 0.005 and 0.049 at V = 0.2 for d = 0, see the README),
+the same with the opposite sign on the return; a stiction spike of 1.4-1.5 times the
 stationary Fx; and the sign change of mu(t -> inf) = <Fx>/<FN>: FN = -3.9 at d = 0.8 and +3.2 at
 d = 1.0, d_c ~ 0.91 (seed 0.79). Not found: stick-slip at small indentation (no d is stick-slip).
 The literal eq. (8) with the same hysteresis and drive (release = 'displacement', f_crit = 1)

@@ -156,6 +156,7 @@ def summary(ts: pd.DataFrame, steps: int, node_steps_per_s: float, extra: dict[s
     ``Fx_peak``: the largest Fx in the first half of the slide (the stiction spike);
     ``stiction_ratio`` = Fx_peak / stationary Fx; ``pull_off_force``: the largest adhesive pull
     max(-FN) during the pull-off (k1 a, >= 0; NaN without a pull-off phase);
+    ``A_adh_stationary``: the glued area in the stationary window (a^2);
     ``stick_slip``, ``stick_slip_period``, ``stick_slip_coherence``: :func:`stick_slip` of Fx;
     ``glue_fluctuation``: std(A_adh)/mean(A) in the stationary window; ``row_sawtooth``:
     :func:`row_sawtooth` of Fx.
@@ -173,6 +174,7 @@ def summary(ts: pd.DataFrame, steps: int, node_steps_per_s: float, extra: dict[s
         "Fx_stationary": fx_stat,
         "FN_stationary": float(w["FN"].mean()) if not w.empty else math.nan,
         "A_stationary": float(w["A"].mean()) if not w.empty else math.nan,
+        "A_adh_stationary": float(w["A_adh"].mean()) if not w.empty else math.nan,
         "Fx_peak": fx_peak,
         "Fx_peak_t": float(first.loc[first["Fx"].idxmax(), "t"]) if not first.empty else math.nan,
         "stiction_ratio": fx_peak / fx_stat if fx_stat and not math.isnan(fx_stat) else math.nan,

@@ -173,6 +173,34 @@ def test_eq_8_as_written_has_a_friction_set_by_the_time_step():
     assert fine < 0.75 * coarse
 
 
+def test_tau0_falls_with_the_sliding_speed(runs):
+    """The gluing's friction weakens with the sliding speed, and all of that is in the glued share.
+
+    A released node glues again only once its load has relaxed below alpha f_crit, which takes a
+    time of its own, while a glued node is loaded to f_crit in a time ~1/V; so the faster the
+    slide, the smaller the glued share A_adh/A, and Fx = (1 + alpha)/2 f_crit A_adh holds at
+    every V. d = 0, V = 0.025, 0.05, 0.1 (measured: tau0 0.175, 0.127, 0.081; A_adh/A 0.61, 0.46,
+    0.29; Fx/(f_crit A_adh) 0.717, 0.70, 0.688 against 0.75; stiction ratio 1.37, 1.51, 1.92).
+    Required: each halving of V raises tau0 by more than 20 %, the law holds within 10 % and the
+    stiction spike grows with V."""
+    slow = run_slide(
+        schema()
+        .defaults()
+        .replace({**DEFAULT, "protocol.indentation": 0.0, "protocol.velocity": 0.025, "protocol.slide_distance": 20.0})
+    )
+    fast = run_slide(schema().defaults().replace({**DEFAULT, "protocol.indentation": 0.0, "protocol.velocity": 0.1}))
+    series = [slow, runs[0.0], fast]
+    tau = [r.summary["tau_stationary"] for r in series]
+    stiction = [r.summary["stiction_ratio"] for r in series]
+    print(tau, stiction)
+    assert tau[0] > 1.2 * tau[1] > 1.2 * 1.2 * tau[2]
+    assert stiction[0] < stiction[1] < stiction[2]
+    for r in series:
+        glued = r.summary["A_adh_stationary"]
+        assert glued == pytest.approx(stationary_window(r.timeseries)["A_adh"].mean(), rel=1e-12)
+        assert r.summary["Fx_stationary"] / (0.4 * glued) == pytest.approx(0.75, rel=0.1)
+
+
 # ----------------------------------------------------------------------------- stick-slip
 #: a smaller layer and slide for the drive's stick-slip
 LAYER = {
