@@ -10,12 +10,14 @@
   u', v' written: ping-pong) = 104 bytes in float64 (52 in float32); the neighbours' u come
   from cache. Counted with the write-allocate reads that both the triad (32 bytes moved per
   element) and the sweep (6 more words: 152 bytes) really cause, the bound is
-  ``bound_rfo_node_steps_per_s``. The central block streams 32 words
-  (``central_bytes_per_node_step`` = 256: the tension pass reads u and w and writes nine
-  tensions, the force pass reads u, v, the nine tensions and the diagonal and writes u', v'),
-  so its bound is ``bound_central_node_steps_per_s``.
-- The 128 x 128 x 32 block's state (u, v twice, the diagonal: about 60 MB in float64) fits in
-  this machine's last-level cache, so it can run above the DRAM bound: ``cache_bandwidth_GBps``
+  ``bound_rfo_node_steps_per_s``. The central block streams 14 words
+  (``central_bytes_per_node_step`` = 112: u, v, the weights and the diagonal read, u', v'
+  written; the nine tensions of a node stay in a cache-sized tile of its band of rows), so its
+  bound is ``bound_central_node_steps_per_s``; it computes nine square roots a node and runs
+  well below that bound.
+- The 128 x 128 x 32 block's state (u, v twice, the diagonal: about 60 MB in float64) may fit in
+  the machine's last-level cache, and then it can run above the DRAM bound (an AMD EPYC here has
+  32 MB, an earlier host more): ``cache_bandwidth_GBps``
   is the triad over arrays of the same total size (3 x 2 M elements) and
   ``bound_cache_node_steps_per_s`` the componentwise bound it implies.
 
@@ -139,8 +141,8 @@ def run_bench(quick: bool = False) -> dict[str, float]:
     out["bound_node_steps_per_s"] = bw / 104.0
     out["bound_rfo_node_steps_per_s"] = bw * (32.0 / 24.0) / 152.0
     out["bound_float32_node_steps_per_s"] = bw / 52.0
-    out["central_bytes_per_node_step"] = 256.0
-    out["bound_central_node_steps_per_s"] = bw / 256.0
+    out["central_bytes_per_node_step"] = 112.0
+    out["bound_central_node_steps_per_s"] = bw / 112.0
     cbw = memory_bandwidth(max(bw_n // 10, 1000), rep)
     out["cache_bandwidth_GBps"] = cbw / 1e9
     out["bound_cache_node_steps_per_s"] = cbw / 104.0

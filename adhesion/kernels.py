@@ -76,6 +76,10 @@ I_GLUE_EVERY = 17  # eq. (8) is checked on the steps that are multiples of this
 N_IP = 18
 
 SQRT2 = math.sqrt(2.0)
+#: rows per task of the central block: a task takes its band up through the planes with the
+#: tensions of two planes' rows in its tiles (2 x 9 x 18 rows x 130 x 8 B = 337 KB at nx = 128:
+#: they stay in cache), so that the tensions never go to memory
+CENTRAL_BAND_ROWS = 16
 _M1 = np.uint64(0xBF58476D1CE4E5B9)
 _M2 = np.uint64(0x94D049BB133111EB)
 _G = np.uint64(0x9E3779B97F4A7C15)
@@ -311,9 +315,10 @@ def _recip3(a, b, c, scale):
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz"})
-def _spring_row(ux, uy, uz, w, S, n0, n1, sx, sy, sz, k1, k2):
-    """Tensions ``S[b, n] = k w_n w_m (1 - l0/r)`` of the nine forward central springs of nodes
-    n0 .. n1-1 (block; r the spring's length, l0 its rest length).
+def _spring_row(ux, uy, uz, w, S, n0, n1, off, sx, sy, sz, k1, k2):
+    """Tensions ``S[b, n - off] = k w_n w_m (1 - l0/r)`` of the nine forward central springs of
+    nodes n0 .. n1-1 (block; r the spring's length, l0 its rest length; S a tile of rows, see
+    :func:`_central_block_rows`).
 
     Forward directions b: +x, +y, +z, +x+y, -x+y, +x+z, -x+z, +y+z, -y+z (all positive flat
     offsets, so any node but those of the top plane can be swept without bounds checks). The
@@ -325,9 +330,11 @@ def _spring_row(ux, uy, uz, w, S, n0, n1, sx, sy, sz, k1, k2):
     usx = np.uint64(sx)
     usy = np.uint64(sy)
     usz = np.uint64(sz)
+    uoff = np.uint64(off)
     s0, s1, s2, s3, s4, s5, s6, s7, s8 = S[0], S[1], S[2], S[3], S[4], S[5], S[6], S[7], S[8]
     for i in range(n0, n1):
         n = np.uint64(i)
+        t = n - uoff
         r0 = _length(ux, uy, uz, n, n + usx, 1.0, 0.0, 0.0)
         r1 = _length(ux, uy, uz, n, n + usy, 0.0, 1.0, 0.0)
         r2 = _length(ux, uy, uz, n, n + usz, 0.0, 0.0, 1.0)
@@ -345,62 +352,63 @@ def _spring_row(ux, uy, uz, w, S, n0, n1, sx, sy, sz, k1, k2):
         i3, i4, i5 = _recip3(r3, r4, r5, inv * (pa * pc))
         i6, i7, i8 = _recip3(r6, r7, r8, inv * (pa * pb))
         wn = w[n]
-        s0[n] = (k1 * (wn * w[n + usx])) * (1.0 - i0)
-        s1[n] = (k1 * (wn * w[n + usy])) * (1.0 - i1)
-        s2[n] = (k1 * (wn * w[n + usz])) * (1.0 - i2)
-        s3[n] = (k2 * (wn * w[n + usy + usx])) * (1.0 - q * i3)
-        s4[n] = (k2 * (wn * w[n + usy - usx])) * (1.0 - q * i4)
-        s5[n] = (k2 * (wn * w[n + usz + usx])) * (1.0 - q * i5)
-        s6[n] = (k2 * (wn * w[n + usz - usx])) * (1.0 - q * i6)
-        s7[n] = (k2 * (wn * w[n + usz + usy])) * (1.0 - q * i7)
-        s8[n] = (k2 * (wn * w[n + usz - usy])) * (1.0 - q * i8)
+        s0[t] = (k1 * (wn * w[n + usx])) * (1.0 - i0)
+        s1[t] = (k1 * (wn * w[n + usy])) * (1.0 - i1)
+        s2[t] = (k1 * (wn * w[n + usz])) * (1.0 - i2)
+        s3[t] = (k2 * (wn * w[n + usy + usx])) * (1.0 - q * i3)
+        s4[t] = (k2 * (wn * w[n + usy - usx])) * (1.0 - q * i4)
+        s5[t] = (k2 * (wn * w[n + usz + usx])) * (1.0 - q * i5)
+        s6[t] = (k2 * (wn * w[n + usz - usx])) * (1.0 - q * i6)
+        s7[t] = (k2 * (wn * w[n + usz + usy])) * (1.0 - q * i7)
+        s8[t] = (k2 * (wn * w[n + usz - usy])) * (1.0 - q * i8)
 
 
 @nb.njit(inline="always", cache=True)
-def _ends(u, S, b, n, off):
-    """``s_f u_(n+off) + s_b u_(n-off)`` and ``s_f + s_b`` of spring direction b at node n."""
-    sf = S[b, n]
-    sb = S[b, n - off]
+def _ends(u, sf, sb, n, off):
+    """``s_f u_(n+off) + s_b u_(n-off)``, ``s_f + s_b`` and ``s_f - s_b`` of one spring direction at
+    node n (s_f the forward spring's tension, s_b the backward one's, from n - off)."""
     return sf * u[n + off] + sb * u[n - off], sf + sb, sf - sb
 
 
 @nb.njit(inline="always", cache=True)
-def central_block_force(ux, uy, uz, S, n, sx, sy, sz):
+def central_block_force(ux, uy, uz, Sc, Sp, n, t, sx, sy, sz):
     """Central-force block force on node ``n`` from the spring tensions of :func:`_spring_row`.
 
-    ``f = sum_b s_b (e_b + u_m - u_n) = sum_b s_b u_m - u_n sum_b s_b + sum_b s_b e_b``: the same
-    forces as :func:`node_force` (central, block) to rounding, in three multiply-adds a spring.
-    A forward spring has rest vector e, the backward one (from n - off) -e, so the e-terms take
-    the difference ``sf - sb`` of each direction.
+    Sc holds the tensions of node n's plane and Sp those of the plane below, both tiles with the
+    row length of the lattice; ``t`` is node n's index in them. ``f = sum_b s_b (e_b + u_m - u_n)
+    = sum_b s_b u_m - u_n sum_b s_b + sum_b s_b e_b``: the same forces as :func:`node_force`
+    (central, block) to rounding, in three multiply-adds a spring. A forward spring has rest
+    vector e, the backward one (from n - off) -e, so the e-terms take the difference ``sf - sb``
+    of each direction.
     """
     # unrolled by hand: written as a loop over the nine directions the row stayed scalar (measured)
-    x0, s0, d0 = _ends(ux, S, 0, n, sx)  # +x
-    y0 = _ends(uy, S, 0, n, sx)[0]
-    z0 = _ends(uz, S, 0, n, sx)[0]
-    x1, s1, d1 = _ends(ux, S, 1, n, sy)  # +y
-    y1 = _ends(uy, S, 1, n, sy)[0]
-    z1 = _ends(uz, S, 1, n, sy)[0]
-    x2, s2, d2 = _ends(ux, S, 2, n, sz)  # +z
-    y2 = _ends(uy, S, 2, n, sz)[0]
-    z2 = _ends(uz, S, 2, n, sz)[0]
-    x3, s3, d3 = _ends(ux, S, 3, n, sy + sx)  # +x+y
-    y3 = _ends(uy, S, 3, n, sy + sx)[0]
-    z3 = _ends(uz, S, 3, n, sy + sx)[0]
-    x4, s4, d4 = _ends(ux, S, 4, n, sy - sx)  # -x+y
-    y4 = _ends(uy, S, 4, n, sy - sx)[0]
-    z4 = _ends(uz, S, 4, n, sy - sx)[0]
-    x5, s5, d5 = _ends(ux, S, 5, n, sz + sx)  # +x+z
-    y5 = _ends(uy, S, 5, n, sz + sx)[0]
-    z5 = _ends(uz, S, 5, n, sz + sx)[0]
-    x6, s6, d6 = _ends(ux, S, 6, n, sz - sx)  # -x+z
-    y6 = _ends(uy, S, 6, n, sz - sx)[0]
-    z6 = _ends(uz, S, 6, n, sz - sx)[0]
-    x7, s7, d7 = _ends(ux, S, 7, n, sz + sy)  # +y+z
-    y7 = _ends(uy, S, 7, n, sz + sy)[0]
-    z7 = _ends(uz, S, 7, n, sz + sy)[0]
-    x8, s8, d8 = _ends(ux, S, 8, n, sz - sy)  # -y+z
-    y8 = _ends(uy, S, 8, n, sz - sy)[0]
-    z8 = _ends(uz, S, 8, n, sz - sy)[0]
+    x0, s0, d0 = _ends(ux, Sc[0, t], Sc[0, t - sx], n, sx)  # +x
+    y0 = _ends(uy, Sc[0, t], Sc[0, t - sx], n, sx)[0]
+    z0 = _ends(uz, Sc[0, t], Sc[0, t - sx], n, sx)[0]
+    x1, s1, d1 = _ends(ux, Sc[1, t], Sc[1, t - sy], n, sy)  # +y
+    y1 = _ends(uy, Sc[1, t], Sc[1, t - sy], n, sy)[0]
+    z1 = _ends(uz, Sc[1, t], Sc[1, t - sy], n, sy)[0]
+    x2, s2, d2 = _ends(ux, Sc[2, t], Sp[2, t], n, sz)  # +z
+    y2 = _ends(uy, Sc[2, t], Sp[2, t], n, sz)[0]
+    z2 = _ends(uz, Sc[2, t], Sp[2, t], n, sz)[0]
+    x3, s3, d3 = _ends(ux, Sc[3, t], Sc[3, t - sy - sx], n, sy + sx)  # +x+y
+    y3 = _ends(uy, Sc[3, t], Sc[3, t - sy - sx], n, sy + sx)[0]
+    z3 = _ends(uz, Sc[3, t], Sc[3, t - sy - sx], n, sy + sx)[0]
+    x4, s4, d4 = _ends(ux, Sc[4, t], Sc[4, t - sy + sx], n, sy - sx)  # -x+y
+    y4 = _ends(uy, Sc[4, t], Sc[4, t - sy + sx], n, sy - sx)[0]
+    z4 = _ends(uz, Sc[4, t], Sc[4, t - sy + sx], n, sy - sx)[0]
+    x5, s5, d5 = _ends(ux, Sc[5, t], Sp[5, t - sx], n, sz + sx)  # +x+z
+    y5 = _ends(uy, Sc[5, t], Sp[5, t - sx], n, sz + sx)[0]
+    z5 = _ends(uz, Sc[5, t], Sp[5, t - sx], n, sz + sx)[0]
+    x6, s6, d6 = _ends(ux, Sc[6, t], Sp[6, t + sx], n, sz - sx)  # -x+z
+    y6 = _ends(uy, Sc[6, t], Sp[6, t + sx], n, sz - sx)[0]
+    z6 = _ends(uz, Sc[6, t], Sp[6, t + sx], n, sz - sx)[0]
+    x7, s7, d7 = _ends(ux, Sc[7, t], Sp[7, t - sy], n, sz + sy)  # +y+z
+    y7 = _ends(uy, Sc[7, t], Sp[7, t - sy], n, sz + sy)[0]
+    z7 = _ends(uz, Sc[7, t], Sp[7, t - sy], n, sz + sy)[0]
+    x8, s8, d8 = _ends(ux, Sc[8, t], Sp[8, t + sy], n, sz - sy)  # -y+z
+    y8 = _ends(uy, Sc[8, t], Sp[8, t + sy], n, sz - sy)[0]
+    z8 = _ends(uz, Sc[8, t], Sp[8, t + sy], n, sz - sy)[0]
     ssum = ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7)) + s8
     fx = ((x0 + x1) + (x2 + x3)) + ((x4 + x5) + (x6 + x7)) + x8 + (((d0 + d3) + (d5 - d4)) - d6)
     fy = ((y0 + y1) + (y2 + y3)) + ((y4 + y5) + (y6 + y7)) + y8 + (((d1 + d3) + (d4 + d7)) - d8)
@@ -454,11 +462,15 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, central, block):
     compile with error_model="numpy": a zero-length central spring gives inf/nan (caught by the
     non-finite check) instead of an exception branch that would keep the loop scalar.
     fields = (ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz): the present displacement and
-    velocity and the buffers of the new ones; strides = (sx, sy, sz); coef = (k1, k2, kf, dtm, c1i, h).
+    velocity and the buffers of the new ones; strides = (sx, sy, sz); coef = (k1, k2, kf, dtm, c1i, h);
+    tension = (Sc, Sp, t0): the central block's tension tiles of this plane and the one below, and
+    the flat node index at tile index 0 (the other kernels get a placeholder).
     """
     ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
     sx, sy, sz = strides
     k1, k2, kf, dtm, c1i, h = coef
+    sc, sp, t0 = tension
+    ut0 = np.uint64(t0)
     # unsigned indices: numba then emits no negative-index wraparound, so the loads stay
     # contiguous (packed) instead of becoming gathers
     ub = np.uint64(base)
@@ -469,7 +481,7 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, central, block):
     for i in range(i0, i1):
         n = ub + np.uint64(i)
         if block and central:
-            fx, fy, fz = central_block_force(ux, uy, uz, tension, n, usx, usy, usz)
+            fx, fy, fz = central_block_force(ux, uy, uz, sc, sp, n, n - ut0, usx, usy, usz)
         elif block:
             fx, fy, fz = componentwise_block_force(ux, uy, uz, diag, n, usx, usy, usz, k1, k2)
         else:
@@ -585,6 +597,47 @@ def _plain_row(fields, w, diag, tension, base, i0, i1, strides, coef, central, b
     if block:
         return _row_w_block(fields, w, diag, tension, base, i0, i1, strides, coef)
     return _row_w_layer(fields, w, diag, tension, base, i0, i1, strides, coef)
+
+
+@nb.njit(cache=True)
+def _plane_rows(fields, w, diag, tension, glue, fbrow, k, j0, j1, z0, strides, coef, sphere, box, central, block):
+    """Step rows j0 .. j1-1 of plane k; returns the first non-finite node or -1.
+
+    box = (ball on, ksurf, bi0, bi1, bj0, bj1): the surface nodes that interact with the ball
+    (:func:`_ball_row`); z0 the rest z of plane k; tension as in :func:`_row`. A block's rows
+    away from the ball run as one range (fewer loop set-ups; the side halo between them is
+    masked), the others row by row around the ball's nodes.
+    """
+    ball_on, ksurf, bi0, bi1, bj0, bj1 = box
+    nx = strides[1]
+    ny = strides[2] // nx
+    # the first mobile column, typed int64: a literal 1 would compile every row kernel a second
+    # time, for the argument type Literal[int](1)
+    i_first = np.int64(1)
+    badi = -1
+    if block and not (ball_on and k == ksurf and j0 < bj1 and j1 > bj0):
+        base = (k * ny + j0) * nx
+        return _plain_row(
+            fields, w, diag, tension, base, i_first, (j1 - j0 - 1) * nx + nx - 1, strides, coef, central, block
+        )
+    for j in range(j0, j1):
+        with_ball = ball_on and k == ksurf and j >= bj0 and j < bj1
+        base = (k * ny + j) * nx
+        lo = bi0 if with_ball else nx - 1
+        hi = bi1 if with_ball else nx - 1
+        # the plain nodes: one branch-free loop per spring model and geometry
+        b1 = _plain_row(fields, w, diag, tension, base, i_first, lo, strides, coef, central, block)
+        b2 = _plain_row(fields, w, diag, tension, base, hi, nx - 1, strides, coef, central, block)
+        if b1 < 0:
+            b1 = b2
+        if with_ball:
+            # the nodes under the ball: ball forces, glued nodes
+            bb = _ball_row(fields, w, glue, fbrow, base, j, z0, lo, hi, strides, coef, sphere, central, block)
+            if b1 < 0:
+                b1 = bb
+        if badi < 0:
+            badi = b1
+    return badi
 
 
 @nb.njit(cache=True)
@@ -766,7 +819,8 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
 
     U, V: (2, 3, N) ping-pong buffers, ``cur`` the present one; w: (N,) see the module doc; diag
     (N,): the componentwise block's diagonal stiffness (:func:`adhesion.lattice.diagonal_stiffness`);
-    tension (9, N): scratch for the central block's spring tensions (:func:`_spring_row`);
+    tension (bands, 2, 9, (CENTRAL_BAND_ROWS + 2) nx): scratch tiles of the central block's spring
+    tensions (:func:`_spring_row`), two for each band of rows; (1, 2, 9, 1) otherwise;
     therm: flat indices of the thermostatted nodes (their O step gets the Langevin source after
     the sweep; a glued one is then overwritten by the ball's motion); glue (int8, NY*NX) glued
     flags of the surface nodes and gs (3, NY*NX) their offsets from the ball centre; fbrow (NY, 3)
@@ -844,9 +898,11 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
     glue_p = (R, drc, fc, fa)
     surf = (nx, ny, ksurf, ksurf - zsurf_off, bi0, bi1, bj0, bj1)
     springs = (k1, k2, kf)
-    # the first mobile column, typed int64: a literal 1 would compile every row kernel a second
-    # time, for the argument type Literal[int](1)
-    i_first = np.int64(1)
+    box = (ball_on, ksurf, bi0, bi1, bj0, bj1)
+    # the central block's tasks: row bands of rows_c rows, each with its two tension tiles
+    ntask_c = tension.shape[0]
+    rows_c = tension.shape[3] // nx - 2
+    no_tiles = (tension[0, 0], tension[0, 0], np.int64(0))
     for s in range(nsteps):
         step = step0 + s
         nxt = 1 - cur
@@ -868,62 +924,76 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
         zb = ball[2]
         sphere = (xb, yb, zb, R, u0r, rr, ua, ra, cut)
         if central and block:
-            # the spring tensions of the padded rows 0 .. (nz-1)*ny-2 (flat rows: plane*ny + row),
-            # where every mobile node's backward springs start; their forward ends stay in bounds
-            nr1 = (nz - 1) * ny - 1
-            for r in nb.prange((nr1 + rows_per_task - 1) // rows_per_task):
+            # cache-blocked: each task takes its rows up through the planes and computes the
+            # tensions of a plane's rows (and of the row on either side, where backward springs
+            # start) into a tile just before their forces need them; the tile of the plane below
+            # is the previous plane's. Two threads that both compute a border row write it in
+            # their own tiles.
+            for r in nb.prange(ntask_c):
                 mxcsr = _flush_subnormals()
-                b0 = r * rows_per_task * nx
-                _spring_row(ux, uy, uz, w, tension, b0, min(b0 + rows_per_task * nx, nr1 * nx), sx, sy, sz, k1, k2)
+                j0 = r * rows_c + 1
+                j1 = min(j0 + rows_c, ny - 1)
+                ta = tension[r, 0]
+                tb = tension[r, 1]
+                t0 = (j0 - 1) * nx  # plane 0, the fixed bottom: its springs into plane 1
+                _spring_row(ux, uy, uz, w, ta, t0, (j1 + 1) * nx, t0, sx, sy, sz, k1, k2)
+                badi = -1
+                for k in range(kmin, ksurf + 1):
+                    odd = (k - kmin) % 2 == 1
+                    sc = ta if odd else tb
+                    sp = tb if odd else ta
+                    t0 = (k * ny + j0 - 1) * nx
+                    # rows j0-1 .. j1; the top plane's row j1 has no plane above that needs it
+                    last = j1 + 1 if k < ksurf else j1
+                    _spring_row(ux, uy, uz, w, sc, t0, (k * ny + last) * nx, t0, sx, sy, sz, k1, k2)
+                    b = _plane_rows(
+                        fields,
+                        w,
+                        diag,
+                        (sc, sp, t0),
+                        glue,
+                        fbrow,
+                        k,
+                        j0,
+                        j1,
+                        k - zsurf_off,
+                        strides,
+                        coef,
+                        sphere,
+                        box,
+                        central,
+                        block,
+                    )
+                    if badi < 0:
+                        badi = b
+                bad[r] = badi
                 _restore_mxcsr(mxcsr)
-        for r in nb.prange(ntask):
-            # every task with subnormals flushed (the same on every thread: deterministic)
-            mxcsr = _flush_subnormals()
-            k = r // nblk + kmin
-            j0 = (r % nblk) * rows_per_task + 1
-            j1 = min(j0 + rows_per_task, ny - 1)
-            badi = -1
-            if block and not (ball_on and k == ksurf and j0 < bj1 and j1 > bj0):
-                # rows j0 .. j1-1 as one range (fewer loop set-ups; the halo between them is masked)
-                badi = _plain_row(
+        else:
+            for r in nb.prange(ntask):
+                # every task with subnormals flushed (the same on every thread: deterministic)
+                mxcsr = _flush_subnormals()
+                k = r // nblk + kmin
+                j0 = (r % nblk) * rows_per_task + 1
+                j1 = min(j0 + rows_per_task, ny - 1)
+                bad[r] = _plane_rows(
                     fields,
                     w,
                     diag,
-                    tension,
-                    (k * ny + j0) * nx,
-                    i_first,
-                    (j1 - j0 - 1) * nx + nx - 1,
+                    no_tiles,
+                    glue,
+                    fbrow,
+                    k,
+                    j0,
+                    j1,
+                    k - zsurf_off,
                     strides,
                     coef,
+                    sphere,
+                    box,
                     central,
                     block,
                 )
-                j1 = j0  # no row left
-            for j in range(j0, j1):
-                with_ball = ball_on and k == ksurf and j >= bj0 and j < bj1
-                base = (k * ny + j) * nx
-                if with_ball:
-                    lo = bi0
-                    hi = bi1
-                else:
-                    lo = nx - 1
-                    hi = nx - 1
-                # the plain nodes: one branch-free loop per spring model and geometry
-                b1 = _plain_row(fields, w, diag, tension, base, i_first, lo, strides, coef, central, block)
-                b2 = _plain_row(fields, w, diag, tension, base, hi, nx - 1, strides, coef, central, block)
-                if b1 < 0:
-                    b1 = b2
-                if with_ball:
-                    # the nodes under the ball: ball forces, glued nodes
-                    bb = _ball_row(
-                        fields, w, glue, fbrow, base, j, k - zsurf_off, lo, hi, strides, coef, sphere, central, block
-                    )
-                    if b1 < 0:
-                        b1 = bb
-                if badi < 0:
-                    badi = b1
-            bad[r] = badi
-            _restore_mxcsr(mxcsr)
+                _restore_mxcsr(mxcsr)
         # Langevin sources (O step of the thermostatted nodes): replace c1i a by c1 a + c2 xi
         if nth > 0:
             _langevin(therm, tx, ty, tz, wx, wy, wz, step, ntot, seed, c1, c2, c1i, h)

@@ -44,7 +44,7 @@ class Model:
     kind: np.ndarray
     w: np.ndarray
     diag: np.ndarray
-    tension: np.ndarray  # scratch of the central block's spring tensions (9, N), else (9, 1)
+    tension: np.ndarray  # the central block's tension tiles (bands, 2, 9, tile), else (1, 2, 9, 1)
     therm: np.ndarray
     p: np.ndarray
     ip: np.ndarray
@@ -112,8 +112,11 @@ def build_model(cfg: Config) -> Model:
     w = L.weights(kind, dtype).ravel()
     diag = L.diagonal_stiffness(kind, lat.geometry, lat.k1, lat.k2, dtype)
     central_block = lat.geometry == "block" and lat.springs == "central"
-    # allocated once: a fresh (9, N) array per chunk cost page faults on every sample
-    tension = np.empty((K.N_FORWARD, grid.size) if central_block else (K.N_FORWARD, 1), dtype=dtype)
+    # allocated once: fresh scratch per chunk cost page faults on every sample
+    _, NY, NX = grid.shape
+    bands = -(-(NY - 2) // K.CENTRAL_BAND_ROWS)
+    tile = (K.CENTRAL_BAND_ROWS + 2) * NX
+    tension = np.zeros((bands, 2, K.N_FORWARD, tile) if central_block else (1, 2, K.N_FORWARD, 1), dtype=dtype)
     ra = b.interaction_range if b.interaction_range > 0 else b.adhesion_length
     ua = (
         adhesion_energy_for_w(b.work_of_adhesion, b.repulsion_energy, b.repulsion_length, ra)

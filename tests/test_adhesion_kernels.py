@@ -134,12 +134,24 @@ def test_gauss_matches_numpy_twin_and_is_standard_normal():
 
 
 @pytest.mark.parametrize("springs", ["componentwise", "central"])
-@pytest.mark.parametrize(("geometry", "sides"), [("layer", "fixed"), ("block", "open"), ("block", "periodic")])
-def test_one_langevin_step_matches_numpy(springs, geometry, sides):
+@pytest.mark.parametrize(
+    ("geometry", "sides", "ny"),
+    [
+        ("layer", "fixed", 8),
+        ("block", "open", 8),
+        ("block", "periodic", 8),
+        ("block", "open", 37),
+        ("block", "periodic", 37),
+    ],
+)
+def test_one_langevin_step_matches_numpy(springs, geometry, sides, ny):
     """The run kernel (the block's weight-free componentwise and once-per-spring central forms
-    included) against the NumPy twin of the spring sum."""
+    included) against the NumPy twin of the spring sum. ny = 37 gives the central block three
+    bands of rows (K.CENTRAL_BAND_ROWS = 16), so the tension tiles meet at band borders."""
+    assert ny <= 8 or ny > 2 * K.CENTRAL_BAND_ROWS
     m = model(
         **{
+            "lattice.ny": ny,
             "lattice.geometry": geometry,
             "lattice.nz": 5,
             "lattice.springs": springs,
