@@ -317,8 +317,8 @@ def _recip3(a, b, c, scale):
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz"})
 def _spring_row(ux, uy, uz, w, S, n0, n1, off, sx, sy, sz, k1, k2):
     """Tensions ``S[b, n - off] = k w_n w_m (1 - l0/r)`` of the nine forward central springs of
-    nodes n0 .. n1-1 (block; r the spring's length, l0 its rest length; S a tile of rows, see
-    :func:`_central_block_rows`).
+    nodes n0 .. n1-1 (block; r the spring's length, l0 its rest length; S a tile of rows: the band
+    loop of :func:`run_chunk`).
 
     Forward directions b: +x, +y, +z, +x+y, -x+y, +x+z, -x+z, +y+z, -y+z (all positive flat
     offsets, so any node but those of the top plane can be swept without bounds checks). The
@@ -599,7 +599,7 @@ def _plain_row(fields, w, diag, tension, base, i0, i1, strides, coef, central, b
     return _row_w_layer(fields, w, diag, tension, base, i0, i1, strides, coef)
 
 
-@nb.njit(cache=True)
+@nb.njit(inline="always", cache=True)
 def _plane_rows(fields, w, diag, tension, glue, fbrow, k, j0, j1, z0, strides, coef, sphere, box, central, block):
     """Step rows j0 .. j1-1 of plane k; returns the first non-finite node or -1.
 
