@@ -464,7 +464,8 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, central, block):
     fields = (ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz): the present displacement and
     velocity and the buffers of the new ones; strides = (sx, sy, sz); coef = (k1, k2, kf, dtm, c1i, h);
     tension = (Sc, Sp, t0): the central block's tension tiles of this plane and the one below, and
-    the flat node index at tile index 0 (the other kernels get a placeholder).
+    the flat node index at tile index 0 (the other kernels ignore it: run_chunk passes them its
+    (1, 2, 9, 1) scratch).
     """
     ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
     sx, sy, sz = strides
@@ -600,15 +601,17 @@ def _plain_row(fields, w, diag, tension, base, i0, i1, strides, coef, central, b
 
 
 @nb.njit(inline="always", cache=True)
-def _plane_rows(fields, w, diag, tension, glue, fbrow, k, j0, j1, z0, strides, coef, sphere, box, central, block):
+def _plane_rows(fields, w, diag, tension, glue, fbrow, k, j0, j1, strides, coef, sphere, box, central, block):
     """Step rows j0 .. j1-1 of plane k; returns the first non-finite node or -1.
 
     box = (ball on, ksurf, bi0, bi1, bj0, bj1): the surface nodes that interact with the ball
-    (:func:`_ball_row`); z0 the rest z of plane k; tension as in :func:`_row`. A block's rows
-    away from the ball run as one range (fewer loop set-ups; the side halo between them is
-    masked), the others row by row around the ball's nodes.
+    (:func:`_ball_row`); tension as in :func:`_row`. A block's rows away from the ball run as one
+    range (fewer loop set-ups; the side halo between them is masked), the others row by row
+    around the ball's nodes. (The prange bodies of :func:`run_chunk` pass these one by one: a
+    tuple holding the fields tuple did not pass into numba's parallel loop.)
     """
     ball_on, ksurf, bi0, bi1, bj0, bj1 = box
+    z0 = k - ksurf  # the rest z of plane k
     nx = strides[1]
     ny = strides[2] // nx
     # the first mobile column, typed int64: a literal 1 would compile every row kernel a second
@@ -956,7 +959,6 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
                         k,
                         j0,
                         j1,
-                        k - zsurf_off,
                         strides,
                         coef,
                         sphere,
@@ -976,22 +978,7 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
                 j0 = (r % nblk) * rows_per_task + 1
                 j1 = min(j0 + rows_per_task, ny - 1)
                 bad[r] = _plane_rows(
-                    fields,
-                    w,
-                    diag,
-                    no_tiles,
-                    glue,
-                    fbrow,
-                    k,
-                    j0,
-                    j1,
-                    k - zsurf_off,
-                    strides,
-                    coef,
-                    sphere,
-                    box,
-                    central,
-                    block,
+                    fields, w, diag, no_tiles, glue, fbrow, k, j0, j1, strides, coef, sphere, box, central, block
                 )
                 _restore_mxcsr(mxcsr)
         # Langevin sources (O step of the thermostatted nodes): replace c1i a by c1 a + c2 xi
