@@ -1,7 +1,7 @@
 """One slide at several indentations, compared as the experiment compares them (seed Fig. 2).
 
 :func:`compare` runs a configuration at each depth d and returns one row per run (stationary
-tau, A, FN, mu, stiction ratio, the stick-slip verdict and the row sawtooth of
+tau, A, glued area A_adh, Fx, FN, mu, stiction ratio, the stick-slip verdict and the row sawtooth of
 :mod:`adhesion.observe`); :func:`plot_depths` draws Fx, A_adh, tau over time for every d and
 Fx / <Fx> in the stationary window, where the sawtooth at small d and the flat slide at large d
 are seen side by side.
@@ -28,6 +28,7 @@ from adhesion.render import _save
 ROW_KEYS = (
     "tau_stationary",
     "A_stationary",
+    "A_adh_stationary",
     "Fx_stationary",
     "FN_stationary",
     "mu_stationary",

@@ -15,11 +15,13 @@ side that carries the boundary condition, so the stencil needs no bounds checks:
 - ``diag`` (float): per mobile node ``k1 sum_nn w + k2 sum_nnn w`` (0 on the halo): the block's
   componentwise force is ``k1 sum_nn u + k2 sum_nnn u - diag u`` (absent nodes keep u = 0), and
   in a block sweep ``diag = 0`` marks the halo nodes between rows, which keep their state.
-- ``tension`` (9, N): the central block's spring tensions, computed once per spring per step
-  (:func:`_spring_row`) before the force-and-update sweep (:func:`central_block_force`).
+- ``tension`` (bands, 2, 9, (CENTRAL_BAND_ROWS + 2) NX): the central block's spring tensions,
+  computed once per spring per step (:func:`_spring_row`) into two cache-sized tiles per band of
+  rows, just before the force-and-update sweep of a plane needs them (:func:`central_block_force`).
 
-Block sweeps run in parallel tasks of 32 rows (one loop over a contiguous range each); the layer
-and the surface rows under the ball run row by row.
+Block sweeps run in parallel tasks of 32 rows (one loop over a contiguous range each; the central
+block in bands of CENTRAL_BAND_ROWS rows, each taken up through the planes); the layer and the
+surface rows under the ball run row by row.
 
 The ``layer`` geometry has ``NZ = 1`` and in-plane neighbours (4 + 4) plus a foundation spring
 to the rest position; the ``block`` has 6 + 12 neighbours and ``NZ = nz + 2`` (plane 0 is the

@@ -155,3 +155,21 @@ def test_mirrored_quarter_gives_the_whole_blocks_indentation():
     for col in ("FN", "A", "Z"):
         np.testing.assert_allclose(quarter[col], whole[col], rtol=0, atol=1e-9 * float(whole[col].abs().max()))
     assert np.all(quarter[["Fx", "Fy"]].to_numpy() == 0)
+
+
+def test_depth_comparison_has_one_row_per_depth_with_each_runs_summary(tmp_path):
+    """adhesion.depths.compare: a row per d holding that run's summary values (A_adh_stationary
+    included), each run saved in its own directory, and the larger d the larger contact."""
+    from adhesion.depths import ROW_KEYS, compare
+
+    cfg = schema().load(None, SMALL + ["run.checkpoint_every=0", "run.snapshot_every=0", "run.figures=false"])
+    table, results = compare(cfg, [0.4, 1.2], tmp_path)
+    assert list(table["d"]) == [0.4, 1.2]
+    assert list(table.columns) == ["d", *ROW_KEYS]
+    for _, row in table.iterrows():
+        summary = results[row["d"]].summary
+        assert row["A_adh_stationary"] == pytest.approx(summary["A_adh_stationary"], rel=1e-12)
+        assert row["tau_stationary"] == pytest.approx(summary["tau_stationary"], rel=1e-12)
+        assert (tmp_path / f"d{row['d']:g}" / "summary.json").is_file()
+    assert table["A_stationary"].iloc[1] > table["A_stationary"].iloc[0]
+    assert 0 < table["A_adh_stationary"].iloc[0] <= table["A_stationary"].iloc[0]
