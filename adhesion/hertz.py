@@ -33,6 +33,8 @@ REPULSION_LENGTH = 0.02
 #: the centre for d = 4, where the node force is 0.4), so omega_max ~ sqrt(12 + 20); 0.25 blew up
 #: in the approach to d = 4 on 192 x 192 x 96. F agrees with dt = 0.1 to 1e-4 (128 x 128 x 64, d = 1, 4)
 RELAX_DT = 0.2
+#: length of the default hold in decay times of the slowest thickness mode
+HOLD_DECAY_TIMES = 3.75
 
 
 def contact_modulus() -> float:
@@ -93,8 +95,13 @@ def indentation_overrides(
     quarter: run the quarter under the ball between the mirror planes x = y = -1/2
     (``lattice.symmetry = 'xy'``, nx even), which gives the whole block's force exactly in a
     quarter of the time; False runs the whole block.
+
+    The default hold, HOLD_DECAY_TIMES decay times 2 nz/pi of the slowest thickness mode
+    (:func:`relaxation_damping`) plus 40, leaves F within 5e-4 of its value after a hold 1.6
+    times as long (256 x 256 x 128: F/F_Hertz 1.0565 against 1.0560 at d = 1, 1.0960 against
+    1.0958 at d = 4); late in the hold F still rings by a few 1e-4.
     """
-    hold = hold_time if hold_time is not None else 12.0 * nz / math.pi + 40.0
+    hold = hold_time if hold_time is not None else HOLD_DECAY_TIMES * 2.0 * nz / math.pi + 40.0
     if quarter and nx % 2:
         raise ValueError(f"nx = {nx}: a quarter model needs an even block width")
     side = nx // 2 if quarter else nx

@@ -33,7 +33,7 @@ def runs():
 
 @pytest.mark.parametrize("d", DEPTHS)
 def test_hertz_approached_as_the_block_grows(runs, d):
-    """F/F_Hertz falls with every larger block (measured at d = 1: 1.29, 1.18, 1.13, 1.056 for
+    """F/F_Hertz falls with every larger block (measured at d = 1: 1.29, 1.18, 1.13, 1.057 for
     h = 32, 48, 64, 128), and the line in a/h through the two largest blocks extrapolates to
     Hertz within 10 % at a/h -> 0 (the base's stiffening is linear in a/h)."""
     seq = [runs[(nz, d)] for _, nz in SIZES]
@@ -52,7 +52,7 @@ def test_hertz_approached_as_the_block_grows(runs, d):
 @pytest.mark.parametrize("d", DEPTHS)
 def test_hertz_within_10_percent_on_the_largest_block(runs, d):
     """The issue's 10 % for 1 <= d <= 4, at both ends, on 256 x 256 x 128 (F/F_Hertz grows with d:
-    measured 1.056 at d = 1, 1.075 at d = 2, 1.096 at d = 4)."""
+    measured 1.057 at d = 1, 1.075 at d = 2, 1.096 at d = 4)."""
     r = runs[(128, d)]["ratio"]
     print(f"256 x 256 x 128, d = {d:g}: F/F_Hertz = {r:.4f}")
     assert abs(r - 1.0) < 0.10
@@ -71,7 +71,7 @@ def test_bonded_layer_factor_is_the_published_incompressible_series():
 )
 def test_hertz_for_a_bonded_layer_of_the_block_thickness(runs, nz, d, tol):
     """F against Hertz times the bonded-layer factor at chi = a/h. Measured: 0.976, 0.984, 0.986,
-    0.989 at d = 1 (h = 32, 48, 64, 128); 0.934 and 0.965 at d = 4 (h = 48, 128; chi = 0.38,
+    0.990 at d = 1 (h = 32, 48, 64, 128); 0.934 and 0.965 at d = 4 (h = 48, 128; chi = 0.38,
     0.14; the open sides at nx/2 = h also soften the block). Tolerances: 3 % at d = 1, the
     issue's 10 % at d = 4."""
     r = runs[(nz, d)]
