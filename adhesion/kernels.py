@@ -892,7 +892,6 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
         kmin = 0
         nzm = 1
         ksurf = 0
-    zsurf_off = ksurf  # rest z = k - ksurf
     nrows = nzm * (ny - 2)
     # parallel tasks: block planes in groups of rows (one loop each), layer rows one by one
     rows_per_task = 32 if block else 1
@@ -901,7 +900,8 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
     ntot = nz * ny * nx
     nth = therm.size
     glue_p = (R, drc, fc, fa)
-    surf = (nx, ny, ksurf, ksurf - zsurf_off, bi0, bi1, bj0, bj1)
+    # rest z = k - ksurf, so the surface plane's is 0
+    surf = (nx, ny, ksurf, np.int64(0), bi0, bi1, bj0, bj1)
     springs = (k1, k2, kf)
     box = (ball_on, ksurf, bi0, bi1, bj0, bj1)
     # the central block's tasks: row bands of rows_c rows, each with its two tension tiles

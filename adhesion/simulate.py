@@ -113,7 +113,7 @@ def build_model(cfg: Config) -> Model:
     diag = L.diagonal_stiffness(kind, lat.geometry, lat.k1, lat.k2, dtype)
     central_block = lat.geometry == "block" and lat.springs == "central"
     # allocated once: fresh scratch per chunk cost page faults on every sample
-    _, NY, NX = grid.shape
+    NZ, NY, NX = grid.shape
     bands = -(-(NY - 2) // K.CENTRAL_BAND_ROWS)
     tile = (K.CENTRAL_BAND_ROWS + 2) * NX
     tension = np.zeros((bands, 2, K.N_FORWARD, tile) if central_block else (1, 2, K.N_FORWARD, 1), dtype=dtype)
@@ -138,7 +138,6 @@ def build_model(cfg: Config) -> Model:
     p[K.P_U0R], p[K.P_RR], p[K.P_UA], p[K.P_RA] = b.repulsion_energy, b.repulsion_length, ua, ra
     p[K.P_DRC], p[K.P_FC], p[K.P_CUT] = b.attach_distance, b.detach_force, cutoff
     p[K.P_FA] = b.attach_fraction * b.detach_force
-    NZ, NY, NX = grid.shape
     ip = np.zeros(K.N_IP, dtype=np.int64)
     ip[K.I_NX], ip[K.I_NY], ip[K.I_NZ] = NX, NY, NZ
     ip[K.I_SEED] = r.seed
