@@ -1,7 +1,9 @@
 """``contactlab bench lattice``: node-steps per second of the fused kernel and the bandwidth bound.
 
 - ``central_node_steps_per_s`` / ``componentwise_node_steps_per_s``: the 128 x 128 x 32 block,
-  float64, all cores (numba threads), damping on, no ball.
+  float64, all cores (numba threads), damping on, no ball. The componentwise block steps two at a
+  time (:func:`adhesion.kernels._pair_band`); ``componentwise_one_step_node_steps_per_s`` is the
+  same block one step a sweep (``ip[I_PAIRS] = 0``), the baseline measured alongside.
 - ``layer_with_ball_node_steps_per_s``: the 512 x 512 layer while the ball slides (default
   interaction parameters, d = 1), including the per-sample observables.
 - ``memory_bandwidth_GBps``: a measured parallel triad (a = b + s c, counted as 24 bytes per
@@ -10,7 +12,10 @@
   u', v' written: ping-pong) = 104 bytes in float64 (52 in float32); the neighbours' u come
   from cache. Counted with the write-allocate reads that both the triad (32 bytes moved per
   element) and the sweep (6 more words: 152 bytes) really cause, the bound is
-  ``bound_rfo_node_steps_per_s``. The central block streams 14 words
+  ``bound_rfo_node_steps_per_s``. Two steps a sweep read u, v and the diagonal and write
+  u', v' once for two steps (the middle step stays in cache): ``pair_bytes_per_node_step`` = 76
+  with the write-allocate reads, and ``bound_pair_rfo_node_steps_per_s`` the bound it implies.
+  The central block streams 14 words
   (``central_bytes_per_node_step`` = 112: u, v, the weights and the diagonal read, u', v'
   written; the nine tensions of a node stay in a cache-sized tile of its band of rows), so its
   bound is ``bound_central_node_steps_per_s``; it computes nine square roots a node and runs
@@ -53,7 +58,10 @@ def memory_bandwidth(n: int = 20_000_000, repeats: int = 5) -> float:
     return 24.0 * n / statistics.median(ts)
 
 
-def _block_rate(springs: str, nx: int, nz: int, steps: int, repeats: int, precision: str = "float64") -> float:
+def _block_rate(
+    springs: str, nx: int, nz: int, steps: int, repeats: int, precision: str = "float64", pairs: bool = True
+) -> float:
+    from adhesion import kernels as K
     from adhesion import simulate as S
     from adhesion.config import schema
 
@@ -73,6 +81,7 @@ def _block_rate(springs: str, nx: int, nz: int, steps: int, repeats: int, precis
         ],
     )
     m = S.build_model(cfg)
+    m.ip[K.I_PAIRS] = int(pairs)
     st = S.initial_state(m)
     rng = np.random.default_rng(0)
     mob = m.kind.ravel() >= 2
@@ -132,6 +141,7 @@ def run_bench(quick: bool = False) -> dict[str, float]:
     out: dict[str, float] = {}
     out["central_node_steps_per_s"] = _block_rate("central", nx, nz, steps, rep)
     out["componentwise_node_steps_per_s"] = _block_rate("componentwise", nx, nz, steps, rep)
+    out["componentwise_one_step_node_steps_per_s"] = _block_rate("componentwise", nx, nz, steps, rep, pairs=False)
     out["layer_with_ball_node_steps_per_s"] = _layer_ball_rate(n_layer, 4 * steps, rep)
     out["central_float32_node_steps_per_s"] = _block_rate("central", nx, nz, steps, rep, "float32")
     out["componentwise_float32_node_steps_per_s"] = _block_rate("componentwise", nx, nz, steps, rep, "float32")
@@ -140,6 +150,8 @@ def run_bench(quick: bool = False) -> dict[str, float]:
     out["bytes_per_node_step"] = 104.0
     out["bound_node_steps_per_s"] = bw / 104.0
     out["bound_rfo_node_steps_per_s"] = bw * (32.0 / 24.0) / 152.0
+    out["pair_bytes_per_node_step"] = 76.0
+    out["bound_pair_rfo_node_steps_per_s"] = bw * (32.0 / 24.0) / 76.0
     out["bound_float32_node_steps_per_s"] = bw / 52.0
     out["central_bytes_per_node_step"] = 112.0
     out["bound_central_node_steps_per_s"] = bw / 112.0

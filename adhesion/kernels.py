@@ -21,7 +21,11 @@ side that carries the boundary condition, so the stencil needs no bounds checks:
 
 Block sweeps run in parallel tasks of 32 rows (one loop over a contiguous range each; the central
 block in bands of CENTRAL_BAND_ROWS rows, each taken up through the planes); the layer and the
-surface rows under the ball run row by row.
+surface rows under the ball run row by row. The componentwise block without the ball in contact
+steps two at a time (temporal blocking, :func:`_pair_band`): one band of rows per thread takes
+both steps up through the planes, with the middle step in a cache-sized window of its own, so a
+node-step moves half the bytes of a single sweep; the numbers are bit for bit those of single
+steps.
 
 The ``layer`` geometry has ``NZ = 1`` and in-plane neighbours (4 + 4) plus a foundation spring
 to the rest position; the ``block`` has 6 + 12 neighbours and ``NZ = nz + 2`` (plane 0 is the
@@ -75,13 +79,18 @@ I_BI0, I_BI1, I_BJ0, I_BJ1 = 11, 12, 13, 14
 I_RELEASE = 15  # 0: eq. (8), k1 |u| against f_crit; 1: the force that holds the node (holding_force)
 I_MIRROR = 16  # bit 0: mirror plane x = -1/2, bit 1: y = -1/2 (:func:`_mirror_halo`)
 I_GLUE_EVERY = 17  # eq. (8) is checked on the steps that are multiples of this
-N_IP = 18
+I_PAIRS = 18  # 1: the componentwise block without the ball steps two at a time (run_chunk)
+N_IP = 19
 
 SQRT2 = math.sqrt(2.0)
 #: rows per task of the central block: a task takes its band up through the planes with the
 #: tensions of two planes' rows in its tiles (2 x 9 x 18 rows x 130 x 8 B = 337 KB at nx = 128:
 #: they stay in cache), so that the tensions never go to memory
 CENTRAL_BAND_ROWS = 16
+#: planes in each band's window of the two-step sweep's middle step (:func:`_pair_band`): when it
+#: is full its last two planes move to its start, so a larger window copies less (2 planes in
+#: PAIR_SLOTS - 2) but takes more cache
+PAIR_SLOTS = 10
 _M1 = np.uint64(0xBF58476D1CE4E5B9)
 _M2 = np.uint64(0x94D049BB133111EB)
 _G = np.uint64(0x9E3779B97F4A7C15)
@@ -280,14 +289,13 @@ def _sum12(u, n, sx, sy, sz):
 
 
 @nb.njit(inline="always", cache=True)
-def componentwise_block_force(ux, uy, uz, diag, n, sx, sy, sz, k1, k2):
-    """Componentwise block force on node ``n``: ``k1 sum_nn u + k2 sum_nnn u - diag[n] u_n``.
+def componentwise_block_force(ux, uy, uz, d, n, sx, sy, sz, k1, k2):
+    """Componentwise block force on node ``n``: ``k1 sum_nn u + k2 sum_nnn u - d u_n``.
 
     Equal to the sum of ``k w_m (u_m - u_n)`` over the 18 springs because an absent node keeps
-    ``u = 0`` (the halo is never written) and ``diag = k1 sum_nn w + k2 sum_nnn w``
+    ``u = 0`` (the halo is never written) and ``d`` is the node's ``diag = k1 sum_nn w + k2 sum_nnn w``
     (:func:`adhesion.lattice.diagonal_stiffness`): 58 loads a node instead of 75, no weights.
     """
-    d = diag[n]
     fx = k1 * _sum6(ux, n, sx, sy, sz) + k2 * _sum12(ux, n, sx, sy, sz) - d * ux[n]
     fy = k1 * _sum6(uy, n, sx, sy, sz) + k2 * _sum12(uy, n, sx, sy, sz) - d * uy[n]
     fz = k1 * _sum6(uz, n, sx, sy, sz) + k2 * _sum12(uz, n, sx, sy, sz) - d * uz[n]
@@ -457,8 +465,30 @@ def _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1):
 
 
 @nb.njit(inline="always", cache=True)
-def _row(fields, w, diag, tension, base, i0, i1, strides, coef, central, block):
-    """Force and BAOAB update (damping c1i, no noise) of nodes base+i0 .. base+i1-1; a branch-free loop.
+def _store_step(fields, n, m, mobile, nux, nuy, nuz, bx, by, bz):
+    """Write node n's new state (nu, b) at index m of (tx, ..., wz); a node that is not mobile keeps
+    its state (ux[n], ..., vz[n]) (a select: the row loops stay branch-free). Returns the sum of
+    what was written, non-finite if any of it is."""
+    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
+    nux = nux if mobile else ux[n]
+    nuy = nuy if mobile else uy[n]
+    nuz = nuz if mobile else uz[n]
+    bx = bx if mobile else vx[n]
+    by = by if mobile else vy[n]
+    bz = bz if mobile else vz[n]
+    tx[m] = nux
+    ty[m] = nuy
+    tz[m] = nuz
+    wx[m] = bx
+    wy[m] = by
+    wz[m] = bz
+    return (nux + nuy + nuz) + (bx + by + bz)
+
+
+@nb.njit(inline="always", cache=True)
+def _row(fields, w, diag, tension, base, i0, i1, strides, coef, block):
+    """Central-force row: force and BAOAB update (damping c1i, no noise) of nodes base+i0 .. base+i1-1
+    of the block or the layer; a branch-free loop.
 
     Returns the flat index of the first node whose new state is not finite, or -1. The callers
     compile with error_model="numpy": a zero-length central spring gives inf/nan (caught by the
@@ -483,34 +513,19 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, central, block):
     chk = 0.0  # a non-finite value anywhere makes the sum non-finite (the callers allow reassociation)
     for i in range(i0, i1):
         n = ub + np.uint64(i)
-        if block and central:
+        if block:
             fx, fy, fz = central_block_force(ux, uy, uz, sc, sp, n, n - ut0, usx, usy, usz)
-        elif block:
-            fx, fy, fz = componentwise_block_force(ux, uy, uz, diag, n, usx, usy, usz, k1, k2)
         else:
-            # only the central layer comes here (the componentwise layer has _row_w_layer); the
+            # the central layer (the componentwise ones have _row_w_layer, _row_w_block_at); the
             # constant flags give every row kernel the same, single, specialization of the call
             fx, fy, fz = _node_force_call(ux, uy, uz, w, n, usx, usy, usz, k1, k2, kf, True, False)
         nux, bx = _step_component(ux[n], vx[n], fx, dtm, c1i, h)
         nuy, by = _step_component(uy[n], vy[n], fy, dtm, c1i, h)
         nuz, bz = _step_component(uz[n], vz[n], fz, dtm, c1i, h)
-        if block:
-            # a block range may span whole rows, side halo nodes included: those (diag = 0) keep
-            # their state (a select, so the loop stays branch-free)
-            mobile = diag[n] != 0.0
-            nux = nux if mobile else ux[n]
-            nuy = nuy if mobile else uy[n]
-            nuz = nuz if mobile else uz[n]
-            bx = bx if mobile else vx[n]
-            by = by if mobile else vy[n]
-            bz = bz if mobile else vz[n]
-        tx[n] = nux
-        ty[n] = nuy
-        tz[n] = nuz
-        wx[n] = bx
-        wy[n] = by
-        wz[n] = bz
-        chk += (nux + nuy + nuz) + (bx + by + bz)
+        # a block range may span whole rows, side halo nodes included: those (diag = 0) keep
+        # their state
+        mobile = diag[n] != 0.0 if block else True
+        chk += _store_step(fields, n, n, mobile, nux, nuy, nuz, bx, by, bz)
     if math.isfinite(chk):
         return -1
     return _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1)
@@ -519,13 +534,13 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, central, block):
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
 def _row_c_block(fields, w, diag, tension, base, i0, i1, strides, coef):
     """Central block row (see _row): the forces from the spring tensions of _spring_row."""
-    return _row(fields, w, diag, tension, base, i0, i1, strides, coef, True, True)
+    return _row(fields, w, diag, tension, base, i0, i1, strides, coef, True)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
 def _row_c_layer(fields, w, diag, tension, base, i0, i1, strides, coef):
     """Central layer row (see _row)."""
-    return _row(fields, w, diag, tension, base, i0, i1, strides, coef, True, False)
+    return _row(fields, w, diag, tension, base, i0, i1, strides, coef, False)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
@@ -534,7 +549,45 @@ def _row_w_block(fields, w, diag, tension, base, i0, i1, strides, coef):
     unsigned indices) and weight-free (:func:`componentwise_block_force`). The split form of
     _row_w_layer measured slower here when both were scalar (40 against 56 M node-steps/s on
     128 x 128 x 32): its three passes over the 3-plane stencil miss the cache more."""
-    return _row(fields, w, diag, tension, base, i0, i1, strides, coef, False, True)
+    return _row_w_block_at(fields, diag, base, base, base, i0, i1, strides, coef)
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
+def _row_w_block_at(fields, diag, rb, db, wb, i0, i1, rstrides, coef):
+    """Componentwise block step of nodes i0 .. i1-1 with the state read, the diagonal read and
+    the new state written at three different places: node i is read at ``rb + i`` of
+    (ux, uy, uz, vx, vy, vz), its neighbours at the strides ``rstrides`` of that layout, its
+    diagonal stiffness at ``db + i`` (the lattice's flat index) and its new state written at
+    ``wb + i`` of (tx, ty, tz, wx, wy, wz). :func:`_row_w_block` is the case rb = db = wb; the
+    two-step sweep (:func:`_pair_band`) reads or writes a band's cache-resident ring instead.
+
+    The same arithmetic as :func:`_row` for every node (nodes with diag = 0 keep their state),
+    so the two-step sweep is bit for bit the one-step one. Returns the first written index whose
+    new state is not finite, or -1.
+    """
+    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
+    sx, sy, sz = rstrides
+    k1, k2, kf, dtm, c1i, h = coef
+    urb = np.uint64(rb)
+    udb = np.uint64(db)
+    uwb = np.uint64(wb)
+    usx = np.uint64(sx)
+    usy = np.uint64(sy)
+    usz = np.uint64(sz)
+    chk = 0.0
+    for i in range(i0, i1):
+        ui = np.uint64(i)
+        n = urb + ui
+        d = diag[udb + ui]
+        fx, fy, fz = componentwise_block_force(ux, uy, uz, d, n, usx, usy, usz, k1, k2)
+        nux, bx = _step_component(ux[n], vx[n], fx, dtm, c1i, h)
+        nuy, by = _step_component(uy[n], vy[n], fy, dtm, c1i, h)
+        nuz, bz = _step_component(uz[n], vz[n], fz, dtm, c1i, h)
+        # nodes with diag = 0 (the side halo inside a range of whole rows) keep their state
+        chk += _store_step(fields, n, uwb + ui, d != 0.0, nux, nuy, nuz, bx, by, bz)
+    if math.isfinite(chk):
+        return -1
+    return _first_nonfinite(tx, ty, tz, wx, wy, wz, wb, i0, i1)
 
 
 @nb.njit(inline="always", cache=True)
@@ -648,21 +701,160 @@ def _plane_rows(fields, w, diag, tension, glue, fbrow, k, j0, j1, strides, coef,
 @nb.njit(cache=True)
 def _langevin(therm, tx, ty, tz, wx, wy, wz, step, ntot, seed, c1, c2, c1i, h):
     """O step of the thermostatted nodes after the sweep: their c1i a becomes c1 a + c2 xi (u follows)."""
-    for q in range(therm.size):
+    _langevin_range(therm, 0, therm.size, tx, ty, tz, wx, wy, wz, 0, step, ntot, seed, c1, c2, c1i, h)
+
+
+@nb.njit(inline="always", cache=True)
+def _langevin_range(therm, q0, q1, tx, ty, tz, wx, wy, wz, shift, step, ntot, seed, c1, c2, c1i, h):
+    """:func:`_langevin` for the thermostatted nodes therm[q0:q1], whose new state lies at
+    ``n - shift`` of (tx, ..., wz) (a band's ring in the two-step sweep); the noise is that of node n."""
+    for q in range(q0, q1):
         n = therm[q]
+        m = n - shift
         cnt = (step * ntot + n) * 3
-        ax = wx[n] / c1i
-        ay = wy[n] / c1i
-        az = wz[n] / c1i
+        ax = wx[m] / c1i
+        ay = wy[m] / c1i
+        az = wz[m] / c1i
         bx = c1 * ax + c2 * gauss(seed, cnt)
         by = c1 * ay + c2 * gauss(seed, cnt + 1)
         bz = c1 * az + c2 * gauss(seed, cnt + 2)
-        tx[n] += h * (bx - wx[n])
-        ty[n] += h * (by - wy[n])
-        tz[n] += h * (bz - wz[n])
-        wx[n] = bx
-        wy[n] = by
-        wz[n] = bz
+        tx[m] += h * (bx - wx[m])
+        ty[m] += h * (by - wy[m])
+        tz[m] += h * (bz - wz[m])
+        wx[m] = bx
+        wy[m] = by
+        wz[m] = bz
+
+
+@nb.njit(inline="always", cache=True)
+def _row_range_langevin(fields, diag, therm, rb, db, wb, i0, i1, rstrides, coef, noise):
+    """:func:`_row_w_block_at`, then the Langevin O step of the thermostatted nodes among
+    ``db + i0 .. db + i1 - 1``; noise = (step, ntot, seed, c1, c2, c1i, h). Returns the first
+    non-finite written index or -1."""
+    bad = _row_w_block_at(fields, diag, rb, db, wb, i0, i1, rstrides, coef)
+    step, ntot, seed, c1, c2, c1i, h = noise
+    if therm.size > 0:
+        q0 = np.searchsorted(therm, db + i0)
+        q1 = np.searchsorted(therm, db + i1)
+        tx, ty, tz, wx, wy, wz = fields[6:]
+        _langevin_range(therm, q0, q1, tx, ty, tz, wx, wy, wz, db - wb, step, ntot, seed, c1, c2, c1i, h)
+    return bad
+
+
+@nb.njit(inline="always", cache=True)
+def _copy_nodes(src, dst, s0, d0, count):
+    """dst[d0 + i] = src[f][s0 + i] for the six state fields, i < count (src, dst: 6-tuples)."""
+    for f in range(6):
+        a = src[f]
+        b = dst[f]
+        for i in range(count):
+            b[d0 + i] = a[s0 + i]
+
+
+@nb.njit(inline="always", cache=True)
+def _ring_row_halo(ring, rn, nx, periodic, mirror_x):
+    """The x halo of the ring row starting at ``rn``: the periodic image or the mirror image of
+    its own row, as :func:`_periodic_halo` then :func:`_mirror_halo` fill it (u only)."""
+    for f in range(3):
+        r = ring[f]
+        if periodic:
+            r[rn] = r[rn + nx - 2]
+            r[rn + nx - 1] = r[rn + 1]
+        if mirror_x:
+            r[rn] = -r[rn + 1] if f == 0 else r[rn + 1]
+
+
+@nb.njit(cache=True)
+def _pair_band(A, B, ring, diag, therm, j0, j1, dims, sides, coef, noise):
+    """Two time steps of the componentwise block's rows j0 .. j1-1 (all mobile planes), no ball.
+
+    A: the six state fields at step s (read only: a failed pair redoes its steps one by one from
+    it); B: the buffers that get step s + 2; ring (6, M * (rows + 2) * nx): this band's window of
+    step s + 1, planes side by side, each holding rows j0 - 1 .. j1 (one more row on either side,
+    computed here too: no other band's step s + 1 is needed). Plane k of step s + 1 is made
+    (with its Langevin sources and its x halo), then plane k - 1 of step s + 2 from the three
+    ring planes k - 2 .. k, so that each band reads A and writes B once for two steps while
+    step s + 1 stays in cache. The window keeps M planes: when it is full the last two planes
+    move to its start. Halo rows of step s + 1 (j = 0, ny - 1) are the periodic image (that row
+    computed again), the mirror image of row 1, or the constant halo of A.
+
+    dims = (nx, ny, nz, M); sides = (periodic, mirror_x, mirror_y); coef as in :func:`_row`;
+    noise = (step s, ntot, seed, c1, c2, c1i, h). Returns -1, or the index (in the ring or in B)
+    of a new value that is not finite: the caller then redoes the pair one step at a time, which
+    stops at the exact step and names the node.
+    """
+    nx, ny, nz, nslots = dims
+    periodic, mirror_x, mirror_y = sides
+    step, ntot, seed, c1, c2, c1i, h = noise
+    noise2 = (step + 1, ntot, seed, c1, c2, c1i, h)
+    rows = ring[0].size // (nslots * nx)  # ring rows per plane (band rows + 2)
+    sp = rows * nx  # ring plane stride
+    # the first mobile column, typed int64 like the other callers' (a literal 1 would compile
+    # _row_w_block_at a second time)
+    one = np.int64(1)
+    gstr = (1, nx, nx * ny)
+    rstr = (1, nx, sp)
+    g0 = j0 - 1  # the global row of ring row 0
+    ksurf = nz - 2
+    mid = A + ring  # step s + 1: read A, write the ring
+    fin = ring + B  # step s + 2: read the ring, write B
+    nr = j1 - g0 + 1  # this band's ring rows (the last band may have fewer than the ring holds)
+    bad = -1
+    # plane 0 (the fixed bottom) of step s + 1 is that of step s
+    _copy_nodes(A, ring, g0 * nx, 0, nr * nx)
+    kb = 0  # the plane in ring slot 0
+    for k in range(1, ksurf + 2):
+        if k - kb == nslots:
+            # the window is full: its last two planes go to its start
+            _copy_nodes(ring, ring, (nslots - 2) * sp, 0, 2 * sp)
+            kb += nslots - 2
+        r0 = (k - kb) * sp  # ring index of (plane k, row g0, i = 0)
+        gk = k * ny * nx
+        if k > ksurf:
+            # the open halo above the surface
+            _copy_nodes(A, ring, gk + g0 * nx, r0, nr * nx)
+        else:
+            # step s + 1 of plane k: the mobile rows as one range, then the halo rows
+            ja = max(g0, 1)
+            jb = min(j1, ny - 2)
+            rb = gk + ja * nx
+            wb = r0 + (ja - g0) * nx
+            # the range's first and last nodes are halo nodes it does not write
+            _copy_nodes(A, ring, rb, wb, 1)
+            _copy_nodes(A, ring, rb + (jb - ja + 1) * nx - 1, wb + (jb - ja + 1) * nx - 1, 1)
+            b = _row_range_langevin(mid, diag, therm, rb, rb, wb, one, (jb - ja) * nx + nx - 1, gstr, coef, noise)
+            if bad < 0:
+                bad = b
+            for jg in (g0, j1):
+                if jg != 0 and jg != ny - 1:
+                    continue
+                wg = r0 + (jg - g0) * nx
+                _copy_nodes(A, ring, gk + jg * nx, wg, nx)
+                if periodic:
+                    js = ny - 2 if jg == 0 else 1
+                    rs = gk + js * nx
+                    b = _row_range_langevin(mid, diag, therm, rs, rs, wg, one, nx - 1, gstr, coef, noise)
+                    if bad < 0:
+                        bad = b
+            if periodic or mirror_x:
+                for j in range(g0, j1 + 1):
+                    # a halo row that is no periodic image is A's constant row, its x halo included
+                    if periodic or (j != 0 and j != ny - 1):
+                        _ring_row_halo(ring, r0 + (j - g0) * nx, nx, periodic, mirror_x)
+            if mirror_y and g0 == 0:
+                for i in range(nx):
+                    ring[0][r0 + i] = ring[0][r0 + nx + i]
+                    ring[1][r0 + i] = -ring[1][r0 + nx + i]
+                    ring[2][r0 + i] = ring[2][r0 + nx + i]
+        if k >= 2:
+            # step s + 2 of plane k - 1 from ring planes k - 2 .. k
+            kk = k - 1
+            rb = (kk - kb) * sp + nx
+            db = (kk * ny + j0) * nx
+            b = _row_range_langevin(fin, diag, therm, rb, db, db, one, (j1 - 1 - j0) * nx + nx - 1, rstr, coef, noise2)
+            if bad < 0:
+                bad = b
+    return bad
 
 
 @nb.njit(cache=True, inline="always")
@@ -819,7 +1011,7 @@ def _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, 
 
 
 @nb.njit(parallel=True, cache=True)
-def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
+def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
     """Advance the lattice and the ball ``ip[I_NSTEPS]`` steps; the time loop is compiled.
 
     U, V: (2, 3, N) ping-pong buffers, ``cur`` the present one; w: (N,) see the module doc; diag
@@ -827,13 +1019,20 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
     tension (bands, 2, 9, (CENTRAL_BAND_ROWS + 2) nx): scratch tiles of the central block's spring
     tensions (:func:`_spring_row`), two for each band of rows; (1, 2, 9, 1) otherwise;
     therm: flat indices of the thermostatted nodes (their O step gets the Langevin source after
-    the sweep; a glued one is then overwritten by the ball's motion); glue (int8, NY*NX) glued
+    the sweep; a glued one is then overwritten by the ball's motion); ring (bands, 6, slots *
+    (band rows + 2) * nx): the componentwise block's windows of the middle step of a two-step
+    sweep (:func:`_pair_band`), (1, 6, 1) where there is none; glue (int8, NY*NX) glued
     flags of the surface nodes and gs (3, NY*NX) their offsets from the ball centre; fbrow (NY, 3)
     and bad (rows,) scratch; p, ip parameters (P_*, I_* indices); ball (6,) position and velocity
     of the ball (updated); fball (3,) last substrate force on the ball. Only surface nodes with
     i in [BI0, BI1) and j in [BJ0, BJ1) interact with the ball; the other nodes run through one
     branch-free loop per spring model and geometry (_row_*). With mirror planes (``ip[I_MIRROR]``)
     the ball feels the whole lattice: the force across a plane cancels, the others double.
+
+    The componentwise block without the ball steps two at a time (:func:`_pair_band`: A is read
+    and B written once for two steps, half the memory traffic of two sweeps); a pair that meets a
+    non-finite value is redone one step at a time from its untouched start, ``ip[I_PAIRS] = 0``
+    turns the pairs off. Both give the same numbers, bit for bit.
 
     Returns (steps done, flat index of the first node whose new state was not finite or -1,
     the buffer now holding the state). On a non-finite value the step is not taken.
@@ -867,9 +1066,6 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
     c2 = p[P_C2]
     c1i = p[P_C1I]
     R = p[P_R]
-    mb = p[P_MB]
-    kd = p[P_KD]
-    c1b = p[P_C1B]
     u0r = p[P_U0R]
     rr = p[P_RR]
     ua = p[P_UA]
@@ -908,9 +1104,52 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
     ntask_c = tension.shape[0]
     rows_c = tension.shape[3] // nx - 2
     no_tiles = (tension[0, 0], tension[0, 0], np.int64(0))
-    for s in range(nsteps):
+    # the two-step sweep's bands of rows, each with its window (ring) of the middle step
+    nbands = ring.shape[0]
+    band_rows = ring.shape[2] // (PAIR_SLOTS * nx) - 2
+    pairs = block and not central and not ball_on and ring.shape[2] > 1 and ip[I_PAIRS] != 0
+    dims = (nx, ny, nz, PAIR_SLOTS)
+    sides = (periodic, mirror_x, mirror_y)
+    single = 0  # steps to take one at a time (the redo of a pair that failed)
+    s = 0
+    while s < nsteps:
         step = step0 + s
         nxt = 1 - cur
+        if pairs and single == 0 and s + 2 <= nsteps:
+            # the ball is driven alone (no substrate force): its two steps first
+            b1 = _ball_update(ball[0], ball[1], ball[2], ball[3], ball[4], ball[5], 0.0, 0.0, 0.0, step - pstep0, p)
+            b2 = _ball_update(b1[0], b1[1], b1[2], b1[3], b1[4], b1[5], 0.0, 0.0, 0.0, step + 1 - pstep0, p)
+            A = (U[cur, 0], U[cur, 1], U[cur, 2], V[cur, 0], V[cur, 1], V[cur, 2])
+            B = (U[nxt, 0], U[nxt, 1], U[nxt, 2], V[nxt, 0], V[nxt, 1], V[nxt, 2])
+            noise = (step, ntot, seed, c1, c2, c1i, h)
+            for r in nb.prange(nbands):
+                mxcsr = _flush_subnormals()
+                j0 = 1 + r * band_rows
+                j1 = min(j0 + band_rows, ny - 1)
+                rg = ring[r]
+                bad[r] = _pair_band(
+                    A, B, (rg[0], rg[1], rg[2], rg[3], rg[4], rg[5]), diag, therm, j0, j1, dims, sides, coef, noise
+                )
+                _restore_mxcsr(mxcsr)
+            ok = math.isfinite(b1[0] + b1[1] + b1[2]) and math.isfinite(b2[0] + b2[1] + b2[2])
+            for r in range(nbands):
+                ok = ok and bad[r] < 0
+            if ok:
+                for q in range(6):
+                    ball[q] = b2[q]
+                fball[0] = 0.0
+                fball[1] = 0.0
+                fball[2] = 0.0
+                if periodic:
+                    _periodic_halo(B[0], B[1], B[2], nx, ny, nz)
+                if mirror_x or mirror_y:
+                    _mirror_halo(B[0], B[1], B[2], nx, ny, nz, mirror_x, mirror_y)
+                cur = nxt
+                s += 2
+                continue
+            single = 2
+            for r in range(nbands):
+                bad[r] = -1
         ux = U[cur, 0]
         uy = U[cur, 1]
         uz = U[cur, 2]
@@ -1010,21 +1249,7 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
         fball[0] = gx
         fball[1] = gy
         fball[2] = gz
-        tstep = (step - pstep0) * dt
-        xd = p[P_XD0] + p[P_VXD] * tstep
-        yd = p[P_YD0]
-        zd = p[P_ZD0] + p[P_VZD] * tstep
-        vdx = p[P_VXD]
-        vdz = p[P_VZD]
-        ax = ball[3] + dt / mb * (gx + kd * (xd - xb))
-        ay = ball[4] + dt / mb * (gy + kd * (yd - yb))
-        az = ball[5] + dt / mb * (gz + kd * (zd - zb))
-        bx = vdx + c1b * (ax - vdx)
-        by = c1b * ay
-        bz = vdz + c1b * (az - vdz)
-        xb = xb + h * (ax + bx)
-        yb = yb + h * (ay + by)
-        zb = zb + h * (az + bz)
+        xb, yb, zb, bx, by, bz = _ball_update(xb, yb, zb, ball[3], ball[4], ball[5], gx, gy, gz, step - pstep0, p)
         if not (math.isfinite(xb) and math.isfinite(yb) and math.isfinite(zb)):
             return s, -2, cur
         ball[0] = xb
@@ -1049,7 +1274,34 @@ def run_chunk(U, V, cur, w, diag, tension, therm, glue, gs, fbrow, bad, p, ip, b
         if gluing and step % glue_every == 0:
             _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block)
         cur = nxt
+        s += 1
+        single = max(single - 1, 0)
     return nsteps, -1, cur
+
+
+@nb.njit(inline="always", cache=True)
+def _ball_update(xb, yb, zb, vx, vy, vz, gx, gy, gz, nstep, p):
+    """One step of the ball (position xb.., velocity vx..) under the substrate force g and eq. (5)'s
+    Prandtl-Tomlinson drive, ``nstep`` steps into the phase; damping relative to the drive.
+    Returns the new (x, y, z, vx, vy, vz)."""
+    dt = p[P_DT]
+    h = 0.5 * dt
+    mb = p[P_MB]
+    kd = p[P_KD]
+    c1b = p[P_C1B]
+    tstep = nstep * dt
+    xd = p[P_XD0] + p[P_VXD] * tstep
+    yd = p[P_YD0]
+    zd = p[P_ZD0] + p[P_VZD] * tstep
+    vdx = p[P_VXD]
+    vdz = p[P_VZD]
+    ax = vx + dt / mb * (gx + kd * (xd - xb))
+    ay = vy + dt / mb * (gy + kd * (yd - yb))
+    az = vz + dt / mb * (gz + kd * (zd - zb))
+    bx = vdx + c1b * (ax - vdx)
+    by = c1b * ay
+    bz = vdz + c1b * (az - vdz)
+    return xb + h * (ax + bx), yb + h * (ay + by), zb + h * (az + bz), bx, by, bz
 
 
 @nb.njit(cache=True)

@@ -45,6 +45,7 @@ class Model:
     w: np.ndarray
     diag: np.ndarray
     tension: np.ndarray  # the central block's tension tiles (bands, 2, 9, tile), else (1, 2, 9, 1)
+    ring: np.ndarray  # the componentwise block's two-step windows (bands, 6, slots * rows), else (1, 6, 1)
     therm: np.ndarray
     p: np.ndarray
     ip: np.ndarray
@@ -83,6 +84,26 @@ class SlideState:
 SERIAL_BELOW = 8192
 
 
+def run_threads(grid: L.Grid, threads: int = 0) -> int:
+    """The kernels' thread count for ``grid``: one below SERIAL_BELOW nodes, else ``threads``
+    (``run.threads``; 0 = all numba threads, more than those = all of them)."""
+    if grid.mobile_nodes < SERIAL_BELOW:
+        return 1
+    return min(threads or nb.get_num_threads(), nb.config.NUMBA_NUM_THREADS)
+
+
+def pair_rings(grid: L.Grid, springs: str, threads: int, dtype: Any) -> np.ndarray:
+    """Scratch of the componentwise block's two-step sweep (:func:`adhesion.kernels.run_chunk`):
+    one band of rows per thread, each with a window of ``PAIR_SLOTS`` planes of its rows and one
+    more row on either side, six state fields; (1, 6, 1) (no two-step sweep) for the other models."""
+    if grid.geometry != "block" or springs != "componentwise":
+        return np.zeros((1, 6, 1), dtype=dtype)
+    _, NY, NX = grid.shape
+    rows = -(-(NY - 2) // max(1, min(run_threads(grid, threads), NY - 2)))
+    bands = -(-(NY - 2) // rows)
+    return np.zeros((bands, 6, K.PAIR_SLOTS * (rows + 2) * NX), dtype=dtype)
+
+
 @contextmanager
 def kernel_threads(grid: L.Grid, threads: int = 0) -> Iterator[None]:
     """Run the enclosed kernel calls on one thread for small lattices, else on ``threads``.
@@ -91,7 +112,7 @@ def kernel_threads(grid: L.Grid, threads: int = 0) -> Iterator[None]:
     do not depend on it (the kernels are deterministic for any thread count).
     """
     n = nb.get_num_threads()
-    want = 1 if grid.mobile_nodes < SERIAL_BELOW else min(threads or n, nb.config.NUMBA_NUM_THREADS)
+    want = run_threads(grid, threads)
     if want != n:
         nb.set_num_threads(want)
     try:
@@ -147,12 +168,29 @@ def build_model(cfg: Config) -> Model:
     ip[K.I_GLUE_EVERY] = glue_steps(cfg)
     ip[K.I_CENTRAL] = int(lat.springs == "central")
     ip[K.I_BLOCK] = int(lat.geometry == "block")
+    ip[K.I_PAIRS] = 1
     x_start, y_start = start_position(cfg)
     phases = protocol(cfg, x_start, y_start, dt)
     therm = np.flatnonzero(kind.ravel() == L.KIND_THERMO).astype(np.int64)
     if c2 == 0 and c1i == c1:
         therm = therm[:0]  # no sources and the same damping everywhere: nothing to correct
-    return Model(cfg, grid, kind, w, diag, tension, therm, p, ip, phases, dtype, ua, ra, cutoff)
+    return Model(
+        cfg,
+        grid,
+        kind,
+        w,
+        diag,
+        tension,
+        pair_rings(grid, lat.springs, r.threads, dtype),
+        therm,
+        p,
+        ip,
+        phases,
+        dtype,
+        ua,
+        ra,
+        cutoff,
+    )
 
 
 def start_position(cfg: Config) -> tuple[float, float]:
@@ -256,6 +294,7 @@ def advance(model: Model, state: SlideState, nsteps: int, phase: Phase, ball: bo
             model.w,
             model.diag,
             model.tension,
+            model.ring,
             model.therm,
             state.glue,
             state.gs,

@@ -263,3 +263,113 @@ def test_surface_max_and_contact_kernels_match_numpy():
     ref_z = -fr * rz / (h + 5.0)
     sel = inner & (glue == 0)
     assert np.abs(fmap[2][sel] - ref_z[sel]).max() < 1e-12
+
+
+# ----------------------------------------------------------------------------- two-step sweep
+def pair_model(sides="open", symmetry="none", nz=12, **kv):
+    """A componentwise block with sources on its boundary; nz = 12 > K.PAIR_SLOTS - 1 makes each
+    band's window of the middle step wrap once."""
+    return model(
+        **{
+            "lattice.geometry": "block",
+            "lattice.springs": "componentwise",
+            "lattice.nx": 9,
+            "lattice.ny": 10,
+            "lattice.nz": nz,
+            "lattice.sides": sides,
+            "lattice.symmetry": symmetry,
+            "lattice.thermostat": "boundary",
+            "lattice.temperature": 0.3,
+            "lattice.damp_interior": False,
+        }
+        | kv
+    )
+
+
+def with_bands(m, rows):
+    """Give the two-step sweep bands of ``rows`` rows (the last one shorter where they do not divide)."""
+    _, NY, NX = m.grid.shape
+    m.ring = np.zeros((-(-(NY - 2) // rows), 6, K.PAIR_SLOTS * (rows + 2) * NX))
+    return m
+
+
+def excited(m, amplitude=0.1):
+    st = S.initial_state(m)
+    rng = np.random.default_rng(3)
+    mob = (m.kind.ravel() == L.KIND_MOBILE) | (m.kind.ravel() == L.KIND_THERMO)
+    st.U[st.cur][:, mob] = amplitude * rng.standard_normal((3, mob.sum()))
+    st.V[st.cur][:, mob] = amplitude * rng.standard_normal((3, mob.sum()))
+    NX, NY, NZ = m.grid.shape[::-1]
+    if m.cfg.lattice.sides == "periodic":
+        K._periodic_halo(*st.U[st.cur], NX, NY, NZ)
+    mx, my = m.ip[K.I_MIRROR] & 1, m.ip[K.I_MIRROR] & 2
+    if mx or my:
+        K._mirror_halo(*st.U[st.cur], NX, NY, NZ, bool(mx), bool(my))
+    st.step = 17
+    return st
+
+
+def test_componentwise_block_steps_in_pairs_and_matches_numpy_over_two_steps():
+    """Two steps of the two-step sweep (A -> ring -> B, three bands) against two steps of the NumPy twin."""
+    m = with_bands(pair_model(sides="periodic"), 3)
+    assert m.ring.shape[2] > 1 and m.ip[K.I_PAIRS] == 1
+    st = excited(m)
+    u, v = st.U[st.cur].copy(), st.V[st.cur].copy()
+    for step in (17, 18):
+        u, v = np_step(m, u, v, step, m.cfg.run.seed)
+        K._periodic_halo(*u, *m.grid.shape[::-1])
+    done, bad = S.advance(m, st, 2, m.phases[0], ball=False)
+    assert (done, bad) == (2, -1)
+    mob = m.kind.ravel() >= L.KIND_MOBILE
+    assert np.abs(st.U[st.cur][:, mob] - u[:, mob]).max() < 1e-13
+    assert np.abs(st.V[st.cur][:, mob] - v[:, mob]).max() < 1e-13
+
+
+@pytest.mark.parametrize(
+    "sides, symmetry, rows",
+    [
+        ("open", "none", 3),
+        ("fixed", "none", 8),
+        ("periodic", "none", 3),
+        ("periodic", "none", 8),
+        ("open", "y", 4),
+        ("fixed", "xy", 3),
+    ],
+)
+def test_two_step_sweep_is_bit_for_bit_the_one_step_sweep(sides, symmetry, rows):
+    """Seven steps (three pairs and a single one) in bands of 3, 4 or 8 rows against seven single
+    sweeps: the same numbers, bit for bit, for every kind of side and mirror plane."""
+    runs = []
+    for pairs in (1, 0):
+        m = with_bands(pair_model(sides, symmetry), rows)
+        m.ip[K.I_PAIRS] = pairs
+        st = excited(m)
+        done, bad = S.advance(m, st, 7, m.phases[0], ball=False)
+        runs.append((done, bad, *st.present(), st.ball.copy(), st.fball.copy()))
+    (d1, b1, u1, v1, ball1, f1), (d0, b0, u0, v0, ball0, f0) = runs
+    assert (d1, b1) == (d0, b0) == (7, -1)
+    assert np.array_equal(u1, u0)
+    assert np.array_equal(v1, v0)
+    assert np.array_equal(ball1, ball0) and np.array_equal(f1, f0)
+
+
+@pytest.mark.parametrize("dt, first_of_pair", [(1.3, False), (1.4, True), (1.8, True)])
+def test_a_pair_that_blows_up_stops_where_single_steps_stop(dt, first_of_pair):
+    """Above the stability limit the state grows to overflow; the failed pair is redone one step
+    at a time from its untouched start, so the run stops at the same step, names the same node
+    and keeps the same last good state as single steps. The three dt make it fail in the first
+    and in the second step of a pair (pairs start at even steps of the chunk)."""
+    runs = []
+    for pairs in (1, 0):
+        m = with_bands(pair_model(nz=6), 4)
+        m.p[K.P_DT] = dt  # past the check build_model makes: this test wants the blow-up
+        m.ip[K.I_PAIRS] = pairs
+        st = excited(m, 1e-3)
+        done, bad = S.advance(m, st, 4000, m.phases[0], ball=False)
+        runs.append((done, bad, *st.present()))
+    (d1, b1, u1, v1), (d0, b0, u0, v0) = runs
+    assert 0 < d0 < 4000 and b0 >= 0
+    assert (d0 % 2 == 0) == first_of_pair
+    assert (d1, b1) == (d0, b0)
+    assert np.array_equal(u1, u0) and np.array_equal(v1, v0)
+    assert np.isfinite(u1).all() and np.isfinite(v1).all()

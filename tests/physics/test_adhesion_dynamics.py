@@ -98,7 +98,10 @@ def test_nve_energy_conserved_1e4_steps(springs, geometry):
     ph = m.phases[0]
     sh, pl = [], []
     for _ in range(100):
-        S.advance(m, st, 100, ph, ball=False)
+        # the last step on its own: the other buffer then holds u_n (after two steps in one sweep,
+        # the componentwise block's, it holds u_{n-1})
+        S.advance(m, st, 99, ph, ball=False)
+        S.advance(m, st, 1, ph, ball=False)
         a, b = _energies(m, st, springs, kf)
         sh.append(a)
         pl.append(b)
