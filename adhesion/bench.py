@@ -2,8 +2,10 @@
 
 - ``central_node_steps_per_s`` / ``componentwise_node_steps_per_s``: the 128 x 128 x 32 block,
   float64, all cores (numba threads), damping on, no ball. The componentwise block steps two at a
-  time (:func:`adhesion.kernels._pair_band`); ``componentwise_one_step_node_steps_per_s`` is the
-  same block one step a sweep (``ip[I_PAIRS] = 0``), the baseline measured alongside.
+  time (:func:`adhesion.kernels._pair_band`) where its state is larger than the last-level cache
+  (:func:`adhesion.simulate.pairs_pay`); ``componentwise_one_step_node_steps_per_s`` and
+  ``componentwise_two_step_node_steps_per_s`` are the same block with either sweep, measured
+  alongside.
 - ``layer_with_ball_node_steps_per_s``: the 512 x 512 layer while the ball slides (default
   interaction parameters, d = 1), including the per-sample observables.
 - ``memory_bandwidth_GBps``: a measured parallel triad (a = b + s c, counted as 24 bytes per
@@ -59,7 +61,7 @@ def memory_bandwidth(n: int = 20_000_000, repeats: int = 5) -> float:
 
 
 def _block_rate(
-    springs: str, nx: int, nz: int, steps: int, repeats: int, precision: str = "float64", pairs: bool = True
+    springs: str, nx: int, nz: int, steps: int, repeats: int, precision: str = "float64", pairs: bool | None = None
 ) -> float:
     from adhesion import kernels as K
     from adhesion import simulate as S
@@ -81,7 +83,8 @@ def _block_rate(
         ],
     )
     m = S.build_model(cfg)
-    m.ip[K.I_PAIRS] = int(pairs)
+    if pairs is not None:
+        m.ip[K.I_PAIRS] = int(pairs)
     st = S.initial_state(m)
     rng = np.random.default_rng(0)
     mob = m.kind.ravel() >= 2
@@ -142,6 +145,7 @@ def run_bench(quick: bool = False) -> dict[str, float]:
     out["central_node_steps_per_s"] = _block_rate("central", nx, nz, steps, rep)
     out["componentwise_node_steps_per_s"] = _block_rate("componentwise", nx, nz, steps, rep)
     out["componentwise_one_step_node_steps_per_s"] = _block_rate("componentwise", nx, nz, steps, rep, pairs=False)
+    out["componentwise_two_step_node_steps_per_s"] = _block_rate("componentwise", nx, nz, steps, rep, pairs=True)
     out["layer_with_ball_node_steps_per_s"] = _layer_ball_rate(n_layer, 4 * steps, rep)
     out["central_float32_node_steps_per_s"] = _block_rate("central", nx, nz, steps, rep, "float32")
     out["componentwise_float32_node_steps_per_s"] = _block_rate("componentwise", nx, nz, steps, rep, "float32")

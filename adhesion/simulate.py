@@ -92,14 +92,49 @@ def run_threads(grid: L.Grid, threads: int = 0) -> int:
     return min(threads or nb.get_num_threads(), nb.config.NUMBA_NUM_THREADS)
 
 
+#: the most bytes of one band's window in the two-step sweep: wider lattices get narrower bands.
+#: Measured (2 threads, M node-steps/s, medians of three rounds): 128 x 128 x 32 in 2 bands of 64
+#: rows (4.1 MB each) 223-232 against 206-212 in bands of 32; 256 x 256 x 64 in bands of 128 rows
+#: (16 MB, the two windows overflow the 32 MB last-level cache) 105, of 64 rows 137, of 32 rows 147
+#: (4.1 MB), of 16 rows 143 (the extra rows of each band cost more)
+PAIR_WINDOW_BYTES = 4_400_000
+
+
+def last_level_cache_bytes() -> int | None:
+    """Size of the CPU's largest cache (Linux sysfs), or None where it cannot be read."""
+    sizes = []
+    for f in Path("/sys/devices/system/cpu/cpu0/cache").glob("index*/size"):
+        try:
+            text = f.read_text().strip().upper()
+        except OSError:
+            continue
+        scale = {"K": 1 << 10, "M": 1 << 20, "G": 1 << 30}.get(text[-1:], 1)
+        digits = text.rstrip("KMG")
+        if digits.isdigit():
+            sizes.append(int(digits) * scale)
+    return max(sizes) if sizes else None
+
+
+def pairs_pay(grid: L.Grid, dtype: Any) -> bool:
+    """Whether the componentwise block should step two at a time: when its state (u, v twice and
+    the diagonal, 13 words a node) is larger than the last-level cache, or that is not known.
+    Measured on a 32 MB cache (2 threads, M node-steps/s, one step / two): 64 x 64 x 16 (7 MB)
+    261 / 234, 128 x 128 x 32 (60 MB) 133 / 167, 256 x 256 x 64 (450 MB) 127 / 164 (medians of
+    three or four rounds, alternated in one process; the host swings by 20 % within minutes)."""
+    llc = last_level_cache_bytes()
+    return llc is None or 13 * grid.size * np.dtype(dtype).itemsize > llc
+
+
 def pair_rings(grid: L.Grid, springs: str, threads: int, dtype: Any) -> np.ndarray:
     """Scratch of the componentwise block's two-step sweep (:func:`adhesion.kernels.run_chunk`):
-    one band of rows per thread, each with a window of ``PAIR_SLOTS`` planes of its rows and one
-    more row on either side, six state fields; (1, 6, 1) (no two-step sweep) for the other models."""
+    bands of rows, one per thread or narrower so that each band's window (``PAIR_SLOTS`` planes
+    of its rows and one more row on either side, six state fields) stays within
+    PAIR_WINDOW_BYTES; (1, 6, 1) (no two-step sweep) for the other models."""
     if grid.geometry != "block" or springs != "componentwise":
         return np.zeros((1, 6, 1), dtype=dtype)
     _, NY, NX = grid.shape
-    rows = -(-(NY - 2) // max(1, min(run_threads(grid, threads), NY - 2)))
+    fit = PAIR_WINDOW_BYTES // (K.PAIR_SLOTS * NX * 6 * np.dtype(dtype).itemsize) - 2
+    rows = min(-(-(NY - 2) // max(1, min(run_threads(grid, threads), NY - 2))), max(fit, 8))
     bands = -(-(NY - 2) // rows)
     return np.zeros((bands, 6, K.PAIR_SLOTS * (rows + 2) * NX), dtype=dtype)
 
@@ -168,7 +203,7 @@ def build_model(cfg: Config) -> Model:
     ip[K.I_GLUE_EVERY] = glue_steps(cfg)
     ip[K.I_CENTRAL] = int(lat.springs == "central")
     ip[K.I_BLOCK] = int(lat.geometry == "block")
-    ip[K.I_PAIRS] = 1
+    ip[K.I_PAIRS] = int(pairs_pay(grid, dtype))
     x_start, y_start = start_position(cfg)
     phases = protocol(cfg, x_start, y_start, dt)
     therm = np.flatnonzero(kind.ravel() == L.KIND_THERMO).astype(np.int64)

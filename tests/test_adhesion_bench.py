@@ -13,6 +13,7 @@ def test_run_bench_quick_reports_the_contract_keys():
         "central_node_steps_per_s",
         "componentwise_node_steps_per_s",
         "componentwise_one_step_node_steps_per_s",
+        "componentwise_two_step_node_steps_per_s",
         "layer_with_ball_node_steps_per_s",
         "memory_bandwidth_GBps",
         "bound_node_steps_per_s",

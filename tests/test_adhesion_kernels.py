@@ -290,6 +290,7 @@ def with_bands(m, rows):
     """Give the two-step sweep bands of ``rows`` rows (the last one shorter where they do not divide)."""
     _, NY, NX = m.grid.shape
     m.ring = np.zeros((-(-(NY - 2) // rows), 6, K.PAIR_SLOTS * (rows + 2) * NX))
+    m.ip[K.I_PAIRS] = 1  # a lattice this small fits in the cache, where build_model leaves them off
     return m
 
 
@@ -373,3 +374,14 @@ def test_a_pair_that_blows_up_stops_where_single_steps_stop(dt, first_of_pair):
     assert (d1, b1) == (d0, b0)
     assert np.array_equal(u1, u0) and np.array_equal(v1, v0)
     assert np.isfinite(u1).all() and np.isfinite(v1).all()
+
+
+def test_pairs_are_chosen_for_a_block_larger_than_the_last_level_cache(monkeypatch):
+    """Two steps a sweep pay where the state streams from memory (13 words a node against the
+    cache), and are kept where the cache size cannot be read."""
+    small, large = L.Grid("block", 64, 64, 16), L.Grid("block", 128, 128, 32)
+    monkeypatch.setattr(S, "last_level_cache_bytes", lambda: 32 << 20)
+    assert not S.pairs_pay(small, np.float64) and S.pairs_pay(large, np.float64)
+    assert not S.pairs_pay(large, np.float32)  # 28.5 MiB of float32 state, padding included
+    monkeypatch.setattr(S, "last_level_cache_bytes", lambda: None)
+    assert S.pairs_pay(small, np.float64)
