@@ -11,7 +11,8 @@ side that carries the boundary condition, so the stencil needs no bounds checks:
   by it, so an open side has no spring, a fixed side a spring to a node that never moves.
 - ``U``, ``V``: displacement from the rest position and velocity, shape ``(2, 3, N)``: two
   buffers (ping-pong) of the three components; ``cur`` says which holds the present state, so a
-  failed step leaves the last good state untouched.
+  failed step leaves the last good state untouched. The other buffer holds an earlier state: the
+  step before after a single sweep, two steps back after a two-step one.
 - ``diag`` (float): per mobile node ``k1 sum_nn w + k2 sum_nnn w`` (0 on the halo): the block's
   componentwise force is ``k1 sum_nn u + k2 sum_nnn u - diag u`` (absent nodes keep u = 0), and
   in a block sweep ``diag = 0`` marks the halo nodes between rows, which keep their state.
@@ -22,10 +23,10 @@ side that carries the boundary condition, so the stencil needs no bounds checks:
 Block sweeps run in parallel tasks of 32 rows (one loop over a contiguous range each; the central
 block in bands of CENTRAL_BAND_ROWS rows, each taken up through the planes); the layer and the
 surface rows under the ball run row by row. The componentwise block without the ball in contact
-steps two at a time (temporal blocking, :func:`_pair_band`): one band of rows per thread takes
-both steps up through the planes, with the middle step in a cache-sized window of its own, so a
-node-step moves half the bytes of a single sweep; the numbers are bit for bit those of single
-steps.
+steps two at a time where its state is larger than the last-level cache (temporal blocking,
+:func:`_pair_band`; ``ip[I_PAIRS]``): bands of rows take both steps up through the planes, with
+the middle step in a cache-sized window of their own, so a node-step moves half the bytes of a
+single sweep; the numbers are bit for bit those of single steps.
 
 The ``layer`` geometry has ``NZ = 1`` and in-plane neighbours (4 + 4) plus a foundation spring
 to the rest position; the ``block`` has 6 + 12 neighbours and ``NZ = nz + 2`` (plane 0 is the
@@ -79,7 +80,7 @@ I_BI0, I_BI1, I_BJ0, I_BJ1 = 11, 12, 13, 14
 I_RELEASE = 15  # 0: eq. (8), k1 |u| against f_crit; 1: the force that holds the node (holding_force)
 I_MIRROR = 16  # bit 0: mirror plane x = -1/2, bit 1: y = -1/2 (:func:`_mirror_halo`)
 I_GLUE_EVERY = 17  # eq. (8) is checked on the steps that are multiples of this
-I_PAIRS = 18  # 1: the componentwise block without the ball steps two at a time (run_chunk)
+I_PAIRS = 18  # 1: the componentwise block without the ball steps two at a time (run_chunk; simulate.pairs_pay)
 N_IP = 19
 
 SQRT2 = math.sqrt(2.0)
