@@ -289,20 +289,6 @@ def _sum12(u, n, sx, sy, sz):
     return a + b + c
 
 
-@nb.njit(inline="always", cache=True)
-def componentwise_block_force(ux, uy, uz, d, n, sx, sy, sz, k1, k2):
-    """Componentwise block force on node ``n``: ``k1 sum_nn u + k2 sum_nnn u - d u_n``.
-
-    Equal to the sum of ``k w_m (u_m - u_n)`` over the 18 springs because an absent node keeps
-    ``u = 0`` (the halo is never written) and ``d`` is the node's ``diag = k1 sum_nn w + k2 sum_nnn w``
-    (:func:`adhesion.lattice.diagonal_stiffness`): 58 loads a node instead of 75, no weights.
-    """
-    fx = k1 * _sum6(ux, n, sx, sy, sz) + k2 * _sum12(ux, n, sx, sy, sz) - d * ux[n]
-    fy = k1 * _sum6(uy, n, sx, sy, sz) + k2 * _sum12(uy, n, sx, sy, sz) - d * uy[n]
-    fz = k1 * _sum6(uz, n, sx, sy, sz) + k2 * _sum12(uz, n, sx, sy, sz) - d * uz[n]
-    return fx, fy, fz
-
-
 # the nine forward springs of a block node (flat offset > 0): rest vector, rest length, nearest?
 # The force on node n is the sum over its forward springs and over the forward springs of the
 # nodes n - offset that end at n, so each spring's length (a square root and a division) is
@@ -466,27 +452,6 @@ def _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1):
 
 
 @nb.njit(inline="always", cache=True)
-def _store_step(fields, n, m, mobile, nux, nuy, nuz, bx, by, bz):
-    """Write node n's new state (nu, b) at index m of (tx, ..., wz); a node that is not mobile keeps
-    its state (ux[n], ..., vz[n]) (a select: the row loops stay branch-free). Returns the sum of
-    what was written, non-finite if any of it is."""
-    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
-    nux = nux if mobile else ux[n]
-    nuy = nuy if mobile else uy[n]
-    nuz = nuz if mobile else uz[n]
-    bx = bx if mobile else vx[n]
-    by = by if mobile else vy[n]
-    bz = bz if mobile else vz[n]
-    tx[m] = nux
-    ty[m] = nuy
-    tz[m] = nuz
-    wx[m] = bx
-    wy[m] = by
-    wz[m] = bz
-    return (nux + nuy + nuz) + (bx + by + bz)
-
-
-@nb.njit(inline="always", cache=True)
 def _row(fields, w, diag, tension, base, i0, i1, strides, coef, block):
     """Central-force row: force and BAOAB update (damping c1i, no noise) of nodes base+i0 .. base+i1-1
     of the block or the layer; a branch-free loop.
@@ -523,50 +488,73 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, block):
         nux, bx = _step_component(ux[n], vx[n], fx, dtm, c1i, h)
         nuy, by = _step_component(uy[n], vy[n], fy, dtm, c1i, h)
         nuz, bz = _step_component(uz[n], vz[n], fz, dtm, c1i, h)
-        # a block range may span whole rows, side halo nodes included: those (diag = 0) keep
-        # their state
-        mobile = diag[n] != 0.0 if block else True
-        chk += _store_step(fields, n, n, mobile, nux, nuy, nuz, bx, by, bz)
+        if block:
+            # a block range may span whole rows, side halo nodes included: those (diag = 0) keep
+            # their state (a select, so the loop stays branch-free)
+            mobile = diag[n] != 0.0
+            nux = nux if mobile else ux[n]
+            nuy = nuy if mobile else uy[n]
+            nuz = nuz if mobile else uz[n]
+            bx = bx if mobile else vx[n]
+            by = by if mobile else vy[n]
+            bz = bz if mobile else vz[n]
+        tx[n] = nux
+        ty[n] = nuy
+        tz[n] = nuz
+        wx[n] = bx
+        wy[n] = by
+        wz[n] = bz
+        chk += (nux + nuy + nuz) + (bx + by + bz)
     if math.isfinite(chk):
         return -1
     return _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
-def _row_c_block(fields, w, diag, tension, base, i0, i1, strides, coef):
+def _row_c_block(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
     """Central block row (see _row): the forces from the spring tensions of _spring_row."""
     return _row(fields, w, diag, tension, base, i0, i1, strides, coef, True)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
-def _row_c_layer(fields, w, diag, tension, base, i0, i1, strides, coef):
+def _row_c_layer(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
     """Central layer row (see _row)."""
     return _row(fields, w, diag, tension, base, i0, i1, strides, coef, False)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
-def _row_w_block(fields, w, diag, tension, base, i0, i1, strides, coef):
+def _row_w_block(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
     """Componentwise block row: the fused loop (see _row), vectorized (runtime overlap checks,
-    unsigned indices) and weight-free (:func:`componentwise_block_force`). The split form of
+    unsigned indices) and weight-free (see :func:`_row_w_block_at`). The split form of
     _row_w_layer measured slower here when both were scalar (40 against 56 M node-steps/s on
-    128 x 128 x 32): its three passes over the 3-plane stencil miss the cache more."""
-    return _row_w_block_at(fields, diag, base, base, base, i0, i1, strides, coef)
+    128 x 128 x 32): its three passes over the 3-plane stencil miss the cache more.
+    flat = (u, v, u', v'): the present and the new state as flat (3 N) arrays, which it uses."""
+    u, v, tu, tv = flat
+    n3 = u.size // 3
+    return _row_w_block_at(u, v, tu, tv, diag, base, base, base, i0, i1, n3, n3, strides, coef)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
-def _row_w_block_at(fields, diag, rb, db, wb, i0, i1, rstrides, coef):
+def _row_w_block_at(u, v, tu, tv, diag, rb, db, wb, i0, i1, cr, cw, rstrides, coef):
     """Componentwise block step of nodes i0 .. i1-1 with the state read, the diagonal read and
-    the new state written at three different places: node i is read at ``rb + i`` of
-    (ux, uy, uz, vx, vy, vz), its neighbours at the strides ``rstrides`` of that layout, its
-    diagonal stiffness at ``db + i`` (the lattice's flat index) and its new state written at
-    ``wb + i`` of (tx, ty, tz, wx, wy, wz). :func:`_row_w_block` is the case rb = db = wb; the
-    two-step sweep (:func:`_pair_band`) reads or writes a band's cache-resident ring instead.
+    the new state written at three different places: node i is read at ``rb + i`` of u and v
+    (component c at ``c cr`` further), its neighbours at the strides ``rstrides`` of that layout,
+    its diagonal stiffness at ``db + i`` (the lattice's flat index) and its new state written at
+    ``wb + i`` of tu, tv (component c at ``c cw`` further). :func:`_row_w_block` is the case
+    rb = db = wb over the lattice's own buffers; the two-step sweep (:func:`_pair_band`) reads or
+    writes a band's cache-resident window instead.
 
-    The same arithmetic as :func:`_row` for every node (nodes with diag = 0 keep their state),
-    so the two-step sweep is bit for bit the one-step one. Returns the first written index whose
-    new state is not finite, or -1.
+    One flat array per field, not one per component: the 57 stencil loads a node then come from
+    9 row streams of one array with the components at a fixed distance, and the loop keeps its
+    pointers in registers (with three arrays a field it reloaded 28 of them from the stack every
+    iteration; 140-150 against 230-240 M node-steps/s on 128 x 128 x 32, 2 threads).
+    The force is ``k1 sum_nn u + k2 sum_nnn u - diag u_n``, equal to the sum of
+    ``k w_m (u_m - u_n)`` over the 18 springs because an absent node keeps ``u = 0`` (the halo is
+    never written) and ``diag = k1 sum_nn w + k2 sum_nnn w``
+    (:func:`adhesion.lattice.diagonal_stiffness`): 58 loads a node instead of 75, no weights.
+    Nodes with diag = 0 (the side halo inside a range of whole rows) keep their state. Returns
+    the first written index whose new state is not finite, or -1.
     """
-    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
     sx, sy, sz = rstrides
     k1, k2, kf, dtm, c1i, h = coef
     urb = np.uint64(rb)
@@ -575,20 +563,41 @@ def _row_w_block_at(fields, diag, rb, db, wb, i0, i1, rstrides, coef):
     usx = np.uint64(sx)
     usy = np.uint64(sy)
     usz = np.uint64(sz)
+    r1 = np.uint64(cr)
+    r2 = np.uint64(2 * cr)
+    w1 = np.uint64(cw)
+    w2 = np.uint64(2 * cw)
     chk = 0.0
     for i in range(i0, i1):
         ui = np.uint64(i)
-        n = urb + ui
+        nx_ = urb + ui
+        ny_ = nx_ + r1
+        nz_ = nx_ + r2
         d = diag[udb + ui]
-        fx, fy, fz = componentwise_block_force(ux, uy, uz, d, n, usx, usy, usz, k1, k2)
-        nux, bx = _step_component(ux[n], vx[n], fx, dtm, c1i, h)
-        nuy, by = _step_component(uy[n], vy[n], fy, dtm, c1i, h)
-        nuz, bz = _step_component(uz[n], vz[n], fz, dtm, c1i, h)
-        # nodes with diag = 0 (the side halo inside a range of whole rows) keep their state
-        chk += _store_step(fields, n, uwb + ui, d != 0.0, nux, nuy, nuz, bx, by, bz)
+        fx = k1 * _sum6(u, nx_, usx, usy, usz) + k2 * _sum12(u, nx_, usx, usy, usz) - d * u[nx_]
+        fy = k1 * _sum6(u, ny_, usx, usy, usz) + k2 * _sum12(u, ny_, usx, usy, usz) - d * u[ny_]
+        fz = k1 * _sum6(u, nz_, usx, usy, usz) + k2 * _sum12(u, nz_, usx, usy, usz) - d * u[nz_]
+        nux, bx = _step_component(u[nx_], v[nx_], fx, dtm, c1i, h)
+        nuy, by = _step_component(u[ny_], v[ny_], fy, dtm, c1i, h)
+        nuz, bz = _step_component(u[nz_], v[nz_], fz, dtm, c1i, h)
+        mobile = d != 0.0
+        nux = nux if mobile else u[nx_]
+        nuy = nuy if mobile else u[ny_]
+        nuz = nuz if mobile else u[nz_]
+        bx = bx if mobile else v[nx_]
+        by = by if mobile else v[ny_]
+        bz = bz if mobile else v[nz_]
+        m = uwb + ui
+        tu[m] = nux
+        tu[m + w1] = nuy
+        tu[m + w2] = nuz
+        tv[m] = bx
+        tv[m + w1] = by
+        tv[m + w2] = bz
+        chk += (nux + nuy + nuz) + (bx + by + bz)
     if math.isfinite(chk):
         return -1
-    return _first_nonfinite(tx, ty, tz, wx, wy, wz, wb, i0, i1)
+    return _first_nonfinite(tu, tu[cw:], tu[2 * cw :], tv, tv[cw:], tv[2 * cw :], wb, i0, i1)
 
 
 @nb.njit(inline="always", cache=True)
@@ -628,7 +637,7 @@ def _kick_drift(uc, vc, tc, wc, base, i0, i1, dtm, c1i, h):
 
 
 @nb.njit(cache=True)
-def _row_w_layer(fields, w, diag, tension, base, i0, i1, strides, coef):
+def _row_w_layer(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
     """Componentwise layer row: the components decouple, so each is a stencil loop (force into the
     new-velocity buffer) and a pointwise update: short loops over few arrays that LLVM vectorizes
     (kept from when the fused 13-array loop was scalar: numba gives no noalias on arguments)."""
@@ -645,19 +654,19 @@ def _row_w_layer(fields, w, diag, tension, base, i0, i1, strides, coef):
 
 
 @nb.njit(inline="always", cache=True)
-def _plain_row(fields, w, diag, tension, base, i0, i1, strides, coef, central, block):
+def _plain_row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, central, block):
     """The branch-free row kernel for the spring model and geometry, over nodes base+i0 .. base+i1-1."""
     if central:
         if block:
-            return _row_c_block(fields, w, diag, tension, base, i0, i1, strides, coef)
-        return _row_c_layer(fields, w, diag, tension, base, i0, i1, strides, coef)
+            return _row_c_block(fields, w, diag, tension, base, i0, i1, strides, coef, flat)
+        return _row_c_layer(fields, w, diag, tension, base, i0, i1, strides, coef, flat)
     if block:
-        return _row_w_block(fields, w, diag, tension, base, i0, i1, strides, coef)
-    return _row_w_layer(fields, w, diag, tension, base, i0, i1, strides, coef)
+        return _row_w_block(fields, w, diag, tension, base, i0, i1, strides, coef, flat)
+    return _row_w_layer(fields, w, diag, tension, base, i0, i1, strides, coef, flat)
 
 
 @nb.njit(inline="always", cache=True)
-def _plane_rows(fields, w, diag, tension, glue, fbrow, k, j0, j1, strides, coef, sphere, box, central, block):
+def _plane_rows(fields, w, diag, tension, glue, fbrow, k, j0, j1, strides, coef, flat, sphere, box, central, block):
     """Step rows j0 .. j1-1 of plane k; returns the first non-finite node or -1.
 
     box = (ball on, ksurf, bi0, bi1, bj0, bj1): the surface nodes that interact with the ball
@@ -677,7 +686,7 @@ def _plane_rows(fields, w, diag, tension, glue, fbrow, k, j0, j1, strides, coef,
     if block and not (ball_on and k == ksurf and j0 < bj1 and j1 > bj0):
         base = (k * ny + j0) * nx
         return _plain_row(
-            fields, w, diag, tension, base, i_first, (j1 - j0 - 1) * nx + nx - 1, strides, coef, central, block
+            fields, w, diag, tension, base, i_first, (j1 - j0 - 1) * nx + nx - 1, strides, coef, flat, central, block
         )
     for j in range(j0, j1):
         with_ball = ball_on and k == ksurf and j >= bj0 and j < bj1
@@ -685,8 +694,8 @@ def _plane_rows(fields, w, diag, tension, glue, fbrow, k, j0, j1, strides, coef,
         lo = bi0 if with_ball else nx - 1
         hi = bi1 if with_ball else nx - 1
         # the plain nodes: one branch-free loop per spring model and geometry
-        b1 = _plain_row(fields, w, diag, tension, base, i_first, lo, strides, coef, central, block)
-        b2 = _plain_row(fields, w, diag, tension, base, hi, nx - 1, strides, coef, central, block)
+        b1 = _plain_row(fields, w, diag, tension, base, i_first, lo, strides, coef, flat, central, block)
+        b2 = _plain_row(fields, w, diag, tension, base, hi, nx - 1, strides, coef, flat, central, block)
         if b1 < 0:
             b1 = b2
         if with_ball:
@@ -728,16 +737,19 @@ def _langevin_range(therm, q0, q1, tx, ty, tz, wx, wy, wz, shift, step, ntot, se
 
 
 @nb.njit(inline="always", cache=True)
-def _row_range_langevin(fields, diag, therm, rb, db, wb, i0, i1, rstrides, coef, noise):
-    """:func:`_row_w_block_at`, then the Langevin O step of the thermostatted nodes among
-    ``db + i0 .. db + i1 - 1``; noise = (step, ntot, seed, c1, c2, c1i, h). Returns the first
-    non-finite written index or -1."""
-    bad = _row_w_block_at(fields, diag, rb, db, wb, i0, i1, rstrides, coef)
+def _row_range_langevin(src, dst, dst6, diag, therm, rb, db, wb, i0, i1, rstrides, coef, noise):
+    """:func:`_row_w_block_at` from src = (u, v, component stride) into dst = (u', v', component
+    stride), then the Langevin O step of the thermostatted nodes among ``db + i0 .. db + i1 - 1``
+    on dst6, the six component arrays of dst; noise = (step, ntot, seed, c1, c2, c1i, h). Returns
+    the first non-finite written index or -1."""
+    u, v, cr = src
+    tu, tv, cw = dst
+    bad = _row_w_block_at(u, v, tu, tv, diag, rb, db, wb, i0, i1, cr, cw, rstrides, coef)
     step, ntot, seed, c1, c2, c1i, h = noise
     if therm.size > 0:
         q0 = np.searchsorted(therm, db + i0)
         q1 = np.searchsorted(therm, db + i1)
-        tx, ty, tz, wx, wy, wz = fields[6:]
+        tx, ty, tz, wx, wy, wz = dst6
         _langevin_range(therm, q0, q1, tx, ty, tz, wx, wy, wz, db - wb, step, ntot, seed, c1, c2, c1i, h)
     return bad
 
@@ -766,7 +778,7 @@ def _ring_row_halo(ring, rn, nx, periodic, mirror_x):
 
 
 @nb.njit(cache=True)
-def _pair_band(A, B, ring, diag, therm, j0, j1, dims, sides, coef, noise):
+def _pair_band(A, B, flat, ring, diag, therm, j0, j1, dims, sides, coef, noise):
     """Two time steps of the componentwise block's rows j0 .. j1-1 (all mobile planes), no ball.
 
     A: the six state fields at step s (read only: a failed pair redoes its steps one by one from
@@ -779,7 +791,9 @@ def _pair_band(A, B, ring, diag, therm, j0, j1, dims, sides, coef, noise):
     move to its start. Halo rows of step s + 1 (j = 0, ny - 1) are the periodic image (that row
     computed again), the mirror image of row 1, or the constant halo of A.
 
-    dims = (nx, ny, nz, M); sides = (periodic, mirror_x, mirror_y); coef as in :func:`_row`;
+    flat = (u, v, u', v', window): A's and B's fields and the ring as flat arrays (the components
+    one after another; :func:`_row_w_block_at`). dims = (nx, ny, nz, M); sides = (periodic,
+    mirror_x, mirror_y); coef as in :func:`_row`;
     noise = (step s, ntot, seed, c1, c2, c1i, h). Returns -1, or the index (in the ring or in B)
     of a new value that is not finite: the caller then redoes the pair one step at a time, which
     stops at the exact step and names the node.
@@ -797,8 +811,14 @@ def _pair_band(A, B, ring, diag, therm, j0, j1, dims, sides, coef, noise):
     rstr = (1, nx, sp)
     g0 = j0 - 1  # the global row of ring row 0
     ksurf = nz - 2
-    mid = A + ring  # step s + 1: read A, write the ring
-    fin = ring + B  # step s + 2: read the ring, write B
+    au, av, bu, bv, rflat = flat
+    n3 = au.size // 3
+    rs3 = ring[0].size
+    ru = rflat[: 3 * rs3]
+    rv = rflat[3 * rs3 :]
+    fromA = (au, av, n3)
+    toB = (bu, bv, n3)
+    inring = (ru, rv, rs3)
     nr = j1 - g0 + 1  # this band's ring rows (the last band may have fewer than the ring holds)
     bad = -1
     # plane 0 (the fixed bottom) of step s + 1 is that of step s
@@ -823,7 +843,9 @@ def _pair_band(A, B, ring, diag, therm, j0, j1, dims, sides, coef, noise):
             # the range's first and last nodes are halo nodes it does not write
             _copy_nodes(A, ring, rb, wb, 1)
             _copy_nodes(A, ring, rb + (jb - ja + 1) * nx - 1, wb + (jb - ja + 1) * nx - 1, 1)
-            b = _row_range_langevin(mid, diag, therm, rb, rb, wb, one, (jb - ja) * nx + nx - 1, gstr, coef, noise)
+            b = _row_range_langevin(
+                fromA, inring, ring, diag, therm, rb, rb, wb, one, (jb - ja) * nx + nx - 1, gstr, coef, noise
+            )
             if bad < 0:
                 bad = b
             for jg in (g0, j1):
@@ -834,7 +856,9 @@ def _pair_band(A, B, ring, diag, therm, j0, j1, dims, sides, coef, noise):
                 if periodic:
                     js = ny - 2 if jg == 0 else 1
                     rs = gk + js * nx
-                    b = _row_range_langevin(mid, diag, therm, rs, rs, wg, one, nx - 1, gstr, coef, noise)
+                    b = _row_range_langevin(
+                        fromA, inring, ring, diag, therm, rs, rs, wg, one, nx - 1, gstr, coef, noise
+                    )
                     if bad < 0:
                         bad = b
             if periodic or mirror_x:
@@ -852,7 +876,9 @@ def _pair_band(A, B, ring, diag, therm, j0, j1, dims, sides, coef, noise):
             kk = k - 1
             rb = (kk - kb) * sp + nx
             db = (kk * ny + j0) * nx
-            b = _row_range_langevin(fin, diag, therm, rb, db, db, one, (j1 - 1 - j0) * nx + nx - 1, rstr, coef, noise2)
+            b = _row_range_langevin(
+                inring, toB, B, diag, therm, rb, db, db, one, (j1 - 1 - j0) * nx + nx - 1, rstr, coef, noise2
+            )
             if bad < 0:
                 bad = b
     return bad
@@ -1116,6 +1142,8 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
     while s < nsteps:
         step = step0 + s
         nxt = 1 - cur
+        # the same buffers flat, the three components one after another (_row_w_block_at)
+        flat = (U[cur].reshape(3 * ntot), V[cur].reshape(3 * ntot), U[nxt].reshape(3 * ntot), V[nxt].reshape(3 * ntot))
         if pairs and single == 0 and s + 2 <= nsteps:
             # the ball is driven alone (no substrate force): its two steps first
             b1 = _ball_update(ball[0], ball[1], ball[2], ball[3], ball[4], ball[5], 0.0, 0.0, 0.0, step - pstep0, p)
@@ -1128,9 +1156,9 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
                 j0 = 1 + r * band_rows
                 j1 = min(j0 + band_rows, ny - 1)
                 rg = ring[r]
-                bad[r] = _pair_band(
-                    A, B, (rg[0], rg[1], rg[2], rg[3], rg[4], rg[5]), diag, therm, j0, j1, dims, sides, coef, noise
-                )
+                rf = (flat[0], flat[1], flat[2], flat[3], rg.reshape(rg.size))
+                six = (rg[0], rg[1], rg[2], rg[3], rg[4], rg[5])
+                bad[r] = _pair_band(A, B, rf, six, diag, therm, j0, j1, dims, sides, coef, noise)
                 _restore_mxcsr(mxcsr)
             ok = math.isfinite(b1[0] + b1[1] + b1[2]) and math.isfinite(b2[0] + b2[1] + b2[2])
             for r in range(nbands):
@@ -1203,6 +1231,7 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
                         j1,
                         strides,
                         coef,
+                        flat,
                         sphere,
                         box,
                         central,
@@ -1220,7 +1249,7 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
                 j0 = (r % nblk) * rows_per_task + 1
                 j1 = min(j0 + rows_per_task, ny - 1)
                 bad[r] = _plane_rows(
-                    fields, w, diag, no_tiles, glue, fbrow, k, j0, j1, strides, coef, sphere, box, central, block
+                    fields, w, diag, no_tiles, glue, fbrow, k, j0, j1, strides, coef, flat, sphere, box, central, block
                 )
                 _restore_mxcsr(mxcsr)
         # Langevin sources (O step of the thermostatted nodes): replace c1i a by c1 a + c2 xi

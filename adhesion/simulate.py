@@ -93,10 +93,12 @@ def run_threads(grid: L.Grid, threads: int = 0) -> int:
 
 
 #: the most bytes of one band's window in the two-step sweep: wider lattices get narrower bands.
-#: Measured (2 threads, M node-steps/s, medians of three rounds): 128 x 128 x 32 in 2 bands of 64
-#: rows (4.1 MB each) 223-232 against 206-212 in bands of 32; 256 x 256 x 64 in bands of 128 rows
-#: (16 MB, the two windows overflow the 32 MB last-level cache) 105, of 64 rows 137, of 32 rows 147
-#: (4.1 MB), of 16 rows 143 (the extra rows of each band cost more)
+#: Measured (2 threads, M node-steps/s, medians of three rounds, with the kernels of 2026-12-17
+#: before the flat layout): 128 x 128 x 32 in 2 bands of 64 rows (4.1 MB each) 223-232 against
+#: 206-212 in bands of 32; 256 x 256 x 64 in bands of 128 rows (16 MB: the two windows overflow
+#: the 32 MB last-level cache) 105, of 64 rows 137, of 32 rows 147 (4.1 MB), of 16 rows 143 (the
+#: extra rows of each band cost more). Bands of unequal shares cost more: 192 x 192 x 48 in five
+#: bands of 45 rows and one of 12 ran at 133-151 against 184-217 in six of 32.
 PAIR_WINDOW_BYTES = 4_400_000
 
 
@@ -118,23 +120,28 @@ def last_level_cache_bytes() -> int | None:
 def pairs_pay(grid: L.Grid, dtype: Any) -> bool:
     """Whether the componentwise block should step two at a time: when its state (u, v twice and
     the diagonal, 13 words a node) is larger than the last-level cache, or that is not known.
-    Measured on a 32 MB cache (2 threads, M node-steps/s, one step / two): 64 x 64 x 16 (7 MB)
-    261 / 234, 128 x 128 x 32 (60 MB) 133 / 167, 256 x 256 x 64 (450 MB) 127 / 164 (medians of
-    three or four rounds, alternated in one process; the host swings by 20 % within minutes)."""
+    Measured on a 32 MB cache (2 threads, M node-steps/s, one step / two, medians of three or
+    four rounds alternated in one process; the host swings by 20 % within minutes):
+    64 x 64 x 16 (7 MB) 323 / 292, 128 x 128 x 32 (60 MB) 223 / 221 and 190 / 197,
+    192 x 192 x 48 (190 MB) 188 / 214, 256 x 256 x 64 (450 MB) 167 / 194."""
     llc = last_level_cache_bytes()
     return llc is None or 13 * grid.size * np.dtype(dtype).itemsize > llc
 
 
 def pair_rings(grid: L.Grid, springs: str, threads: int, dtype: Any) -> np.ndarray:
     """Scratch of the componentwise block's two-step sweep (:func:`adhesion.kernels.run_chunk`):
-    bands of rows, one per thread or narrower so that each band's window (``PAIR_SLOTS`` planes
-    of its rows and one more row on either side, six state fields) stays within
-    PAIR_WINDOW_BYTES; (1, 6, 1) (no two-step sweep) for the other models."""
+    bands of rows, one per thread or more (a multiple of the threads) so that each band's window
+    (``PAIR_SLOTS`` planes of its rows and one more row on either side, six state fields) stays
+    within PAIR_WINDOW_BYTES; (1, 6, 1) (no two-step sweep) for the other models."""
     if grid.geometry != "block" or springs != "componentwise":
         return np.zeros((1, 6, 1), dtype=dtype)
     _, NY, NX = grid.shape
-    fit = PAIR_WINDOW_BYTES // (K.PAIR_SLOTS * NX * 6 * np.dtype(dtype).itemsize) - 2
-    rows = min(-(-(NY - 2) // max(1, min(run_threads(grid, threads), NY - 2))), max(fit, 8))
+    fit = max(PAIR_WINDOW_BYTES // (K.PAIR_SLOTS * NX * 6 * np.dtype(dtype).itemsize) - 2, 8)
+    # a multiple of the thread count, of equal heights: the threads take the bands in equal shares
+    nth = max(1, run_threads(grid, threads))
+    needed = math.ceil((NY - 2) / fit)
+    bands = min(nth * math.ceil(needed / nth), NY - 2)
+    rows = -(-(NY - 2) // bands)
     bands = -(-(NY - 2) // rows)
     return np.zeros((bands, 6, K.PAIR_SLOTS * (rows + 2) * NX), dtype=dtype)
 
