@@ -297,11 +297,12 @@ N_FORWARD = 9
 
 
 @nb.njit(inline="always", cache=True)
-def _length(ux, uy, uz, n, m, ex, ey, ez):
-    """Length ``|e + u_m - u_n|`` of the spring n -> m with rest vector e."""
-    dx = ex + (ux[m] - ux[n])
-    dy = ey + (uy[m] - uy[n])
-    dz = ez + (uz[m] - uz[n])
+def _length(u, n, m, cs, ex, ey, ez):
+    """Length ``|e + u_m - u_n|`` of the spring n -> m with rest vector e (u flat, the components
+    ``cs`` apart)."""
+    dx = ex + (u[m] - u[n])
+    dy = ey + (u[m + cs] - u[n + cs])
+    dz = ez + (u[m + cs + cs] - u[n + cs + cs])
     return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
@@ -312,7 +313,7 @@ def _recip3(a, b, c, scale):
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz"})
-def _spring_row(ux, uy, uz, w, S, n0, n1, off, sx, sy, sz, k1, k2):
+def _spring_row(u, cs, w, S, n0, n1, off, sx, sy, sz, k1, k2):
     """Tensions ``S[b, n - off] = k w_n w_m (1 - l0/r)`` of the nine forward central springs of
     nodes n0 .. n1-1 (block; r the spring's length, l0 its rest length; S a tile of rows: the band
     loop of :func:`run_chunk`).
@@ -328,19 +329,20 @@ def _spring_row(ux, uy, uz, w, S, n0, n1, off, sx, sy, sz, k1, k2):
     usy = np.uint64(sy)
     usz = np.uint64(sz)
     uoff = np.uint64(off)
+    ucs = np.uint64(cs)
     s0, s1, s2, s3, s4, s5, s6, s7, s8 = S[0], S[1], S[2], S[3], S[4], S[5], S[6], S[7], S[8]
     for i in range(n0, n1):
         n = np.uint64(i)
         t = n - uoff
-        r0 = _length(ux, uy, uz, n, n + usx, 1.0, 0.0, 0.0)
-        r1 = _length(ux, uy, uz, n, n + usy, 0.0, 1.0, 0.0)
-        r2 = _length(ux, uy, uz, n, n + usz, 0.0, 0.0, 1.0)
-        r3 = _length(ux, uy, uz, n, n + usy + usx, 1.0, 1.0, 0.0)
-        r4 = _length(ux, uy, uz, n, n + usy - usx, -1.0, 1.0, 0.0)
-        r5 = _length(ux, uy, uz, n, n + usz + usx, 1.0, 0.0, 1.0)
-        r6 = _length(ux, uy, uz, n, n + usz - usx, -1.0, 0.0, 1.0)
-        r7 = _length(ux, uy, uz, n, n + usz + usy, 0.0, 1.0, 1.0)
-        r8 = _length(ux, uy, uz, n, n + usz - usy, 0.0, -1.0, 1.0)
+        r0 = _length(u, n, n + usx, ucs, 1.0, 0.0, 0.0)
+        r1 = _length(u, n, n + usy, ucs, 0.0, 1.0, 0.0)
+        r2 = _length(u, n, n + usz, ucs, 0.0, 0.0, 1.0)
+        r3 = _length(u, n, n + usy + usx, ucs, 1.0, 1.0, 0.0)
+        r4 = _length(u, n, n + usy - usx, ucs, -1.0, 1.0, 0.0)
+        r5 = _length(u, n, n + usz + usx, ucs, 1.0, 0.0, 1.0)
+        r6 = _length(u, n, n + usz - usx, ucs, -1.0, 0.0, 1.0)
+        r7 = _length(u, n, n + usz + usy, ucs, 0.0, 1.0, 1.0)
+        r8 = _length(u, n, n + usz - usy, ucs, 0.0, -1.0, 1.0)
         pa = r0 * r1 * r2
         pb = r3 * r4 * r5
         pc = r6 * r7 * r8
@@ -368,7 +370,7 @@ def _ends(u, sf, sb, n, off):
 
 
 @nb.njit(inline="always", cache=True)
-def central_block_force(ux, uy, uz, Sc, Sp, n, t, sx, sy, sz):
+def central_block_force(u, cs, Sc, Sp, n, t, sx, sy, sz):
     """Central-force block force on node ``n`` from the spring tensions of :func:`_spring_row`.
 
     Sc holds the tensions of node n's plane and Sp those of the plane below, both tiles with the
@@ -376,41 +378,43 @@ def central_block_force(ux, uy, uz, Sc, Sp, n, t, sx, sy, sz):
     = sum_b s_b u_m - u_n sum_b s_b + sum_b s_b e_b``: the same forces as :func:`node_force`
     (central, block) to rounding, in three multiply-adds a spring. A forward spring has rest
     vector e, the backward one (from n - off) -e, so the e-terms take the difference ``sf - sb``
-    of each direction.
+    of each direction. u is flat, the components ``cs`` apart (as in :func:`_row_w_block_at`).
     """
+    ny_ = n + cs
+    nz_ = ny_ + cs
     # unrolled by hand: written as a loop over the nine directions the row stayed scalar (measured)
-    x0, s0, d0 = _ends(ux, Sc[0, t], Sc[0, t - sx], n, sx)  # +x
-    y0 = _ends(uy, Sc[0, t], Sc[0, t - sx], n, sx)[0]
-    z0 = _ends(uz, Sc[0, t], Sc[0, t - sx], n, sx)[0]
-    x1, s1, d1 = _ends(ux, Sc[1, t], Sc[1, t - sy], n, sy)  # +y
-    y1 = _ends(uy, Sc[1, t], Sc[1, t - sy], n, sy)[0]
-    z1 = _ends(uz, Sc[1, t], Sc[1, t - sy], n, sy)[0]
-    x2, s2, d2 = _ends(ux, Sc[2, t], Sp[2, t], n, sz)  # +z
-    y2 = _ends(uy, Sc[2, t], Sp[2, t], n, sz)[0]
-    z2 = _ends(uz, Sc[2, t], Sp[2, t], n, sz)[0]
-    x3, s3, d3 = _ends(ux, Sc[3, t], Sc[3, t - sy - sx], n, sy + sx)  # +x+y
-    y3 = _ends(uy, Sc[3, t], Sc[3, t - sy - sx], n, sy + sx)[0]
-    z3 = _ends(uz, Sc[3, t], Sc[3, t - sy - sx], n, sy + sx)[0]
-    x4, s4, d4 = _ends(ux, Sc[4, t], Sc[4, t - sy + sx], n, sy - sx)  # -x+y
-    y4 = _ends(uy, Sc[4, t], Sc[4, t - sy + sx], n, sy - sx)[0]
-    z4 = _ends(uz, Sc[4, t], Sc[4, t - sy + sx], n, sy - sx)[0]
-    x5, s5, d5 = _ends(ux, Sc[5, t], Sp[5, t - sx], n, sz + sx)  # +x+z
-    y5 = _ends(uy, Sc[5, t], Sp[5, t - sx], n, sz + sx)[0]
-    z5 = _ends(uz, Sc[5, t], Sp[5, t - sx], n, sz + sx)[0]
-    x6, s6, d6 = _ends(ux, Sc[6, t], Sp[6, t + sx], n, sz - sx)  # -x+z
-    y6 = _ends(uy, Sc[6, t], Sp[6, t + sx], n, sz - sx)[0]
-    z6 = _ends(uz, Sc[6, t], Sp[6, t + sx], n, sz - sx)[0]
-    x7, s7, d7 = _ends(ux, Sc[7, t], Sp[7, t - sy], n, sz + sy)  # +y+z
-    y7 = _ends(uy, Sc[7, t], Sp[7, t - sy], n, sz + sy)[0]
-    z7 = _ends(uz, Sc[7, t], Sp[7, t - sy], n, sz + sy)[0]
-    x8, s8, d8 = _ends(ux, Sc[8, t], Sp[8, t + sy], n, sz - sy)  # -y+z
-    y8 = _ends(uy, Sc[8, t], Sp[8, t + sy], n, sz - sy)[0]
-    z8 = _ends(uz, Sc[8, t], Sp[8, t + sy], n, sz - sy)[0]
+    x0, s0, d0 = _ends(u, Sc[0, t], Sc[0, t - sx], n, sx)  # +x
+    y0 = _ends(u, Sc[0, t], Sc[0, t - sx], ny_, sx)[0]
+    z0 = _ends(u, Sc[0, t], Sc[0, t - sx], nz_, sx)[0]
+    x1, s1, d1 = _ends(u, Sc[1, t], Sc[1, t - sy], n, sy)  # +y
+    y1 = _ends(u, Sc[1, t], Sc[1, t - sy], ny_, sy)[0]
+    z1 = _ends(u, Sc[1, t], Sc[1, t - sy], nz_, sy)[0]
+    x2, s2, d2 = _ends(u, Sc[2, t], Sp[2, t], n, sz)  # +z
+    y2 = _ends(u, Sc[2, t], Sp[2, t], ny_, sz)[0]
+    z2 = _ends(u, Sc[2, t], Sp[2, t], nz_, sz)[0]
+    x3, s3, d3 = _ends(u, Sc[3, t], Sc[3, t - sy - sx], n, sy + sx)  # +x+y
+    y3 = _ends(u, Sc[3, t], Sc[3, t - sy - sx], ny_, sy + sx)[0]
+    z3 = _ends(u, Sc[3, t], Sc[3, t - sy - sx], nz_, sy + sx)[0]
+    x4, s4, d4 = _ends(u, Sc[4, t], Sc[4, t - sy + sx], n, sy - sx)  # -x+y
+    y4 = _ends(u, Sc[4, t], Sc[4, t - sy + sx], ny_, sy - sx)[0]
+    z4 = _ends(u, Sc[4, t], Sc[4, t - sy + sx], nz_, sy - sx)[0]
+    x5, s5, d5 = _ends(u, Sc[5, t], Sp[5, t - sx], n, sz + sx)  # +x+z
+    y5 = _ends(u, Sc[5, t], Sp[5, t - sx], ny_, sz + sx)[0]
+    z5 = _ends(u, Sc[5, t], Sp[5, t - sx], nz_, sz + sx)[0]
+    x6, s6, d6 = _ends(u, Sc[6, t], Sp[6, t + sx], n, sz - sx)  # -x+z
+    y6 = _ends(u, Sc[6, t], Sp[6, t + sx], ny_, sz - sx)[0]
+    z6 = _ends(u, Sc[6, t], Sp[6, t + sx], nz_, sz - sx)[0]
+    x7, s7, d7 = _ends(u, Sc[7, t], Sp[7, t - sy], n, sz + sy)  # +y+z
+    y7 = _ends(u, Sc[7, t], Sp[7, t - sy], ny_, sz + sy)[0]
+    z7 = _ends(u, Sc[7, t], Sp[7, t - sy], nz_, sz + sy)[0]
+    x8, s8, d8 = _ends(u, Sc[8, t], Sp[8, t + sy], n, sz - sy)  # -y+z
+    y8 = _ends(u, Sc[8, t], Sp[8, t + sy], ny_, sz - sy)[0]
+    z8 = _ends(u, Sc[8, t], Sp[8, t + sy], nz_, sz - sy)[0]
     ssum = ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7)) + s8
     fx = ((x0 + x1) + (x2 + x3)) + ((x4 + x5) + (x6 + x7)) + x8 + (((d0 + d3) + (d5 - d4)) - d6)
     fy = ((y0 + y1) + (y2 + y3)) + ((y4 + y5) + (y6 + y7)) + y8 + (((d1 + d3) + (d4 + d7)) - d8)
     fz = ((z0 + z1) + (z2 + z3)) + ((z4 + z5) + (z6 + z7)) + z8 + (((d2 + d5) + (d6 + d7)) + d8)
-    return fx - ssum * ux[n], fy - ssum * uy[n], fz - ssum * uz[n]
+    return fx - ssum * u[n], fy - ssum * u[ny_], fz - ssum * u[nz_]
 
 
 @nb.njit(inline="always", cache=True)
@@ -452,7 +456,7 @@ def _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1):
 
 
 @nb.njit(inline="always", cache=True)
-def _row(fields, w, diag, tension, base, i0, i1, strides, coef, block):
+def _row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, block):
     """Central-force row: force and BAOAB update (damping c1i, no noise) of nodes base+i0 .. base+i1-1
     of the block or the layer; a branch-free loop.
 
@@ -470,6 +474,7 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, block):
     k1, k2, kf, dtm, c1i, h = coef
     sc, sp, t0 = tension
     ut0 = np.uint64(t0)
+    ucs = np.uint64(flat[0].size // 3)
     # unsigned indices: numba then emits no negative-index wraparound, so the loads stay
     # contiguous (packed) instead of becoming gathers
     ub = np.uint64(base)
@@ -480,7 +485,7 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, block):
     for i in range(i0, i1):
         n = ub + np.uint64(i)
         if block:
-            fx, fy, fz = central_block_force(ux, uy, uz, sc, sp, n, n - ut0, usx, usy, usz)
+            fx, fy, fz = central_block_force(flat[0], ucs, sc, sp, n, n - ut0, usx, usy, usz)
         else:
             # the central layer (the componentwise ones have _row_w_layer, _row_w_block_at); the
             # constant flags give every row kernel the same, single, specialization of the call
@@ -513,13 +518,13 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, block):
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
 def _row_c_block(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
     """Central block row (see _row): the forces from the spring tensions of _spring_row."""
-    return _row(fields, w, diag, tension, base, i0, i1, strides, coef, True)
+    return _row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, True)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
 def _row_c_layer(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
     """Central layer row (see _row)."""
-    return _row(fields, w, diag, tension, base, i0, i1, strides, coef, False)
+    return _row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, False)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
@@ -1209,7 +1214,7 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
                 ta = tension[r, 0]
                 tb = tension[r, 1]
                 t0 = (j0 - 1) * nx  # plane 0, the fixed bottom: its springs into plane 1
-                _spring_row(ux, uy, uz, w, ta, t0, (j1 + 1) * nx, t0, sx, sy, sz, k1, k2)
+                _spring_row(flat[0], ntot, w, ta, t0, (j1 + 1) * nx, t0, sx, sy, sz, k1, k2)
                 badi = -1
                 for k in range(kmin, ksurf + 1):
                     odd = (k - kmin) % 2 == 1
@@ -1218,7 +1223,7 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
                     t0 = (k * ny + j0 - 1) * nx
                     # rows j0-1 .. j1; the top plane's row j1 has no plane above that needs it
                     last = j1 + 1 if k < ksurf else j1
-                    _spring_row(ux, uy, uz, w, sc, t0, (k * ny + last) * nx, t0, sx, sy, sz, k1, k2)
+                    _spring_row(flat[0], ntot, w, sc, t0, (k * ny + last) * nx, t0, sx, sy, sz, k1, k2)
                     b = _plane_rows(
                         fields,
                         w,
