@@ -12,7 +12,10 @@ side that carries the boundary condition, so the stencil needs no bounds checks:
 - ``U``, ``V``: displacement from the rest position and velocity, shape ``(2, 3, N)``: two
   buffers (ping-pong) of the three components; ``cur`` says which holds the present state, so a
   failed step leaves the last good state untouched. The other buffer holds an earlier state: the
-  step before after a single sweep, two steps back after a two-step one.
+  step before after a single sweep, two steps back after a two-step one. The block kernels read
+  ``U[cur]`` (and the componentwise one also ``V[cur]`` and writes ``U[nxt]``, ``V[nxt]``) as one
+  flat (3 N) array, the components N apart: a stencil then needs one pointer per row of
+  neighbours instead of three, and the loops keep their pointers in registers.
 - ``diag`` (float): per mobile node ``k1 sum_nn w + k2 sum_nnn w`` (0 on the halo): the block's
   componentwise force is ``k1 sum_nn u + k2 sum_nnn u - diag u`` (absent nodes keep u = 0), and
   in a block sweep ``diag = 0`` marks the halo nodes between rows, which keep their state.
