@@ -117,15 +117,21 @@ def last_level_cache_bytes() -> int | None:
     return max(sizes) if sizes else None
 
 
+#: two steps a sweep once the block's state is this many times the last-level cache (below, one
+#: step a sweep, flat fields, keeps up with them or wins; see :func:`pairs_pay`)
+PAIRS_ABOVE_CACHE = 2.0
+
+
 def pairs_pay(grid: L.Grid, dtype: Any) -> bool:
     """Whether the componentwise block should step two at a time: when its state (u, v twice and
-    the diagonal, 13 words a node) is larger than the last-level cache, or that is not known.
-    Measured on a 32 MB cache (2 threads, M node-steps/s, one step / two, medians of three or
-    four rounds alternated in one process; the host swings by 20 % within minutes):
-    64 x 64 x 16 (7 MB) 323 / 292, 128 x 128 x 32 (60 MB) 223 / 221 and 190 / 197,
-    192 x 192 x 48 (190 MB) 188 / 214, 256 x 256 x 64 (450 MB) 167 / 194."""
+    the diagonal, 13 words a node) is over PAIRS_ABOVE_CACHE times the last-level cache, or that
+    is not known. Measured on a 32 MB cache (2 threads, M node-steps/s, one step / two, medians
+    of three or four rounds alternated in one process; the host swings by 20 % within minutes):
+    64 x 64 x 16 (7.8 MiB) 323 / 292; 128 x 128 x 32 (57 MiB, 1.8 times the cache) 223 / 221 and
+    190 / 197, and in `contactlab bench lattice` on a quiet host 269 / 255 (medians of six);
+    192 x 192 x 48 (187 MiB) 188 / 214; 256 x 256 x 64 (436 MiB) 167 / 194."""
     llc = last_level_cache_bytes()
-    return llc is None or 13 * grid.size * np.dtype(dtype).itemsize > llc
+    return llc is None or 13 * grid.size * np.dtype(dtype).itemsize > PAIRS_ABOVE_CACHE * llc
 
 
 def pair_rings(grid: L.Grid, springs: str, threads: int, dtype: Any) -> np.ndarray:
