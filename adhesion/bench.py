@@ -2,7 +2,7 @@
 
 - ``central_node_steps_per_s`` / ``componentwise_node_steps_per_s``: the 128 x 128 x 32 block,
   float64, all cores (numba threads), damping on, no ball. The componentwise block steps two at a
-  time (:func:`adhesion.kernels._pair_band`) where its state is larger than the last-level cache
+  time (:func:`adhesion.kernels._pair_band`) where its state is over twice the last-level cache
   (:func:`adhesion.simulate.pairs_pay`); ``componentwise_one_step_node_steps_per_s`` and
   ``componentwise_two_step_node_steps_per_s`` are the same block with either sweep, measured
   alongside.

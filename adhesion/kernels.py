@@ -26,7 +26,7 @@ side that carries the boundary condition, so the stencil needs no bounds checks:
 Block sweeps run in parallel tasks of 32 rows (one loop over a contiguous range each; the central
 block in bands of CENTRAL_BAND_ROWS rows, each taken up through the planes); the layer and the
 surface rows under the ball run row by row. The componentwise block without the ball in contact
-steps two at a time where its state is larger than the last-level cache (temporal blocking,
+steps two at a time where its state is over twice the last-level cache (temporal blocking,
 :func:`_pair_band`; ``ip[I_PAIRS]``): bands of rows take both steps up through the planes, with
 the middle step in a cache-sized window of their own, so a node-step moves half the bytes of a
 single sweep; the numbers are bit for bit those of single steps.
