@@ -85,6 +85,8 @@ def _block_rate(
     m = S.build_model(cfg)
     if pairs is not None:
         m.ip[K.I_PAIRS] = int(pairs)
+        if pairs:
+            m.ring = S.pair_rings(m.grid, springs, cfg.run.threads, m.dtype)
     st = S.initial_state(m)
     rng = np.random.default_rng(0)
     mob = m.kind.ravel() >= 2

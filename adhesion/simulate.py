@@ -45,7 +45,7 @@ class Model:
     w: np.ndarray
     diag: np.ndarray
     tension: np.ndarray  # the central block's tension tiles (bands, 2, 9, tile), else (1, 2, 9, 1)
-    ring: np.ndarray  # the componentwise block's two-step windows (bands, 6, slots * rows), else (1, 6, 1)
+    ring: np.ndarray  # the two-step windows (bands, 6, slots * rows) where pairs pay, else (1, 6, 1)
     therm: np.ndarray
     p: np.ndarray
     ip: np.ndarray
@@ -216,7 +216,8 @@ def build_model(cfg: Config) -> Model:
     ip[K.I_GLUE_EVERY] = glue_steps(cfg)
     ip[K.I_CENTRAL] = int(lat.springs == "central")
     ip[K.I_BLOCK] = int(lat.geometry == "block")
-    ip[K.I_PAIRS] = int(pairs_pay(grid, dtype))
+    pairs = lat.geometry == "block" and lat.springs == "componentwise" and pairs_pay(grid, dtype)
+    ip[K.I_PAIRS] = int(pairs)
     x_start, y_start = start_position(cfg)
     phases = protocol(cfg, x_start, y_start, dt)
     therm = np.flatnonzero(kind.ravel() == L.KIND_THERMO).astype(np.int64)
@@ -229,7 +230,7 @@ def build_model(cfg: Config) -> Model:
         w,
         diag,
         tension,
-        pair_rings(grid, lat.springs, r.threads, dtype),
+        pair_rings(grid, lat.springs, r.threads, dtype) if pairs else np.zeros((1, 6, 1), dtype=dtype),
         therm,
         p,
         ip,
