@@ -786,22 +786,23 @@ def _ring_row_halo(ring, rn, nx, periodic, mirror_x):
 
 
 @nb.njit(cache=True)
-def _pair_band(A, B, flat, ring, diag, therm, j0, j1, dims, sides, coef, noise):
+def _pair_band(state, window, diag, therm, j0, j1, dims, sides, coef, noise):
     """Two time steps of the componentwise block's rows j0 .. j1-1 (all mobile planes), no ball.
 
-    A: the six state fields at step s (read only: a failed pair redoes its steps one by one from
-    it); B: the buffers that get step s + 2; ring (6, M * (rows + 2) * nx): this band's window of
-    step s + 1, planes side by side, each holding rows j0 - 1 .. j1 (one more row on either side,
-    computed here too: no other band's step s + 1 is needed). Plane k of step s + 1 is made
+    state = (U[cur], V[cur], U[nxt], V[nxt]), each (3, N): A, the state at step s (read only: a
+    failed pair redoes its steps one by one from it), and B, the buffers that get step s + 2;
+    window (6, M * (rows + 2) * nx): this band's window (the ring) of step s + 1, planes side by
+    side, each holding rows j0 - 1 .. j1 (one more row on either side, computed here too: no
+    other band's step s + 1 is needed). Plane k of step s + 1 is made
     (with its Langevin sources and its x halo), then plane k - 1 of step s + 2 from the three
     ring planes k - 2 .. k, so that each band reads A and writes B once for two steps while
     step s + 1 stays in cache. The window keeps M planes: when it is full the last two planes
     move to its start. Halo rows of step s + 1 (j = 0, ny - 1) are the periodic image (that row
     computed again), the mirror image of row 1, or the constant halo of A.
 
-    flat = (u, v, u', v', window): A's and B's fields and the ring as flat arrays (the components
-    one after another; :func:`_row_w_block_at`). dims = (nx, ny, nz, M); sides = (periodic,
-    mirror_x, mirror_y); coef as in :func:`_row`;
+    The row kernel takes each field flat (:func:`_row_w_block_at`), the copies and the Langevin
+    sources its six component arrays. dims = (nx, ny, nz, M); sides = (periodic, mirror_x,
+    mirror_y); coef as in :func:`_row`;
     noise = (step s, ntot, seed, c1, c2, c1i, h). Returns -1, or the index (in the ring or in B)
     of a new value that is not finite: the caller then redoes the pair one step at a time, which
     stops at the exact step and names the node.
@@ -810,7 +811,7 @@ def _pair_band(A, B, flat, ring, diag, therm, j0, j1, dims, sides, coef, noise):
     periodic, mirror_x, mirror_y = sides
     step, ntot, seed, c1, c2, c1i, h = noise
     noise2 = (step + 1, ntot, seed, c1, c2, c1i, h)
-    rows = ring[0].size // (nslots * nx)  # ring rows per plane (band rows + 2)
+    rows = window.shape[1] // (nslots * nx)  # ring rows per plane (band rows + 2)
     sp = rows * nx  # ring plane stride
     # the first mobile column, typed int64 like the other callers' (a literal 1 would compile
     # _row_w_block_at a second time)
@@ -819,14 +820,15 @@ def _pair_band(A, B, flat, ring, diag, therm, j0, j1, dims, sides, coef, noise):
     rstr = (1, nx, sp)
     g0 = j0 - 1  # the global row of ring row 0
     ksurf = nz - 2
-    au, av, bu, bv, rflat = flat
-    n3 = au.size // 3
-    rs3 = ring[0].size
-    ru = rflat[: 3 * rs3]
-    rv = rflat[3 * rs3 :]
-    fromA = (au, av, n3)
-    toB = (bu, bv, n3)
-    inring = (ru, rv, rs3)
+    Uc, Vc, Un, Vn = state
+    A = (Uc[0], Uc[1], Uc[2], Vc[0], Vc[1], Vc[2])
+    B = (Un[0], Un[1], Un[2], Vn[0], Vn[1], Vn[2])
+    ring = (window[0], window[1], window[2], window[3], window[4], window[5])
+    n3 = Uc.size
+    rs = window.shape[1]
+    fromA = (Uc.reshape(n3), Vc.reshape(n3), Uc.shape[1])
+    toB = (Un.reshape(n3), Vn.reshape(n3), Un.shape[1])
+    inring = (window[:3].reshape(3 * rs), window[3:].reshape(3 * rs), rs)
     nr = j1 - g0 + 1  # this band's ring rows (the last band may have fewer than the ring holds)
     bad = -1
     # plane 0 (the fixed bottom) of step s + 1 is that of step s
@@ -1156,17 +1158,14 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
             # the ball is driven alone (no substrate force): its two steps first
             b1 = _ball_update(ball[0], ball[1], ball[2], ball[3], ball[4], ball[5], 0.0, 0.0, 0.0, step - pstep0, p)
             b2 = _ball_update(b1[0], b1[1], b1[2], b1[3], b1[4], b1[5], 0.0, 0.0, 0.0, step + 1 - pstep0, p)
-            A = (U[cur, 0], U[cur, 1], U[cur, 2], V[cur, 0], V[cur, 1], V[cur, 2])
-            B = (U[nxt, 0], U[nxt, 1], U[nxt, 2], V[nxt, 0], V[nxt, 1], V[nxt, 2])
             noise = (step, ntot, seed, c1, c2, c1i, h)
             for r in nb.prange(nbands):
                 mxcsr = _flush_subnormals()
                 j0 = 1 + r * band_rows
                 j1 = min(j0 + band_rows, ny - 1)
-                rg = ring[r]
-                rf = (flat[0], flat[1], flat[2], flat[3], rg.reshape(rg.size))
-                six = (rg[0], rg[1], rg[2], rg[3], rg[4], rg[5])
-                bad[r] = _pair_band(A, B, rf, six, diag, therm, j0, j1, dims, sides, coef, noise)
+                bad[r] = _pair_band(
+                    (U[cur], V[cur], U[nxt], V[nxt]), ring[r], diag, therm, j0, j1, dims, sides, coef, noise
+                )
                 _restore_mxcsr(mxcsr)
             ok = math.isfinite(b1[0] + b1[1] + b1[2]) and math.isfinite(b2[0] + b2[1] + b2[2])
             for r in range(nbands):
@@ -1178,9 +1177,9 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
                 fball[1] = 0.0
                 fball[2] = 0.0
                 if periodic:
-                    _periodic_halo(B[0], B[1], B[2], nx, ny, nz)
+                    _periodic_halo(U[nxt, 0], U[nxt, 1], U[nxt, 2], nx, ny, nz)
                 if mirror_x or mirror_y:
-                    _mirror_halo(B[0], B[1], B[2], nx, ny, nz, mirror_x, mirror_y)
+                    _mirror_halo(U[nxt, 0], U[nxt, 1], U[nxt, 2], nx, ny, nz, mirror_x, mirror_y)
                 cur = nxt
                 s += 2
                 continue

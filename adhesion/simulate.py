@@ -147,8 +147,8 @@ def pair_rings(grid: L.Grid, springs: str, threads: int, dtype: Any) -> np.ndarr
     nth = max(1, run_threads(grid, threads))
     needed = math.ceil((NY - 2) / fit)
     bands = min(nth * math.ceil(needed / nth), NY - 2)
-    rows = -(-(NY - 2) // bands)
-    bands = -(-(NY - 2) // rows)
+    rows = math.ceil((NY - 2) / bands)
+    bands = math.ceil((NY - 2) / rows)  # no empty band where the rows do not divide
     return np.zeros((bands, 6, K.PAIR_SLOTS * (rows + 2) * NX), dtype=dtype)
 
 
