@@ -278,18 +278,15 @@ def _node_force_call(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
 
 
 @nb.njit(inline="always", cache=True)
-def _sum6(u, n, sx, sy, sz):
-    """Sum of ``u`` over the six nearest neighbours of node ``n`` (block)."""
-    return (u[n + sx] + u[n - sx]) + (u[n + sy] + u[n - sy]) + (u[n + sz] + u[n - sz])
+def _cross(u, n, sy, sz):
+    """Sum of ``u`` over the four neighbours of node ``n`` in its y-z plane (block)."""
+    return (u[n + sy] + u[n - sy]) + (u[n + sz] + u[n - sz])
 
 
 @nb.njit(inline="always", cache=True)
-def _sum12(u, n, sx, sy, sz):
-    """Sum of ``u`` over the twelve face-diagonal neighbours of node ``n`` (block)."""
-    a = (u[n + sx + sy] + u[n - sx - sy]) + (u[n + sx - sy] + u[n - sx + sy])
-    b = (u[n + sx + sz] + u[n - sx - sz]) + (u[n + sx - sz] + u[n - sx + sz])
-    c = (u[n + sy + sz] + u[n - sy - sz]) + (u[n + sy - sz] + u[n - sy + sz])
-    return a + b + c
+def _diagonals(u, n, sy, sz):
+    """Sum of ``u`` over the four face-diagonal neighbours of node ``n`` in its y-z plane (block)."""
+    return (u[n + sy + sz] + u[n - sy - sz]) + (u[n + sy - sz] + u[n - sy + sz])
 
 
 # the nine forward springs of a block node (flat offset > 0): rest vector, rest length, nearest?
@@ -552,57 +549,52 @@ def _row_w_block_at(u, v, tu, tv, diag, rb, db, wb, i0, i1, cr, cw, rstrides, co
     rb = db = wb over the lattice's own buffers; the two-step sweep (:func:`_pair_band`) reads or
     writes a band's cache-resident window instead.
 
-    One flat array per field, not one per component: the 57 stencil loads a node then come from
-    9 row streams of one array with the components at a fixed distance, and the loop keeps its
-    pointers in registers (with three arrays a field it reloaded 28 of them from the stack every
-    iteration; 140-150 against 230-240 M node-steps/s on 128 x 128 x 32, 2 threads).
-    The force is ``k1 sum_nn u + k2 sum_nnn u - diag u_n``, equal to the sum of
-    ``k w_m (u_m - u_n)`` over the 18 springs because an absent node keeps ``u = 0`` (the halo is
-    never written) and ``diag = k1 sum_nn w + k2 sum_nnn w``
-    (:func:`adhesion.lattice.diagonal_stiffness`): 58 loads a node instead of 75, no weights.
+    One flat array per field, not one per component, and one pass over the row per component.
+    x is the unit stride of every layout (rstrides[0] must be 1), so the loads at x +- 1 share the
+    address register of their row, and a component's loads come from 9 row pointers, which stay
+    in registers (one loop over all three components spilled 24-40 of its 27-57 pointers and
+    reloaded them every iteration). The force is ``k1 sum_nn u + k2 sum_nnn u - diag u_n``, equal
+    to the sum of ``k w_m (u_m - u_n)`` over the 18 springs because an absent node keeps ``u = 0``
+    (the halo is never written) and ``diag = k1 sum_nn w + k2 sum_nnn w``
+    (:func:`adhesion.lattice.diagonal_stiffness`), with no weights. The four nearest neighbours
+    in node i's y-z plane, summed (:func:`_cross`), are also the face-diagonal neighbours of
+    nodes i - 1 and i + 1, so each sum is made once and carried for two nodes: 11 loads a
+    component-node instead of 19. Measured on 128 x 128 x 32, 2 threads, five alternated rounds:
+    one step a sweep 337 M node-steps/s against 244 M for the single loop over the components,
+    two steps 352 M against 249 M.
     Nodes with diag = 0 (the side halo inside a range of whole rows) keep their state. Returns
     the first written index whose new state is not finite, or -1.
     """
-    sx, sy, sz = rstrides
+    _, sy, sz = rstrides
     k1, k2, kf, dtm, c1i, h = coef
     urb = np.uint64(rb)
     udb = np.uint64(db)
     uwb = np.uint64(wb)
-    usx = np.uint64(sx)
+    usx = np.uint64(1)  # a constant, not rstrides[0]: then x +- 1 need no registers of their own
     usy = np.uint64(sy)
     usz = np.uint64(sz)
-    r1 = np.uint64(cr)
-    r2 = np.uint64(2 * cr)
-    w1 = np.uint64(cw)
-    w2 = np.uint64(2 * cw)
     chk = 0.0
-    for i in range(i0, i1):
-        ui = np.uint64(i)
-        nx_ = urb + ui
-        ny_ = nx_ + r1
-        nz_ = nx_ + r2
-        d = diag[udb + ui]
-        fx = k1 * _sum6(u, nx_, usx, usy, usz) + k2 * _sum12(u, nx_, usx, usy, usz) - d * u[nx_]
-        fy = k1 * _sum6(u, ny_, usx, usy, usz) + k2 * _sum12(u, ny_, usx, usy, usz) - d * u[ny_]
-        fz = k1 * _sum6(u, nz_, usx, usy, usz) + k2 * _sum12(u, nz_, usx, usy, usz) - d * u[nz_]
-        nux, bx = _step_component(u[nx_], v[nx_], fx, dtm, c1i, h)
-        nuy, by = _step_component(u[ny_], v[ny_], fy, dtm, c1i, h)
-        nuz, bz = _step_component(u[nz_], v[nz_], fz, dtm, c1i, h)
-        mobile = d != 0.0
-        nux = nux if mobile else u[nx_]
-        nuy = nuy if mobile else u[ny_]
-        nuz = nuz if mobile else u[nz_]
-        bx = bx if mobile else v[nx_]
-        by = by if mobile else v[ny_]
-        bz = bz if mobile else v[nz_]
-        m = uwb + ui
-        tu[m] = nux
-        tu[m + w1] = nuy
-        tu[m + w2] = nuz
-        tv[m] = bx
-        tv[m + w1] = by
-        tv[m + w2] = bz
-        chk += (nux + nuy + nuz) + (bx + by + bz)
+    for c in range(3):
+        ur = urb + np.uint64(c * cr)
+        uw = uwb + np.uint64(c * cw)
+        # the y-z cross sums at x = i - 1 and i, carried from node to node
+        c0 = ur + np.uint64(i0)
+        pm = _cross(u, c0 - usx, usy, usz)
+        p0 = _cross(u, c0, usy, usz)
+        for i in range(i0, i1):
+            ui = np.uint64(i)
+            n = ur + ui
+            d = diag[udb + ui]
+            pp = _cross(u, n + usx, usy, usz)
+            f = k1 * ((u[n + usx] + u[n - usx]) + p0) + k2 * ((pm + pp) + _diagonals(u, n, usy, usz)) - d * u[n]
+            pm, p0 = p0, pp
+            nu, b = _step_component(u[n], v[n], f, dtm, c1i, h)
+            mobile = d != 0.0
+            nu = nu if mobile else u[n]
+            b = b if mobile else v[n]
+            tu[uw + ui] = nu
+            tv[uw + ui] = b
+            chk += nu + b
     if math.isfinite(chk):
         return -1
     return _first_nonfinite(tu, tu[cw:], tu[2 * cw :], tv, tv[cw:], tv[2 * cw :], wb, i0, i1)
