@@ -58,7 +58,7 @@ import numba as nb
 import numpy as np
 from llvmlite import ir
 from numba.core import cgutils, types
-from numba.extending import intrinsic
+from numba.extending import intrinsic, overload
 
 # numba gives no noalias on array arguments, so LLVM vectorizes a row loop only behind runtime
 # overlap checks between every written and every read pointer: the fused block row (13 arrays,
@@ -147,6 +147,19 @@ def _restore_mxcsr(typingctx, old):
         return context.get_dummy_value()
 
     return types.none(old), codegen
+
+
+def _like(x, arr):
+    """``x`` in the precision of ``arr``'s elements (float32 or float64), chosen at compile time;
+    a float64 state gets ``x`` itself, so its code is the same as without the conversion."""
+    return arr.dtype.type(x)
+
+
+@overload(_like, inline="always")
+def _like_overload(x, arr):
+    if arr.dtype == types.float32:
+        return lambda x, arr: np.float32(x)
+    return lambda x, arr: x
 
 
 @nb.njit(inline="always", cache=True)
@@ -539,7 +552,7 @@ def _row_w_block(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
     return _row_w_block_at(u, v, tu, tv, diag, base, base, base, i0, i1, n3, n3, strides, coef)
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
+@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz"})
 def _row_w_block_at(u, v, tu, tv, diag, rb, db, wb, i0, i1, cr, cw, rstrides, coef):
     """Componentwise block step of nodes i0 .. i1-1 with the state read, the diagonal read and
     the new state written at three different places: node i is read at ``rb + i`` of u and v
@@ -573,7 +586,7 @@ def _row_w_block_at(u, v, tu, tv, diag, rb, db, wb, i0, i1, cr, cw, rstrides, co
     usx = np.uint64(1)  # a constant, not rstrides[0]: then x +- 1 need no registers of their own
     usy = np.uint64(sy)
     usz = np.uint64(sz)
-    chk = 0.0
+    nonfinite = 0  # an integer count, not a float sum: a float reduction vectorizes only with reassoc
     for c in range(3):
         ur = urb + np.uint64(c * cr)
         uw = uwb + np.uint64(c * cw)
@@ -594,8 +607,9 @@ def _row_w_block_at(u, v, tu, tv, diag, rb, db, wb, i0, i1, cr, cw, rstrides, co
             b = b if mobile else v[n]
             tu[uw + ui] = nu
             tv[uw + ui] = b
-            chk += nu + b
-    if math.isfinite(chk):
+            t = nu + b
+            nonfinite += t - t != 0.0  # inf - inf and nan - nan are nan
+    if nonfinite == 0:
         return -1
     return _first_nonfinite(tu, tu[cw:], tu[2 * cw :], tv, tv[cw:], tv[2 * cw :], wb, i0, i1)
 
@@ -1108,7 +1122,9 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
     sy = nx
     sz = nx * ny
     strides = (sx, sy, sz)
-    coef = (k1, k2, kf, dtm, c1i, h)
+    # the lattice kernels' coefficients in the state's precision: float64 ones would promote every
+    # float32 load of the stencil to double
+    coef = (_like(k1, U), _like(k2, U), _like(kf, U), _like(dtm, U), _like(c1i, U), _like(h, U))
     if block:
         kmin = 1
         nzm = nz - 2
