@@ -126,10 +126,11 @@ def pairs_pay(grid: L.Grid, dtype: Any) -> bool:
     """Whether the componentwise block should step two at a time: when its state (u, v twice and
     the diagonal, 13 words a node) is over PAIRS_ABOVE_CACHE times the last-level cache, or that
     is not known. Measured on a 32 MB cache (2 threads, M node-steps/s, one step / two, medians
-    of three or four rounds alternated in one process; the host swings by 20 % within minutes):
-    64 x 64 x 16 (7.8 MiB) 323 / 292; 128 x 128 x 32 (57 MiB, 1.8 times the cache) 223 / 221 and
-    190 / 197, and in `contactlab bench lattice` on a quiet host 269 / 255 (medians of six);
-    192 x 192 x 48 (187 MiB) 188 / 214; 256 x 256 x 64 (436 MiB) 167 / 194."""
+    of three rounds; the host swings by 20 % within minutes), with the row kernel of one pass a
+    component: 64 x 64 x 16 (7.8 MiB) 347 / 156; 96 x 96 x 24 (24 MiB) 375 / 336; 128 x 128 x 32
+    (57 MiB, 1.8 times the cache) 354 / 314, and in `contactlab bench lattice` 375 / 346 (medians
+    of four); 192 x 192 x 48 (187 MiB) 318 / 319; 256 x 256 x 64 (436 MiB) 311 / 332. (With the
+    single loop over the components, before: 323 / 292, 223 / 221, 188 / 214, 167 / 194.)"""
     llc = last_level_cache_bytes()
     return llc is None or 13 * grid.size * np.dtype(dtype).itemsize > PAIRS_ABOVE_CACHE * llc
 

@@ -354,6 +354,40 @@ def test_two_step_sweep_is_bit_for_bit_the_one_step_sweep(sides, symmetry, rows)
     assert np.array_equal(ball1, ball0) and np.array_equal(f1, f0)
 
 
+_CACHED_PAIRS_VS_SINGLES = """
+import sys
+import numpy as np
+sys.path.insert(0, sys.argv[1])
+from test_adhesion_kernels import K, S, excited, pair_model, with_bands
+runs = []
+for pairs in (1, 0):
+    m = with_bands(pair_model("periodic", "none"), 3)
+    m.ip[K.I_PAIRS] = pairs
+    st = excited(m)
+    S.advance(m, st, 7, m.phases[0], ball=False)
+    runs.append(st.present())
+print(int(np.array_equal(runs[0][0], runs[1][0]) and np.array_equal(runs[0][1], runs[1][1])))
+"""
+
+
+def test_two_step_sweep_is_bit_for_bit_the_one_step_sweep_from_the_on_disk_cache():
+    """The same comparison in a fresh process, which loads the kernels compiled above from numba's
+    cache. Compiled once more, code can come out with other roundings (with reassoc the cross sums
+    of _row_w_block_at were reassociated differently in the cached run_chunk: 220 of 5544 values
+    differed at 6e-17), and the comparison within one process does not see that."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    out = subprocess.run(
+        [sys.executable, "-c", _CACHED_PAIRS_VS_SINGLES, str(Path(__file__).parent)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert out.stdout.strip().splitlines()[-1] == "1", out.stderr[-2000:]
+
+
 @pytest.mark.parametrize("dt, first_of_pair", [(1.3, False), (1.4, True), (1.8, True)])
 def test_a_pair_that_blows_up_stops_where_single_steps_stop(dt, first_of_pair):
     """Above the stability limit the state grows to overflow; the failed pair is redone one step
