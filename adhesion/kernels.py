@@ -565,16 +565,19 @@ def _row_w_block_at(u, v, tu, tv, diag, rb, db, wb, i0, i1, cr, cw, rstrides, co
     One flat array per field, not one per component, and one pass over the row per component.
     x is the unit stride of every layout (rstrides[0] must be 1), so the loads at x +- 1 share the
     address register of their row, and a component's loads come from 9 row pointers, which stay
-    in registers (one loop over all three components spilled 24-40 of its 27-57 pointers and
-    reloaded them every iteration). The force is ``k1 sum_nn u + k2 sum_nnn u - diag u_n``, equal
-    to the sum of ``k w_m (u_m - u_n)`` over the 18 springs because an absent node keeps ``u = 0``
-    (the halo is never written) and ``diag = k1 sum_nn w + k2 sum_nnn w``
+    in registers (one loop over all three components reloaded 37-66 spilled pointers from the
+    stack every vector iteration, counted in its assembly). The force is
+    ``k1 sum_nn u + k2 sum_nnn u - diag u_n``, equal to the sum of ``k w_m (u_m - u_n)`` over the
+    18 springs because an absent node keeps ``u = 0`` (the halo is never written) and
+    ``diag = k1 sum_nn w + k2 sum_nnn w``
     (:func:`adhesion.lattice.diagonal_stiffness`), with no weights. The four nearest neighbours
     in node i's y-z plane, summed (:func:`_cross`), are also the face-diagonal neighbours of
     nodes i - 1 and i + 1, so each sum is made once and carried for two nodes: 11 loads a
-    component-node instead of 19. Measured on 128 x 128 x 32, 2 threads, five alternated rounds:
-    one step a sweep 337 M node-steps/s against 244 M for the single loop over the components,
-    two steps 352 M against 249 M.
+    component-node instead of 19. ``contactlab bench lattice`` (128 x 128 x 32, 2 threads, four
+    runs alternated with the single loop over the components): one step a sweep 375 M
+    node-steps/s against 273 M, two steps 346 M against 270 M. No reassoc: with it, LLVM
+    reassociated the carried sums differently in a fresh and in a cached compilation, and pairs
+    then differed from single steps at 6e-17; the non-finite check is an integer count instead.
     Nodes with diag = 0 (the side halo inside a range of whole rows) keep their state. Returns
     the first written index whose new state is not finite, or -1.
     """
