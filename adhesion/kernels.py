@@ -313,9 +313,9 @@ N_FORWARD = 9
 def _length(u, n, m, cs, ex, ey, ez):
     """Length ``|e + u_m - u_n|`` of the spring n -> m with rest vector e (u flat, the components
     ``cs`` apart)."""
-    dx = ex + (u[m] - u[n])
-    dy = ey + (u[m + cs] - u[n + cs])
-    dz = ez + (u[m + cs + cs] - u[n + cs + cs])
+    dx = _like(ex, u) + (u[m] - u[n])
+    dy = _like(ey, u) + (u[m + cs] - u[n + cs])
+    dz = _like(ez, u) + (u[m + cs + cs] - u[n + cs + cs])
     return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
@@ -337,7 +337,11 @@ def _spring_row(u, cs, w, S, n0, n1, off, sx, sy, sz, k1, k2):
     the square roots and bounds this loop); a zero length gives inf/nan, which the row's
     non-finite check catches.
     """
-    q = SQRT2
+    # every constant in u's precision: a float32 block then computes its tensions in float32
+    q = _like(SQRT2, u)
+    one = _like(1.0, u)
+    k1 = _like(k1, u)
+    k2 = _like(k2, u)
     usx = np.uint64(sx)
     usy = np.uint64(sy)
     usz = np.uint64(sz)
@@ -359,20 +363,20 @@ def _spring_row(u, cs, w, S, n0, n1, off, sx, sy, sz, k1, k2):
         pa = r0 * r1 * r2
         pb = r3 * r4 * r5
         pc = r6 * r7 * r8
-        inv = 1.0 / (pa * pb * pc)
+        inv = one / (pa * pb * pc)
         i0, i1, i2 = _recip3(r0, r1, r2, inv * (pb * pc))
         i3, i4, i5 = _recip3(r3, r4, r5, inv * (pa * pc))
         i6, i7, i8 = _recip3(r6, r7, r8, inv * (pa * pb))
         wn = w[n]
-        s0[t] = (k1 * (wn * w[n + usx])) * (1.0 - i0)
-        s1[t] = (k1 * (wn * w[n + usy])) * (1.0 - i1)
-        s2[t] = (k1 * (wn * w[n + usz])) * (1.0 - i2)
-        s3[t] = (k2 * (wn * w[n + usy + usx])) * (1.0 - q * i3)
-        s4[t] = (k2 * (wn * w[n + usy - usx])) * (1.0 - q * i4)
-        s5[t] = (k2 * (wn * w[n + usz + usx])) * (1.0 - q * i5)
-        s6[t] = (k2 * (wn * w[n + usz - usx])) * (1.0 - q * i6)
-        s7[t] = (k2 * (wn * w[n + usz + usy])) * (1.0 - q * i7)
-        s8[t] = (k2 * (wn * w[n + usz - usy])) * (1.0 - q * i8)
+        s0[t] = (k1 * (wn * w[n + usx])) * (one - i0)
+        s1[t] = (k1 * (wn * w[n + usy])) * (one - i1)
+        s2[t] = (k1 * (wn * w[n + usz])) * (one - i2)
+        s3[t] = (k2 * (wn * w[n + usy + usx])) * (one - q * i3)
+        s4[t] = (k2 * (wn * w[n + usy - usx])) * (one - q * i4)
+        s5[t] = (k2 * (wn * w[n + usz + usx])) * (one - q * i5)
+        s6[t] = (k2 * (wn * w[n + usz - usx])) * (one - q * i6)
+        s7[t] = (k2 * (wn * w[n + usz + usy])) * (one - q * i7)
+        s8[t] = (k2 * (wn * w[n + usz - usy])) * (one - q * i8)
 
 
 @nb.njit(inline="always", cache=True)

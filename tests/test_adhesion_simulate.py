@@ -100,6 +100,22 @@ def test_float32_runs_and_is_close_to_float64():
     assert np.allclose(a.loc[hold, "FN"], b.loc[hold, "FN"], rtol=1e-3, atol=1e-3)
 
 
+def test_float32_central_block_indents_like_float64():
+    """The central block computes its tensions in the state's precision: in float32 the force of
+    a small block (32 x 32 x 8, R = 20) at d = 1 and d = 2 within 1e-4 of float64 (measured
+    6e-7 and 2e-7; float32 resolves strains to about 1e-7)."""
+    from adhesion.hertz import indentation_overrides
+
+    for d in (1.0, 2.0):
+        over = {**indentation_overrides(32, 8, d, hold_time=20.0), "ball.radius": 20.0}
+        cfg = schema().defaults().replace(over)
+        a = run_slide(cfg).timeseries
+        b = run_slide(cfg.replace({"run.precision": "float32"})).timeseries
+        fa, fb = a["FN"].iloc[-1], b["FN"].iloc[-1]
+        print(d, fa, fb, fb / fa - 1)
+        assert fa > 0 and fb == pytest.approx(fa, rel=1e-4)
+
+
 #: a symmetric slide (T = 0, the ball on the centre line between two rows) with gluing by force
 SYMMETRIC = {
     "lattice.nx": 60,
