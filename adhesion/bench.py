@@ -86,7 +86,7 @@ def _block_rate(
     if pairs is not None:
         m.ip[K.I_PAIRS] = int(pairs)
         if pairs:
-            m.ring = S.pair_rings(m.grid, springs, cfg.run.threads, m.dtype)
+            m.ring = S.pair_rings(m.grid, cfg.run.threads, m.dtype)
     st = S.initial_state(m)
     rng = np.random.default_rng(0)
     mob = m.kind.ravel() >= 2

@@ -546,11 +546,9 @@ def _row_c_layer(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
 def _row_w_block(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
-    """Componentwise block row: the fused loop (see _row), vectorized (runtime overlap checks,
-    unsigned indices) and weight-free (see :func:`_row_w_block_at`). The split form of
-    _row_w_layer measured slower here when both were scalar (40 against 56 M node-steps/s on
-    128 x 128 x 32): its three passes over the 3-plane stencil miss the cache more.
-    flat = (u, v, u', v'): the present and the new state as flat (3 N) arrays, which it uses."""
+    """Componentwise block row: :func:`_row_w_block_at` over the lattice's own buffers
+    (vectorized, weight-free, one pass a component). flat = (u, v, u', v'): the present and the
+    new state as flat (3 N) arrays, which it uses."""
     u, v, tu, tv = flat
     n3 = u.size // 3
     return _row_w_block_at(u, v, tu, tv, diag, base, base, base, i0, i1, n3, n3, strides, coef)
@@ -878,9 +876,9 @@ def _pair_band(state, window, diag, therm, j0, j1, dims, sides, coef, noise):
                 _copy_nodes(A, ring, gk + jg * nx, wg, nx)
                 if periodic:
                     js = ny - 2 if jg == 0 else 1
-                    rs = gk + js * nx
+                    image = gk + js * nx  # the row whose periodic image this halo row is
                     b = _row_range_langevin(
-                        fromA, inring, ring, diag, therm, rs, rs, wg, one, nx - 1, gstr, coef, noise
+                        fromA, inring, ring, diag, therm, image, image, wg, one, nx - 1, gstr, coef, noise
                     )
                     if bad < 0:
                         bad = b

@@ -135,13 +135,11 @@ def pairs_pay(grid: L.Grid, dtype: Any) -> bool:
     return llc is None or 13 * grid.size * np.dtype(dtype).itemsize > PAIRS_ABOVE_CACHE * llc
 
 
-def pair_rings(grid: L.Grid, springs: str, threads: int, dtype: Any) -> np.ndarray:
+def pair_rings(grid: L.Grid, threads: int, dtype: Any) -> np.ndarray:
     """Scratch of the componentwise block's two-step sweep (:func:`adhesion.kernels.run_chunk`):
     bands of rows, one per thread or more (a multiple of the threads) so that each band's window
     (``PAIR_SLOTS`` planes of its rows and one more row on either side, six state fields) stays
-    within PAIR_WINDOW_BYTES; (1, 6, 1) (no two-step sweep) for the other models."""
-    if grid.geometry != "block" or springs != "componentwise":
-        return np.zeros((1, 6, 1), dtype=dtype)
+    within PAIR_WINDOW_BYTES. A model without the sweep gets (1, 6, 1) instead (build_model)."""
     _, NY, NX = grid.shape
     fit = max(PAIR_WINDOW_BYTES // (K.PAIR_SLOTS * NX * 6 * np.dtype(dtype).itemsize) - 2, 8)
     # a multiple of the thread count, of equal heights: the threads take the bands in equal shares
@@ -231,7 +229,7 @@ def build_model(cfg: Config) -> Model:
         w,
         diag,
         tension,
-        pair_rings(grid, lat.springs, r.threads, dtype) if pairs else np.zeros((1, 6, 1), dtype=dtype),
+        pair_rings(grid, r.threads, dtype) if pairs else np.zeros((1, 6, 1), dtype=dtype),
         therm,
         p,
         ip,
