@@ -46,6 +46,11 @@ D = 2 gamma kB T on thermostatted nodes; ``c1 = exp(-gamma dt/m)``, ``c2 = sqrt(
 damping only, ``c1i``, on the other nodes), ``u += dt/2 v``. Without damping it is velocity
 Verlet. The noise is a counter-based hash of (seed, step, node, component), so a run is the
 same for any thread count and on resume.
+
+No kernel compiles with fastmath ``reassoc``: with it, LLVM may associate a sum differently in
+two compilations of the same code (a fresh one and the one numba loads from its cache), and a
+run resumed in a new process could then leave the series of the run it continues. The row
+loops count non-finite values as integers, a reduction that vectorizes without reassoc.
 """
 
 from __future__ import annotations
@@ -282,7 +287,7 @@ def node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
     return fx, fy, fz
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
+@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz"})
 def _node_force_call(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
     """:func:`node_force` as a function of its own, for the central layer's row loop (LLVM inlines
     it there, with the row kernels' flags); error_model="numpy": a zero-length central spring gives
@@ -455,15 +460,16 @@ def ball_node_force(
     return s * rx, s * ry, s * rz
 
 
-@nb.njit(cache=True, fastmath={"reassoc"})
+@nb.njit(cache=True)
 def _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1):
     """Flat index of the first node in base+i0..base+i1-1 with a non-finite new state, or -1."""
-    acc = 0.0
+    nonfinite = 0  # an integer count: it vectorizes without fastmath reassoc (see _row)
     ub = np.uint64(base)
     for i in range(i0, i1):
         n = ub + np.uint64(i)
-        acc += tx[n] + ty[n] + tz[n] + wx[n] + wy[n] + wz[n]
-    if math.isfinite(acc):
+        t = (tx[n] + ty[n] + tz[n]) + (wx[n] + wy[n] + wz[n])
+        nonfinite += t - t != 0.0
+    if nonfinite == 0:
         return -1
     for i in range(i0, i1):
         n = base + i
@@ -498,7 +504,7 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, block):
     usx = np.uint64(sx)
     usy = np.uint64(sy)
     usz = np.uint64(sz)
-    chk = 0.0  # a non-finite value anywhere makes the sum non-finite (the callers allow reassociation)
+    nonfinite = 0  # an integer count: a float sum vectorizes only with reassoc (see _row_w_block_at)
     for i in range(i0, i1):
         n = ub + np.uint64(i)
         if block:
@@ -526,25 +532,26 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, block):
         wx[n] = bx
         wy[n] = by
         wz[n] = bz
-        chk += (nux + nuy + nuz) + (bx + by + bz)
-    if math.isfinite(chk):
+        t = (nux + nuy + nuz) + (bx + by + bz)
+        nonfinite += t - t != 0.0
+    if nonfinite == 0:
         return -1
     return _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1)
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
+@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz"})
 def _row_c_block(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
     """Central block row (see _row): the forces from the spring tensions of _spring_row."""
     return _row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, True)
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
+@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz"})
 def _row_c_layer(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
     """Central layer row (see _row)."""
     return _row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, False)
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz", "reassoc"})
+@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz"})
 def _row_w_block(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
     """Componentwise block row: :func:`_row_w_block_at` over the lattice's own buffers
     (vectorized, weight-free, one pass a component). flat = (u, v, u', v'): the present and the
