@@ -460,15 +460,22 @@ def ball_node_force(
     return s * rx, s * ry, s * rz
 
 
+@nb.njit(inline="always", cache=True)
+def _not_finite(x):
+    """Whether ``x`` is inf or nan (``inf - inf`` and ``nan - nan`` are nan), for the row loops'
+    non-finite checks: they add these up as an integer count, a reduction that vectorizes
+    without fastmath reassoc (a float sum of the values would need it)."""
+    return x - x != 0.0
+
+
 @nb.njit(cache=True)
 def _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1):
     """Flat index of the first node in base+i0..base+i1-1 with a non-finite new state, or -1."""
-    nonfinite = 0  # an integer count: it vectorizes without fastmath reassoc (see _row)
+    nonfinite = 0
     ub = np.uint64(base)
     for i in range(i0, i1):
         n = ub + np.uint64(i)
-        t = (tx[n] + ty[n] + tz[n]) + (wx[n] + wy[n] + wz[n])
-        nonfinite += t - t != 0.0
+        nonfinite += _not_finite((tx[n] + ty[n] + tz[n]) + (wx[n] + wy[n] + wz[n]))
     if nonfinite == 0:
         return -1
     for i in range(i0, i1):
@@ -504,7 +511,7 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, block):
     usx = np.uint64(sx)
     usy = np.uint64(sy)
     usz = np.uint64(sz)
-    nonfinite = 0  # an integer count: a float sum vectorizes only with reassoc (see _row_w_block_at)
+    nonfinite = 0
     for i in range(i0, i1):
         n = ub + np.uint64(i)
         if block:
@@ -532,8 +539,7 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, block):
         wx[n] = bx
         wy[n] = by
         wz[n] = bz
-        t = (nux + nuy + nuz) + (bx + by + bz)
-        nonfinite += t - t != 0.0
+        nonfinite += _not_finite((nux + nuy + nuz) + (bx + by + bz))
     if nonfinite == 0:
         return -1
     return _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1)
@@ -598,7 +604,7 @@ def _row_w_block_at(u, v, tu, tv, diag, rb, db, wb, i0, i1, cr, cw, rstrides, co
     usx = np.uint64(1)  # a constant, not rstrides[0]: then x +- 1 need no registers of their own
     usy = np.uint64(sy)
     usz = np.uint64(sz)
-    nonfinite = 0  # an integer count, not a float sum: a float reduction vectorizes only with reassoc
+    nonfinite = 0
     for c in range(3):
         ur = urb + np.uint64(c * cr)
         uw = uwb + np.uint64(c * cw)
@@ -619,8 +625,7 @@ def _row_w_block_at(u, v, tu, tv, diag, rb, db, wb, i0, i1, cr, cw, rstrides, co
             b = b if mobile else v[n]
             tu[uw + ui] = nu
             tv[uw + ui] = b
-            t = nu + b
-            nonfinite += t - t != 0.0  # inf - inf and nan - nan are nan
+            nonfinite += _not_finite(nu + b)
     if nonfinite == 0:
         return -1
     return _first_nonfinite(tu, tu[cw:], tu[2 * cw :], tv, tv[cw:], tv[2 * cw :], wb, i0, i1)

@@ -112,7 +112,6 @@ def test_float32_central_block_indents_like_float64():
         a = run_slide(cfg).timeseries
         b = run_slide(cfg.replace({"run.precision": "float32"})).timeseries
         fa, fb = a["FN"].iloc[-1], b["FN"].iloc[-1]
-        print(d, fa, fb, fb / fa - 1)
         assert fa > 0 and fb == pytest.approx(fa, rel=1e-4)
 
 
