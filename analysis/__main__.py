@@ -1,5 +1,5 @@
-"""``python -m analysis`` is the ``contactlab`` command."""
+"""``python -m analysis`` is the ``contactlab`` command (kept for scripts that call it so)."""
 
-from analysis.cli import entry_point
+from contactlab.cli import entry_point
 
 entry_point()

@@ -1,17 +1,23 @@
-"""The protocol a package follows to add a subcommand to ``contactlab``.
+"""The protocol a package follows to add to the ``contactlab`` command.
 
-Each package lists its subcommands in ``<package>/commands.py`` as ``COMMANDS: list[Command]``.
-The console script (:mod:`analysis.cli`) adds the shared options, loads and validates the
+A package describes what it adds in one :class:`Registration`: its subcommands
+(:class:`Command`), its stage of ``contactlab demo`` (:class:`DemoStage`) and its figures for
+``contactlab bench`` (:class:`BenchTarget`). It names that object in the ``contactlab.packages``
+entry-point group of ``pyproject.toml`` (:mod:`contactlab.registry` finds it), so the core never
+names a package by import string.
+
+The console script (:mod:`contactlab.cli`) adds the shared options, loads and validates the
 configuration, prepares the run directory, saves ``config.toml``, writes ``run.json`` and maps
 errors to exit codes, so a command's ``run`` only does its own work. Keep heavy imports
-(numba kernels, matplotlib) inside ``run`` so that ``contactlab --help`` stays fast.
+(numba kernels, matplotlib) inside the callables so that ``contactlab --help`` stays fast.
 """
 
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 from contactlab.config import Config, Schema
 from contactlab.rundir import RunDir
@@ -52,3 +58,43 @@ class Command:
     schema: Callable[[], Schema] | None = None
     writes: bool = True
     description: str = ""
+
+
+@dataclass(frozen=True)
+class DemoStage:
+    """One stage of ``contactlab demo``.
+
+    name: the stage's directory and ``--only`` choice; title: its heading in ``report.html``;
+    run(stage_dir, quiet): writes the stage's outputs into stage_dir and returns the PNG figures
+    to show; summary: the file in stage_dir whose headline numbers go into the report (JSON, or
+    CSV: its last row); order: stages run in increasing order.
+    """
+
+    name: str
+    title: str
+    run: Callable[[Path, bool], Sequence[Path]]
+    summary: str
+    order: int
+
+
+@dataclass(frozen=True)
+class BenchTarget:
+    """One ``contactlab bench NAME``.
+
+    run(quick): measures and returns the figures (name -> value); quick: tiny sizes, to check
+    that the benchmark runs, not a figure.
+    """
+
+    name: str
+    help: str
+    run: Callable[[bool], dict[str, float]]
+
+
+@dataclass(frozen=True)
+class Registration:
+    """What one package adds to the command: its subcommands, demo stages and bench targets."""
+
+    package: str
+    commands: Sequence[Command] = ()
+    demo_stages: Sequence[DemoStage] = ()
+    bench_targets: Sequence[BenchTarget] = ()

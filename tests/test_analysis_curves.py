@@ -114,7 +114,7 @@ def test_compute_curves_needs_a_normal_force():
 
 
 def test_cli_curves_outputs_and_exit_codes(tmp_path, experiment, capsys):
-    from analysis.cli import main
+    from contactlab.cli import main
 
     f, a, _ = experiment
     out = tmp_path / "out"
@@ -141,8 +141,8 @@ def test_cli_curves_outputs_and_exit_codes(tmp_path, experiment, capsys):
 def test_cli_frames_then_curves_with_snapshots(tmp_path):
     import json
 
-    from analysis.cli import main
     from analysis.synthetic import write_experiment
+    from contactlab.cli import main
 
     proto = Protocol(indentation=40, hold=20, slide=240, ret=240, pull_off=40, rest=20)
     truth = write_experiment(tmp_path / "exp", shape=(120, 160), px_per_mm=4.0, frame_interval=10.0, protocol=proto,

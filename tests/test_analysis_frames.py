@@ -195,7 +195,7 @@ def test_memory_is_flat_in_the_number_of_frames(tmp_path):
 def test_cli_frames_outputs(tmp_path, capsys):
     import json
 
-    from analysis.cli import main
+    from contactlab.cli import main
 
     d, truths = _write_folder(tmp_path, [0, 0, 30, 40, 0])
     (d / "frame_4.png").write_bytes(b"\x89PNG\r\n\x1a\n broken")

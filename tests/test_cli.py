@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 import contactlab
-from analysis.cli import available_commands, build_parser, main
+from contactlab.cli import available_commands, build_parser, main
 
 CONTRACT_COMMANDS = {"demo", "slide", "indent", "study", "frames", "curves", "bench", "config"}
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from analysis.demo import sample_dir
+from data_samples import sample_dir
 from data_samples.make_sample import write_sample
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from analysis.cli import main
+from contactlab.cli import main
 from fem_indent import default_config, demo, run_indent
 from fem_indent.results import SUMMARY_COLUMNS, SURFACE_COLUMNS
 

@@ -1,4 +1,5 @@
-"""The ``contactlab`` command: subcommands gathered from each package's ``commands.py``.
+"""The ``contactlab`` command: the core's ``demo`` and ``bench`` and the subcommands each package
+registers (:mod:`contactlab.registry`).
 
 Shared behaviour lives here: ``--quiet``, ``-v``, ``--out DIR`` (refuses a non-empty directory
 unless ``--force``), ``CONFIG`` and ``--set section.key=value`` for commands with a schema,
@@ -9,7 +10,6 @@ unless ``--force``), ``CONFIG`` and ``--set section.key=value`` for commands wit
 from __future__ import annotations
 
 import argparse
-import importlib
 import logging
 import sys
 import traceback
@@ -20,25 +20,18 @@ from contactlab.commands import Command, Context
 from contactlab.config import Config
 from contactlab.errors import InputError, RunFailure
 from contactlab.progress import configure, numba_compile_time
+from contactlab.registry import registered_commands
 from contactlab.rundir import RunDir, prepare_out_dir
 
 log = logging.getLogger("contactlab")
 
-#: Modules whose ``COMMANDS`` list is added to the command line, in this order.
-COMMAND_MODULES = ("analysis.suite", "analysis.commands", "adhesion.commands", "fem_indent.commands")
-
 
 def available_commands() -> list[Command]:
-    cmds: list[Command] = []
-    for name in COMMAND_MODULES:
-        try:
-            mod = importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if exc.name == name:  # the package has no commands yet
-                continue
-            raise
-        cmds.extend(getattr(mod, "COMMANDS", []))
-    return cmds
+    """The core's commands (demo, bench), then every registered package's."""
+    from contactlab.bench import BENCH_COMMAND
+    from contactlab.demo import DEMO_COMMAND
+
+    return [DEMO_COMMAND, BENCH_COMMAND, *registered_commands()]
 
 
 def _common(parser: argparse.ArgumentParser) -> None:

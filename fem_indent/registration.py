@@ -1,0 +1,38 @@
+"""What ``fem_indent`` adds to the ``contactlab`` command: ``indent`` and ``study``, the demo's FE
+stage and ``contactlab bench fem``."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+from contactlab.commands import BenchTarget, DemoStage, Registration
+from fem_indent.commands import COMMANDS
+
+
+def _indent_stage(out_dir: Path, quiet: bool) -> Sequence[Path]:
+    from fem_indent import demo
+
+    return demo(out_dir, quiet)
+
+
+def _bench_fem(quick: bool) -> dict[str, float]:
+    from fem_indent.bench import run_bench
+
+    return run_bench(quick=quick)
+
+
+REGISTRATION = Registration(
+    package="fem_indent",
+    commands=COMMANDS,
+    demo_stages=(
+        DemoStage(
+            "indent",
+            "FE: frictional indentation of a layered viscoelastic solid",
+            _indent_stage,
+            summary="summary.csv",
+            order=30,
+        ),
+    ),
+    bench_targets=(BenchTarget("fem", "wall time of the FE paper case and a refined mesh", _bench_fem),),
+)
