@@ -25,29 +25,57 @@ the fraction of a step: the step's external change (load increment and the relax
 the viscoelastic substrate) is applied proportionally to s. Each increment keeps the contact
 statuses fixed, solves the (bilinear in micro-slip) equations exactly by Newton iteration on the
 small dense system, and is scaled back so that exactly one status change (new contact,
-separation, micro- to macro-slip, macro- to micro-slip / slip to stick) happens at its end.
+separation, micro- to macro-slip, macro- to micro-slip / slip to stick) happens at its end
+(the search for that end: :func:`fem_indent.events.next_event`).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 import scipy.linalg as sla
 
+from fem_indent.events import EVENT_REACHED, ContactNotSettled, NoConvergence, next_event
+
+__all__ = [
+    "OPEN",
+    "SLIP",
+    "STATE_NAMES",
+    "STICK",
+    "CondensedContact",
+    "ContactNotSettled",
+    "ContactState",
+    "friction_force",
+    "indenter_profile",
+]
+
 OPEN, STICK, SLIP = 0, 1, 2
 STATE_NAMES = {OPEN: "open", STICK: "stick", SLIP: "slip"}
 
-_VIOL = 1e-10  # a measure below -_VIOL (relative) is a violated condition
-_HIT = 1e-8  # a measure within _HIT of zero marks the event reached
-
-
-class ContactNotSettled(RuntimeError):
-    """The contact procedure did not settle within a step (too many events or no convergence)."""
-
-
-class _NoConvergence(Exception):
-    """Newton iteration of one increment did not converge (the increment is then shortened)."""
+#: relative tolerance on the flat punch's half width: the node at its edge is a contact candidate
+#: although mesh coordinates carry round-off
+FLAT_EDGE_TOL = 1e-12
+#: Newton iterations of one increment before it counts as not converged (chord and fresh ones)
+MAX_NEWTON_ITERATIONS = 40
+#: after this many iterations with a fresh Jacobian each, Newton is abandoned (the increment is halved)
+MAX_FRESH_NEWTON = 25
+#: relative size of the Newton update that counts as converged
+NEWTON_TOL = 1e-12
+#: below this relative update size, an update that no longer halves is the round-off floor: converged
+ROUNDOFF_FLOOR = 1e-10
+#: the chord iteration (kept Jacobian) goes on while each update is below this fraction of the last
+CHORD_CONTRACTION = 0.1
+#: scale floor [mm] of the penetration in the update size (delta = 0 at the start of a load)
+DELTA_SCALE_FLOOR = 1e-12
+#: guard against division by zero in scales (forces [N/mm or N], flexibilities [mm/N])
+TINY = 1e-300
+#: increments of one step at most: INCREMENTS_PER_EVENT per allowed event plus EXTRA_INCREMENTS
+#: (an event can take a few increments: shortened ones and ones that stop short on a nonlinear path)
+INCREMENTS_PER_EVENT, EXTRA_INCREMENTS = 20, 100
+#: events kept in ContactState.event_log (the count in ContactState.events goes on)
+EVENT_LOG_LENGTH = 10000
 
 
 def indenter_profile(x: np.ndarray, kind: str, half_width: float, radius: float) -> np.ndarray:
@@ -57,7 +85,7 @@ def indenter_profile(x: np.ndarray, kind: str, half_width: float, radius: float)
     """
     x = np.abs(np.asarray(x, dtype=float))
     if kind == "flat":
-        return np.where(x <= half_width * (1.0 + 1e-12), 0.0, np.inf)
+        return np.where(x <= half_width * (1.0 + FLAT_EDGE_TOL), 0.0, np.inf)
     with np.errstate(invalid="ignore"):
         phi = radius - np.sqrt(radius * radius - x * x)
     return np.where(x < radius, phi, np.inf)
@@ -215,29 +243,43 @@ class CondensedContact:
             r, _, _, _ = self._residual(G, ufree, P, st, z, build=False)
         prev = np.inf
         newton = False  # False: chord iterations with the kept Jacobian; True: a fresh one each time
-        for it in range(40):
+        for it in range(MAX_NEWTON_ITERATIONS):
             dz = sla.lu_solve(self._jac[1], -r, check_finite=False)
             z += dz
             if not nonlinear:
                 break
-            size = np.abs(dz[: 2 * N]).max() / max(abs(P), np.abs(z[: 2 * N]).max(), 1e-300)
-            size = max(size, abs(dz[2 * N]) / max(abs(z[2 * N]), 1e-12))
-            if size <= 1e-12 or (newton and size < 1e-10 and size > 0.5 * prev):
+            size = np.abs(dz[: 2 * N]).max() / max(abs(P), np.abs(z[: 2 * N]).max(), TINY)
+            size = max(size, abs(dz[2 * N]) / max(abs(z[2 * N]), DELTA_SCALE_FLOOR))
+            if size <= NEWTON_TOL or (newton and size < ROUNDOFF_FLOOR and size > 0.5 * prev):
                 break  # converged (or at the round-off floor)
-            if not np.isfinite(size) or (newton and it > 25):
-                raise _NoConvergence()
-            newton = newton or size > 0.1 * prev
+            if not np.isfinite(size) or (newton and it > MAX_FRESH_NEWTON):
+                raise NoConvergence()
+            newton = newton or size > CHORD_CONTRACTION * prev
             prev = size
             r, J, _, _ = self._residual(G, ufree, P, st, z, build=newton)
             if newton:
                 self._jac = (key, self._lu(J), G)
         else:
-            raise _NoConvergence()
+            raise NoConvergence()
         # rows that only say "this force is zero": make it exactly zero (not LU round-off)
         z[:N][~((self.mu > 0.0) & closed & ~self.fixed_x)] = 0.0
         z[N : 2 * N][~closed] = 0.0
         r, _, ux, uy = self._residual(G, ufree, P, st, z, build=False)
         return z, ux, uy
+
+    def _solve_at(
+        self,
+        s: float,
+        G: np.ndarray,
+        ufree0: np.ndarray,
+        du_free: np.ndarray,
+        P0: float,
+        dP: float,
+        st: ContactState,
+        x0: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`_solve` at the fraction s of a step (the step's change applied proportionally)."""
+        return self._solve(G, ufree0 + s * du_free, P0 + s * dP, st, x0)
 
     @staticmethod
     def _lu(J: np.ndarray) -> tuple:
@@ -316,7 +358,7 @@ class CondensedContact:
         raises ContactNotSettled after ``max_events`` events in the step.
         """
         N = self.N
-        self._ks = 1.0 / max(float(np.mean(np.diag(G)[N:])), 1e-300)
+        self._ks = 1.0 / max(float(np.mean(np.diag(G)[N:])), TINY)
         self.phi_c = np.where(np.isfinite(self.phi), self.phi, 0.0)
         st = state.copy()
         ufree0 = np.concatenate((st.ux, st.uy)) - G @ st.forces()
@@ -327,63 +369,21 @@ class CondensedContact:
         n_increments = 0
         while s0 < 1.0:
             n_increments += 1
-            if n_increments > 20 * self.max_events + 100:
+            if n_increments > INCREMENTS_PER_EVENT * self.max_events + EXTRA_INCREMENTS:
                 raise ContactNotSettled(
                     f"the increments do not reach the end of the step from t = {t0:.6g} s "
                     f"(increment {n_increments}, s = {s0:.6g})"
                 )
             m0 = np.maximum(self._measures(st, z0, ux0, uy0, ux0), 0.0)
-            probe: tuple | None = None
-            s1 = 1.0
-            target = -1
-            for _ in range(200):
-                try:
-                    z1, ux1, uy1 = self._solve(G, ufree0 + s1 * du_free, P0 + s1 * dP, st, z0)
-                except _NoConvergence:
-                    if s1 - s0 < 1e-9:
-                        raise ContactNotSettled(
-                            f"Newton iteration did not converge at t = {t0 + s0 * dt:.6g} s (increment {n_increments})"
-                        ) from None
-                    s1 = s0 + 0.5 * (s1 - s0)  # a shorter increment, from a closer start
-                    target = -2
-                    continue
-                m1 = self._measures(st, z1, ux1, uy1, ux0)
-                viol = np.flatnonzero(m1 < -_VIOL)
-                if viol.size == 0:
-                    break
-                base_s = np.full(viol.size, s0)
-                base_m = m0[viol]
-                at_bound = base_m <= _HIT
-                if at_bound.any():
-                    # a condition that sits on its bound at s0: which way does it leave it?
-                    if probe is None:
-                        sp = s0 + 1e-7 * (1.0 - s0)
-                        try:
-                            zp, uxp, uyp = self._solve(G, ufree0 + sp * du_free, P0 + sp * dP, st, z0)
-                        except _NoConvergence:
-                            raise ContactNotSettled(f"no convergence at t = {t0 + s0 * dt:.6g} s") from None
-                        probe = (sp, self._measures(st, zp, uxp, uyp, ux0))
-                    mp = probe[1][viol]
-                    now = at_bound & (mp < -_VIOL)
-                    if now.any():  # violated at once: a zero-length increment with this event
-                        target = int(viol[np.flatnonzero(now)[0]])
-                        s1, z1, ux1, uy1 = s0, z0.copy(), ux0.copy(), uy0.copy()
-                        m1 = np.zeros_like(m1)
-                        break
-                    base_s = np.where(at_bound, probe[0], base_s)
-                    base_m = np.where(at_bound, mp, base_m)
-                cand = base_s + (s1 - base_s) * base_m / (base_m - m1[viol])
-                k = int(np.argmin(cand))
-                target = int(viol[k])
-                s1 = max(float(cand[k]), s0)
-            else:
-                raise ContactNotSettled(f"event location did not converge at t = {t0 + s0 * dt:.6g} s")
-            z0, ux0, uy0 = z1, ux1, uy1
-            if target >= 0 and s1 < 1.0 and abs(m1[target]) <= _HIT:
+            solve = partial(self._solve_at, G=G, ufree0=ufree0, du_free=du_free, P0=P0, dP=dP, st=st, x0=z0)
+            measures = partial(self._measures, st, ux_s0=ux0)
+            inc = next_event(solve, measures, s0, (z0, ux0, uy0), m0, t0 + s0 * dt, n_increments)
+            s1, z0, ux0, uy0, target = inc.s, inc.z, inc.ux, inc.uy, inc.target
+            if target >= 0 and s1 < 1.0 and abs(inc.measures[target]) <= EVENT_REACHED:
                 name = self._switch(st, target, z0, ux0)
                 n_events += 1
                 st.events += 1
-                if len(st.event_log) < 10000:
+                if len(st.event_log) < EVENT_LOG_LENGTH:
                     st.event_log.append((t0 + s1 * dt, name, int(target % N)))
                 if n_events > self.max_events:
                     raise ContactNotSettled(

@@ -1,14 +1,12 @@
-"""The FE model of a run and its time loop (seed section IV).
+"""The time loop of a run (seed section IV) over the model of :mod:`fem_indent.model`.
 
-Per step of length dt the stiffness K(dt) = K_layer + C_eff(dt) K_substrate(unit) (eq. 21) is the
-same for every step of that length, so it is factored once (SuperLU, nested dissection with the
-contact dofs last, :mod:`fem_indent.linalg`), and the contact flexibility G = (K^{-1})_cc comes
-from the trailing block of the factors. A step then costs: the relaxation forces of the Maxwell
-arms (numba kernel), a forward substitution, the adaptive contact procedure on the condensed
-N-node problem (:class:`fem_indent.contact.CondensedContact`, small dense solves), the change of
-the contact forces added through the trailing block, one backward substitution, and the
-Gauss-point update of strain and arm stresses (numba kernels). The loop over steps is Python; all
-per-step work is in compiled code (numba kernels, LAPACK).
+The stiffness K(dt) is factored once per step length dt (:meth:`IndentModel.factors`). A step
+then costs: the relaxation forces of the Maxwell arms (numba kernel), a forward substitution, the
+adaptive contact procedure on the condensed N-node problem
+(:class:`fem_indent.contact.CondensedContact`, small dense solves), the change of the contact
+forces added through the trailing block, one backward substitution, and the Gauss-point update of
+strain and arm stresses (numba kernels). The loop over steps is Python; all per-step work is in
+compiled code (numba kernels, LAPACK).
 
 The load history: ``step`` applies the load at t = 0 as an instantaneous (dt = 0) step with the
 instantaneous moduli; ``ramp`` raises it linearly over ``ramp_time``. Between the step times the
@@ -26,16 +24,23 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.sparse as sp
 
 from contactlab.config import Config
 from fem_indent import assembly
-from fem_indent.contact import OPEN, SLIP, STICK, CondensedContact, ContactNotSettled, ContactState, indenter_profile
-from fem_indent.linalg import TrailingLU
-from fem_indent.material import Wiechert, prony_update, unit_elasticity
-from fem_indent.mesh import Mesh, layered_strip, nested_dissection
+from fem_indent.contact import OPEN, SLIP, STICK, ContactNotSettled, ContactState
+from fem_indent.material import prony_update
+from fem_indent.model import IndentModel
+
+__all__ = ["IndentModel", "RunOutput", "Snapshot", "load_at", "simulate", "summary_row", "surface_table", "time_grid"]
 
 STATE_LABEL = np.array(["open", "stick", "slip"])
+#: relative tolerance (fraction of dt) on times: grid times closer than this are one, and an
+#: output time this close below a step end is reached there (round-off of sums of dt)
+TIME_TOL = 1e-9
+#: floor [s] of dt in the time tolerance (so a tiny dt still merges equal times)
+DT_FLOOR = 1e-12
+#: an output time within this [s] of zero is the state at t = 0 (the load step applied)
+T_ZERO = 1e-12
 
 
 @dataclass
@@ -53,177 +58,6 @@ class Snapshot:
     events: int
 
 
-class IndentModel:
-    """Mesh, materials, boundary conditions, stiffness factorizations and contact set of a config."""
-
-    def __init__(self, cfg: Config) -> None:
-        self.cfg = cfg
-        g = cfg.geometry
-        self.axisymmetric = g.mode == "axisymmetric"
-        self.visco = Wiechert(
-            cfg.substrate.C_inf,
-            tuple(a["C"] for a in cfg.substrate.prony),
-            tuple(a["tau"] for a in cfg.substrate.prony),
-            cfg.substrate.nu,
-        )
-        self.load_total = cfg.load.force
-        #: the force the modelled part carries: half of it in plane strain (symmetry), all of it axisymmetric
-        self.load_model = self.load_total if self.axisymmetric else 0.5 * self.load_total
-        focus = g.indenter_half_width if g.indenter == "flat" else self._contact_estimate()
-        t = _time.perf_counter()
-        self.mesh: Mesh = layered_strip(
-            g.half_width, g.depth, g.layer_thickness, focus, cfg.mesh.refinement, cfg.mesh.edge_grading
-        )
-        self.gd = assembly.gauss_data(self.mesh, self.axisymmetric, bbar=cfg.mesh.integration == "bbar")
-        self.n_dof = 2 * self.mesh.n_nodes
-        mat = self.mesh.material
-        self.D_layer = unit_elasticity(cfg.layer.nu)
-        self.D_sub = unit_elasticity(cfg.substrate.nu)
-        D = np.where((mat == 0)[:, None, None], self.D_layer[None], self.D_sub[None])
-        ke = assembly.element_stiffness(self.gd, D)
-        lay = (mat == 0).astype(float)[:, None, None]
-        K_layer = assembly.assemble(self.gd.edofs, ke * lay * cfg.layer.E, self.n_dof)
-        K_sub = assembly.assemble(self.gd.edofs, ke * (1.0 - lay), self.n_dof)
-        fixed = np.zeros(self.n_dof, dtype=bool)
-        fixed[2 * self.mesh.bottom] = True
-        fixed[2 * self.mesh.bottom + 1] = True
-        fixed[2 * self.mesh.axis] = True
-        if g.right_boundary == "roller":
-            fixed[2 * self.mesh.right] = True
-        self.fixed = fixed
-        self.free = np.flatnonzero(~fixed)
-        sel = sp.csr_matrix(
-            (np.ones(self.free.size), (np.arange(self.free.size), self.free)), shape=(self.free.size, self.n_dof)
-        )
-        self.K_layer = (sel @ K_layer @ sel.T).tocsc()
-        self.K_sub = (sel @ K_sub @ sel.T).tocsc()
-        self.sub_gp = np.flatnonzero(np.repeat(mat == 1, 4)).astype(np.int64)
-        self.layer_gp = np.flatnonzero(np.repeat(mat == 0, 4)).astype(np.int64)
-        # contact candidates: top nodes the indenter face can reach
-        top = self.mesh.top
-        xt = self.mesh.nodes[top, 0]
-        phi = indenter_profile(xt, g.indenter, g.indenter_half_width, g.indenter_radius)
-        cand = np.isfinite(phi)
-        self.top = top
-        self.cnodes = top[cand]
-        self.cx = xt[cand]
-        self.cphi = phi[cand]
-        N = self.cnodes.size
-        self.cdofs = np.concatenate((2 * self.cnodes, 2 * self.cnodes + 1))
-        pos = np.full(self.n_dof, -1, dtype=np.int64)
-        pos[self.free] = np.arange(self.free.size)
-        self.cpos = pos[self.cdofs]  # -1 where prescribed
-        self.contact = CondensedContact(
-            self.cphi,
-            self.fixed[2 * self.cnodes],
-            cfg.contact.mu,
-            cfg.contact.eps,
-            self.load_model,
-            cfg.solver.max_events,
-        )
-        self.N = N
-        self._factors: dict[float, tuple] = {}
-        self._ordering()
-        # the two stiffness parts in elimination order, combined per dt in :meth:`factors`
-        self._K_layer_p = self.K_layer.tocsr()[self.perm][:, self.perm].tocsc()
-        self._K_sub_p = self.K_sub.tocsr()[self.perm][:, self.perm].tocsc()
-        self.timings = {"assembly_s": _time.perf_counter() - t, "factor_s": 0.0, "flexibility_s": 0.0}
-
-    def _contact_estimate(self) -> float:
-        """Hertz estimate of the contact half-width for a curved indenter (mesh focus), mm."""
-        g = self.cfg.geometry
-        E = self.visco.C_instant / (1.0 - self.cfg.substrate.nu**2)
-        R, F = g.indenter_radius, self.cfg.load.force
-        b = (3.0 * F * R / (4.0 * E)) ** (1.0 / 3.0) if self.axisymmetric else np.sqrt(4.0 * F * R / (np.pi * E))
-        return float(np.clip(b, 0.05 * g.half_width, 0.8 * g.half_width))
-
-    # ---------------------------------------------------------------------------- linear algebra
-    def _ordering(self) -> None:
-        """Elimination order of the free dofs: nested dissection, the contact dofs last."""
-        nxn, nyn = self.mesh.nx + 1, self.mesh.ny + 1
-        order = nested_dissection(nxn, nyn, last=self.cnodes)
-        dofs = np.stack((2 * order, 2 * order + 1), axis=1).ravel()
-        pos = np.full(self.n_dof, -1, dtype=np.int64)
-        pos[self.free] = np.arange(self.free.size)
-        p = pos[dofs]
-        self.perm = p[p >= 0]  # free-dof index eliminated k-th
-        self.iperm = np.empty_like(self.perm)
-        self.iperm[self.perm] = np.arange(self.perm.size)
-        # the trailing block: which contact dof (index into cdofs) sits at each trailing position
-        ok = np.flatnonzero(self.cpos >= 0)
-        n_c = ok.size
-        trailing_free = self.perm[self.perm.size - n_c :]
-        where = {int(f): k for k, f in enumerate(self.cpos[ok])}
-        self.trail = np.array([ok[where[int(f)]] for f in trailing_free], dtype=np.int64)
-
-    def factors(self, dt: float) -> tuple[TrailingLU, np.ndarray]:
-        """(LU, G) for steps of length dt [s] (dt = 0: the instantaneous response), cached.
-
-        LU: :class:`fem_indent.linalg.TrailingLU` of K(dt) in elimination order (contact dofs last);
-        G (2N, 2N) = (K^{-1})_cc [mm/N] in the contact-dof order [x..., y...], from the trailing
-        Schur complement of the factors (no extra solves).
-        """
-        key = round(float(dt), 12)
-        if key in self._factors:
-            return self._factors[key]
-        t = _time.perf_counter()
-        c_eff = self.visco.effective_modulus(dt)
-        lu = TrailingLU(self._K_layer_p + c_eff * self._K_sub_p, self.trail.size)
-        t2 = _time.perf_counter()
-        self.timings["factor_s"] += t2 - t
-        G = np.zeros((2 * self.N, 2 * self.N))
-        G[np.ix_(self.trail, self.trail)] = lu.flexibility()
-        self.timings["flexibility_s"] += _time.perf_counter() - t2
-        self.lu_nnz = lu.nnz
-        self._factors[key] = (lu, G)
-        return self._factors[key]
-
-    def expand(self, u_free: np.ndarray) -> np.ndarray:
-        u = np.zeros(self.n_dof)
-        u[self.free] = u_free
-        return u
-
-    def contact_rhs(self, df: np.ndarray) -> np.ndarray:
-        """Free-dof force vector of contact force changes df (2N,) at the contact dofs."""
-        rhs = np.zeros(self.free.size)
-        ok = self.cpos >= 0
-        np.add.at(rhs, self.cpos[ok], df[ok])
-        return rhs
-
-    # ------------------------------------------------------------------------------- post-process
-    def tributary(self, closed: np.ndarray) -> np.ndarray:
-        """Surface length (plane strain, mm) or ring area (axisymmetric, mm^2) each contact node carries.
-
-        A surface segment counts for its two end nodes when both are in contact; a node in contact
-        with no closed segment beside it carries half of both its segments.
-        """
-        N = self.N
-        xt = self.mesh.nodes[self.top, 0]
-        half = 0.5 * np.diff(xt)
-        left = np.concatenate(([0.0], half[: N - 1]))
-        right = half[:N] if N <= half.size else np.concatenate((half, [0.0]))
-        cl = closed.astype(bool)
-        seg = np.concatenate((cl[:-1] & cl[1:], [False]))  # segment i .. i+1 closed
-        lo = np.where(np.concatenate(([False], seg[:-1])), left, 0.0)
-        hi = np.where(seg, right, 0.0)
-        iso = (lo + hi) == 0.0
-        lo = np.where(iso, left, lo)
-        hi = np.where(iso, right, hi)
-        x = self.cx
-        if self.axisymmetric:
-            # consistent ring weights: int N_i 2 pi r dr over the counted segments (exact for uniform p)
-            return np.pi / 3.0 * (2.0 * lo * (3.0 * x - 2.0 * lo) + 2.0 * hi * (3.0 * x + 2.0 * hi))
-        return lo + hi
-
-    def stress(self, strain: np.ndarray, h: np.ndarray) -> np.ndarray:
-        """Gauss-point stresses (G, 4) [MPa] from strains (G, 4) and arm stresses (M, P, 4)."""
-        s = np.empty_like(strain)
-        s[self.layer_gp] = self.cfg.layer.E * strain[self.layer_gp] @ self.D_layer.T
-        arm = h.sum(axis=0) if h.shape[0] else 0.0
-        s[self.sub_gp] = (self.visco.C_inf * strain[self.sub_gp] + arm) @ self.D_sub.T
-        return s
-
-
 @dataclass
 class RunOutput:
     """What the time loop produced: snapshots at the output times and timing facts."""
@@ -237,10 +71,10 @@ class RunOutput:
 
 def time_grid(end: float, dt: float, output_times: tuple[float, ...]) -> np.ndarray:
     """Step end times: multiples of dt up to ``end`` plus the output times and ``end`` (s)."""
-    n = int(np.floor(end / dt + 1e-9))
+    n = int(np.floor(end / dt + TIME_TOL))
     grid = np.concatenate((np.arange(n + 1) * dt, np.asarray(output_times, dtype=float), [end]))
     grid = np.unique(grid[(grid >= 0.0) & (grid <= end)])
-    keep = np.concatenate(([True], np.diff(grid) > 1e-9 * max(dt, 1e-12)))
+    keep = np.concatenate(([True], np.diff(grid) > TIME_TOL * max(dt, DT_FLOOR)))
     return grid[keep]
 
 
@@ -325,7 +159,7 @@ def simulate(
     if cfg.load.history == "step":
         advance(0.0, 0.0, model.load_model)
     out_i = 0
-    if outputs and abs(outputs[0]) <= 1e-12:
+    if outputs and abs(outputs[0]) <= T_ZERO:
         emit(0.0)
         out_i = 1
     for k in range(1, grid.size):
@@ -333,7 +167,7 @@ def simulate(
         advance(ta, tb - ta, load_at(cfg, tb, model.load_model))
         if progress is not None:
             progress(tb)
-        while out_i < len(outputs) and outputs[out_i] <= tb + 1e-9 * cfg.time.dt:
+        while out_i < len(outputs) and outputs[out_i] <= tb + TIME_TOL * cfg.time.dt:
             emit(tb)
             out_i += 1
     t_loop = _time.perf_counter() - t0
@@ -345,7 +179,7 @@ def simulate(
 
 
 def surface_table(snap: Snapshot, model: IndentModel) -> dict[str, np.ndarray]:
-    """Top-surface quantities of one snapshot (CONTRACT surface.csv columns, without time_s).
+    """Top-surface quantities of one snapshot (surface.csv columns of docs/outputs.md, without time_s).
 
     sigma_n > 0 compressive pressure, sigma_t the tangential traction on the solid (+x, away from
     the symmetry plane), u_n the vertical displacement (negative downward), u_t the relative
@@ -377,7 +211,7 @@ def surface_table(snap: Snapshot, model: IndentModel) -> dict[str, np.ndarray]:
 
 
 def summary_row(snap: Snapshot, model: IndentModel) -> dict[str, float]:
-    """CONTRACT summary.csv row of one snapshot (u_t_max over the nodes in contact)."""
+    """The summary.csv row (docs/outputs.md) of one snapshot (u_t_max over the nodes in contact)."""
     s = surface_table(snap, model)
     st = snap.contact
     closed = st.status != OPEN
