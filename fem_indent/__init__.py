@@ -5,8 +5,8 @@ Public API::
     from fem_indent import default_config, run_indent
     cfg = default_config().replace({"contact.mu": 0.5})   # or load_config("case.toml", ["time.end=30"])
     res = run_indent(cfg)           # IndentResult
-    res.summary                     # DataFrame, one row per output time (CONTRACT summary.csv columns)
-    res.surface                     # DataFrame, top-surface profiles (CONTRACT surface.csv columns)
+    res.summary                     # DataFrame, one row per output time (summary.csv columns, docs/outputs.md)
+    res.surface                     # DataFrame, top-surface profiles (surface.csv columns, docs/outputs.md)
     res.save("run-dir")             # surface.csv, summary.csv, fields_<t>.vtu, surface.png
 
 Heavy modules (numba kernels, scipy, matplotlib) are imported on first use, so importing the

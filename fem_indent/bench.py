@@ -16,7 +16,7 @@ import time
 
 
 def run_bench(quick: bool = False) -> dict[str, float]:
-    """Return the CONTRACT's fem bench figures (seconds, dof count)."""
+    """Return the fem bench figures of docs/outputs.md (seconds, dof count)."""
     from fem_indent import default_config, run_indent
 
     cfg = default_config()

@@ -1,4 +1,4 @@
-"""The ``indent`` configuration: every key of CONTRACT.md with unit, range and doc, plus cross-key checks.
+"""The ``indent`` configuration (a run's config.toml, docs/outputs.md): every key with unit, range and doc.
 
 Defaults are the FE seed's case study (El-Shafei, sections V): half model 500 mm x 500 mm, flat
 indenter 2a = 400 mm, hard elastic layer h = 10 mm (h/H = 0.02) with Cl = 3 (C_inf + C1), a
@@ -6,6 +6,8 @@ Wiechert substrate with one Maxwell arm, F = 10.5 kN/mm, mu = 0.3, eps = 0.75 mm
 
 Coordinates: x from the symmetry plane (x = 0) to ``half_width``; y = 0 at the top surface,
 y = -depth at the fixed bottom. In ``axisymmetric`` mode x is the radius r.
+
+Beyond each key's range, cross-key checks of the geometry and of the time grid.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Run results as DataFrames and files: surface.csv, summary.csv, fields_<t>.vtu and figures.
 
-Columns (CONTRACT.md):
+Columns (docs/outputs.md):
 - surface: ``time_s, x_mm, sigma_n_MPa, sigma_t_MPa, u_n_mm, u_t_mm, state`` per top-surface
   node and output time; sigma_n > 0 compressive, sigma_t the tangential traction on the solid
   (+x, away from the symmetry plane), u_n the vertical displacement (negative downward), u_t the
