@@ -1,15 +1,14 @@
 """Hertz reference problem: a frictionless, non-adhesive rigid ball on the isotropic block.
 
 The block (central springs, k2 = k1) is isotropic with E* = E/(1 - nu^2) = 8/3 (lattice units,
-:func:`adhesion.lattice.contact_modulus`). The ball (R = 80 by default) is pressed to the drive
+:func:`block_reduced_modulus`). The ball (R = 80 by default) is pressed to the drive
 depth d below first contact and held until the lattice has relaxed; the force is compared with
 Hertz's F = 4/3 E* sqrt(R) d^1.5. A block of thickness h on its fixed base is stiffer than the
-half-space by the factor :func:`bonded_layer_factor` of chi = a/h (a = sqrt(R d) the contact
+half-space by the factor :func:`contactlab.theory.bonded_layer_hertz_factor` of chi = a/h (a = sqrt(R d) the contact
 radius), so the agreement improves as the block grows: :func:`sequence` runs several block sizes.
 Each runs as the quarter under the ball between the mirror planes x = y = -1/2
 (``lattice.symmetry = 'xy'``), which gives the whole block's force to round-off in a quarter of
-the time: 256 x 256 x 128 (8.4 M nodes, the size that meets Hertz within 10 % for d <= 4) takes
-about a minute per depth on 2 cores.
+the time.
 
 d is the ball's penetration below the undeformed surface, corrected for the exponential wall
 (repulsion length R_rep): the gap at the mean node force f is R_rep ln(U0/(R_rep f)).
@@ -26,6 +25,7 @@ from collections.abc import Iterator
 from typing import Any
 
 from adhesion import lattice as L
+from contactlab import theory
 
 R_BALL = 80.0
 REPULSION_LENGTH = 0.02
@@ -37,45 +37,14 @@ RELAX_DT = 0.2
 HOLD_DECAY_TIMES = 3.75
 
 
-def contact_modulus() -> float:
-    """E* of the isotropic central block (k2 = k1 = 1), lattice units."""
-    return L.contact_modulus("block", "central", 1.0, 1.0)
+def block_reduced_modulus() -> float:
+    """E* of the isotropic central block (k2 = k1 = 1) under a rigid ball, lattice units."""
+    return L.lattice_reduced_modulus("block", "central", 1.0, 1.0)
 
 
-def poisson_ratio() -> float:
+def block_poisson_ratio() -> float:
     """nu of the isotropic central block (k2 = k1): a Cauchy solid, C12 = C44, so nu = 1/4."""
     return L.isotropic_moduli("block", "central", 1.0, 1.0)[1]
-
-
-def hertz_force(d: float, radius: float = R_BALL) -> float:
-    """Hertz's normal force 4/3 E* sqrt(R) d^1.5 (lattice units, d > 0 pressing in)."""
-    return 4.0 / 3.0 * contact_modulus() * math.sqrt(radius) * d**1.5
-
-
-def bonded_layer_factor(chi: float, nu: float) -> float:
-    """F / F_Hertz for a paraboloid on an elastic layer bonded to a rigid base.
-
-    Dimitriadis et al., Biophys. J. 82 (2002) 2798, eq. (12): a series in chi = sqrt(R d)/h to
-    chi^4, fitted for chi up to about 1,
-
-        1 - 2 a0/pi chi + 4 a0^2/pi^2 chi^2 - 8/pi^3 (a0^3 + 4 pi^2/15 b0) chi^3
-          - 16 a0/pi^4 (a0^3 + 3 pi^2/5 b0) chi^4,
-
-    with a0 = -(1.2876 - 1.4678 nu + 1.3442 nu^2)/(1 - nu) and
-    b0 = (0.6387 - 1.0277 nu + 1.5164 nu^2)/(1 - nu). The sign of the chi^4 term is the one that
-    gives the paper's incompressible form 1 + 1.133 chi + 1.283 chi^2 + 0.769 chi^3 + 0.0975 chi^4
-    (it adds 0.006 at chi = 0.37, nu = 1/4).
-    """
-    a0 = -(1.2876 - 1.4678 * nu + 1.3442 * nu**2) / (1.0 - nu)
-    b0 = (0.6387 - 1.0277 * nu + 1.5164 * nu**2) / (1.0 - nu)
-    pi = math.pi
-    return (
-        1.0
-        - 2.0 * a0 / pi * chi
-        + 4.0 * a0**2 / pi**2 * chi**2
-        - 8.0 / pi**3 * (a0**3 + 4.0 * pi**2 / 15.0 * b0) * chi**3
-        - 16.0 * a0 / pi**4 * (a0**3 + 3.0 * pi**2 / 5.0 * b0) * chi**4
-    )
 
 
 def relaxation_damping(nz: int) -> float:
@@ -140,7 +109,8 @@ def indent(nx: int, nz: int, d: float, hold_time: float | None = None, quarter: 
 
     Returns F (normal force at the end of the hold), d (the penetration, wall gap corrected),
     a = sqrt(R d) (the Hertz contact radius), ratio = F / Hertz(d), layer_ratio = F over Hertz
-    for a layer of thickness nz bonded to its base (:func:`bonded_layer_factor` at chi = a/nz) and
+    for a layer of thickness nz bonded to its base (:func:`contactlab.theory.bonded_layer_hertz_factor`
+    at chi = a/nz) and
     settled (relative change of F over the last five samples).
     """
     from adhesion import default_config, run_slide
@@ -152,7 +122,7 @@ def indent(nx: int, nz: int, d: float, hold_time: float | None = None, quarter: 
     gap = REPULSION_LENGTH * math.log(1.0 / (REPULSION_LENGTH * F / A))
     deff = R_BALL - Z + gap
     a = math.sqrt(R_BALL * deff)
-    ratio = F / hertz_force(deff)
+    ratio = F / float(theory.hertz_force(deff, R_BALL, block_reduced_modulus()))
     return {
         "nx": nx,
         "nz": nz,
@@ -160,7 +130,7 @@ def indent(nx: int, nz: int, d: float, hold_time: float | None = None, quarter: 
         "d": deff,
         "a": a,
         "ratio": ratio,
-        "layer_ratio": ratio / bonded_layer_factor(a / nz, poisson_ratio()),
+        "layer_ratio": ratio / float(theory.bonded_layer_hertz_factor(a / nz, block_poisson_ratio())),
         "settled": abs(F / F_before - 1),
     }
 

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from adhesion import kernels as K
+from contactlab import theory
 
 GEOMETRIES = ("layer", "block")
 SPRINGS = ("componentwise", "central")
@@ -132,10 +133,10 @@ def isotropic_moduli(geometry: str, springs: str, k1: float, k2: float) -> tuple
     return E, nu
 
 
-def contact_modulus(geometry: str, springs: str, k1: float, k2: float) -> float:
-    """E* = E/(1 - nu^2) of the substrate (rigid ball), lattice units."""
+def lattice_reduced_modulus(geometry: str, springs: str, k1: float, k2: float) -> float:
+    """E* = E/(1 - nu^2) of the lattice substrate under a rigid ball (:func:`isotropic_moduli`), lattice units."""
     E, nu = isotropic_moduli(geometry, springs, k1, k2)
-    return E / (1 - nu**2)
+    return theory.reduced_modulus(E, nu)
 
 
 def omega_max(

@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 from scipy.signal import find_peaks
 
-from analysis import theory
+from contactlab import theory
 from contactlab.errors import InputError
 
 __all__ = [
@@ -567,7 +567,7 @@ def landmarks(
             if "A_end_mm2" in hz:
                 hz["A_end_over_hertz"] = hz["A_end_mm2"] / hz["A_hertz_mm2"]
             if modulus is not None:
-                Es = theory.contact_modulus(modulus, poisson)
+                Es = theory.reduced_modulus(modulus, poisson)
                 hz["FN_hertz_N"] = float(theory.hertz_force(depth, radius, Es))
                 hz["FN_end_over_hertz"] = hz["FN_end_N"] / hz["FN_hertz_N"] if hz["FN_hertz_N"] > 0 else math.nan
         if radius is not None and "A_end_mm2" in hz and hz["A_end_mm2"] > 0 and hz["FN_end_N"] > 0:

@@ -24,7 +24,7 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from analysis import theory
+from contactlab import theory
 
 __all__ = [
     "draw_frame",
@@ -225,7 +225,7 @@ def contact_history(
     """
     t = np.asarray(t, dtype=float)
     b = protocol.boundaries()
-    Es = theory.contact_modulus(E, nu)
+    Es = theory.reduced_modulus(E, nu)
     d = np.zeros_like(t)
     a_ind, e_ind = b["indentation"]
     d = np.where(t < e_ind, d0 * np.clip((t - a_ind) / max(e_ind - a_ind, 1e-12), 0, 1), d0)

@@ -20,7 +20,7 @@ import pandas as pd
 from scipy.optimize import brentq
 
 from analysis.synthetic import force_log
-from analysis.theory import contact_modulus, jkr_depth, jkr_force, mu_eq11
+from contactlab.theory import jkr_depth, jkr_force, jkr_pull_off_radius, mu_eq11, reduced_modulus
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,7 @@ class SampleExperiment:
 
     @property
     def E_star(self) -> float:
-        return contact_modulus(self.modulus, self.poisson)
+        return reduced_modulus(self.modulus, self.poisson)
 
 
 def _jkr_radius_at_depth(d: float, R: float, E_star: float, w: float, a_min: float) -> float:
@@ -59,11 +59,6 @@ def _jkr_radius_at_depth(d: float, R: float, E_star: float, w: float, a_min: flo
     if jkr_depth(a_min, R, E_star, w) > d:
         return 0.0
     return brentq(lambda a: float(jkr_depth(a, R, E_star, w)) - d, a_min, 10 * np.sqrt(R * max(d, 0.0)) + 10.0)
-
-
-def _fixed_grips_limit(R: float, E_star: float, w: float) -> float:
-    """JKR contact radius where dd/da = 0, the displacement-controlled pull-off."""
-    return (np.pi * w * R**2 / (8.0 * E_star)) ** (1.0 / 3.0)
 
 
 def simulate(p: SampleExperiment | None = None) -> tuple[pd.DataFrame, dict]:
@@ -79,7 +74,7 @@ def simulate(p: SampleExperiment | None = None) -> tuple[pd.DataFrame, dict]:
     t_slide = t_indent_end + p.hold_time
     t_return = t_slide + p.slide_distance / v
     t_pull = t_return + p.slide_distance / v
-    a_lost = _fixed_grips_limit(R, Es, p.w_unloading)
+    a_lost = jkr_pull_off_radius(R, Es, p.w_unloading, control="displacement")
     d_lost = float(jkr_depth(a_lost, R, Es, p.w_unloading))
     t_lost = t_pull + (p.depth - d_lost) / v
     t = np.arange(0.0, np.ceil(t_lost + p.after_pull_off) + 1.0)
@@ -94,7 +89,7 @@ def simulate(p: SampleExperiment | None = None) -> tuple[pd.DataFrame, dict]:
         "pull_off",
     )
 
-    a_loading_min = _fixed_grips_limit(R, Es, p.w_loading)
+    a_loading_min = jkr_pull_off_radius(R, Es, p.w_loading, control="displacement")
     a = np.array([_jkr_radius_at_depth(di, R, Es, p.w_loading, a_loading_min) if di > 0 else 0.0 for di in d])
     a0 = _jkr_radius_at_depth(p.depth, R, Es, p.w_loading, a_loading_min)
     a[t >= t_indent_end] = a0

@@ -8,7 +8,7 @@ at d = 1 and d = 4, each as the quarter under the ball between two mirror planes
 ``tests/test_adhesion_simulate.py``). It checks that F/F_Hertz falls towards 1 as the block grows,
 that the largest block meets Hertz within the issue's 10 % at both ends of 1 <= d <= 4, and
 compares each block with Hertz for an elastic layer of its thickness bonded to a rigid base
-(Dimitriadis et al. 2002, :func:`adhesion.hertz.bonded_layer_factor`, nu = 1/4), so that the
+(Dimitriadis et al. 2002, :func:`contactlab.theory.bonded_layer_hertz_factor`, nu = 1/4), so that the
 departure from Hertz on the smaller blocks is shown to be their finite thickness.
 
 The runs are :func:`adhesion.hertz.indent` (its docstring defines d).
@@ -18,7 +18,8 @@ from __future__ import annotations
 
 import pytest
 
-from adhesion.hertz import bonded_layer_factor, indent
+from adhesion.hertz import indent
+from contactlab.theory import bonded_layer_hertz_factor
 
 pytestmark = pytest.mark.slow  # about 2.5 min on 2 cores, most of it the 256 x 256 x 128 block
 
@@ -62,7 +63,7 @@ def test_bonded_layer_factor_is_the_published_incompressible_series():
     """Dimitriadis et al. (2002) eq. (13), nu = 1/2: 1 + 1.133 chi + 1.283 chi^2 + 0.769 chi^3 + 0.0975 chi^4."""
     for chi in (0.0, 0.1, 0.3, 0.6, 1.0):
         published = 1 + 1.133 * chi + 1.283 * chi**2 + 0.769 * chi**3 + 0.0975 * chi**4
-        assert bonded_layer_factor(chi, 0.5) == pytest.approx(published, rel=5e-4)
+        assert bonded_layer_hertz_factor(chi, 0.5) == pytest.approx(published, rel=5e-4)
 
 
 @pytest.mark.parametrize(

@@ -21,7 +21,7 @@ from adhesion import run_slide
 from adhesion.ball import pair_force
 from adhesion.config import schema
 
-ES = L.contact_modulus("block", "central", 1.0, 1.0)
+ES = L.lattice_reduced_modulus("block", "central", 1.0, 1.0)
 R, W, RA = 80.0, 0.02, 0.3
 
 
@@ -69,7 +69,7 @@ def cycle_no_adhesion():
 
 
 def md_pull_off(ua):
-    from analysis.theory import maugis_dugdale
+    from contactlab.theory import maugis_dugdale
 
     res = minimize_scalar(lambda h: float(pair_force(h, 1.0, 0.1, ua, RA)), bounds=(0, 2), method="bounded")
     sigma0 = -res.fun  # largest attraction per node (a^2)

@@ -9,9 +9,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from analysis import theory
 from analysis.curves import compute_curves
 from analysis.synthetic import Protocol, synthetic_experiment
+from contactlab import theory
 
 R, E, NU, D0, TAU0 = 100.0, 1.2, 0.5, 0.4, 0.045
 
@@ -65,7 +65,7 @@ def test_area_against_hertz_during_indentation():
     assert ind["A_end_over_hertz"] == pytest.approx(1.0, rel=0.02)
     assert ind["A_linear_r2"] > 0.99
     assert ind["R_from_A_vs_d_mm"] == pytest.approx(R, rel=0.01)
-    assert ind["E_star_from_hertz_MPa"] == pytest.approx(theory.contact_modulus(E, NU), rel=0.03)
+    assert ind["E_star_from_hertz_MPa"] == pytest.approx(theory.reduced_modulus(E, NU), rel=0.03)
 
 
 def test_indentation_only_log_gives_jkr_pull_off():

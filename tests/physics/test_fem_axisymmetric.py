@@ -1,6 +1,6 @@
 """Axisymmetric mode: Boussinesq flat punch and Hertz sphere on a large elastic cylinder (20a x 20a).
 
-References (analysis.theory): p(r) = F / (2 pi a sqrt(a^2 - r^2)); Hertz a = (3FR/4E*)^(1/3),
+References (contactlab.theory): p(r) = F / (2 pi a sqrt(a^2 - r^2)); Hertz a = (3FR/4E*)^(1/3),
 d = a^2 / R. Compared on r <= 0.9a (pressure) and within 2 % (sphere depth, radius within 1.5 elements).
 """
 
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from analysis.theory import flat_punch_axisymmetric_pressure, hertz_depth, hertz_radius_from_force
+from contactlab.theory import flat_punch_axisymmetric_pressure, hertz_depth, hertz_radius_from_force
 from fem_indent import default_config, run_indent
 
 E, NU, F = 2404.0, 0.33, 1.0e6

@@ -1,6 +1,6 @@
 """Elastic frictionless flat punch: Sadowsky profile, refinement convergence, bonded limit.
 
-References: Sadowsky (1928) p(x) = P / (pi sqrt(a^2 - x^2)) on a half-plane (analysis.theory);
+References: Sadowsky (1928) p(x) = P / (pi sqrt(a^2 - x^2)) on a half-plane (contactlab.theory);
 a refined solution of our own on the seed's finite domain. The edge value is a mesh artefact
 (a square-root singularity sampled by the edge element), so p is compared on |x| <= 0.9a only.
 """
@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from analysis.theory import sadowsky_pressure
+from contactlab.theory import sadowsky_pressure
 from fem_indent import default_config, run_indent
 
 A = 200.0
@@ -121,7 +121,7 @@ def test_bonded_limit_eps_to_zero_with_large_mu():
 def test_thin_layer_on_a_rigid_base_is_in_uniaxial_strain_under_the_centre():
     """h << a, substrate ~rigid: at x = 0 the layer is in uniaxial strain, p = M delta / h with the
     constrained modulus M = E (1 - nu) / ((1 + nu)(1 - 2 nu)) (DESIGN.md, thin-layer limit)."""
-    from analysis.theory import constrained_modulus
+    from contactlab.theory import constrained_modulus
 
     E, nu, h = 7212.0, 0.3, 10.0
     res = run_indent(elastic(**{"geometry.layer_thickness": h, "substrate.C_inf": 1e8, "layer.E": E, "layer.nu": nu}))

@@ -1,6 +1,6 @@
 """Viscoelastic indentation against the correspondence principle and its elastic limits.
 
-References (DESIGN.md section 2, analysis.theory.sls_creep_ratio): homogeneous Wiechert substrate,
+References (DESIGN.md section 2, contactlab.theory.sls_creep_ratio): homogeneous Wiechert substrate,
 frictionless flat punch under constant load: tractions constant in time, penetration creeping as
 delta(t)/delta(0) = 1 + (C1/C_inf)(1 - exp(-t/tau_c)), tau_c = tau (1 + C1/C_inf);
 delta(60)/delta(0) = 1.2814 for the seed's values. With a layer: t = 0+ is the elastic solution with
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from analysis.theory import sls_creep_ratio
+from contactlab.theory import sls_creep_ratio
 from fem_indent import default_config, run_indent
 
 C_INF, C1, TAU = 1876.0, 528.0, 5.278

@@ -1,4 +1,4 @@
-"""analysis.theory: analytic references checked against each other and against quadrature."""
+"""contactlab.theory: analytic references checked against each other and against quadrature."""
 
 from __future__ import annotations
 
@@ -7,14 +7,22 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import minimize_scalar
 
-from analysis import theory as th
+from contactlab import theory as th
 
 R, ES, W = 10.0, 2.0, 0.05
 
 
-def test_contact_modulus_rigid_and_two_bodies():
-    assert th.contact_modulus(1.0, 0.5) == pytest.approx(4.0 / 3.0, rel=1e-14)
-    assert th.contact_modulus(2.0, 0.0, 2.0, 0.0) == pytest.approx(1.0, rel=1e-14)
+def test_reduced_modulus_rigid_and_two_bodies():
+    assert th.reduced_modulus(1.0, 0.5) == pytest.approx(4.0 / 3.0, rel=1e-14)
+    assert th.reduced_modulus(2.0, 0.0, 2.0, 0.0) == pytest.approx(1.0, rel=1e-14)
+
+
+def test_bonded_layer_hertz_factor_is_the_published_incompressible_series():
+    """Dimitriadis et al. (2002) eq. (13), nu = 1/2; a half-space (chi = 0) is Hertz."""
+    chi = np.array([0.0, 0.1, 0.3, 0.6, 1.0])
+    published = 1 + 1.133 * chi + 1.283 * chi**2 + 0.769 * chi**3 + 0.0975 * chi**4
+    assert np.allclose(th.bonded_layer_hertz_factor(chi, 0.5), published, rtol=5e-4)
+    assert th.bonded_layer_hertz_factor(0.0, 0.25) == 1.0
 
 
 def test_hertz_inverse_pairs_and_pressure_integral():
@@ -102,7 +110,7 @@ def test_thin_layer_and_creep():
 def test_eq11_equals_tau0_pi_R_d_over_hertz():
     E, nu, Rb, d0, tau0 = 1.5, 0.5, 10.0, np.array([0.2, 0.6, 1.0]), 0.05
     mu = th.mu_eq11(tau0, E, nu, Rb, d0)
-    direct = tau0 * th.hertz_area(d0, Rb) / th.hertz_force(d0, Rb, th.contact_modulus(E, nu))
+    direct = tau0 * th.hertz_area(d0, Rb) / th.hertz_force(d0, Rb, th.reduced_modulus(E, nu))
     assert np.allclose(mu, direct, rtol=1e-12)
     assert np.allclose(th.tau0_from_mu_eq11(mu, E, nu, Rb, d0), tau0, rtol=1e-12)
     assert np.isinf(th.mu_eq11(tau0, E, nu, Rb, 0.0))
