@@ -1,0 +1,211 @@
+"""The ball: its force on a node (eqs. 6-7), the surface rows under it, gluing (eqs. 8-9) and its
+own BAOAB step under the substrate force and the Prandtl-Tomlinson drive (eq. 5)."""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+
+from adhesion.kernels.integrator import _step_component
+from adhesion.kernels.params import P_C1B, P_DT, P_KD, P_MB, P_VXD, P_VZD, P_XD0, P_YD0, P_ZD0
+from adhesion.kernels.springs import node_force
+
+
+@nb.njit(inline="always", cache=True)
+def ball_node_force(
+    rx: float, ry: float, rz: float, R: float, u0r: float, rr: float, ua: float, ra: float, cut: float
+) -> tuple:
+    """Force of the ball on a node at ``r`` (relative to the ball's centre), eqs. (6)-(7).
+
+    U(r) = u0r exp(-(r - R)/rr) - ua exp(-((r - R)/ra)^2) (ua = |U0_adh| >= 0); the force is
+    -dU/dr along the outward normal; zero beyond ``r - R > cut``.
+    """
+    r = math.sqrt(rx * rx + ry * ry + rz * rz)
+    h = r - R
+    if h > cut:
+        return 0.0, 0.0, 0.0
+    fr = (u0r / rr) * math.exp(-h / rr)
+    if ua > 0.0:
+        x = h / ra
+        fr -= 2.0 * ua * x / ra * math.exp(-x * x)
+    s = fr / r
+    return s * rx, s * ry, s * rz
+
+
+@nb.njit(cache=True, inline="always")
+def _holding_load(fx, fy, fz, rx, ry, rz):
+    """The part of the substrate's force (fx, fy, fz) on a node that the glue must carry, with
+    (rx, ry, rz) the sphere's outward normal at the node: the tangential part always, the normal
+    part only where it pulls the node off the ball (a push into the sphere is carried by the
+    repulsion). Returns sqrt(f_t^2 + max(f_n, 0)^2) (k1 a)."""
+    r = math.sqrt(rx * rx + ry * ry + rz * rz)
+    fn = (fx * rx + fy * ry + fz * rz) / r
+    ft2 = fx * fx + fy * fy + fz * fz - fn * fn
+    pull = fn if fn > 0.0 else 0.0
+    return math.sqrt(max(ft2, 0.0) + pull * pull)
+
+
+@nb.njit(cache=True)
+def holding_force(ux, uy, uz, w, n, rx, ry, rz, strides, k1, k2, kf, central, block):
+    """The force the ball must exert to hold node ``n`` where it is (``ball.release = 'force'``):
+    :func:`_holding_load` of the substrate's force on it; (rx, ry, rz) its offset from the ball's
+    centre (k1 a)."""
+    fx, fy, fz = node_force(ux, uy, uz, w, n, strides[0], strides[1], strides[2], k1, k2, kf, central, block)
+    return _holding_load(fx, fy, fz, rx, ry, rz)
+
+
+@nb.njit(cache=True)
+def _ball_row(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere, central, block):
+    """Step the surface nodes base+i0 .. base+i1-1 of row ``j`` under the ball; returns the first
+    non-finite node or -1.
+
+    A free node feels the springs and the ball (eqs. 6-7) and takes a BAOAB step (no noise); a
+    glued one keeps its state here (it is moved with the ball after the ball's update) and its
+    spring force goes to the ball. fbrow[j] gets the row's force on the ball. z0: the rest z of
+    the row; sphere = (xb, yb, zb, R, u0r, rr, ua, ra, cut): the ball's centre at the start of the
+    step and the parameters of :func:`ball_node_force`. A function of its own (not inlined into
+    :func:`run_chunk`): the unrolled stencil inlined there made the first compilation minutes long.
+    """
+    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
+    sx, sy, sz = strides
+    k1, k2, kf, dtm, c1i, h = coef
+    xb, yb, zb, R, u0r, rr, ua, ra, cut = sphere
+    nx = sy  # the surface index of node (i, j) is j * nx + i
+    bad = -1
+    fbx = 0.0
+    fby = 0.0
+    fbz = 0.0
+    for i in range(i0, i1):
+        n = base + i
+        fx, fy, fz = node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
+        ns = j * nx + i
+        if glue[ns] != 0:
+            fbx += fx
+            fby += fy
+            fbz += fz
+            tx[n] = ux[n]
+            ty[n] = uy[n]
+            tz[n] = uz[n]
+            wx[n] = vx[n]
+            wy[n] = vy[n]
+            wz[n] = vz[n]
+            continue
+        gx, gy, gz = ball_node_force(
+            (i - 1) + ux[n] - xb, (j - 1) + uy[n] - yb, z0 + uz[n] - zb, R, u0r, rr, ua, ra, cut
+        )
+        fx += gx
+        fy += gy
+        fz += gz
+        fbx -= gx
+        fby -= gy
+        fbz -= gz
+        nux, bx = _step_component(ux[n], vx[n], fx, dtm, c1i, h)
+        nuy, by = _step_component(uy[n], vy[n], fy, dtm, c1i, h)
+        nuz, bz = _step_component(uz[n], vz[n], fz, dtm, c1i, h)
+        chk = nux + nuy + nuz + bx + by + bz
+        if chk - chk != 0.0 and bad < 0:
+            bad = n
+        tx[n] = nux
+        ty[n] = nuy
+        tz[n] = nuz
+        wx[n] = bx
+        wy[n] = by
+        wz[n] = bz
+    fbrow[j, 0] = fbx
+    fbrow[j, 1] = fby
+    fbrow[j, 2] = fbz
+    return bad
+
+
+@nb.njit(cache=True)
+def _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, surf, ball):
+    """Put every glued surface node at its offset gs from the ball's (updated) centre, with the
+    ball's velocity. surf = (nx, ny, ksurf, z0, bi0, bi1, bj0, bj1): the padded sizes, the
+    surface plane and its rest z, and the nodes under the ball."""
+    nx, ny, ksurf, z0, bi0, bi1, bj0, bj1 = surf
+    for j in range(bj0, bj1):
+        for i in range(bi0, bi1):
+            ns = j * nx + i
+            if glue[ns] != 0:
+                n = (ksurf * ny + j) * nx + i
+                tx[n] = ball[0] + gs[0, ns] - float(i - 1)
+                ty[n] = ball[1] + gs[1, ns] - float(j - 1)
+                tz[n] = ball[2] + gs[2, ns] - float(z0)
+                wx[n] = ball[3]
+                wy[n] = ball[4]
+                wz[n] = ball[5]
+
+
+@nb.njit(cache=True)
+def _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block):
+    """Eqs. (8)-(9) for the surface nodes under the ball, all decided from the same positions.
+
+    surf as in :func:`_move_glued`; springs = (k1, k2, kf); glue_p = (R, dR_crit, f_crit,
+    f_attach): a glued node whose load (see I_RELEASE) exceeds f_crit is released; a free
+    node within dR_crit of the sphere glues, at its present offset from the ball's centre, if its
+    load is at most f_attach.
+    """
+    nx, ny, ksurf, z0, bi0, bi1, bj0, bj1 = surf
+    k1, k2, kf = springs
+    R, drc, fc, fa = glue_p
+    xb = ball[0]
+    yb = ball[1]
+    zb = ball[2]
+    for j in range(bj0, bj1):
+        for i in range(bi0, bi1):
+            ns = j * nx + i
+            n = (ksurf * ny + j) * nx + i
+            glued = glue[ns] != 0
+            if glued:
+                rx = gs[0, ns]
+                ry = gs[1, ns]
+                rz = gs[2, ns]
+            else:
+                rx = float(i - 1) + tx[n] - xb
+                ry = float(j - 1) + ty[n] - yb
+                rz = float(z0) + tz[n] - zb
+                if abs(math.sqrt(rx * rx + ry * ry + rz * rz) - R) >= drc:
+                    continue
+            # the load eq. (8) compares with f_crit: the holding force (ball.release = 'force') or
+            # k1 |r - r0|; one inlined node_force for both cases (each inlined copy is retyped)
+            if by_force:
+                fx, fy, fz = node_force(
+                    tx, ty, tz, w, n, strides[0], strides[1], strides[2], k1, k2, kf, central, block
+                )
+                load = _holding_load(fx, fy, fz, rx, ry, rz)
+            else:
+                load = k1 * math.sqrt(tx[n] ** 2 + ty[n] ** 2 + tz[n] ** 2)
+            if glued:
+                if load > fc:
+                    glue[ns] = 0
+            elif load <= fa:
+                glue[ns] = 1
+                gs[0, ns] = rx
+                gs[1, ns] = ry
+                gs[2, ns] = rz
+
+
+@nb.njit(inline="always", cache=True)
+def _ball_update(xb, yb, zb, vx, vy, vz, gx, gy, gz, nstep, p):
+    """One step of the ball (position xb.., velocity vx..) under the substrate force g and eq. (5)'s
+    Prandtl-Tomlinson drive, ``nstep`` steps into the phase; damping relative to the drive.
+    Returns the new (x, y, z, vx, vy, vz)."""
+    dt = p[P_DT]
+    h = 0.5 * dt
+    mb = p[P_MB]
+    kd = p[P_KD]
+    c1b = p[P_C1B]
+    tstep = nstep * dt
+    xd = p[P_XD0] + p[P_VXD] * tstep
+    yd = p[P_YD0]
+    zd = p[P_ZD0] + p[P_VZD] * tstep
+    vdx = p[P_VXD]
+    vdz = p[P_VZD]
+    ax = vx + dt / mb * (gx + kd * (xd - xb))
+    ay = vy + dt / mb * (gy + kd * (yd - yb))
+    az = vz + dt / mb * (gz + kd * (zd - zb))
+    bx = vdx + c1b * (ax - vdx)
+    by = c1b * ay
+    bz = vdz + c1b * (az - vdz)
+    return xb + h * (ax + bx), yb + h * (ay + by), zb + h * (az + bz), bx, by, bz

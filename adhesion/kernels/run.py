@@ -1,0 +1,327 @@
+"""The compiled time loop: :func:`run_chunk` advances the lattice and the ball a chunk of steps."""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from adhesion.kernels.ball import _ball_update, _move_glued, _update_glue
+from adhesion.kernels.cpu import _flush_subnormals, _restore_mxcsr
+from adhesion.kernels.halo import _mirror_halo, _periodic_halo
+from adhesion.kernels.integrator import _langevin
+from adhesion.kernels.pairs import _pair_band
+from adhesion.kernels.params import (
+    I_BALL,
+    I_BI0,
+    I_BI1,
+    I_BJ0,
+    I_BJ1,
+    I_BLOCK,
+    I_CENTRAL,
+    I_GLUE_EVERY,
+    I_MIRROR,
+    I_NSTEPS,
+    I_NX,
+    I_NY,
+    I_NZ,
+    I_PAIRS,
+    I_PERIODIC,
+    I_PSTEP0,
+    I_RELEASE,
+    I_SEED,
+    I_STEP0,
+    P_C1,
+    P_C1I,
+    P_C2,
+    P_CUT,
+    P_DRC,
+    P_DT,
+    P_FA,
+    P_FC,
+    P_K1,
+    P_K2,
+    P_KF,
+    P_MASS,
+    P_R,
+    P_RA,
+    P_RR,
+    P_U0R,
+    P_UA,
+    PAIR_SLOTS,
+    _like,
+)
+from adhesion.kernels.springs import _spring_row
+from adhesion.kernels.sweeps import _plane_rows
+
+
+@nb.njit(parallel=True, cache=True)
+def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
+    """Advance the lattice and the ball ``ip[I_NSTEPS]`` steps; the time loop is compiled.
+
+    U, V: (2, 3, N) ping-pong buffers, ``cur`` the present one; w: (N,) see the module doc; diag
+    (N,): the componentwise block's diagonal stiffness (:func:`adhesion.lattice.diagonal_stiffness`);
+    tension (bands, 2, 9, (CENTRAL_BAND_ROWS + 2) nx): scratch tiles of the central block's spring
+    tensions (:func:`_spring_row`), two for each band of rows; (1, 2, 9, 1) otherwise;
+    therm: flat indices of the thermostatted nodes (their O step gets the Langevin source after
+    the sweep; a glued one is then overwritten by the ball's motion); ring (bands, 6, slots *
+    (band rows + 2) * nx): the componentwise block's windows of the middle step of a two-step
+    sweep (:func:`_pair_band`), (1, 6, 1) where there is none; glue (int8, NY*NX) glued
+    flags of the surface nodes and gs (3, NY*NX) their offsets from the ball centre; fbrow (NY, 3)
+    and bad (rows,) scratch; p, ip parameters (P_*, I_* indices); ball (6,) position and velocity
+    of the ball (updated); fball (3,) last substrate force on the ball. Only surface nodes with
+    i in [BI0, BI1) and j in [BJ0, BJ1) interact with the ball; the other nodes run through one
+    branch-free loop per spring model and geometry (_row_*). With mirror planes (``ip[I_MIRROR]``)
+    the ball feels the whole lattice: the force across a plane cancels, the others double.
+
+    The componentwise block without the ball steps two at a time (:func:`_pair_band`: A is read
+    and B written once for two steps, half the memory traffic of two sweeps); a pair that meets a
+    non-finite value is redone one step at a time from its untouched start, ``ip[I_PAIRS] = 0``
+    turns the pairs off. Both give the same numbers, bit for bit.
+
+    Returns (steps done, flat index of the first node whose new state was not finite or -1,
+    the buffer now holding the state). On a non-finite value the step is not taken.
+    """
+    nx = ip[I_NX]
+    ny = ip[I_NY]
+    nz = ip[I_NZ]
+    nsteps = ip[I_NSTEPS]
+    step0 = ip[I_STEP0]
+    pstep0 = ip[I_PSTEP0]
+    seed = ip[I_SEED]
+    periodic = ip[I_PERIODIC] != 0
+    central = ip[I_CENTRAL] != 0
+    block = ip[I_BLOCK] != 0
+    ball_on = ip[I_BALL] != 0
+    bi0 = ip[I_BI0]
+    bi1 = ip[I_BI1]
+    bj0 = ip[I_BJ0]
+    bj1 = ip[I_BJ1]
+    by_force = ip[I_RELEASE] != 0
+    mirror_x = (ip[I_MIRROR] & 1) != 0
+    mirror_y = (ip[I_MIRROR] & 2) != 0
+    glue_every = max(ip[I_GLUE_EVERY], 1)
+    fa = p[P_FA]
+    dt = p[P_DT]
+    m = p[P_MASS]
+    k1 = p[P_K1]
+    k2 = p[P_K2]
+    kf = p[P_KF]
+    c1 = p[P_C1]
+    c2 = p[P_C2]
+    c1i = p[P_C1I]
+    R = p[P_R]
+    u0r = p[P_U0R]
+    rr = p[P_RR]
+    ua = p[P_UA]
+    ra = p[P_RA]
+    drc = p[P_DRC]
+    fc = p[P_FC]
+    cut = p[P_CUT]
+    dtm = dt / m
+    h = 0.5 * dt
+    sx = 1
+    sy = nx
+    sz = nx * ny
+    strides = (sx, sy, sz)
+    # the lattice kernels' coefficients in the state's precision: float64 ones would promote every
+    # float32 load of the stencil to double
+    coef = (_like(k1, U), _like(k2, U), _like(kf, U), _like(dtm, U), _like(c1i, U), _like(h, U))
+    if block:
+        kmin = 1
+        nzm = nz - 2
+        ksurf = nz - 2
+    else:
+        kmin = 0
+        nzm = 1
+        ksurf = 0
+    nrows = nzm * (ny - 2)
+    # parallel tasks: block planes in groups of rows (one loop each), layer rows one by one
+    rows_per_task = 32 if block else 1
+    nblk = (ny - 2 + rows_per_task - 1) // rows_per_task
+    ntask = nzm * nblk
+    ntot = nz * ny * nx
+    nth = therm.size
+    glue_p = (R, drc, fc, fa)
+    # rest z = k - ksurf, so the surface plane's is 0
+    surf = (nx, ny, ksurf, np.int64(0), bi0, bi1, bj0, bj1)
+    springs = (k1, k2, kf)
+    box = (ball_on, ksurf, bi0, bi1, bj0, bj1)
+    # the central block's tasks: row bands of rows_c rows, each with its two tension tiles
+    ntask_c = tension.shape[0]
+    rows_c = tension.shape[3] // nx - 2
+    no_tiles = (tension[0, 0], tension[0, 0], np.int64(0))
+    # the two-step sweep's bands of rows, each with its window (ring) of the middle step
+    nbands = ring.shape[0]
+    band_rows = ring.shape[2] // (PAIR_SLOTS * nx) - 2
+    pairs = block and not central and not ball_on and ring.shape[2] > 1 and ip[I_PAIRS] != 0
+    dims = (nx, ny, nz, PAIR_SLOTS)
+    sides = (periodic, mirror_x, mirror_y)
+    single = 0  # steps to take one at a time (the redo of a pair that failed)
+    s = 0
+    while s < nsteps:
+        step = step0 + s
+        nxt = 1 - cur
+        # the same buffers flat, the three components one after another (_row_w_block_at)
+        flat = (U[cur].reshape(3 * ntot), V[cur].reshape(3 * ntot), U[nxt].reshape(3 * ntot), V[nxt].reshape(3 * ntot))
+        if pairs and single == 0 and s + 2 <= nsteps:
+            # the ball is driven alone (no substrate force): its two steps first
+            b1 = _ball_update(ball[0], ball[1], ball[2], ball[3], ball[4], ball[5], 0.0, 0.0, 0.0, step - pstep0, p)
+            b2 = _ball_update(b1[0], b1[1], b1[2], b1[3], b1[4], b1[5], 0.0, 0.0, 0.0, step + 1 - pstep0, p)
+            noise = (step, ntot, seed, c1, c2, c1i, h)
+            for r in nb.prange(nbands):
+                mxcsr = _flush_subnormals()
+                j0 = 1 + r * band_rows
+                j1 = min(j0 + band_rows, ny - 1)
+                bad[r] = _pair_band(
+                    (U[cur], V[cur], U[nxt], V[nxt]), ring[r], diag, therm, j0, j1, dims, sides, coef, noise
+                )
+                _restore_mxcsr(mxcsr)
+            ok = math.isfinite(b1[0] + b1[1] + b1[2]) and math.isfinite(b2[0] + b2[1] + b2[2])
+            for r in range(nbands):
+                ok = ok and bad[r] < 0
+            if ok:
+                for q in range(6):
+                    ball[q] = b2[q]
+                fball[0] = 0.0
+                fball[1] = 0.0
+                fball[2] = 0.0
+                if periodic:
+                    _periodic_halo(U[nxt, 0], U[nxt, 1], U[nxt, 2], nx, ny, nz)
+                if mirror_x or mirror_y:
+                    _mirror_halo(U[nxt, 0], U[nxt, 1], U[nxt, 2], nx, ny, nz, mirror_x, mirror_y)
+                cur = nxt
+                s += 2
+                continue
+            single = 2
+            for r in range(nbands):
+                bad[r] = -1
+        ux = U[cur, 0]
+        uy = U[cur, 1]
+        uz = U[cur, 2]
+        vx = V[cur, 0]
+        vy = V[cur, 1]
+        vz = V[cur, 2]
+        tx = U[nxt, 0]
+        ty = U[nxt, 1]
+        tz = U[nxt, 2]
+        wx = V[nxt, 0]
+        wy = V[nxt, 1]
+        wz = V[nxt, 2]
+        fields = (ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz)
+        xb = ball[0]
+        yb = ball[1]
+        zb = ball[2]
+        sphere = (xb, yb, zb, R, u0r, rr, ua, ra, cut)
+        if central and block:
+            # cache-blocked: each task takes its rows up through the planes and computes the
+            # tensions of a plane's rows (and of the row on either side, where backward springs
+            # start) into a tile just before their forces need them; the tile of the plane below
+            # is the previous plane's. Two threads that both compute a border row write it in
+            # their own tiles.
+            for r in nb.prange(ntask_c):
+                mxcsr = _flush_subnormals()
+                j0 = r * rows_c + 1
+                j1 = min(j0 + rows_c, ny - 1)
+                ta = tension[r, 0]
+                tb = tension[r, 1]
+                t0 = (j0 - 1) * nx  # plane 0, the fixed bottom: its springs into plane 1
+                _spring_row(flat[0], ntot, w, ta, t0, (j1 + 1) * nx, t0, sx, sy, sz, k1, k2)
+                badi = -1
+                for k in range(kmin, ksurf + 1):
+                    odd = (k - kmin) % 2 == 1
+                    sc = ta if odd else tb
+                    sp = tb if odd else ta
+                    t0 = (k * ny + j0 - 1) * nx
+                    # rows j0-1 .. j1; the top plane's row j1 has no plane above that needs it
+                    last = j1 + 1 if k < ksurf else j1
+                    _spring_row(flat[0], ntot, w, sc, t0, (k * ny + last) * nx, t0, sx, sy, sz, k1, k2)
+                    b = _plane_rows(
+                        fields,
+                        w,
+                        diag,
+                        (sc, sp, t0),
+                        glue,
+                        fbrow,
+                        k,
+                        j0,
+                        j1,
+                        strides,
+                        coef,
+                        flat,
+                        sphere,
+                        box,
+                        central,
+                        block,
+                    )
+                    if badi < 0:
+                        badi = b
+                bad[r] = badi
+                _restore_mxcsr(mxcsr)
+        else:
+            for r in nb.prange(ntask):
+                # every task with subnormals flushed (the same on every thread: deterministic)
+                mxcsr = _flush_subnormals()
+                k = r // nblk + kmin
+                j0 = (r % nblk) * rows_per_task + 1
+                j1 = min(j0 + rows_per_task, ny - 1)
+                bad[r] = _plane_rows(
+                    fields, w, diag, no_tiles, glue, fbrow, k, j0, j1, strides, coef, flat, sphere, box, central, block
+                )
+                _restore_mxcsr(mxcsr)
+        # Langevin sources (O step of the thermostatted nodes): replace c1i a by c1 a + c2 xi
+        if nth > 0:
+            _langevin(therm, tx, ty, tz, wx, wy, wz, step, ntot, seed, c1, c2, c1i, h)
+        for r in range(nrows):
+            if bad[r] >= 0:
+                return s, bad[r], cur
+        # the ball: substrate force + Prandtl-Tomlinson drive, damping relative to the drive
+        gx = 0.0
+        gy = 0.0
+        gz = 0.0
+        if ball_on:
+            for j in range(bj0, bj1):
+                gx += fbrow[j, 0]
+                gy += fbrow[j, 1]
+                gz += fbrow[j, 2]
+        # a mirror plane adds the image half: the force across it cancels, the others double
+        if mirror_x:
+            gx = 0.0
+            gy *= 2.0
+            gz *= 2.0
+        if mirror_y:
+            gy = 0.0
+            gx *= 2.0
+            gz *= 2.0
+        fball[0] = gx
+        fball[1] = gy
+        fball[2] = gz
+        xb, yb, zb, bx, by, bz = _ball_update(xb, yb, zb, ball[3], ball[4], ball[5], gx, gy, gz, step - pstep0, p)
+        if not (math.isfinite(xb) and math.isfinite(yb) and math.isfinite(zb)):
+            return s, -2, cur
+        ball[0] = xb
+        ball[1] = yb
+        ball[2] = zb
+        ball[3] = bx
+        ball[4] = by
+        ball[5] = bz
+        # gluing, eqs. (8)-(9), over the nodes under the ball. First the glued nodes move with the
+        # ball and the halo is filled; then (every glue_every steps) every release and attachment is
+        # decided from those same positions, so the outcome does not depend on the loop order (a
+        # mirror-symmetric contact stays symmetric). A node is released above f_crit but glues only
+        # at or below fa: with fa = f_crit a released node glues again at the next check, still
+        # loaded near f_crit, and the friction becomes a per-check flicker set by the check interval
+        gluing = ball_on and fc > 0.0
+        if gluing:
+            _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, surf, ball)
+        if periodic:
+            _periodic_halo(tx, ty, tz, nx, ny, nz)
+        if mirror_x or mirror_y:
+            _mirror_halo(tx, ty, tz, nx, ny, nz, mirror_x, mirror_y)
+        if gluing and step % glue_every == 0:
+            _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block)
+        cur = nxt
+        s += 1
+        single = max(single - 1, 0)
+    return nsteps, -1, cur
