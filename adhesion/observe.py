@@ -1,6 +1,6 @@
 """Observables of a sliding run: the time series as a DataFrame, stationary values, the summary.
 
-Columns (CONTRACT.md): ``t`` (1/gamma), ``phase``, ball position ``X, Y, Z`` (a), forces of the
+Columns (docs/outputs.md): ``t`` (1/gamma), ``phase``, ball position ``X, Y, Z`` (a), forces of the
 substrate on the ball reported as the experiment reports them ``Fx, Fy`` (k1 a; Fx > 0 resists
 sliding in +x), ``FN`` (> 0 pushes the ball up, < 0 adhesive pull), contact and glued areas
 ``A, A_adh`` (a^2), ``tau = Fx/A`` (k1/a), ``mu = Fx/FN``; extra: drive position ``Xd, Zd`` and
@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from adhesion.simulate import COLUMNS
+from contactlab import stickslip
 
 
 def timeseries_frame(rows: list[dict[str, Any]]) -> pd.DataFrame:
@@ -54,14 +55,13 @@ def stick_slip_index(ts: pd.DataFrame, phase: str = "slide", fraction: float = 0
 
 
 #: a stationary Fx with at least this share of its variance in one line spectrum (fundamental and
-#: three harmonics) is a stick-slip cycle; steady sliding measured 0.08-0.41 (the default gluing at
-#: d = 0..4), the ball's stick-slip on its drive 0.84-0.97
-STICK_SLIP_COHERENCE = 0.5
+#: three harmonics) can be a stick-slip cycle (:mod:`contactlab.stickslip`)
+STICK_SLIP_COHERENCE = stickslip.MIN_COHERENCE
 #: ... with a 5-95 % range of at least this fraction of its mean (a small periodic ripple, such as
 #: the lattice's washboard, is not stick-slip) and at least this many cycles in the window (a slow
 #: drift puts its power in the lowest lines)
 STICK_SLIP_AMPLITUDE = 0.2
-MIN_CYCLES = 3
+MIN_CYCLES = stickslip.MIN_CYCLES
 
 
 def _detrended(ts: pd.DataFrame, column: str, phase: str, fraction: float):
@@ -80,53 +80,30 @@ def _detrended(ts: pd.DataFrame, column: str, phase: str, fraction: float):
 def stick_slip(
     ts: pd.DataFrame, column: str = "Fx", phase: str = "slide", fraction: float = 0.5, harmonics: int = 4
 ) -> dict[str, Any]:
-    """Is the stationary slide a periodic stick-slip cycle? Period and amplitude of ``column``.
+    """Is the stationary slide a stick-slip cycle? :func:`contactlab.stickslip.detect` on ``column``.
 
-    The window (:func:`stationary_window`) is detrended and Hann-windowed; ``coherence`` is the
-    share of its power within one bin of the strongest line and of its first ``harmonics - 1``
-    multiples (a sawtooth holds 6/pi^2 of its variance in the fundamental alone, broadband
-    fluctuations a few per cent per line). ``detected``: coherence >= STICK_SLIP_COHERENCE, a
-    relative amplitude >= STICK_SLIP_AMPLITUDE and at least MIN_CYCLES cycles in the window.
-    ``period`` (1/gamma): the first maximum of the autocorrelation after its first zero, NaN when
-    not detected; ``amplitude``: the 5-95 % range of the column (its units), ``relative_amplitude``
-    that range over |mean|. Needs at least 16 samples.
+    The window is :func:`stationary_window`; a cycle also needs a 5-95 % range of at least
+    STICK_SLIP_AMPLITUDE of |mean|. Returns ``detected``, ``period`` (1/gamma, NaN when not
+    detected), ``amplitude`` (the 5-95 % range, the column's units), ``relative_amplitude`` (that
+    range over |mean|), ``coherence`` (the spectral share of the line spectrum), ``asymmetry``
+    (median rise time over drop time) and ``cycles`` (drops found). Needs at least 16 finite
+    samples (else not detected, NaN).
     """
-    out: dict[str, Any] = {
-        "detected": False,
-        "period": math.nan,
-        "amplitude": math.nan,
-        "relative_amplitude": math.nan,
-        "coherence": math.nan,
+    w = stationary_window(ts, phase, fraction)
+    y = w[column].to_numpy(float) if len(w) else np.array([])
+    if y.size < stickslip.MIN_SAMPLES or not np.all(np.isfinite(y)):
+        r = stickslip.StickSlip()
+    else:
+        r = stickslip.detect(w["t"].to_numpy(float), y, min_relative_spread=STICK_SLIP_AMPLITUDE, harmonics=harmonics)
+    return {
+        "detected": r.is_stick_slip,
+        "period": r.period,
+        "amplitude": r.spread,
+        "relative_amplitude": r.relative_spread,
+        "coherence": r.coherence,
+        "asymmetry": r.asymmetry,
+        "cycles": r.cycles,
     }
-    window = _detrended(ts, column, phase, fraction)
-    if window is None:
-        return out
-    _, t, y, x = window
-    power = np.abs(np.fft.rfft(x * np.hanning(x.size))) ** 2
-    power[0] = 0.0
-    total = float(power.sum())
-    lo, hi = np.percentile(y, [5, 95])
-    out["amplitude"] = float(hi - lo)
-    out["relative_amplitude"] = float((hi - lo) / abs(y.mean())) if y.mean() != 0 else math.nan
-    if total <= 0.0:
-        return out
-    line = int(np.argmax(power))
-    lines = np.zeros(power.size, dtype=bool)
-    for h in range(1, harmonics + 1):
-        lines[max(h * line - 1, 1) : h * line + 2] = True
-    out["coherence"] = float(power[lines].sum() / total)
-    out["detected"] = bool(
-        out["coherence"] >= STICK_SLIP_COHERENCE
-        and line >= MIN_CYCLES
-        and out["relative_amplitude"] >= STICK_SLIP_AMPLITUDE
-    )
-    if out["detected"]:
-        ac = np.correlate(x, x, "full")[x.size - 1 :]
-        neg = np.flatnonzero(ac < 0)
-        if neg.size and neg[0] < x.size // 2:
-            lag = neg[0] + int(np.argmax(ac[neg[0] : x.size // 2]))
-            out["period"] = float(lag * np.median(np.diff(t)))
-    return out
 
 
 def row_sawtooth(

@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 from scipy.signal import find_peaks
 
-from contactlab import theory
+from contactlab import stickslip, theory
 from contactlab.errors import InputError
 
 __all__ = [
@@ -398,46 +398,23 @@ def _plateau(y: np.ndarray, w: int) -> tuple[float, int, int]:
     return m, int(a), int(b)
 
 
-def _regular_peaks(x: np.ndarray, t: np.ndarray, prominence: float) -> dict:
-    """Peaks of x with at least ``prominence``; stick-slip when >= 3 come at regular intervals."""
-    if x.size < 5 or not np.isfinite(prominence) or prominence <= 0:
-        return {"detected": False, "n": 0, "period_s": math.nan, "amplitude": math.nan}
-    pk, props = find_peaks(np.nan_to_num(x), prominence=prominence)
-    if pk.size < 3:
-        return {"detected": False, "n": int(pk.size), "period_s": math.nan, "amplitude": math.nan}
-    iv = np.diff(t[pk])
-    cv = float(np.std(iv) / np.mean(iv)) if np.mean(iv) > 0 else math.inf
-    return {
-        "detected": bool(cv < 0.35),
-        "n": int(pk.size),
-        "period_s": float(np.median(iv)),
-        "amplitude": float(np.median(props["prominences"])),
-        "interval_cv": cv,
-    }
+def stick_slip(t: np.ndarray, x: np.ndarray) -> dict:
+    """Stick-slip of one signal over a plateau (:func:`contactlab.stickslip.detect`): a sawtooth that
+    rises slowly and drops fast at a regular period.
 
-
-def _jumps(A: np.ndarray, t: np.ndarray) -> dict:
-    """Abrupt increases of A (contact jumping ahead at the leading edge)."""
-    ok = np.isfinite(A)
-    if ok.sum() < 5:
-        return {"detected": False, "n": 0, "period_s": math.nan, "amplitude": math.nan}
-    a, tt = A[ok], t[ok]
-    d = np.diff(a)
-    sig = 1.4826 * float(np.median(np.abs(d - np.median(d))))
-    thr = max(6 * sig, 0.01 * float(np.median(np.abs(a))))
-    idx = np.flatnonzero(d > thr)
-    if idx.size:  # one event per jump even when it spans two samples
-        idx = idx[np.concatenate([[True], np.diff(idx) > 1])]
-    if idx.size < 3:
-        return {"detected": False, "n": int(idx.size), "period_s": math.nan, "amplitude": math.nan}
-    iv = np.diff(tt[idx])
-    cv = float(np.std(iv) / np.mean(iv)) if np.mean(iv) > 0 else math.inf
+    Returns the summary's record: ``detected``, ``n`` (drops found), ``period_s`` (NaN unless
+    detected), ``amplitude`` (the median drop, x's units), ``interval_cv`` (std / mean of the
+    intervals between drops), ``coherence`` and ``asymmetry`` (median rise over drop time).
+    """
+    r = stickslip.detect(t, x)
     return {
-        "detected": bool(cv < 0.35),
-        "n": int(idx.size),
-        "period_s": float(np.median(iv)),
-        "amplitude": float(np.median(d[idx])),
-        "interval_cv": cv,
+        "detected": r.is_stick_slip,
+        "n": r.cycles,
+        "period_s": r.period,
+        "amplitude": r.amplitude,
+        "interval_cv": r.interval_cv,
+        "coherence": r.coherence,
+        "asymmetry": r.asymmetry,
     }
 
 
@@ -499,8 +476,8 @@ def landmarks(
         plateau = slice(pa, pb)
         pl_fx = sign * seg_fx[plateau]
         pl_t = seg_t[plateau]
-        ss_fx = _regular_peaks(pl_fx, pl_t, max(6 * sx, 0.03 * abs(fx0) if math.isfinite(fx0) else 0))
-        ss_A = _jumps(seg_A[plateau], pl_t)
+        ss_fx = stick_slip(pl_t, pl_fx)
+        ss_A = stick_slip(pl_t, -seg_A[plateau])  # the area jumps ahead at each slip: -A is the sawtooth
         phases_out.append(
             {
                 "phase": name,
