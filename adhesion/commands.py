@@ -130,6 +130,7 @@ COMMANDS = [
         run=_run,
         add_arguments=_add_arguments,
         schema=_schema,
+        sweepable=True,
         description=(
             "Approach, hold, slide, return and pull-off of an adhesive rigid ball on a mass-spring lattice "
             "(lattice seed, section 2.2). Writes timeseries.csv, snapshots.npz, waves.npz, summary.json, figures, "

@@ -49,6 +49,8 @@ class Command:
     schema: returns the configuration schema; the command then takes an optional CONFIG file
       and ``--set section.key=value`` and ``contactlab config <name>`` prints its defaults.
     writes: the command takes ``--out DIR`` (required) and ``--force``.
+    sweepable: one run is the command on a configuration alone (CONFIG, ``--set``, ``--out``),
+      so ``contactlab sweep`` can run grids of it.
     """
 
     name: str
@@ -58,6 +60,7 @@ class Command:
     schema: Callable[[], Schema] | None = None
     writes: bool = True
     description: str = ""
+    sweepable: bool = False
 
 
 @dataclass(frozen=True)

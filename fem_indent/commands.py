@@ -73,6 +73,7 @@ COMMANDS = [
         "one FE indentation run (frictional, layered viscoelastic solid; defaults: the FE seed's case)",
         _indent,
         schema=schema,
+        sweepable=True,
         description=(
             "Frictional indentation of an elastically layered viscoelastic solid by a rigid indenter "
             "(plane strain or axisymmetric FE). Writes surface.csv, summary.csv, fields_<t>.vtu and surface.png."

@@ -12,7 +12,7 @@ import pytest
 from contactlab import registry
 from contactlab.commands import BenchTarget, Command, DemoStage, Registration
 
-PACKAGES = {"adhesion", "analysis", "fem_indent"}
+PACKAGES = {"adhesion", "analysis", "fem_indent", "sweep"}
 
 
 def test_each_package_registers_its_commands_stages_and_bench():
@@ -21,6 +21,7 @@ def test_each_package_registers_its_commands_stages_and_bench():
     assert {c.name for c in regs["analysis"].commands} == {"frames", "curves"}
     assert {c.name for c in regs["adhesion"].commands} == {"slide"}
     assert {c.name for c in regs["fem_indent"].commands} == {"indent", "study"}
+    assert {c.name for c in regs["sweep"].commands} == {"sweep"}
     assert [s.name for s in registry.demo_stages()] == ["experiment", "slide", "indent"]
     assert set(registry.bench_targets()) == {"lattice", "fem", "frames"}
 
@@ -28,7 +29,7 @@ def test_each_package_registers_its_commands_stages_and_bench():
 def test_the_core_imports_no_package_until_it_loads_the_registrations():
     code = (
         "import sys, contactlab.cli, contactlab.demo, contactlab.bench, contactlab.report;"
-        "print(sorted({m.split('.')[0] for m in sys.modules} & {'adhesion', 'analysis', 'fem_indent'}))"
+        "print(sorted({m.split('.')[0] for m in sys.modules} & {'adhesion', 'analysis', 'fem_indent', 'sweep'}))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"

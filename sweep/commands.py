@@ -1,0 +1,98 @@
+"""``contactlab sweep``: a parameter grid of ``slide`` or ``indent`` runs on dask.distributed."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+from pathlib import Path
+
+from contactlab.commands import Command, Context
+from contactlab.errors import InputError
+
+DESCRIPTION = """\
+Runs a grid of ordinary runs of one command on dask.distributed: a LocalCluster of --workers
+processes here (numba threads per worker = cores / workers), or the cluster whose scheduler is
+at --scheduler tcp://HOST:PORT. Each run goes to DIR/runs/<id>/ (id: a hash of its resolved
+configuration); DIR/results.csv has one row per run (id, the parameters, status, wall_s, error,
+the collected summary figures), DIR/sweep.json the SPEC, the grid, the cluster and the totals.
+The same command again skips every complete run and redoes failed or incomplete ones.
+
+SPEC (TOML):
+  command = "indent"             # or "slide"
+  base = "case.toml"             # optional, relative to the SPEC
+  [set]                          # keys fixed for every run
+  "time.end" = 10.0
+  [grid]                         # lists of values: the Cartesian product
+  "contact.mu" = [0.1, 0.3]
+  # instead of [grid]: [[runs]] tables, one per run
+  [collect]
+  keys = ["sigma_n_max_MPa"]     # default: every scalar of the run's summary
+
+Built-ins (--builtin): mu-vs-depth (mu against d, d_c, mu_vs_depth.png), fe-studies."""
+
+
+def _args(p: argparse.ArgumentParser) -> None:
+    from sweep.builtins import BUILTINS
+
+    p.add_argument("spec", nargs="?", metavar="SPEC", help="the sweep's SPEC file (TOML)")
+    p.add_argument("--builtin", choices=sorted(BUILTINS), help="a built-in sweep instead of a SPEC")
+    p.add_argument("--out", required=True, metavar="DIR", help="the sweep's directory (rerun to resume)")
+    p.add_argument("--force", action="store_true", help="replace a different sweep found in DIR")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a running dask scheduler, tcp://HOST:PORT")
+    p.add_argument("--workers", type=int, metavar="N", help="workers of the local cluster (default: one per core)")
+
+
+def _prepare(out: Path, spec_dict: dict, force: bool) -> None:
+    """Refuse a DIR that holds something else than this sweep, unless --force (then it is cleared)."""
+    if not out.exists() or not any(out.iterdir()):
+        return
+    old = out / "sweep.json"
+    same = False
+    if old.is_file():
+        try:
+            prior = json.loads(old.read_text())
+            same = prior.get("command") == spec_dict["command"] and prior.get("points") == spec_dict["points"]
+        except ValueError:
+            same = False
+    if same:
+        return
+    if not force:
+        what = "a different sweep" if old.is_file() else "files that are not a sweep"
+        raise InputError(f"--out {out}: holds {what}; choose another directory or add --force to replace it")
+    shutil.rmtree(out)
+
+
+def _run(ctx: Context) -> int:
+    from contactlab.cli import available_commands
+    from sweep.builtins import BUILTINS, builtin_spec
+    from sweep.engine import run_sweep
+    from sweep.spec import load_spec, sweepable
+
+    a = ctx.args
+    if (a.spec is None) == (a.builtin is None):
+        raise InputError("sweep: give either a SPEC file or --builtin NAME")
+    if a.workers is not None and a.workers < 1:
+        raise InputError(f"--workers {a.workers}: must be at least 1")
+    schemas = sweepable(available_commands())
+    spec = load_spec(a.spec, schemas) if a.spec else builtin_spec(a.builtin, schemas)
+    out = Path(a.out)
+    _prepare(out, spec.to_dict(), a.force)
+    outcome = run_sweep(spec, out, scheduler=a.scheduler, workers=a.workers, quiet=ctx.quiet)
+    if a.builtin:
+        BUILTINS[a.builtin].finish(spec, out)
+    ok = sum(1 for r in outcome.rows.values() if r["status"] == "ok")
+    print(f"sweep: {ok} of {len(spec.points)} runs ok ({outcome.reused} reused) in {outcome.wall_s:.1f} s -> {out}")
+    return 0
+
+
+COMMANDS = [
+    Command(
+        "sweep",
+        "a parameter grid of slide or indent runs on dask (resumable)",
+        _run,
+        add_arguments=_args,
+        writes=False,
+        description=DESCRIPTION,
+    )
+]
