@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import argparse
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 from contactlab.commands import Command, Context
 from contactlab.errors import InputError, RunFailure
@@ -105,20 +108,48 @@ def _frames_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--time-unit", choices=("s", "min"), default="s", help="time axis of the figure")  # fmt: skip
 
 
+#: the command-line flag of each FrameOptions field (errors of the library name the field)
+FRAME_OPTION_FLAGS = {
+    "px_per_mm": "--px-per-mm", "reference": "--reference", "polarity": "--polarity", "interval": "--interval",
+    "t0": "--t0", "time_from": "--time-from", "clock": "--clock", "roi": "--roi", "base_frame": "--base-frame",
+    "direction": "--direction", "reference_frames": "--reference-frames", "changes_every": "--changes-every",
+    "min_area_px": "--min-area", "k_sigma": "--k-sigma", "min_contrast": "--min-contrast", "open_px": "--open-px",
+}  # fmt: skip
+
+
+def frame_options(a: argparse.Namespace) -> Any:
+    """The :class:`~analysis.frames.FrameOptions` of the ``frames`` flags; a bad value raises
+    InputError naming its flag."""
+    from analysis.frames import FrameOptions, OptionError
+
+    with flag_errors(OptionError):
+        return FrameOptions(
+            px_per_mm=a.px_per_mm, reference=a.reference, polarity=a.polarity, interval=a.interval, t0=a.t0,
+            time_from=a.time_from, clock=a.clock, roi=a.roi, base_frame=a.base_frame, direction=a.direction,
+            reference_frames=a.reference_frames, changes_every=a.changes_every, min_area_px=a.min_area,
+            k_sigma=a.k_sigma, min_contrast=a.min_contrast, open_px=a.open_px,
+        )  # fmt: skip
+
+
+@contextmanager
+def flag_errors(option_error: type) -> Iterator[None]:
+    """Re-raise a library OptionError as an InputError that names the command-line flag."""
+    try:
+        yield
+    except option_error as exc:
+        flag = FRAME_OPTION_FLAGS.get(exc.option, exc.option)
+        raise InputError(f"{flag} {exc.value}: {exc.why}") from exc
+
+
 def _run_frames(ctx: Context) -> int:
     from analysis.figures import area_figure
-    from analysis.frames import analyse_frames
+    from analysis.frames import OptionError, analyse_frames
 
     a = ctx.args
     rd = ctx.run_dir
-    with rd.stage("frames"):
-        res = analyse_frames(
-            a.source, px_per_mm=a.px_per_mm, reference=a.reference, polarity=a.polarity, interval=a.interval,
-            t0=a.t0, time_from=a.time_from, clock=a.clock, roi=a.roi, base_frame=a.base_frame,
-            direction=a.direction, reference_frames=a.reference_frames, changes_dir=rd.path / "changes",
-            changes_every=a.changes_every, min_area_px=a.min_area, k_sigma=a.k_sigma, min_contrast=a.min_contrast,
-            open_px=a.open_px, progress=not ctx.quiet,
-        )  # fmt: skip
+    opts = frame_options(a)
+    with rd.stage("frames"), flag_errors(OptionError):
+        res = analyse_frames(a.source, opts, changes_dir=rd.path / "changes", progress=not ctx.quiet)
         res.save(rd.path)
     rd.record(frames=res.summary["frames"], frames_bad=res.summary["frames_bad"])
     if res.summary["frames_ok"] == 0:

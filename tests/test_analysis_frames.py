@@ -165,12 +165,18 @@ def test_bad_inputs(tmp_path):
     with pytest.raises(InputError, match="no images"):
         measure_frames(tmp_path / "empty")
     d, _ = _write_folder(tmp_path, [0, 10])
-    with pytest.raises(InputError, match="--roi"):
+    with pytest.raises(InputError, match="^roi 0,0,1000,10: must lie inside"):
         measure_frames(d, roi=(0, 0, 1000, 10))
-    with pytest.raises(InputError, match="--polarity"):
+    with pytest.raises(InputError, match="^polarity grey"):
         measure_frames(d, polarity="grey")
-    with pytest.raises(InputError, match="--reference"):
+    with pytest.raises(InputError, match="^reference .*missing.png"):
         measure_frames(d, reference=tmp_path / "missing.png")
+    with pytest.raises(InputError, match="^px_per_mm -1"):
+        measure_frames(d, px_per_mm=-1)
+    with pytest.raises(InputError, match="^time_from interval: needs an interval"):
+        measure_frames(d, time_from="interval")
+    with pytest.raises(TypeError, match="unknown option"):
+        measure_frames(d, px_per_m=10)
 
 
 def test_memory_is_flat_in_the_number_of_frames(tmp_path):
@@ -212,7 +218,11 @@ def test_cli_frames_outputs(tmp_path, capsys):
     with pytest.raises(SystemExit) as e:
         main(["frames", str(d), "--roi", "1,2,3", "--out", str(tmp_path / "o2")])
     assert e.value.code == 2
+    capsys.readouterr()
     assert main(["frames", str(d), "--roi", "0,0,9999,10", "--out", str(tmp_path / "o2b")]) == 2
+    assert "--roi 0,0,9999,10: must lie inside" in capsys.readouterr().err, "the command line names its flag"
+    assert main(["frames", str(d), "--px-per-mm", "-2", "--out", str(tmp_path / "o2c")]) == 2
+    assert "--px-per-mm -2.0: must be > 0" in capsys.readouterr().err
     assert main(["frames", str(tmp_path / "nowhere"), "--out", str(tmp_path / "o3")]) == 2
     empty = tmp_path / "allbad"
     empty.mkdir()
@@ -303,7 +313,7 @@ def test_change_snapshots_against_the_first(tmp_path):
 def test_reference_of_another_size_is_bad_input(tmp_path):
     d, _ = _write_folder(tmp_path, [0, 20])
     cv2.imwrite(str(tmp_path / "small.png"), np.full((100, 100), 128, np.uint8))
-    with pytest.raises(InputError, match="--reference .*differs"):
+    with pytest.raises(InputError, match="^reference .*differs"):
         measure_frames(d, reference=tmp_path / "small.png")
 
 

@@ -1,0 +1,55 @@
+"""Contact area from experiment frames: read, flat-field, segment, measure, map the changes.
+
+The modules, one job each:
+
+- :mod:`analysis.frames.read`: frames from a video, an image folder, a glob or a list of paths,
+  streamed in natural order, in a reader thread (:func:`iter_frames`, :func:`read_image`);
+- :mod:`analysis.frames.segmentation`: the contact in one frame against a reference without
+  contact (:class:`Segmenter`, :func:`segment`, :class:`Segmentation`);
+- :mod:`analysis.frames.changes`: where the contact grew and receded (:func:`change_overlay`,
+  :func:`change_snapshots`);
+- :mod:`analysis.frames.options`: :class:`FrameOptions`, checked once, and :class:`OptionError`;
+- :mod:`analysis.frames.measure`: the driver, :func:`analyse_frames` and :func:`measure_frames`,
+  one area.csv record per frame (:class:`FramesResult`).
+"""
+
+from analysis.frames.changes import change_overlay, change_snapshots, changed_pixels
+from analysis.frames.measure import AREA_COLUMNS, FramesResult, analyse_frames, measure_frames
+from analysis.frames.options import FrameOptions, OptionError
+from analysis.frames.read import (
+    IMAGE_SUFFIXES,
+    VIDEO_SUFFIXES,
+    Frame,
+    iter_frames,
+    list_images,
+    natural_key,
+    read_image,
+    threaded,
+    to_grey,
+)
+from analysis.frames.segmentation import DIRECTIONS, Segmentation, Segmenter, segment
+
+__all__ = [
+    "IMAGE_SUFFIXES",
+    "VIDEO_SUFFIXES",
+    "AREA_COLUMNS",
+    "DIRECTIONS",
+    "Frame",
+    "FrameOptions",
+    "OptionError",
+    "Segmentation",
+    "Segmenter",
+    "FramesResult",
+    "natural_key",
+    "list_images",
+    "iter_frames",
+    "read_image",
+    "to_grey",
+    "threaded",
+    "segment",
+    "changed_pixels",
+    "change_overlay",
+    "change_snapshots",
+    "analyse_frames",
+    "measure_frames",
+]

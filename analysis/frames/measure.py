@@ -1,0 +1,340 @@
+"""The frames driver: every frame of an experiment read, segmented, measured and tabled.
+
+Per frame, streaming (never more than a few frames in memory): read (:mod:`analysis.frames.read`,
+in a reader thread), segment against the reference (:mod:`analysis.frames.segmentation`; the
+reference is the given one, or the mean of the frames before the first contact, found as they
+come), measure (area in px and mm^2, centroid, equivalent radius sqrt(A/pi), leading and trailing
+edge along the sliding direction) and map the changes against the previous ok frame or a base
+frame (:mod:`analysis.frames.changes`, with overlay PNGs). Each frame becomes one record keyed by
+the columns of area.csv (``AREA_COLUMNS``, docs/outputs.md); a frame that cannot be read or has
+the wrong size is a record with ``ok = False``, NaN area and the reason in ``error``, and the run
+goes on.
+
+Coordinates: x to the right, y down, in pixels from the top-left pixel centre, or in mm with
+``px_per_mm``. Times in seconds.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+import pandas as pd
+
+from analysis.frames.changes import change_overlay, changed_pixels
+from analysis.frames.options import FrameOptions, OptionError
+from analysis.frames.read import Frame, iter_frames, read_image, to_grey
+from analysis.frames.read import threaded as threaded_frames
+from analysis.frames.segmentation import Segmentation, Segmenter
+
+__all__ = ["AREA_COLUMNS", "FramesResult", "analyse_frames", "measure_frames"]
+
+AREA_COLUMNS = [
+    "frame",
+    "t_s",
+    "area_px",
+    "area_mm2",
+    "ok",
+    "name",
+    "centroid_x_mm",
+    "centroid_y_mm",
+    "radius_mm",
+    "lead_mm",
+    "trail_mm",
+    "came_px",
+    "left_px",
+    "came_mm2",
+    "left_mm2",
+    "centroid_x_px",
+    "centroid_y_px",
+    "lead_px",
+    "trail_px",
+    "blur_px",
+    "area_corrected_px",
+    "area_corrected_mm2",
+    "error",
+]
+
+
+@dataclass
+class FramesResult:
+    """What :func:`analyse_frames` measured.
+
+    table: one row per frame, columns ``AREA_COLUMNS`` (area.csv): frame (index in the sequence),
+    t_s, area_px, area_mm2, ok, name,
+    centroid_x_mm, centroid_y_mm, radius_mm (equivalent radius sqrt(A/pi)), lead_mm, trail_mm
+    (leading/trailing contact edge coordinate along the sliding direction), came_px, left_px and
+    their mm^2 (contact gained and lost against the previous ok frame or the base frame),
+    centroid_x_px, centroid_y_px, lead_px, trail_px (the same in pixels), blur_px (edge blur sigma),
+    area_corrected_px / _mm2 (the pixel count corrected for the blur's shrinking of the half-level
+    line, see :class:`Segmentation`; better for small blurred spots), error (why a frame is not
+    ok). Without ``px_per_mm`` every mm column is NaN.
+    summary: counts, calibration, polarity, reference, thresholds (summary.json).
+    overlays: paths of the change overlay PNGs written.
+    """
+
+    table: pd.DataFrame
+    summary: dict
+    overlays: list[Path] = field(default_factory=list)
+
+    def save(self, out_dir: str | Path) -> list[Path]:
+        """Write area.csv and summary.json into out_dir (atomically); returns their paths."""
+        from contactlab.rundir import write_csv, write_json
+
+        out = Path(out_dir)
+        return [write_csv(out / "area.csv", self.table), write_json(out / "summary.json", self.summary)]
+
+
+def _clock_times(clock: pd.DataFrame | str | Path, frame_col: str = "frame", t_col: str = "t_s") -> pd.Series:
+    df = pd.read_csv(clock) if not isinstance(clock, pd.DataFrame) else clock
+    missing = [c for c in (frame_col, t_col) if c not in df.columns]
+    if missing:
+        raise OptionError(
+            "clock",
+            clock if not isinstance(clock, pd.DataFrame) else "(table)",
+            f"column(s) {', '.join(missing)} not found; columns found: {', '.join(map(str, df.columns))}",
+        )
+    d = df[[frame_col, t_col]].dropna()
+    return d.groupby(frame_col)[t_col].first()
+
+
+def _bad_record(fr: Frame, t: float, error: str) -> dict[str, Any]:
+    """The area.csv record of a frame that could not be measured."""
+    return {**dict.fromkeys(AREA_COLUMNS, math.nan), "frame": fr.index, "t_s": t, "ok": False, "name": fr.name,
+            "error": error or "unreadable"}  # fmt: skip
+
+
+def _record(fr: Frame, t: float, seg: Segmentation, came: int, left: int, scale: float, error: str) -> dict[str, Any]:
+    """The area.csv record of a measured frame; scale: mm per px (NaN without a calibration)."""
+    a = seg.area_px
+    ac = seg.area_corrected_px if a > 0 else 0.0
+    return {
+        "frame": fr.index,
+        "t_s": t,
+        "area_px": a,
+        "area_mm2": a * scale**2,
+        "ok": True,
+        "name": fr.name,
+        "centroid_x_mm": seg.centroid_x_px * scale,
+        "centroid_y_mm": seg.centroid_y_px * scale,
+        "radius_mm": math.sqrt(a / math.pi) * scale,
+        "lead_mm": seg.lead_px * scale,
+        "trail_mm": seg.trail_px * scale,
+        "came_px": came,
+        "left_px": left,
+        "came_mm2": came * scale**2,
+        "left_mm2": left * scale**2,
+        "centroid_x_px": seg.centroid_x_px,
+        "centroid_y_px": seg.centroid_y_px,
+        "lead_px": seg.lead_px,
+        "trail_px": seg.trail_px,
+        "blur_px": seg.blur_px,
+        "area_corrected_px": ac,
+        "area_corrected_mm2": ac * scale**2,
+        "error": error,
+    }
+
+
+def _read_reference(reference: str | Path | np.ndarray | None) -> tuple[np.ndarray | None, str]:
+    """(the reference image or None, how the summary describes it)."""
+    if reference is None:
+        return None, "auto"
+    if isinstance(reference, np.ndarray):
+        return to_grey(reference), "array"
+    try:
+        return read_image(reference), str(reference)
+    except OSError as exc:
+        raise OptionError("reference", reference, str(exc)) from exc
+
+
+def _summary(
+    source, opts: FrameOptions, table: pd.DataFrame, polarity: str | None, ref_desc: str, overlays: int
+) -> dict:
+    """summary.json of a frames run (docs/outputs.md)."""
+    bad = table.loc[~table["ok"]] if not table.empty else table
+    contact = table["area_px"] > 0
+    return {
+        "source": str(source) if not isinstance(source, (list, tuple)) else f"{len(source)} files",
+        "frames": int(len(table)),
+        "frames_ok": int(table["ok"].sum()) if not table.empty else 0,
+        "frames_bad": int(len(bad)),
+        "bad_frames": [{"frame": int(r.frame), "name": r.name, "error": r.error} for r in bad.itertuples()][:1000],
+        "frames_with_contact": int(contact.sum()) if not table.empty else 0,
+        "px_per_mm": opts.px_per_mm,
+        "polarity": polarity,
+        "reference": ref_desc,
+        "roi": list(opts.roi) if opts.roi is not None else None,
+        "direction": opts.direction,
+        "base_frame": opts.base_frame,
+        "time_from": opts.time_from,
+        "interval_s": opts.interval,
+        "area_max_px": float(table["area_px"].max()) if table["ok"].any() else math.nan,
+        "area_max_mm2": float(table["area_mm2"].max()) if table["ok"].any() else math.nan,
+        "t_first_contact_s": float(table.loc[contact, "t_s"].iloc[0]) if contact.any() else math.nan,
+        "overlays": overlays,
+    }
+
+
+def analyse_frames(
+    source: str | Path | Sequence[str | Path],
+    options: FrameOptions | None = None,
+    *,
+    changes_dir: str | Path | None = None,
+    threaded: bool = True,
+    progress: bool = False,
+    max_frames: int | None = None,
+    **option_values: Any,
+) -> FramesResult:
+    """Measure the contact in every frame of ``source``; see the module docstring.
+
+    source: video file, image folder, glob or list of paths; options: a :class:`FrameOptions`,
+    or its fields as keywords (``analyse_frames(src, px_per_mm=10, interval=0.5)``), not both;
+    changes_dir: where to write the overlay PNGs (every ``options.changes_every`` ok frames);
+    threaded: decode in a reader thread; progress: show a progress bar; max_frames: stop after
+    this many frames. Returns a :class:`FramesResult`; bad options raise
+    :class:`~analysis.frames.OptionError` (an InputError).
+    """
+    if options is not None and option_values:
+        raise TypeError("analyse_frames: give a FrameOptions or its fields as keywords, not both")
+    unknown = sorted(set(option_values) - set(FrameOptions.names()))
+    if unknown:
+        raise TypeError(f"analyse_frames: unknown option(s) {', '.join(unknown)}")
+    opts = options if options is not None else FrameOptions(**option_values)
+    clock_t = _clock_times(opts.clock) if opts.clock is not None else None
+    frames = iter_frames(source)
+    if threaded:
+        frames = threaded_frames(frames)
+    ref_img, ref_desc = _read_reference(opts.reference)
+    scale = 1.0 / opts.px_per_mm if opts.px_per_mm else math.nan
+    seg_kw = opts.segmenter_options()
+    segmenter = Segmenter(ref_img, **seg_kw) if ref_img is not None else None
+    ref_sum: np.ndarray | None = None
+    ref_n = 0
+    contact_seen = False
+    locked_pol: str | None = None if opts.polarity == "auto" else opts.polarity
+    prev_mask: np.ndarray | None = None
+    prev_bbox: tuple[int, int, int, int] | None = None
+    base_mask: np.ndarray | None = None
+    overlays: list[Path] = []
+    records: list[dict[str, Any]] = []
+    n_ok_seen = 0
+    bar = None
+    if progress:
+        from contactlab.progress import progress as _progress
+
+        bar = _progress(total=None, desc="frames")
+    chg = Path(changes_dir) if changes_dir is not None else None
+    for fr in frames:
+        if max_frames is not None and fr.index >= max_frames:
+            break
+        t = _frame_time(fr, opts.time_from, opts.interval, opts.t0, clock_t)
+        img = fr.image
+        err = fr.error
+        if img is not None and segmenter is None:
+            segmenter = Segmenter(img, **seg_kw)
+            ref_sum, ref_n = img.astype(np.float64), 1
+            ref_desc = f"auto: frame {fr.index}"
+        seg = None
+        if img is not None:
+            try:
+                seg = segmenter(img, polarity=locked_pol)
+            except ValueError as exc:
+                if opts.reference is not None and n_ok_seen == 0 and not any(r["ok"] for r in records):
+                    raise OptionError("reference", ref_desc, f"{exc} (the first readable frame, {fr.name})") from exc
+                err, seg = str(exc), None
+        if seg is None:
+            records.append(_bad_record(fr, t, err))
+            if bar is not None:
+                bar.update(1)
+            continue
+        n_ok_seen += 1
+        if seg.area_px > 0 and not contact_seen:
+            contact_seen = True
+        elif seg.area_px == 0 and not contact_seen and opts.reference is None and 0 < ref_n < opts.reference_frames:
+            if fr.index > 0 and ref_sum is not None:  # refine the automatic reference with pre-contact frames
+                ref_sum += img
+                ref_n += 1
+                segmenter = Segmenter(np.rint(ref_sum / ref_n).astype(segmenter.reference.dtype), **seg_kw)
+                ref_desc = f"auto: mean of {ref_n} frames before contact"
+        if locked_pol is None and seg.polarity is not None and seg.area_px >= 10 * opts.min_area_px:
+            locked_pol = seg.polarity
+        shape = segmenter.shape
+        if prev_mask is None:
+            prev_mask = np.zeros(shape, dtype=bool)
+        cur_bbox = seg.bbox if seg.area_px > 0 else None
+        against = base_mask if base_mask is not None else prev_mask
+        came, left = changed_pixels(seg, against, cur_bbox, prev_bbox if base_mask is None else None)
+        write_overlay = chg is not None and opts.changes_every > 0 and (n_ok_seen - 1) % opts.changes_every == 0
+        cur_full = None
+        if write_overlay or opts.base_frame is not None:
+            cur_full = seg.full_mask(shape)
+        if write_overlay and cur_full is not None:
+            from contactlab.rundir import atomic_path
+
+            pic = change_overlay(img if img.shape == shape else segmenter.check(img), cur_full, against)
+            target = chg / f"change_{fr.index:06d}.png"
+            with atomic_path(target) as tmp:
+                cv2.imwrite(str(tmp), pic)
+            overlays.append(target)
+        if opts.base_frame is not None and fr.index == opts.base_frame:
+            base_mask = cur_full.copy()
+        # update the previous mask in place: clear the old box, write the new one
+        if base_mask is None or opts.base_frame is None:
+            if prev_bbox is not None:
+                x0, y0, x1, y1 = prev_bbox
+                prev_mask[y0:y1, x0:x1] = False
+            if seg.mask is not None:
+                x0, y0, x1, y1 = seg.bbox
+                prev_mask[y0:y1, x0:x1] = seg.mask.astype(bool)
+            prev_bbox = cur_bbox
+        records.append(_record(fr, t, seg, came, left, scale, err))
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+    table = pd.DataFrame(records, columns=AREA_COLUMNS)
+    if not table.empty:
+        table["ok"] = table["ok"].astype(bool)
+    return FramesResult(table, _summary(source, opts, table, locked_pol, ref_desc, len(overlays)), overlays)
+
+
+def _frame_time(fr: Frame, how: str, interval: float | None, t0: float, clock_t: pd.Series | None) -> float:
+    if how == "auto":
+        if interval is not None:
+            how = "interval"
+        elif clock_t is not None:
+            how = "clock"
+        elif fr.video_t_s is not None or "#" in fr.name:
+            how = "video"
+        else:
+            how = "name" if fr.number is not None else "index"
+    if how == "interval":
+        n = fr.number if fr.number is not None else fr.index
+        return t0 + float(interval) * float(n)
+    if how == "name":
+        return t0 + float(fr.number) if fr.number is not None else math.nan
+    if how == "video":
+        return t0 + fr.video_t_s if fr.video_t_s is not None else math.nan
+    if how == "clock":
+        n = fr.number if fr.number is not None else fr.index
+        v = clock_t.get(n) if clock_t is not None else None
+        if v is None:
+            v = clock_t.get(int(n)) if clock_t is not None and float(n).is_integer() else None
+        return t0 + float(v) if v is not None else math.nan
+    return t0 + float(fr.index)
+
+
+def measure_frames(source: str | Path | Sequence[str | Path], **kwargs: Any) -> pd.DataFrame:
+    """Contact area per frame as a DataFrame (area.csv columns); keywords of :func:`analyse_frames`.
+
+    The summary is in ``df.attrs["summary"]``.
+    """
+    res = analyse_frames(source, **kwargs)
+    df = res.table
+    df.attrs["summary"] = res.summary
+    return df
