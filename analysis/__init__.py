@@ -7,6 +7,8 @@ Public API (heavy modules are imported on first use, so ``contactlab --help`` st
   :func:`segment` (frame, reference, ...) -> :class:`~analysis.frames.Segmentation`.
 - :func:`compute_curves` (forces, area, ...) -> (curves DataFrame, summary dict);
   :func:`analyse_curves` (files or a lattice ``--run`` directory) -> ``CurvesResult`` with ``.save``.
+  Its steps: :mod:`analysis.logs` (reading, merging), :mod:`analysis.phases` (phases, reversals),
+  :mod:`analysis.landmarks` (one function per landmark).
 - :mod:`analysis.synthetic`: frames and force logs of known truth.
 - :func:`demo_frames` (sample_dir, out_dir, quiet) -> the PNG figures of a sample experiment.
 """

@@ -15,8 +15,9 @@ drop), over and over at a regular period. :func:`detect` asks four things of a s
    with a prominence of at least half the smoothed signal's 5-95 % range);
 3. regularity: the intervals between drops vary by less than ``max_interval_cv`` (std / mean);
 4. asymmetry: the rise is slow and the drop fast, measured by :func:`time_asymmetry` (minus the
-   skewness of the increments over a quarter of the line's period: 1.15 for a clean sawtooth, 0
-   for anything that looks the same run backwards) of at least ``min_asymmetry``. This is what
+   skewness of the increments over a lag: 1.15 for a clean sawtooth at a quarter period, 0 for
+   anything that looks the same run backwards), the largest over lags from one sample to a
+   quarter of the line's period, of at least ``min_asymmetry``. This is what
    tells a sawtooth from a smooth periodic modulation, such as a sinusoid or a symmetric
    triangle, which the first three let through; unlike rise and drop times read off the peaks it
    works on coarse samples too (a contact area from frames a third of a period apart).
@@ -58,9 +59,10 @@ MIN_COHERENCE = 0.5
 MIN_CYCLES = 3
 #: largest std / mean of the intervals between drops
 MAX_INTERVAL_CV = 0.35
-#: smallest :func:`time_asymmetry`: a clean sawtooth has 1.15, one in noise of a fifth of its
-#: drop about 0.9, a sinusoid, noise or a random walk 0 (within 0.1 over a few cycles)
-MIN_ASYMMETRY = 0.3
+#: smallest asymmetry (:func:`time_asymmetry`, the largest over the lags): a clean sawtooth has
+#: 1.15 or more, one in noise of a seventh of its drop about 1, the lattice's gluing cycle (a
+#: drop over a third of its period) 0.8; a sinusoid, a triangle or noise 0 (within 0.3)
+MIN_ASYMMETRY = 0.4
 MIN_SAMPLES = 16
 
 
@@ -71,12 +73,12 @@ class StickSlip:
     is_stick_slip: all criteria met (module docstring). period: the mean interval between drops
     (NaN unless is_stick_slip); amplitude: the median drop, each the step between straight lines
     fitted to the rises before and after it, or the drop of the smoothed signal where the rises
-    are too coarse for lines (NaN without two drops); spread: the 5-95 % range of
+    are too coarse for lines or the drop is not a step (NaN without two drops); spread: the 5-95 % range of
     x; relative_spread: spread / |mean x| (NaN when the mean is 0); coherence: the spectral share
     of criterion 1 (NaN when the detrended signal is flat); cycles: drops found; interval_cv:
-    std / mean of the intervals between them; asymmetry: :func:`time_asymmetry` over a quarter
-    of the line's period (NaN when it cannot be measured); line_cycles: index of the strongest spectral line
-    (cycles in the window).
+    std / mean of the intervals between them; asymmetry: the largest :func:`time_asymmetry` over
+    lags from one sample to a quarter of the line's period (NaN when it cannot be measured);
+    line_cycles: index of the strongest spectral line (cycles in the window).
     """
 
     is_stick_slip: bool = False
@@ -137,6 +139,7 @@ def _cycles(t: np.ndarray, x: np.ndarray, xs: np.ndarray, w: int) -> tuple[np.nd
     troughs, _ = find_peaks(-xs, prominence=prominence)
     heights = []
     kept = []
+    dt = float(np.median(np.diff(t)))
     for p in peaks:
         after = troughs[troughs > p]
         if not after.size:
@@ -155,11 +158,14 @@ def _cycles(t: np.ndarray, x: np.ndarray, xs: np.ndarray, w: int) -> tuple[np.nd
         right = _line_at(t, x, q + w + 1, next_p - w if next_p < x.size else min(q + 4 * w + 6, x.size))
         t_slip = 0.5 * (t[p] + t[q])
         smoothed = float(xs[p] - xs[q])
-        fitted = math.nan
+        fitted, rise_per_sample = math.nan, 0.0
         if left is not None and right is not None:
             fitted = (left[0] * t_slip + left[1]) - (right[0] * t_slip + right[1])
-        # rises too coarse for a line (a few samples a cycle: steps, not ramps) keep the smoothed drop
-        heights.append(fitted if 0.5 * smoothed <= fitted <= 2.0 * smoothed else smoothed)
+            rise_per_sample = 0.5 * abs(left[0] + right[0]) * dt
+        # rises too coarse for a line (a few samples a cycle: steps, not ramps) or a drop that is
+        # not a step (the lines then meet above and below the samples) keep the smoothed drop
+        local = float(np.ptp(x[max(p - w, 0) : q + w + 1]))  # the raw samples around the drop
+        heights.append(fitted if 0.5 * smoothed <= fitted <= 1.05 * (local + rise_per_sample) else smoothed)
     return np.asarray(kept, dtype=int), heights
 
 
@@ -178,6 +184,17 @@ def time_asymmetry(x: np.ndarray, lag: int) -> float:
     if not var > 0:
         return math.nan
     return float(-np.mean(inc**3) / var**1.5)
+
+
+def _largest_time_asymmetry(x: np.ndarray, quarter: float) -> float:
+    """The largest :func:`time_asymmetry` over six lags spaced evenly in log from one sample to
+    ``quarter`` (a quarter of the period in samples): a clean sawtooth shows it at every lag, noise
+    hides it at the short ones and a drop that takes several samples (the lattice's gluing cycle
+    drops over a third of its period) at the long ones."""
+    lags = np.unique(np.rint(np.geomspace(1.0, max(quarter, 1.0), 6)).astype(int))
+    values = [time_asymmetry(x, int(lag)) for lag in lags]
+    values = [v for v in values if math.isfinite(v)]
+    return max(values) if values else math.nan
 
 
 def detect(
@@ -223,7 +240,7 @@ def detect(
         span = float(t[peaks[-1]] - t[peaks[0]])
         n_iv = max(int(round(span / float(np.median(iv)))), 1)  # a drop missed does not halve the period
         period = span / n_iv
-    asym = time_asymmetry(xd, max(int(round(x.size / line / 4)), 1))
+    asym = _largest_time_asymmetry(xd, x.size / line / 4.0)
     amplitude = float(np.median(heights)) if len(heights) >= 2 else math.nan
     found = bool(
         coherence >= min_coherence

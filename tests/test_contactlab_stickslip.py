@@ -1,7 +1,8 @@
 """contactlab.stickslip: the one stick-slip detector against signals whose answer is known.
 
 A sawtooth that rises slowly and drops fast, at a regular period, is stick-slip: its period is
-recovered within 2 % and its drop within 10 % in Gaussian noise of up to a seventh of the drop.
+recovered within 2 % and its drop within 15 % in Gaussian noise of up to a seventh of the drop
+(exactly without noise).
 White noise, a drift (a ramp in noise, a pure ramp, a random walk), a smooth sinusoidal
 modulation of 1 % and 20 % (clean and in noise), a symmetric triangle and a sawtooth run
 backwards (slow drop, fast rise) are not.
@@ -32,7 +33,9 @@ def test_sawtooth_in_noise_is_found_with_its_period_and_drop(period, noise):
     r = detect(T, x)
     assert r.is_stick_slip, r
     assert r.period == pytest.approx(period, rel=0.02)
-    assert r.amplitude == pytest.approx(15.0, rel=0.10)
+    if noise == 0.0:
+        assert r.amplitude == pytest.approx(15.0, rel=1e-6)
+    assert r.amplitude == pytest.approx(15.0, rel=0.15)
     assert r.asymmetry > MIN_ASYMMETRY
 
 
@@ -75,7 +78,7 @@ def test_smooth_sinusoidal_modulation_is_not_stick_slip(depth, period, noise):
     x = 5.0 * (1.0 + depth * np.sin(2 * np.pi * T / period)) + rng.normal(0.0, noise, T.size)
     r = detect(T, x)
     assert not r.is_stick_slip, r
-    assert abs(r.asymmetry) < 0.15
+    assert abs(r.asymmetry) < 0.25
 
 
 def test_symmetric_triangle_and_reversed_sawtooth_are_not_stick_slip():
@@ -85,6 +88,15 @@ def test_symmetric_triangle_and_reversed_sawtooth_are_not_stick_slip():
     r = detect(T, backwards)
     assert not r.is_stick_slip and r.asymmetry < -1.0
     assert detect(T, -backwards).is_stick_slip, "the same signal turned over is a sawtooth"
+
+
+def test_a_drop_over_a_third_of_the_period_is_still_a_sawtooth():
+    """Like the lattice's gluing cycle: a rise over 11 samples, a drop in two stages over 6."""
+    one = np.concatenate([np.linspace(3.0, 35.0, 11), [26.0, 17.0, 16.0, 11.0, 6.0, 3.5]])
+    x = np.tile(one, 48)[: T.size] + np.random.default_rng(2).normal(0.0, 0.5, T.size)
+    r = detect(T, x)
+    assert r.is_stick_slip and r.period == pytest.approx(17.0, rel=0.02)
+    assert 20.0 < r.amplitude <= 32.0
 
 
 def test_time_asymmetry_of_a_clean_sawtooth_is_two_over_root_three():

@@ -104,3 +104,25 @@ def test_fx_sawtooth_period_and_amplitude():
     assert s["stick_slip"] == [True] and ss["detected"]
     assert ss["period_s"] == pytest.approx(period, rel=0.05)
     assert ss["amplitude"] == pytest.approx(amp, rel=0.05)
+
+
+@pytest.mark.parametrize("unloading_s", [20.0, 150.0, 400.0])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_reversal_where_fx_leaves_its_plateau_in_noise(unloading_s, seed):
+    """A force log at 1 Hz with 4 mN of Gaussian noise on a small contact (F_x about 0.3 N): the
+    reversal is found within two samples of the truth however slowly F_x unloads (20 to 400 s
+    from its plateau to zero; the former knee fit came out 3 s late at 150 s and 20-28 s late at
+    400 s)."""
+    import pandas as pd
+
+    from analysis.synthetic import contact_history, force_log, protocol_phases
+
+    proto = Protocol(indentation=200, hold=100, slide=3000, ret=3000, pull_off=200, rest=50)
+    t = np.arange(0, proto.total, 1.0)
+    d, A, FN = contact_history(t, proto, R=22.0, d0=0.2, E=0.324, nu=0.48)
+    tau0 = 0.025
+    log, truth = force_log(t, A, FN, protocol_phases(t, proto), tau0, stiction=0.3,
+                           shear_rate=tau0 * A.max() / unloading_s, noise=0.004, seed=seed)  # fmt: skip
+    curves, s = compute_curves(log, pd.DataFrame({"t_s": t, "area_mm2": A}))
+    assert len(s["reversal_times_s"]) == 1
+    assert abs(s["reversal_times_s"][0] - truth["reversal_times_s"][0]) <= 2.0

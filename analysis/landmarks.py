@@ -1,0 +1,274 @@
+"""Friction landmarks of a curves table, one function per landmark, and :func:`landmarks` over them.
+
+Per sliding phase: the stiction spike (:func:`stiction_spike`), tau0 and F_x on the stationary
+plateau (:func:`plateau`, :func:`phase_landmarks`), stick-slip of F_x and of the contact area
+(:func:`stick_slip`, through :mod:`contactlab.stickslip`); over the run: the reversal times
+(:func:`reversals`), the pull-off force (:func:`pull_off`), A and F_N against Hertz during
+indentation (:func:`hertz_comparison`) and mu from the lattice seed's eq. (11) with tau0
+(:func:`mu_from_eq11`). Inputs are the columns of ``curves.csv`` (docs/outputs.md); absent
+landmarks are NaN.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+from scipy.signal import find_peaks
+
+from analysis.phases import noise_sigma, runs, smooth
+from contactlab import stickslip, theory
+
+__all__ = [
+    "SLIDING",
+    "plateau",
+    "stiction_spike",
+    "stick_slip",
+    "phase_runs",
+    "phase_landmarks",
+    "reversals",
+    "pull_off",
+    "hertz_comparison",
+    "mu_from_eq11",
+    "landmarks",
+]
+
+SLIDING = ("slide", "return")
+
+
+def plateau(y: np.ndarray, w: int) -> tuple[float, int, int]:
+    """Stationary plateau of y: (level, start, end) over the longest run near the late-phase median."""
+    ok = np.isfinite(y)
+    if ok.sum() < 3:
+        return math.nan, 0, 0
+    ys = smooth(np.where(ok, y, np.nan), w)
+    n = y.size
+    late = y[n // 2 :][np.isfinite(y[n // 2 :])]
+    m = float(np.median(late)) if late.size else float(np.nanmedian(y))
+    for _ in range(2):
+        dev = np.abs(y[ok] - m)
+        sig = 1.4826 * float(np.median(dev))
+        band = max(3 * sig / math.sqrt(max(w, 1)) * 2.0, 0.03 * abs(m), 1e-300)
+        near = np.abs(ys - m) < band
+        near &= np.isfinite(ys)
+        spans = runs(near)
+        if not spans:
+            return m, 0, n
+        a, b = max(spans, key=lambda r: r[1] - r[0])
+        seg = y[a:b][np.isfinite(y[a:b])]
+        if seg.size:
+            m = float(np.mean(seg))
+    return m, int(a), int(b)
+
+
+def stick_slip(t: np.ndarray, x: np.ndarray) -> dict:
+    """Stick-slip of one signal over a plateau (:func:`contactlab.stickslip.detect`): a sawtooth that
+    rises slowly and drops fast at a regular period.
+
+    Returns the summary's record: ``detected``, ``n`` (drops found), ``period_s`` (NaN unless
+    detected), ``amplitude`` (the median drop, x's units), ``interval_cv`` (std / mean of the
+    intervals between drops), ``coherence`` and ``asymmetry`` (median rise over drop time).
+    """
+    r = stickslip.detect(t, x)
+    return {
+        "detected": r.is_stick_slip,
+        "n": r.cycles,
+        "period_s": r.period,
+        "amplitude": r.amplitude,
+        "interval_cv": r.interval_cv,
+        "coherence": r.coherence,
+        "asymmetry": r.asymmetry,
+    }
+
+
+def stiction_spike(t: np.ndarray, Fx: np.ndarray, sign: float, noise: float) -> tuple[dict, int]:
+    """The stiction spike of one sliding phase: its first clear peak of sign * F_x above half the
+    phase's 90th percentile, refined to the largest sample within two of it.
+
+    Returns ({"value_N", "t_s"} (NaN without a spike), the index where the plateau search starts:
+    the spike, or 0)."""
+    m = t.size
+    P_abs = float(np.nanpercentile(np.abs(Fx), 90)) if m else math.nan
+    prom = max(5 * noise, 0.05 * P_abs)
+    pk, _ = find_peaks(smooth(sign * np.nan_to_num(Fx), 3), prominence=prom)
+    pk = [p for p in pk if sign * Fx[p] > 0.5 * P_abs]
+    if not pk:
+        return {"value_N": math.nan, "t_s": math.nan}, 0
+    p = int(pk[0])
+    lo, hi = max(0, p - 2), min(m, p + 3)
+    p = lo + int(np.argmax(sign * np.nan_to_num(Fx[lo:hi])))
+    return {"value_N": float(Fx[p]), "t_s": float(t[p])}, p
+
+
+def phase_runs(phase: np.ndarray) -> list[tuple[int, int]]:
+    """Half-open index ranges of the sliding phases, split where the label changes."""
+    out = []
+    for a, b in runs(np.isin(phase, SLIDING)):
+        k = a
+        for i in range(a + 1, b + 1):
+            if i == b or phase[i] != phase[k]:
+                out.append((k, i))
+                k = i
+    return out
+
+
+def phase_landmarks(df: pd.DataFrame, a: int, b: int, noise: float) -> dict:
+    """The landmarks of the sliding phase in rows [a, b) of a curves table (the summary's record).
+
+    noise: the robust sigma of F_x over the whole log. tau0 and F_x from the plateau after the
+    stiction spike; mu, A and stick-slip over the tau0 plateau.
+    """
+    t = df["t_s"].to_numpy(float)[a:b]
+    Fx = df["Fx_N"].to_numpy(float)[a:b]
+    FN = df["FN_N"].to_numpy(float)[a:b]
+    A = df["A_mm2"].to_numpy(float)[a:b]
+    tau = df["tau_MPa"].to_numpy(float)[a:b]
+    m = b - a
+    sign = float(np.sign(np.nanmedian(Fx))) or 1.0
+    w = max(3, min(25, m // 40 * 2 + 1))
+    stiction, start = stiction_spike(t, Fx, sign, noise)
+    tail = tau[start:]
+    tau0, pa, pb = plateau(tail, w) if tail.size >= 3 else (math.nan, 0, 0)
+    pa, pb = pa + start, pb + start
+    fx0, _, _ = plateau(Fx[start:], w) if m - start >= 3 else (math.nan, 0, 0)
+    mu = np.abs(Fx[pa:pb]) / FN[pa:pb]
+    mu = mu[np.isfinite(mu)]
+    on = slice(pa, pb)
+    ss_fx = stick_slip(t[on], sign * Fx[on])
+    ss_A = stick_slip(t[on], -A[on])  # the area jumps ahead at each slip: -A is the sawtooth
+    return {
+        "phase": str(df["phase"].iloc[a]),
+        "t_start_s": float(t[0]),
+        "t_end_s": float(t[-1]),
+        "tau0_MPa": float(tau0),
+        "plateau_t_s": [float(t[pa]), float(t[pb - 1])] if pb > pa else [math.nan, math.nan],
+        "Fx_stationary_N": float(fx0),
+        "mu_stationary": float(np.median(mu)) if mu.size else math.nan,
+        "A_mean_mm2": float(np.nanmean(A[on])) if pb > pa else math.nan,
+        "stiction_peak_N": stiction["value_N"],
+        "stiction_time_s": stiction["t_s"],
+        "stick_slip": bool(ss_fx["detected"] or ss_A["detected"]),
+        "stick_slip_Fx": ss_fx,
+        "stick_slip_A": ss_A,
+    }
+
+
+def reversals(t: np.ndarray, phase: np.ndarray, sliding: list[tuple[int, int]]) -> list[float]:
+    """The first time of every sliding phase that follows one of the other sign directly."""
+    out = []
+    for k in range(1, len(sliding)):
+        (a0, b0), (a, _) = sliding[k - 1], sliding[k]
+        if str(phase[a0]) != str(phase[a]) and b0 == a:
+            out.append(float(t[a]))
+    return out
+
+
+def pull_off(t: np.ndarray, FN: np.ndarray, phase: np.ndarray) -> dict:
+    """The most tensile normal force of the pull-off and when (``pull_off_force_N`` <= 0, 0 when
+    F_N never turned adhesive; NaN without a pull-off), from a 5-sample rolling median so that
+    noise does not deepen the minimum."""
+    po = phase == "pull_off"
+    if not po.any():
+        return {"pull_off_force_N": math.nan, "pull_off_time_s": math.nan}
+    fn_po = smooth(np.where(po, FN, np.nan), 5)[po]
+    return {
+        "pull_off_force_N": float(min(0.0, np.nanmin(fn_po))),
+        "pull_off_time_s": float(t[po][int(np.nanargmin(fn_po))]),
+    }
+
+
+def hertz_comparison(
+    df: pd.DataFrame, radius: float | None, modulus: float | None, poisson: float, depth: float | None
+) -> dict:
+    """During indentation: the rate and linearity of A(t), A and F_N at its end against Hertz
+    (A = pi R d0, F_N from E* = E/(1 - nu^2)), R from A against the depth column d_mm, and E*
+    from the end point (3 F R / (4 a^3), a = sqrt(A/pi)). Empty with fewer than 3 contact samples.
+    """
+    t = df["t_s"].to_numpy(float)
+    FN = df["FN_N"].to_numpy(float)
+    A = df["A_mm2"].to_numpy(float)
+    ph = df["phase"].to_numpy(object)
+    ind = np.flatnonzero(np.isin(ph, ("indentation", "approach")) & np.isfinite(A) & (A > 0))
+    hz: dict = {}
+    if ind.size < 3:
+        return hz
+    ti, Ai, Fi = t[ind], A[ind], FN[ind]
+    okA = np.isfinite(Ai)
+    if okA.sum() >= 3:
+        slope, icpt = np.polyfit(ti[okA], Ai[okA], 1)
+        pred = slope * ti[okA] + icpt
+        ss = float(np.sum((Ai[okA] - Ai[okA].mean()) ** 2))
+        hz["A_rate_mm2_per_s"] = float(slope)
+        hz["A_linear_r2"] = float(1 - np.sum((Ai[okA] - pred) ** 2) / ss) if ss > 0 else math.nan
+        hz["A_end_mm2"] = float(Ai[okA][-1])
+    hz["FN_end_N"] = float(Fi[-1])
+    hz["t_end_s"] = float(ti[-1])
+    if "d_mm" in df.columns and np.isfinite(df["d_mm"].to_numpy(float)[ind]).sum() >= 3 and okA.sum() >= 3:
+        di = df["d_mm"].to_numpy(float)[ind]
+        good = okA & np.isfinite(di)
+        hz["R_from_A_vs_d_mm"] = float(np.polyfit(di[good], Ai[good], 1)[0] / np.pi)
+    if radius is not None and depth is not None and depth > 0:
+        hz["A_hertz_mm2"] = float(theory.hertz_area(depth, radius))
+        if "A_end_mm2" in hz:
+            hz["A_end_over_hertz"] = hz["A_end_mm2"] / hz["A_hertz_mm2"]
+        if modulus is not None:
+            Es = theory.reduced_modulus(modulus, poisson)
+            hz["FN_hertz_N"] = float(theory.hertz_force(depth, radius, Es))
+            hz["FN_end_over_hertz"] = hz["FN_end_N"] / hz["FN_hertz_N"] if hz["FN_hertz_N"] > 0 else math.nan
+    if radius is not None and "A_end_mm2" in hz and hz["A_end_mm2"] > 0 and hz["FN_end_N"] > 0:
+        a_c = math.sqrt(hz["A_end_mm2"] / math.pi)
+        hz["E_star_from_hertz_MPa"] = 3 * hz["FN_end_N"] * radius / (4 * a_c**3)
+    return hz
+
+
+def mu_from_eq11(
+    tau0: float, modulus: float | None, poisson: float, radius: float | None, depth: float | None
+) -> float:
+    """mu = 3 pi (1 - nu^2) tau0 / (4E) sqrt(R/d0) (:func:`contactlab.theory.mu_eq11`); NaN
+    without E, R, d0 or a finite tau0."""
+    if modulus is None or radius is None or depth is None or not math.isfinite(tau0):
+        return math.nan
+    return float(theory.mu_eq11(tau0, modulus, poisson, radius, depth))
+
+
+def landmarks(
+    df: pd.DataFrame,
+    radius: float | None = None,
+    modulus: float | None = None,
+    poisson: float = 0.5,
+    depth: float | None = None,
+) -> dict:
+    """Landmarks of a curves table (columns of ``CURVES_COLUMNS``); see the module docstring.
+
+    radius (mm), modulus E (MPa), poisson nu, depth d0 (mm): for the Hertz comparison during
+    indentation and eq. (11), mu = 3 pi (1 - nu^2) tau0 / (4E) sqrt(R/d0).
+    Returns the summary dict (JSON-ready; NaN where a landmark is absent).
+    """
+    t = df["t_s"].to_numpy(float)
+    Fx = df["Fx_N"].to_numpy(float)
+    FN = df["FN_N"].to_numpy(float)
+    A = df["A_mm2"].to_numpy(float)
+    ph = df["phase"].to_numpy(object)
+    n = t.size
+    sliding = phase_runs(ph)
+    phases_out = [phase_landmarks(df, a, b, noise_sigma(Fx)) for a, b in sliding]
+    summary: dict = {
+        "phases": phases_out,
+        "phase_names": [p["phase"] for p in phases_out],
+        "tau0_MPa": [p["tau0_MPa"] for p in phases_out],
+        "tau0_abs_mean_MPa": float(np.nanmean([abs(p["tau0_MPa"]) for p in phases_out])) if phases_out else math.nan,
+        "stick_slip": [p["stick_slip"] for p in phases_out],
+        "stiction_peak_N": phases_out[0]["stiction_peak_N"] if phases_out else math.nan,
+        "stiction_time_s": phases_out[0]["stiction_time_s"] if phases_out else math.nan,
+        "reversal_times_s": reversals(t, ph, sliding),
+        "slide_start_s": phases_out[0]["t_start_s"] if phases_out else math.nan,
+        "Fx_peak_N": float(np.nanmax(np.abs(Fx))) if n else math.nan,
+        "A_max_mm2": float(np.nanmax(A)) if np.isfinite(A).any() else math.nan,
+        "FN_max_N": float(np.nanmax(FN)) if n else math.nan,
+    }
+    summary.update(pull_off(t, FN, ph))
+    summary["indentation"] = hertz_comparison(df, radius, modulus, poisson, depth)
+    summary["mu_eq11"] = mu_from_eq11(summary["tau0_abs_mean_MPa"], modulus, poisson, radius, depth)
+    summary["inputs"] = {"radius_mm": radius, "modulus_MPa": modulus, "poisson": poisson, "depth_mm": depth}
+    return summary
