@@ -7,7 +7,7 @@ import math
 
 import numba as nb
 
-from adhesion.kernels.integrator import _step_component
+from adhesion.kernels.integrator import baoab_step, drift, kick, ornstein_uhlenbeck, ornstein_uhlenbeck_about
 from adhesion.kernels.params import P_C1B, P_DT, P_KD, P_MB, P_VXD, P_VZD, P_XD0, P_YD0, P_ZD0
 from adhesion.kernels.springs import node_force
 
@@ -42,7 +42,7 @@ def _holding_load(fx, fy, fz, rx, ry, rz):
     r = math.sqrt(rx * rx + ry * ry + rz * rz)
     fn = (fx * rx + fy * ry + fz * rz) / r
     ft2 = fx * fx + fy * fy + fz * fz - fn * fn
-    pull = fn if fn > 0.0 else 0.0
+    pull = max(0.0, fn)
     return math.sqrt(max(ft2, 0.0) + pull * pull)
 
 
@@ -100,9 +100,9 @@ def _ball_row(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere
         fbx -= gx
         fby -= gy
         fbz -= gz
-        nux, bx = _step_component(ux[n], vx[n], fx, dtm, c1i, h)
-        nuy, by = _step_component(uy[n], vy[n], fy, dtm, c1i, h)
-        nuz, bz = _step_component(uz[n], vz[n], fz, dtm, c1i, h)
+        nux, bx = baoab_step(ux[n], vx[n], fx, dtm, c1i, h)
+        nuy, by = baoab_step(uy[n], vy[n], fy, dtm, c1i, h)
+        nuz, bz = baoab_step(uz[n], vz[n], fz, dtm, c1i, h)
         chk = nux + nuy + nuz + bx + by + bz
         if chk - chk != 0.0 and bad < 0:
             bad = n
@@ -202,10 +202,11 @@ def _ball_update(xb, yb, zb, vx, vy, vz, gx, gy, gz, nstep, p):
     zd = p[P_ZD0] + p[P_VZD] * tstep
     vdx = p[P_VXD]
     vdz = p[P_VZD]
-    ax = vx + dt / mb * (gx + kd * (xd - xb))
-    ay = vy + dt / mb * (gy + kd * (yd - yb))
-    az = vz + dt / mb * (gz + kd * (zd - zb))
-    bx = vdx + c1b * (ax - vdx)
-    by = c1b * ay
-    bz = vdz + c1b * (az - vdz)
-    return xb + h * (ax + bx), yb + h * (ay + by), zb + h * (az + bz), bx, by, bz
+    dtm = dt / mb
+    ax = kick(vx, gx + kd * (xd - xb), dtm)
+    ay = kick(vy, gy + kd * (yd - yb), dtm)
+    az = kick(vz, gz + kd * (zd - zb), dtm)
+    bx = ornstein_uhlenbeck_about(ax, c1b, vdx)
+    by = ornstein_uhlenbeck(ay, c1b)  # the drive has no y velocity
+    bz = ornstein_uhlenbeck_about(az, c1b, vdz)
+    return drift(xb, ax, bx, h), drift(yb, ay, by, h), drift(zb, az, bz, h), bx, by, bz

@@ -36,8 +36,8 @@ def _flush_subnormals(typingctx):
     """Set FTZ and DAZ in this thread's MXCSR; returns the previous MXCSR (0 off x86, a no-op).
 
     A wave spreading into a lattice at rest leaves tails of subnormal displacements (< 2.2e-308)
-    whose arithmetic costs ~100 cycles each (microcode assists): the 512 x 512 layer ran 3-4x
-    slower for its first ~1000 slide steps. Flushing them to zero changes values by < 1e-307.
+    whose arithmetic costs ~100 cycles each (microcode assists), and a large layer ran several times
+    slower for its first slide steps. Flushing them to zero changes values by < 1e-307.
     """
 
     def codegen(context, builder, signature, args):

@@ -118,8 +118,7 @@ def surface_max_uz(uz, nx, ny, ksurf):
         b = (ksurf * ny + j) * nx
         mx = -1e300
         for i in range(1, nx - 1):
-            if uz[b + i] > mx:
-                mx = uz[b + i]
+            mx = max(mx, uz[b + i])
         best[j] = mx
     return best[1 : ny - 1].max()
 

@@ -57,6 +57,169 @@ from adhesion.kernels.sweeps import _plane_rows
 
 
 @nb.njit(parallel=True, cache=True)
+def _pair_sweep(U, V, cur, ring, diag, therm, bad, dims, sides, coef, noise):
+    """Two steps of the componentwise block without the ball, in bands of rows, in parallel
+    (:func:`_pair_band`): U[cur], V[cur] to U[1 - cur], V[1 - cur]; bad[r] gets band r's first
+    non-finite value or -1. dims = (nx, ny, nz, PAIR_SLOTS)."""
+    ny = dims[1]
+    nxt = 1 - cur
+    nbands = ring.shape[0]
+    band_rows = ring.shape[2] // (PAIR_SLOTS * dims[0]) - 2
+    for r in nb.prange(nbands):
+        mxcsr = _flush_subnormals()
+        j0 = 1 + r * band_rows
+        j1 = min(j0 + band_rows, ny - 1)
+        bad[r] = _pair_band((U[cur], V[cur], U[nxt], V[nxt]), ring[r], diag, therm, j0, j1, dims, sides, coef, noise)
+        _restore_mxcsr(mxcsr)
+
+
+@nb.njit(parallel=True, cache=True)
+def _node_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box, central, block):
+    """The step of the nodes: force and BAOAB update (damping only) of every mobile node, in
+    parallel tasks; the surface nodes under the ball also get its force, and fbrow[j] their force
+    on it (:func:`_plane_rows`). bad[r] gets task r's first non-finite node or -1.
+
+    layout = (kmin, ksurf, nzm, ny): the first mobile plane, the surface plane, the mobile planes
+    and the padded rows. The central block runs in bands of rows (one task each, its tension tiles
+    tension[r]); the other lattices in tasks of 32 rows of a plane (a block) or of one row (a layer).
+    """
+    kmin, ksurf, nzm, ny = layout
+    nx = strides[1]
+    sx, sy, sz = strides
+    k1, k2 = coef[0], coef[1]
+    ntot = flat[0].size // 3
+    if central and block:
+        # cache-blocked: each task takes its rows up through the planes and computes the
+        # tensions of a plane's rows (and of the row on either side, where backward springs
+        # start) into a tile just before their forces need them; the tile of the plane below
+        # is the previous plane's. Two threads that both compute a border row write it in
+        # their own tiles.
+        ntask_c = tension.shape[0]
+        rows_c = tension.shape[3] // nx - 2
+        for r in nb.prange(ntask_c):
+            mxcsr = _flush_subnormals()
+            j0 = r * rows_c + 1
+            j1 = min(j0 + rows_c, ny - 1)
+            ta = tension[r, 0]
+            tb = tension[r, 1]
+            t0 = (j0 - 1) * nx  # plane 0, the fixed bottom: its springs into plane 1
+            _spring_row(flat[0], ntot, w, ta, t0, (j1 + 1) * nx, t0, sx, sy, sz, k1, k2)
+            badi = -1
+            for k in range(kmin, ksurf + 1):
+                odd = (k - kmin) % 2 == 1
+                sc = ta if odd else tb
+                sp = tb if odd else ta
+                t0 = (k * ny + j0 - 1) * nx
+                # rows j0-1 .. j1; the top plane's row j1 has no plane above that needs it
+                last = j1 + 1 if k < ksurf else j1
+                _spring_row(flat[0], ntot, w, sc, t0, (k * ny + last) * nx, t0, sx, sy, sz, k1, k2)
+                b = _plane_rows(
+                    fields,
+                    w,
+                    diag,
+                    (sc, sp, t0),
+                    glue,
+                    fbrow,
+                    k,
+                    j0,
+                    j1,
+                    strides,
+                    coef,
+                    flat,
+                    sphere,
+                    box,
+                    central,
+                    block,
+                )
+                if badi < 0:
+                    badi = b
+            bad[r] = badi
+            _restore_mxcsr(mxcsr)
+    else:
+        # parallel tasks: block planes in groups of rows (one loop each), layer rows one by one
+        rows_per_task = 32 if block else 1
+        nblk = (ny - 2 + rows_per_task - 1) // rows_per_task
+        ntask = nzm * nblk
+        no_tiles = (tension[0, 0], tension[0, 0], np.int64(0))
+        for r in nb.prange(ntask):
+            # every task with subnormals flushed (the same on every thread: deterministic)
+            mxcsr = _flush_subnormals()
+            k = r // nblk + kmin
+            j0 = (r % nblk) * rows_per_task + 1
+            j1 = min(j0 + rows_per_task, ny - 1)
+            bad[r] = _plane_rows(
+                fields, w, diag, no_tiles, glue, fbrow, k, j0, j1, strides, coef, flat, sphere, box, central, block
+            )
+            _restore_mxcsr(mxcsr)
+
+
+@nb.njit(inline="always", cache=True)
+def _ball_force(fbrow, bj0, bj1, ball_on, mirror_x, mirror_y):
+    """The substrate's force on the ball: the sum of the rows' forces fbrow[bj0:bj1] (0 without
+    contact). A mirror plane adds the image half: the force across it cancels, the others double."""
+    gx = 0.0
+    gy = 0.0
+    gz = 0.0
+    if ball_on:
+        for j in range(bj0, bj1):
+            gx += fbrow[j, 0]
+            gy += fbrow[j, 1]
+            gz += fbrow[j, 2]
+    if mirror_x:
+        gx = 0.0
+        gy *= 2.0
+        gz *= 2.0
+    if mirror_y:
+        gy = 0.0
+        gx *= 2.0
+        gz *= 2.0
+    return gx, gy, gz
+
+
+@nb.njit(inline="always", cache=True)
+def _ball_step(ball, gx, gy, gz, nstep, p):
+    """The ball's update: one step under the substrate force g and the drive (:func:`_ball_update`),
+    written into ball (x, y, z, vx, vy, vz) if its new position is finite; returns whether it was."""
+    xb, yb, zb, bx, by, bz = _ball_update(ball[0], ball[1], ball[2], ball[3], ball[4], ball[5], gx, gy, gz, nstep, p)
+    if not (math.isfinite(xb) and math.isfinite(yb) and math.isfinite(zb)):
+        return False
+    ball[0] = xb
+    ball[1] = yb
+    ball[2] = zb
+    ball[3] = bx
+    ball[4] = by
+    ball[5] = bz
+    return True
+
+
+@nb.njit(cache=True)
+def _glue_and_halo(new, w, glue, gs, surf, nz, ball, glue_p, strides, springs, gluing, check, sides, flags):
+    """Gluing, eqs. (8)-(9), over the nodes under the ball, and the side halo of the new state.
+
+    new = (tx, ty, tz, wx, wy, wz): the new state; nz: the padded grid's planes. First the glued
+    nodes move with the (updated) ball (:func:`_move_glued`) and the halo is filled; then, where
+    ``check`` (every glue_every steps), every release and attachment is decided from those same
+    positions (:func:`_update_glue`), so the outcome does not depend on the loop order (a
+    mirror-symmetric contact stays symmetric). A node is released above f_crit but glues only at
+    or below fa: with fa = f_crit a released node glues again at the next check, still loaded
+    near f_crit, and the friction becomes a per-check flicker set by the check interval.
+    sides = (periodic, mirror_x, mirror_y); flags = (by_force, central, block).
+    """
+    tx, ty, tz, wx, wy, wz = new
+    nx, ny = surf[0], surf[1]
+    periodic, mirror_x, mirror_y = sides
+    by_force, central, block = flags
+    if gluing:
+        _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, surf, ball)
+    if periodic:
+        _periodic_halo(tx, ty, tz, nx, ny, nz)
+    if mirror_x or mirror_y:
+        _mirror_halo(tx, ty, tz, nx, ny, nz, mirror_x, mirror_y)
+    if gluing and check:
+        _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block)
+
+
+@nb.njit(cache=True)
 def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
     """Advance the lattice and the ball ``ip[I_NSTEPS]`` steps; the time loop is compiled.
 
@@ -137,10 +300,7 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
         nzm = 1
         ksurf = 0
     nrows = nzm * (ny - 2)
-    # parallel tasks: block planes in groups of rows (one loop each), layer rows one by one
-    rows_per_task = 32 if block else 1
-    nblk = (ny - 2 + rows_per_task - 1) // rows_per_task
-    ntask = nzm * nblk
+    layout = (kmin, ksurf, nzm, ny)
     ntot = nz * ny * nx
     nth = therm.size
     glue_p = (R, drc, fc, fa)
@@ -148,36 +308,24 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
     surf = (nx, ny, ksurf, np.int64(0), bi0, bi1, bj0, bj1)
     springs = (k1, k2, kf)
     box = (ball_on, ksurf, bi0, bi1, bj0, bj1)
-    # the central block's tasks: row bands of rows_c rows, each with its two tension tiles
-    ntask_c = tension.shape[0]
-    rows_c = tension.shape[3] // nx - 2
-    no_tiles = (tension[0, 0], tension[0, 0], np.int64(0))
     # the two-step sweep's bands of rows, each with its window (ring) of the middle step
     nbands = ring.shape[0]
-    band_rows = ring.shape[2] // (PAIR_SLOTS * nx) - 2
     pairs = block and not central and not ball_on and ring.shape[2] > 1 and ip[I_PAIRS] != 0
     dims = (nx, ny, nz, PAIR_SLOTS)
     sides = (periodic, mirror_x, mirror_y)
+    flags = (by_force, central, block)
+    gluing = ball_on and fc > 0.0
     single = 0  # steps to take one at a time (the redo of a pair that failed)
     s = 0
     while s < nsteps:
         step = step0 + s
         nxt = 1 - cur
-        # the same buffers flat, the three components one after another (_row_w_block_at)
-        flat = (U[cur].reshape(3 * ntot), V[cur].reshape(3 * ntot), U[nxt].reshape(3 * ntot), V[nxt].reshape(3 * ntot))
         if pairs and single == 0 and s + 2 <= nsteps:
             # the ball is driven alone (no substrate force): its two steps first
             b1 = _ball_update(ball[0], ball[1], ball[2], ball[3], ball[4], ball[5], 0.0, 0.0, 0.0, step - pstep0, p)
             b2 = _ball_update(b1[0], b1[1], b1[2], b1[3], b1[4], b1[5], 0.0, 0.0, 0.0, step + 1 - pstep0, p)
             noise = (step, ntot, seed, c1, c2, c1i, h)
-            for r in nb.prange(nbands):
-                mxcsr = _flush_subnormals()
-                j0 = 1 + r * band_rows
-                j1 = min(j0 + band_rows, ny - 1)
-                bad[r] = _pair_band(
-                    (U[cur], V[cur], U[nxt], V[nxt]), ring[r], diag, therm, j0, j1, dims, sides, coef, noise
-                )
-                _restore_mxcsr(mxcsr)
+            _pair_sweep(U, V, cur, ring, diag, therm, bad, dims, sides, coef, noise)
             ok = math.isfinite(b1[0] + b1[1] + b1[2]) and math.isfinite(b2[0] + b2[1] + b2[2])
             for r in range(nbands):
                 ok = ok and bad[r] < 0
@@ -197,130 +345,43 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
             single = 2
             for r in range(nbands):
                 bad[r] = -1
-        ux = U[cur, 0]
-        uy = U[cur, 1]
-        uz = U[cur, 2]
-        vx = V[cur, 0]
-        vy = V[cur, 1]
-        vz = V[cur, 2]
-        tx = U[nxt, 0]
-        ty = U[nxt, 1]
-        tz = U[nxt, 2]
-        wx = V[nxt, 0]
-        wy = V[nxt, 1]
-        wz = V[nxt, 2]
-        fields = (ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz)
-        xb = ball[0]
-        yb = ball[1]
-        zb = ball[2]
-        sphere = (xb, yb, zb, R, u0r, rr, ua, ra, cut)
-        if central and block:
-            # cache-blocked: each task takes its rows up through the planes and computes the
-            # tensions of a plane's rows (and of the row on either side, where backward springs
-            # start) into a tile just before their forces need them; the tile of the plane below
-            # is the previous plane's. Two threads that both compute a border row write it in
-            # their own tiles.
-            for r in nb.prange(ntask_c):
-                mxcsr = _flush_subnormals()
-                j0 = r * rows_c + 1
-                j1 = min(j0 + rows_c, ny - 1)
-                ta = tension[r, 0]
-                tb = tension[r, 1]
-                t0 = (j0 - 1) * nx  # plane 0, the fixed bottom: its springs into plane 1
-                _spring_row(flat[0], ntot, w, ta, t0, (j1 + 1) * nx, t0, sx, sy, sz, k1, k2)
-                badi = -1
-                for k in range(kmin, ksurf + 1):
-                    odd = (k - kmin) % 2 == 1
-                    sc = ta if odd else tb
-                    sp = tb if odd else ta
-                    t0 = (k * ny + j0 - 1) * nx
-                    # rows j0-1 .. j1; the top plane's row j1 has no plane above that needs it
-                    last = j1 + 1 if k < ksurf else j1
-                    _spring_row(flat[0], ntot, w, sc, t0, (k * ny + last) * nx, t0, sx, sy, sz, k1, k2)
-                    b = _plane_rows(
-                        fields,
-                        w,
-                        diag,
-                        (sc, sp, t0),
-                        glue,
-                        fbrow,
-                        k,
-                        j0,
-                        j1,
-                        strides,
-                        coef,
-                        flat,
-                        sphere,
-                        box,
-                        central,
-                        block,
-                    )
-                    if badi < 0:
-                        badi = b
-                bad[r] = badi
-                _restore_mxcsr(mxcsr)
-        else:
-            for r in nb.prange(ntask):
-                # every task with subnormals flushed (the same on every thread: deterministic)
-                mxcsr = _flush_subnormals()
-                k = r // nblk + kmin
-                j0 = (r % nblk) * rows_per_task + 1
-                j1 = min(j0 + rows_per_task, ny - 1)
-                bad[r] = _plane_rows(
-                    fields, w, diag, no_tiles, glue, fbrow, k, j0, j1, strides, coef, flat, sphere, box, central, block
-                )
-                _restore_mxcsr(mxcsr)
+        # the same buffers flat, the three components one after another (_row_w_block_at)
+        flat = (U[cur].reshape(3 * ntot), V[cur].reshape(3 * ntot), U[nxt].reshape(3 * ntot), V[nxt].reshape(3 * ntot))
+        fields = (
+            U[cur, 0],
+            U[cur, 1],
+            U[cur, 2],
+            V[cur, 0],
+            V[cur, 1],
+            V[cur, 2],
+            U[nxt, 0],
+            U[nxt, 1],
+            U[nxt, 2],
+            V[nxt, 0],
+            V[nxt, 1],
+            V[nxt, 2],
+        )
+        new = fields[6:]
+        sphere = (ball[0], ball[1], ball[2], R, u0r, rr, ua, ra, cut)
+        _node_sweep(
+            fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box, central, block
+        )
         # Langevin sources (O step of the thermostatted nodes): replace c1i a by c1 a + c2 xi
         if nth > 0:
-            _langevin(therm, tx, ty, tz, wx, wy, wz, step, ntot, seed, c1, c2, c1i, h)
+            _langevin(therm, new[0], new[1], new[2], new[3], new[4], new[5], step, ntot, seed, c1, c2, c1i, h)
         for r in range(nrows):
             if bad[r] >= 0:
                 return s, bad[r], cur
         # the ball: substrate force + Prandtl-Tomlinson drive, damping relative to the drive
-        gx = 0.0
-        gy = 0.0
-        gz = 0.0
-        if ball_on:
-            for j in range(bj0, bj1):
-                gx += fbrow[j, 0]
-                gy += fbrow[j, 1]
-                gz += fbrow[j, 2]
-        # a mirror plane adds the image half: the force across it cancels, the others double
-        if mirror_x:
-            gx = 0.0
-            gy *= 2.0
-            gz *= 2.0
-        if mirror_y:
-            gy = 0.0
-            gx *= 2.0
-            gz *= 2.0
+        gx, gy, gz = _ball_force(fbrow, bj0, bj1, ball_on, mirror_x, mirror_y)
         fball[0] = gx
         fball[1] = gy
         fball[2] = gz
-        xb, yb, zb, bx, by, bz = _ball_update(xb, yb, zb, ball[3], ball[4], ball[5], gx, gy, gz, step - pstep0, p)
-        if not (math.isfinite(xb) and math.isfinite(yb) and math.isfinite(zb)):
+        if not _ball_step(ball, gx, gy, gz, step - pstep0, p):
             return s, -2, cur
-        ball[0] = xb
-        ball[1] = yb
-        ball[2] = zb
-        ball[3] = bx
-        ball[4] = by
-        ball[5] = bz
-        # gluing, eqs. (8)-(9), over the nodes under the ball. First the glued nodes move with the
-        # ball and the halo is filled; then (every glue_every steps) every release and attachment is
-        # decided from those same positions, so the outcome does not depend on the loop order (a
-        # mirror-symmetric contact stays symmetric). A node is released above f_crit but glues only
-        # at or below fa: with fa = f_crit a released node glues again at the next check, still
-        # loaded near f_crit, and the friction becomes a per-check flicker set by the check interval
-        gluing = ball_on and fc > 0.0
-        if gluing:
-            _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, surf, ball)
-        if periodic:
-            _periodic_halo(tx, ty, tz, nx, ny, nz)
-        if mirror_x or mirror_y:
-            _mirror_halo(tx, ty, tz, nx, ny, nz, mirror_x, mirror_y)
-        if gluing and step % glue_every == 0:
-            _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block)
+        _glue_and_halo(
+            new, w, glue, gs, surf, nz, ball, glue_p, strides, springs, gluing, step % glue_every == 0, sides, flags
+        )
         cur = nxt
         s += 1
         single = max(single - 1, 0)

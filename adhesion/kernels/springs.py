@@ -38,7 +38,7 @@ def spring_force(dx: float, dy: float, dz: float, l0: float, k: float, central: 
 def _bond(ux, uy, uz, w, n, m, ex, ey, ez, l0, k, central):
     """Force on node ``n`` from its spring to node ``m`` (rest vector ``e``, length ``l0``, weight
     ``w[m]``). A function of its own, not inlined by numba: typing 26 inlined copies per
-    :func:`node_force` doubled the first compilation; LLVM inlines the calls (no call is left in
+    :func:`node_force` made the first compilation much longer; LLVM inlines the calls (no call is left in
     the machine code of the kernels). error_model="numpy": a zero-length central spring gives
     inf/nan, caught by the non-finite checks, with no exception branch."""
     kk = k * w[m]
@@ -55,7 +55,7 @@ def node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
     only once into each small kernel that evaluates it node by node (:func:`_ball_row`,
     :func:`_update_glue`, :func:`holding_force`, :func:`forces`); the row loops call
     :func:`_node_force_call`. Inlined into :func:`run_chunk` and every row kernel, with its 26
-    springs inlined too, it made the first compilation take over three minutes.
+    springs inlined too, it made the first compilation minutes long.
     """
     q = SQRT2
     if block:

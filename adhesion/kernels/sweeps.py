@@ -8,7 +8,7 @@ import numpy as np
 
 from adhesion.kernels.ball import _ball_row
 from adhesion.kernels.checks import _first_nonfinite, _not_finite
-from adhesion.kernels.integrator import _kick_drift, _step_component
+from adhesion.kernels.integrator import _baoab_range, baoab_step
 from adhesion.kernels.springs import _cross, _diagonals, _node_force_call, central_block_force
 
 
@@ -47,9 +47,9 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, block):
             # the central layer (the componentwise ones have _row_w_layer, _row_w_block_at); the
             # constant flags give every row kernel the same, single, specialization of the call
             fx, fy, fz = _node_force_call(ux, uy, uz, w, n, usx, usy, usz, k1, k2, kf, True, False)
-        nux, bx = _step_component(ux[n], vx[n], fx, dtm, c1i, h)
-        nuy, by = _step_component(uy[n], vy[n], fy, dtm, c1i, h)
-        nuz, bz = _step_component(uz[n], vz[n], fz, dtm, c1i, h)
+        nux, bx = baoab_step(ux[n], vx[n], fx, dtm, c1i, h)
+        nuy, by = baoab_step(uy[n], vy[n], fy, dtm, c1i, h)
+        nuz, bz = baoab_step(uz[n], vz[n], fz, dtm, c1i, h)
         if block:
             # a block range may span whole rows, side halo nodes included: those (diag = 0) keep
             # their state (a select, so the loop stays branch-free)
@@ -115,9 +115,8 @@ def _row_w_block_at(u, v, tu, tv, diag, rb, db, wb, i0, i1, cr, cw, rstrides, co
     (:func:`adhesion.lattice.diagonal_stiffness`), with no weights. The four nearest neighbours
     in node i's y-z plane, summed (:func:`_cross`), are also the face-diagonal neighbours of
     nodes i - 1 and i + 1, so each sum is made once and carried for two nodes: 11 loads a
-    component-node instead of 19. ``contactlab bench lattice`` (128 x 128 x 32, 2 threads, four
-    runs alternated with the single loop over the components): one step a sweep 375 M
-    node-steps/s against 273 M, two steps 346 M against 270 M. No reassoc: with it, LLVM
+    component-node instead of 19 (faster than one loop over the three components, in one step a
+    sweep and in two). No reassoc: with it, LLVM
     reassociated the carried sums differently in a fresh and in a cached compilation, and pairs
     then differed from single steps at 6e-17; the non-finite check is an integer count instead.
     Nodes with diag = 0 (the side halo inside a range of whole rows) keep their state. Returns
@@ -146,7 +145,7 @@ def _row_w_block_at(u, v, tu, tv, diag, rb, db, wb, i0, i1, cr, cw, rstrides, co
             pp = _cross(u, n + usx, usy, usz)
             f = k1 * ((u[n + usx] + u[n - usx]) + p0) + k2 * ((pm + pp) + _diagonals(u, n, usy, usz)) - d * u[n]
             pm, p0 = p0, pp
-            nu, b = _step_component(u[n], v[n], f, dtm, c1i, h)
+            nu, b = baoab_step(u[n], v[n], f, dtm, c1i, h)
             mobile = d != 0.0
             nu = nu if mobile else u[n]
             b = b if mobile else v[n]
@@ -191,11 +190,11 @@ def _row_w_layer(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
     sx, sy, sz = strides
     k1, k2, kf, dtm, c1i, h = coef
     _lap_layer(ux, w, wx, base, i0, i1, sx, sy, k1, k2, kf)
-    _kick_drift(ux, vx, tx, wx, base, i0, i1, dtm, c1i, h)
+    _baoab_range(ux, vx, tx, wx, base, i0, i1, dtm, c1i, h)
     _lap_layer(uy, w, wy, base, i0, i1, sx, sy, k1, k2, kf)
-    _kick_drift(uy, vy, ty, wy, base, i0, i1, dtm, c1i, h)
+    _baoab_range(uy, vy, ty, wy, base, i0, i1, dtm, c1i, h)
     _lap_layer(uz, w, wz, base, i0, i1, sx, sy, k1, k2, kf)
-    _kick_drift(uz, vz, tz, wz, base, i0, i1, dtm, c1i, h)
+    _baoab_range(uz, vz, tz, wz, base, i0, i1, dtm, c1i, h)
     return _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1)
 
 
