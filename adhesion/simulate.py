@@ -5,284 +5,99 @@ buffers), the ball, the glued flags and offsets, the step counter. The time loop
 :func:`adhesion.kernels.run_chunk` between sample, snapshot, checkpoint and phase boundaries, all
 of which are fixed step numbers, so the chunking of a resumed run is that of an uninterrupted
 one and both give the same series (the noise is a hash of seed, step and node).
+
+The model and the initial state are built in :mod:`adhesion.model`, the machine heuristics
+(threads, two steps a sweep) are in :mod:`adhesion.machine`, the checkpoint and the npz files in
+:mod:`adhesion.checkpoint`; their names are importable from here too.
 """
 
 from __future__ import annotations
 
-import io
 import math
 import signal
 import threading
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numba as nb
 import numpy as np
 
 from adhesion import kernels as K
 from adhesion import lattice as L
-from adhesion.ball import PHASES, Phase, adhesion_energy_for_w, interaction_cutoff, protocol
+from adhesion.ball import Phase
+from adhesion.checkpoint import (
+    COLUMNS,
+    PROBE_FIELDS,
+    SNAP_FIELDS,
+    probe_arrays,
+    probe_npz_bytes,
+    read_checkpoint,
+    snapshots_npz_bytes,
+    state_arrays,
+    state_from_arrays,
+    write_checkpoint,
+)
 from adhesion.config import mirror_planes
+from adhesion.machine import (
+    PAIR_WINDOW_BYTES,
+    PAIRS_ABOVE_CACHE,
+    SERIAL_BELOW,
+    kernel_threads,
+    last_level_cache_bytes,
+    pair_rings,
+    pairs_pay,
+    run_threads,
+)
+from adhesion.model import (
+    Model,
+    SlideState,
+    build_model,
+    glue_steps,
+    initial_state,
+    multiplicity,
+    phase_at,
+    start_position,
+    total_steps,
+)
 from contactlab.config import Config
-from contactlab.errors import InputError, RunFailure
+from contactlab.errors import RunFailure
 
-COLUMNS = ("t", "phase", "X", "Y", "Z", "Fx", "Fy", "FN", "A", "A_adh", "tau", "mu", "Xd", "Zd", "step")
-SNAP_FIELDS = ("ux", "uy", "uz", "vx", "vy", "vz", "glued", "contact", "mu_local", "fx_local", "fz_local")
-PROBE_FIELDS = ("vx", "vz")
-
-
-@dataclass
-class Model:
-    """Everything fixed during a run: grid, node kinds, kernel parameters, protocol."""
-
-    cfg: Config
-    grid: L.Grid
-    kind: np.ndarray
-    w: np.ndarray
-    diag: np.ndarray
-    tension: np.ndarray  # the central block's tension tiles (bands, 2, 9, tile), else (1, 2, 9, 1)
-    ring: np.ndarray  # the two-step windows (bands, 6, slots * rows) where pairs pay, else (1, 6, 1)
-    therm: np.ndarray
-    p: np.ndarray
-    ip: np.ndarray
-    phases: list[Phase]
-    dtype: Any
-    ua: float
-    ra: float
-    cutoff: float
-
-
-@dataclass
-class SlideState:
-    """The state of a run at a step: lattice (U, V with ``cur``), ball (x, y, z, vx, vy, vz), glue."""
-
-    U: np.ndarray
-    V: np.ndarray
-    cur: int
-    ball: np.ndarray
-    glue: np.ndarray
-    gs: np.ndarray
-    step: int = 0
-    done: bool = False
-    fball: np.ndarray = field(default_factory=lambda: np.zeros(3))
-
-    def present(self) -> tuple[np.ndarray, np.ndarray]:
-        """(u, v) of the present state, each (3, N)."""
-        return self.U[self.cur], self.V[self.cur]
-
-
-#: below this many mobile nodes the compiled kernels run on one thread. Each step ends in a
-#: barrier; when another process holds a core, that barrier waits for the scheduler at every step.
-#: Measured on the 2-core machine (layer with the ball, M node-steps/s, 1 thread / 2 threads):
-#: 4096 nodes 54 / 68 idle but 55 / 1.7 with the other core busy; 16384 nodes 108 / 163 idle,
-#: 107 / 3.3 busy. Small lattices (tests, quick looks) give up a little idle speed for never
-#: collapsing; bigger ones keep both threads (set NUMBA_NUM_THREADS=1 on a loaded machine).
-SERIAL_BELOW = 8192
-
-
-def run_threads(grid: L.Grid, threads: int = 0) -> int:
-    """The kernels' thread count for ``grid``: one below SERIAL_BELOW nodes, else ``threads``
-    (``run.threads``; 0 = all numba threads, more than those = all of them)."""
-    if grid.mobile_nodes < SERIAL_BELOW:
-        return 1
-    return min(threads or nb.get_num_threads(), nb.config.NUMBA_NUM_THREADS)
-
-
-#: the most bytes of one band's window in the two-step sweep: wider lattices get narrower bands.
-#: Measured (2 threads, M node-steps/s, medians of three rounds, with the kernels of 2026-12-17
-#: before the flat layout): 128 x 128 x 32 in 2 bands of 64 rows (4.1 MB each) 223-232 against
-#: 206-212 in bands of 32; 256 x 256 x 64 in bands of 128 rows (16 MB: the two windows overflow
-#: the 32 MB last-level cache) 105, of 64 rows 137, of 32 rows 147 (4.1 MB), of 16 rows 143 (the
-#: extra rows of each band cost more). Bands of unequal shares cost more: 192 x 192 x 48 in five
-#: bands of 45 rows and one of 12 ran at 133-151 against 184-217 in six of 32.
-PAIR_WINDOW_BYTES = 4_400_000
-
-
-def last_level_cache_bytes() -> int | None:
-    """Size of the CPU's largest cache (Linux sysfs), or None where it cannot be read."""
-    sizes = []
-    for f in Path("/sys/devices/system/cpu/cpu0/cache").glob("index*/size"):
-        try:
-            text = f.read_text().strip().upper()
-        except OSError:
-            continue
-        scale = {"K": 1 << 10, "M": 1 << 20, "G": 1 << 30}.get(text[-1:], 1)
-        digits = text.rstrip("KMG")
-        if digits.isdigit():
-            sizes.append(int(digits) * scale)
-    return max(sizes) if sizes else None
-
-
-#: two steps a sweep once the block's state is this many times the last-level cache (below, one
-#: step a sweep, flat fields, keeps up with them or wins; see :func:`pairs_pay`)
-PAIRS_ABOVE_CACHE = 2.0
-
-
-def pairs_pay(grid: L.Grid, dtype: Any) -> bool:
-    """Whether the componentwise block should step two at a time: when its state (u, v twice and
-    the diagonal, 13 words a node) is over PAIRS_ABOVE_CACHE times the last-level cache, or that
-    is not known. Measured on a 32 MB cache (2 threads, M node-steps/s, one step / two, medians
-    of three rounds; the host swings by 20 % within minutes), with the row kernel of one pass a
-    component: 64 x 64 x 16 (7.8 MiB) 347 / 156; 96 x 96 x 24 (24 MiB) 375 / 336; 128 x 128 x 32
-    (57 MiB, 1.8 times the cache) 354 / 314, and in `contactlab bench lattice` 375 / 346 (medians
-    of four); 192 x 192 x 48 (187 MiB) 318 / 319; 256 x 256 x 64 (436 MiB) 311 / 332. (With the
-    single loop over the components, before: 323 / 292, 223 / 221, 188 / 214, 167 / 194.)"""
-    llc = last_level_cache_bytes()
-    return llc is None or 13 * grid.size * np.dtype(dtype).itemsize > PAIRS_ABOVE_CACHE * llc
-
-
-def pair_rings(grid: L.Grid, threads: int, dtype: Any) -> np.ndarray:
-    """Scratch of the componentwise block's two-step sweep (:func:`adhesion.kernels.run_chunk`):
-    bands of rows, one per thread or more (a multiple of the threads) so that each band's window
-    (``PAIR_SLOTS`` planes of its rows and one more row on either side, six state fields) stays
-    within PAIR_WINDOW_BYTES. A model without the sweep gets (1, 6, 1) instead (build_model)."""
-    _, NY, NX = grid.shape
-    fit = max(PAIR_WINDOW_BYTES // (K.PAIR_SLOTS * NX * 6 * np.dtype(dtype).itemsize) - 2, 8)
-    # a multiple of the thread count, of equal heights: the threads take the bands in equal shares
-    nth = max(1, run_threads(grid, threads))
-    needed = math.ceil((NY - 2) / fit)
-    bands = min(nth * math.ceil(needed / nth), NY - 2)
-    rows = math.ceil((NY - 2) / bands)
-    bands = math.ceil((NY - 2) / rows)  # no empty band where the rows do not divide
-    return np.zeros((bands, 6, K.PAIR_SLOTS * (rows + 2) * NX), dtype=dtype)
-
-
-@contextmanager
-def kernel_threads(grid: L.Grid, threads: int = 0) -> Iterator[None]:
-    """Run the enclosed kernel calls on one thread for small lattices, else on ``threads``.
-
-    threads: ``run.threads``; 0 = all numba threads, more than those = all of them. The results
-    do not depend on it (the kernels are deterministic for any thread count).
-    """
-    n = nb.get_num_threads()
-    want = run_threads(grid, threads)
-    if want != n:
-        nb.set_num_threads(want)
-    try:
-        yield
-    finally:
-        if want != n:
-            nb.set_num_threads(n)
-
-
-def build_model(cfg: Config) -> Model:
-    """Validate (the schema did), allocate the node kinds and the kernel parameters."""
-    lat, b, r = cfg.lattice, cfg.ball, cfg.run
-    dtype = np.float32 if r.precision == "float32" else np.float64
-    grid = L.Grid(lat.geometry, lat.nx, lat.ny, lat.nz if lat.geometry == "block" else 1)
-    thermostat = lat.thermostat
-    mirror_x, mirror_y = mirror_planes(lat.symmetry)
-    kind = L.node_kinds(grid, lat.sides, thermostat, mirror_x, mirror_y)
-    w = L.weights(kind, dtype).ravel()
-    diag = L.diagonal_stiffness(kind, lat.geometry, lat.k1, lat.k2, dtype)
-    central_block = lat.geometry == "block" and lat.springs == "central"
-    # allocated once: fresh scratch per chunk cost page faults on every sample
-    NZ, NY, NX = grid.shape
-    bands = -(-(NY - 2) // K.CENTRAL_BAND_ROWS)
-    tile = (K.CENTRAL_BAND_ROWS + 2) * NX
-    tension = np.zeros((bands, 2, K.N_FORWARD, tile) if central_block else (1, 2, K.N_FORWARD, 1), dtype=dtype)
-    ra = b.interaction_range if b.interaction_range > 0 else b.adhesion_length
-    ua = (
-        adhesion_energy_for_w(b.work_of_adhesion, b.repulsion_energy, b.repulsion_length, ra)
-        if b.work_of_adhesion > 0
-        else b.adhesion_energy
-    )
-    cutoff = interaction_cutoff(b.repulsion_energy, b.repulsion_length, ua, ra)
-    dt = r.dt
-    gamma = lat.damping
-    c1 = math.exp(-gamma * dt / lat.mass)
-    c2 = math.sqrt(max(1 - c1 * c1, 0.0) * lat.temperature / lat.mass)
-    c1i = c1 if lat.damp_interior else 1.0
-    p = np.zeros(K.N_P)
-    p[K.P_DT], p[K.P_MASS], p[K.P_K1], p[K.P_K2] = dt, lat.mass, lat.k1, lat.k2
-    p[K.P_KF] = lat.foundation if lat.geometry == "layer" else 0.0
-    p[K.P_C1], p[K.P_C2], p[K.P_C1I] = c1, c2, c1i
-    p[K.P_R], p[K.P_MB], p[K.P_KD] = b.radius, b.mass, b.drive_stiffness
-    p[K.P_C1B] = math.exp(-b.damping * dt / b.mass)
-    p[K.P_U0R], p[K.P_RR], p[K.P_UA], p[K.P_RA] = b.repulsion_energy, b.repulsion_length, ua, ra
-    p[K.P_DRC], p[K.P_FC], p[K.P_CUT] = b.attach_distance, b.detach_force, cutoff
-    p[K.P_FA] = b.attach_fraction * b.detach_force
-    ip = np.zeros(K.N_IP, dtype=np.int64)
-    ip[K.I_NX], ip[K.I_NY], ip[K.I_NZ] = NX, NY, NZ
-    ip[K.I_SEED] = r.seed
-    ip[K.I_RELEASE] = int(b.release == "force")
-    ip[K.I_PERIODIC] = int(lat.sides == "periodic")
-    ip[K.I_MIRROR] = int(mirror_x) + 2 * int(mirror_y)
-    ip[K.I_GLUE_EVERY] = glue_steps(cfg)
-    ip[K.I_CENTRAL] = int(lat.springs == "central")
-    ip[K.I_BLOCK] = int(lat.geometry == "block")
-    pairs = lat.geometry == "block" and lat.springs == "componentwise" and pairs_pay(grid, dtype)
-    ip[K.I_PAIRS] = int(pairs)
-    x_start, y_start = start_position(cfg)
-    phases = protocol(cfg, x_start, y_start, dt)
-    therm = np.flatnonzero(kind.ravel() == L.KIND_THERMO).astype(np.int64)
-    if c2 == 0 and c1i == c1:
-        therm = therm[:0]  # no sources and the same damping everywhere: nothing to correct
-    return Model(
-        cfg,
-        grid,
-        kind,
-        w,
-        diag,
-        tension,
-        pair_rings(grid, r.threads, dtype) if pairs else np.zeros((1, 6, 1), dtype=dtype),
-        therm,
-        p,
-        ip,
-        phases,
-        dtype,
-        ua,
-        ra,
-        cutoff,
-    )
-
-
-def start_position(cfg: Config) -> tuple[float, float]:
-    """Ball's start (x, y): the slide centred on the lattice, or on its mirror planes (x, y = -1/2)."""
-    lat = cfg.lattice
-    mirror_x, mirror_y = mirror_planes(lat.symmetry)
-    x0 = -0.5 if mirror_x else (lat.nx - 1) / 2.0 - cfg.protocol.slide_distance / 2.0
-    return x0, -0.5 if mirror_y else (lat.ny - 1) / 2.0
-
-
-def glue_steps(cfg: Config) -> int:
-    """Steps between two checks of eq. (8): ball.glue_interval / run.dt, rounded, at least 1."""
-    return max(1, round(cfg.ball.glue_interval / cfg.run.dt))
-
-
-def multiplicity(cfg: Config) -> int:
-    """How many mirror images of the modelled lattice make the whole (1, 2 or 4)."""
-    mirror_x, mirror_y = mirror_planes(cfg.lattice.symmetry)
-    return (2 if mirror_x else 1) * (2 if mirror_y else 1)
-
-
-def initial_state(model: Model) -> SlideState:
-    grid = model.grid
-    N = grid.size
-    U = np.zeros((2, 3, N), dtype=model.dtype)
-    V = np.zeros((2, 3, N), dtype=model.dtype)
-    x0, y0 = start_position(model.cfg)
-    ball = np.array([x0, y0, model.cfg.ball.radius + model.cfg.protocol.start_gap, 0.0, 0.0, 0.0])
-    NZ, NY, NX = grid.shape
-    glue = np.zeros(NY * NX, dtype=np.int8)
-    gs = np.zeros((3, NY * NX))
-    return SlideState(U, V, 0, ball, glue, gs)
-
-
-def phase_at(model: Model, step: int) -> int:
-    """Index of the phase containing ``step`` (the last one if past the end)."""
-    for i, ph in enumerate(model.phases):
-        if ph.start <= step < ph.end:
-            return i
-    return len(model.phases) - 1
-
-
-def total_steps(model: Model) -> int:
-    return model.phases[-1].end
+__all__ = [
+    "COLUMNS",
+    "PAIRS_ABOVE_CACHE",
+    "PAIR_WINDOW_BYTES",
+    "PROBE_FIELDS",
+    "SERIAL_BELOW",
+    "SNAP_FIELDS",
+    "Model",
+    "SlideState",
+    "advance",
+    "build_model",
+    "glue_steps",
+    "initial_state",
+    "interaction_box",
+    "kernel_threads",
+    "last_level_cache_bytes",
+    "multiplicity",
+    "observe",
+    "pair_rings",
+    "pairs_pay",
+    "phase_at",
+    "probe",
+    "probe_arrays",
+    "probe_npz_bytes",
+    "probe_rows",
+    "read_checkpoint",
+    "run",
+    "run_threads",
+    "snapshot",
+    "snapshots_npz_bytes",
+    "start_position",
+    "state_arrays",
+    "state_from_arrays",
+    "total_steps",
+    "write_checkpoint",
+]
 
 
 def interaction_box(model: Model, state: SlideState, nsteps: int) -> tuple[int, int, int, int, bool]:
@@ -394,7 +209,7 @@ def _ball_contact(model: Model, state: SlideState, u: np.ndarray, box: tuple, fm
 
 
 def observe(model: Model, state: SlideState, phase_name: str) -> dict[str, Any]:
-    """One time-series row (see COLUMNS and CONTRACT.md for the sign conventions)."""
+    """One time-series row (see COLUMNS and docs/outputs.md for the sign conventions)."""
     grid = model.grid
     NZ, NY, NX = grid.shape
     u, _ = state.present()
@@ -527,134 +342,6 @@ def probe(model: Model, state: SlideState) -> dict[str, np.ndarray]:
     return out
 
 
-def probe_arrays(rows: list[dict], probes: list[dict], nx: int) -> dict[str, np.ndarray]:
-    """The line probe as arrays: t (n,), phase (n,) str, step (n,), x (nx,), vx, vz (n, nx) float32.
-
-    One probe row per time-series row (sign: vx > 0 along +x, the sliding direction; vz > 0 up).
-    """
-    n = len(rows)
-    d: dict[str, np.ndarray] = {
-        "t": np.array([r["t"] for r in rows], dtype=float),
-        "phase": np.array([r["phase"] for r in rows], dtype=str),
-        "step": np.array([r["step"] for r in rows], dtype=np.int64),
-        "x": np.arange(nx, dtype=float),
-    }
-    for f in PROBE_FIELDS:
-        d[f] = np.stack([p[f] for p in probes]).astype(np.float32) if probes else np.zeros((0, nx), np.float32)
-        if d[f].shape != (n, nx):
-            raise ValueError(f"line probe {f}: {d[f].shape} rows for {n} time-series rows of {nx} nodes")
-    return d
-
-
-def probe_npz_bytes(probe_d: dict[str, np.ndarray]) -> bytes:
-    """waves.npz: the line probe (see :func:`probe_arrays`), compressed."""
-    buf = io.BytesIO()
-    np.savez_compressed(buf, **probe_d)
-    return buf.getvalue()
-
-
-# --------------------------------------------------------------------------- checkpoints
-def state_arrays(state: SlideState) -> dict[str, np.ndarray]:
-    u, v = state.present()
-    return {
-        "u": u,
-        "v": v,
-        "ball": state.ball,
-        "glue": state.glue,
-        "gs": state.gs,
-        "fball": state.fball,
-        "step": np.array(state.step),
-        "done": np.array(state.done),
-    }
-
-
-def state_from_arrays(model: Model, d: dict[str, np.ndarray]) -> SlideState:
-    st = initial_state(model)
-    st.U[0] = d["u"]
-    st.V[0] = d["v"]
-    st.cur = 0
-    st.ball[:] = d["ball"]
-    st.glue[:] = d["glue"]
-    st.gs[:] = d["gs"]
-    st.fball[:] = d["fball"]
-    st.step = int(d["step"])
-    st.done = bool(d["done"])
-    return st
-
-
-def write_checkpoint(
-    path: Path, model: Model, state: SlideState, rows: list[dict], snaps: list[dict], probes: list[dict] | None = None
-) -> None:
-    """checkpoint.npz: the state, the series so far, the snapshots so far, the line probe and the config."""
-    from contactlab.rundir import atomic_path
-
-    arrs = {f"state_{k}": v for k, v in state_arrays(state).items()}
-    arrs["config_toml"] = np.array(model.cfg.to_toml(commented=False))
-    arrs["rows"] = np.array([[r[c] for c in COLUMNS if c != "phase"] for r in rows], dtype=float).reshape(
-        len(rows), len(COLUMNS) - 1
-    )
-    arrs["row_phase"] = np.array([PHASES.index(r["phase"]) for r in rows], dtype=np.int8)
-    arrs["snap_meta"] = np.array([[s["t"], s["step"], PHASES.index(s["phase"])] for s in snaps], dtype=float).reshape(
-        len(snaps), 3
-    )
-    for f in SNAP_FIELDS:
-        if snaps:
-            arrs[f"snap_{f}"] = np.stack([s[f] for s in snaps])
-    if probes:
-        for f in PROBE_FIELDS:
-            arrs[f"probe_{f}"] = np.stack([p[f] for p in probes]).reshape(len(probes), model.grid.nx)
-    with atomic_path(path) as tmp:
-        with open(tmp, "wb") as fh:
-            np.savez(fh, **arrs)
-
-
-def read_checkpoint(path: Path) -> tuple[Config, dict, list[dict], list[dict], list[dict]]:
-    """checkpoint.npz back: (config, state arrays, series rows, snapshots, line-probe rows).
-
-    The probe has one row per series row; NaN rows where the checkpoint has none (one written
-    before the probe existed), so it stays aligned with the series. A checkpoint without
-    ``ball.release`` predates the key and resumes with ``"displacement"``, the rule it ran with;
-    one without ``ball.glue_interval`` checked eq. (8) every step and goes on doing so; one without
-    ``ball.attach_fraction`` glued up to f_crit (1.0) and goes on doing so.
-    """
-    from adhesion.config import schema
-
-    if not path.exists():
-        raise InputError(f"--resume {path.parent}: no checkpoint.npz there (the run wrote none)")
-    with np.load(path, allow_pickle=False) as z:
-        import tomllib
-
-        data = tomllib.loads(str(z["config_toml"]))
-        # written before ball.release existed, when eq. (8) glued by displacement: continue so
-        data.setdefault("ball", {}).setdefault("release", "displacement")
-        data["ball"].setdefault("glue_interval", data.get("run", {}).get("dt", schema().defaults().run.dt))
-        data["ball"].setdefault("attach_fraction", 1.0)
-        cfg = schema().from_dict(data, where=str(path))
-        st = {k[6:]: z[k] for k in z.files if k.startswith("state_")}
-        names = [c for c in COLUMNS if c != "phase"]
-        rows = []
-        for vals, ph in zip(z["rows"], z["row_phase"], strict=True):
-            r = dict(zip(names, (float(x) for x in vals), strict=True))
-            r["step"] = int(r["step"])
-            r["phase"] = PHASES[int(ph)]
-            rows.append({c: r[c] for c in COLUMNS})
-        snaps = []
-        for i, meta in enumerate(z["snap_meta"]):
-            s = {"t": float(meta[0]), "step": int(meta[1]), "phase": PHASES[int(meta[2])]}
-            for f in SNAP_FIELDS:
-                s[f] = z[f"snap_{f}"][i]
-            snaps.append(s)
-        nrows, nx = len(rows), cfg.lattice.nx
-        arr = {f: z[f"probe_{f}"] for f in PROBE_FIELDS if f"probe_{f}" in z.files}
-        if len(arr) == len(PROBE_FIELDS) and all(a.shape == (nrows, nx) for a in arr.values()):
-            probes = [{f: arr[f][i] for f in PROBE_FIELDS} for i in range(nrows)]
-        else:
-            nan = np.full(nx, np.nan, dtype=np.float32)
-            probes = [{f: nan for f in PROBE_FIELDS} for _ in range(nrows)]
-    return cfg, st, rows, snaps, probes
-
-
-# --------------------------------------------------------------------------- the run
 class _Stop:
     """SIGINT/SIGTERM set a flag; the loop checkpoints at the end of the current chunk."""
 
@@ -793,17 +480,3 @@ def _pack(model, state, rows, snaps, probes, steps_run, wall, compile_s, complet
         "complete": complete,
         "node_steps_per_s": steps_run * model.grid.mobile_nodes / max(wall - compile_s, 1e-9),
     }
-
-
-def snapshots_npz_bytes(snaps: list[dict]) -> bytes:
-    buf = io.BytesIO()
-    d = {
-        "t": np.array([s["t"] for s in snaps]),
-        "step": np.array([s["step"] for s in snaps]),
-        "phase": np.array([s["phase"] for s in snaps]),
-    }
-    for f in SNAP_FIELDS:
-        if snaps:
-            d[f] = np.stack([s[f] for s in snaps])
-    np.savez_compressed(buf, **d)
-    return buf.getvalue()

@@ -9,6 +9,7 @@ import pytest
 
 from adhesion import kernels as K
 from adhesion import lattice as L
+from adhesion import machine as M
 from adhesion import simulate as S
 from adhesion.ball import pair_force
 from adhesion.config import schema
@@ -412,12 +413,12 @@ def test_a_pair_that_blows_up_stops_where_single_steps_stop(dt, first_of_pair):
 
 def test_pairs_are_chosen_for_a_block_well_over_the_last_level_cache(monkeypatch):
     """Two steps a sweep pay where the state streams from memory (13 words a node against
-    S.PAIRS_ABOVE_CACHE times the cache), and are kept where the cache size cannot be read."""
+    M.PAIRS_ABOVE_CACHE times the cache), and are kept where the cache size cannot be read."""
     small, mid, large = L.Grid("block", 64, 64, 16), L.Grid("block", 128, 128, 32), L.Grid("block", 192, 192, 48)
-    monkeypatch.setattr(S, "last_level_cache_bytes", lambda: 32 << 20)
-    assert S.PAIRS_ABOVE_CACHE == 2.0
-    assert not S.pairs_pay(small, np.float64)
-    assert not S.pairs_pay(mid, np.float64)  # 57 MiB: 1.8 times the cache
-    assert S.pairs_pay(large, np.float64) and S.pairs_pay(large, np.float32)  # 187 MiB, 93 MiB
-    monkeypatch.setattr(S, "last_level_cache_bytes", lambda: None)
-    assert S.pairs_pay(small, np.float64)
+    monkeypatch.setattr(M, "last_level_cache_bytes", lambda: 32 << 20)
+    assert M.PAIRS_ABOVE_CACHE == 2.0
+    assert not M.pairs_pay(small, np.float64)
+    assert not M.pairs_pay(mid, np.float64)  # 57 MiB: 1.8 times the cache
+    assert M.pairs_pay(large, np.float64) and M.pairs_pay(large, np.float32)  # 187 MiB, 93 MiB
+    monkeypatch.setattr(M, "last_level_cache_bytes", lambda: None)
+    assert M.pairs_pay(small, np.float64)

@@ -1,0 +1,173 @@
+"""The model of a run: the fixed part (:class:`Model`: grid, node kinds, kernel parameters,
+protocol) built from a configuration, and the state a run starts from (:class:`SlideState`)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from adhesion import kernels as K
+from adhesion import lattice as L
+from adhesion.ball import Phase, adhesion_energy_for_w, interaction_cutoff, protocol
+from adhesion.config import mirror_planes
+from adhesion.machine import pair_rings, pairs_pay
+from contactlab.config import Config
+
+
+@dataclass
+class Model:
+    """Everything fixed during a run: grid, node kinds, kernel parameters, protocol."""
+
+    cfg: Config
+    grid: L.Grid
+    kind: np.ndarray
+    w: np.ndarray
+    diag: np.ndarray
+    tension: np.ndarray  # the central block's tension tiles (bands, 2, 9, tile), else (1, 2, 9, 1)
+    ring: np.ndarray  # the two-step windows (bands, 6, slots * rows) where pairs pay, else (1, 6, 1)
+    therm: np.ndarray
+    p: np.ndarray
+    ip: np.ndarray
+    phases: list[Phase]
+    dtype: Any
+    ua: float
+    ra: float
+    cutoff: float
+
+
+@dataclass
+class SlideState:
+    """The state of a run at a step: lattice (U, V with ``cur``), ball (x, y, z, vx, vy, vz), glue."""
+
+    U: np.ndarray
+    V: np.ndarray
+    cur: int
+    ball: np.ndarray
+    glue: np.ndarray
+    gs: np.ndarray
+    step: int = 0
+    done: bool = False
+    fball: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    def present(self) -> tuple[np.ndarray, np.ndarray]:
+        """(u, v) of the present state, each (3, N)."""
+        return self.U[self.cur], self.V[self.cur]
+
+
+def build_model(cfg: Config) -> Model:
+    """Validate (the schema did), allocate the node kinds and the kernel parameters."""
+    lat, b, r = cfg.lattice, cfg.ball, cfg.run
+    dtype = np.float32 if r.precision == "float32" else np.float64
+    grid = L.Grid(lat.geometry, lat.nx, lat.ny, lat.nz if lat.geometry == "block" else 1)
+    thermostat = lat.thermostat
+    mirror_x, mirror_y = mirror_planes(lat.symmetry)
+    kind = L.node_kinds(grid, lat.sides, thermostat, mirror_x, mirror_y)
+    w = L.weights(kind, dtype).ravel()
+    diag = L.diagonal_stiffness(kind, lat.geometry, lat.k1, lat.k2, dtype)
+    central_block = lat.geometry == "block" and lat.springs == "central"
+    # allocated once: fresh scratch per chunk cost page faults on every sample
+    NZ, NY, NX = grid.shape
+    bands = -(-(NY - 2) // K.CENTRAL_BAND_ROWS)
+    tile = (K.CENTRAL_BAND_ROWS + 2) * NX
+    tension = np.zeros((bands, 2, K.N_FORWARD, tile) if central_block else (1, 2, K.N_FORWARD, 1), dtype=dtype)
+    ra = b.interaction_range if b.interaction_range > 0 else b.adhesion_length
+    ua = (
+        adhesion_energy_for_w(b.work_of_adhesion, b.repulsion_energy, b.repulsion_length, ra)
+        if b.work_of_adhesion > 0
+        else b.adhesion_energy
+    )
+    cutoff = interaction_cutoff(b.repulsion_energy, b.repulsion_length, ua, ra)
+    dt = r.dt
+    gamma = lat.damping
+    c1 = math.exp(-gamma * dt / lat.mass)
+    c2 = math.sqrt(max(1 - c1 * c1, 0.0) * lat.temperature / lat.mass)
+    c1i = c1 if lat.damp_interior else 1.0
+    p = np.zeros(K.N_P)
+    p[K.P_DT], p[K.P_MASS], p[K.P_K1], p[K.P_K2] = dt, lat.mass, lat.k1, lat.k2
+    p[K.P_KF] = lat.foundation if lat.geometry == "layer" else 0.0
+    p[K.P_C1], p[K.P_C2], p[K.P_C1I] = c1, c2, c1i
+    p[K.P_R], p[K.P_MB], p[K.P_KD] = b.radius, b.mass, b.drive_stiffness
+    p[K.P_C1B] = math.exp(-b.damping * dt / b.mass)
+    p[K.P_U0R], p[K.P_RR], p[K.P_UA], p[K.P_RA] = b.repulsion_energy, b.repulsion_length, ua, ra
+    p[K.P_DRC], p[K.P_FC], p[K.P_CUT] = b.attach_distance, b.detach_force, cutoff
+    p[K.P_FA] = b.attach_fraction * b.detach_force
+    ip = np.zeros(K.N_IP, dtype=np.int64)
+    ip[K.I_NX], ip[K.I_NY], ip[K.I_NZ] = NX, NY, NZ
+    ip[K.I_SEED] = r.seed
+    ip[K.I_RELEASE] = int(b.release == "force")
+    ip[K.I_PERIODIC] = int(lat.sides == "periodic")
+    ip[K.I_MIRROR] = int(mirror_x) + 2 * int(mirror_y)
+    ip[K.I_GLUE_EVERY] = glue_steps(cfg)
+    ip[K.I_CENTRAL] = int(lat.springs == "central")
+    ip[K.I_BLOCK] = int(lat.geometry == "block")
+    pairs = lat.geometry == "block" and lat.springs == "componentwise" and pairs_pay(grid, dtype)
+    ip[K.I_PAIRS] = int(pairs)
+    x_start, y_start = start_position(cfg)
+    phases = protocol(cfg, x_start, y_start, dt)
+    therm = np.flatnonzero(kind.ravel() == L.KIND_THERMO).astype(np.int64)
+    if c2 == 0 and c1i == c1:
+        therm = therm[:0]  # no sources and the same damping everywhere: nothing to correct
+    return Model(
+        cfg,
+        grid,
+        kind,
+        w,
+        diag,
+        tension,
+        pair_rings(grid, r.threads, dtype) if pairs else np.zeros((1, 6, 1), dtype=dtype),
+        therm,
+        p,
+        ip,
+        phases,
+        dtype,
+        ua,
+        ra,
+        cutoff,
+    )
+
+
+def start_position(cfg: Config) -> tuple[float, float]:
+    """Ball's start (x, y): the slide centred on the lattice, or on its mirror planes (x, y = -1/2)."""
+    lat = cfg.lattice
+    mirror_x, mirror_y = mirror_planes(lat.symmetry)
+    x0 = -0.5 if mirror_x else (lat.nx - 1) / 2.0 - cfg.protocol.slide_distance / 2.0
+    return x0, -0.5 if mirror_y else (lat.ny - 1) / 2.0
+
+
+def glue_steps(cfg: Config) -> int:
+    """Steps between two checks of eq. (8): ball.glue_interval / run.dt, rounded, at least 1."""
+    return max(1, round(cfg.ball.glue_interval / cfg.run.dt))
+
+
+def multiplicity(cfg: Config) -> int:
+    """How many mirror images of the modelled lattice make the whole (1, 2 or 4)."""
+    mirror_x, mirror_y = mirror_planes(cfg.lattice.symmetry)
+    return (2 if mirror_x else 1) * (2 if mirror_y else 1)
+
+
+def initial_state(model: Model) -> SlideState:
+    grid = model.grid
+    N = grid.size
+    U = np.zeros((2, 3, N), dtype=model.dtype)
+    V = np.zeros((2, 3, N), dtype=model.dtype)
+    x0, y0 = start_position(model.cfg)
+    ball = np.array([x0, y0, model.cfg.ball.radius + model.cfg.protocol.start_gap, 0.0, 0.0, 0.0])
+    NZ, NY, NX = grid.shape
+    glue = np.zeros(NY * NX, dtype=np.int8)
+    gs = np.zeros((3, NY * NX))
+    return SlideState(U, V, 0, ball, glue, gs)
+
+
+def phase_at(model: Model, step: int) -> int:
+    """Index of the phase containing ``step`` (the last one if past the end)."""
+    for i, ph in enumerate(model.phases):
+        if ph.start <= step < ph.end:
+            return i
+    return len(model.phases) - 1
+
+
+def total_steps(model: Model) -> int:
+    return model.phases[-1].end
