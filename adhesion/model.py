@@ -85,26 +85,56 @@ def build_model(cfg: Config) -> Model:
     c1 = math.exp(-gamma * dt / lat.mass)
     c2 = math.sqrt(max(1 - c1 * c1, 0.0) * lat.temperature / lat.mass)
     c1i = c1 if lat.damp_interior else 1.0
-    p = np.zeros(K.N_P)
-    p[K.P_DT], p[K.P_MASS], p[K.P_K1], p[K.P_K2] = dt, lat.mass, lat.k1, lat.k2
-    p[K.P_KF] = lat.foundation if lat.geometry == "layer" else 0.0
-    p[K.P_C1], p[K.P_C2], p[K.P_C1I] = c1, c2, c1i
-    p[K.P_R], p[K.P_MB], p[K.P_KD] = b.radius, b.mass, b.drive_stiffness
-    p[K.P_C1B] = math.exp(-b.damping * dt / b.mass)
-    p[K.P_U0R], p[K.P_RR], p[K.P_UA], p[K.P_RA] = b.repulsion_energy, b.repulsion_length, ua, ra
-    p[K.P_DRC], p[K.P_FC], p[K.P_CUT] = b.attach_distance, b.detach_force, cutoff
-    p[K.P_FA] = b.attach_fraction * b.detach_force
-    ip = np.zeros(K.N_IP, dtype=np.int64)
-    ip[K.I_NX], ip[K.I_NY], ip[K.I_NZ] = NX, NY, NZ
-    ip[K.I_SEED] = r.seed
-    ip[K.I_RELEASE] = int(b.release == "force")
-    ip[K.I_PERIODIC] = int(lat.sides == "periodic")
-    ip[K.I_MIRROR] = int(mirror_x) + 2 * int(mirror_y)
-    ip[K.I_GLUE_EVERY] = glue_steps(cfg)
-    ip[K.I_CENTRAL] = int(lat.springs == "central")
-    ip[K.I_BLOCK] = int(lat.geometry == "block")
+    # the drive's entries and the chunk's steps and box are set for each chunk (simulate.advance)
+    p = K.float_params(
+        dt=dt,
+        mass=lat.mass,
+        k1=lat.k1,
+        k2=lat.k2,
+        kf=lat.foundation if lat.geometry == "layer" else 0.0,
+        c1=c1,
+        c2=c2,
+        c1i=c1i,
+        radius=b.radius,
+        ball_mass=b.mass,
+        drive_stiffness=b.drive_stiffness,
+        c1_ball=math.exp(-b.damping * dt / b.mass),
+        repulsion_energy=b.repulsion_energy,
+        repulsion_length=b.repulsion_length,
+        adhesion_energy=ua,
+        adhesion_range=ra,
+        attach_distance=b.attach_distance,
+        detach_force=b.detach_force,
+        cutoff=cutoff,
+        drive_x0=0.0,
+        drive_y0=0.0,
+        drive_z0=0.0,
+        drive_vx=0.0,
+        drive_vz=0.0,
+        attach_force=b.attach_fraction * b.detach_force,
+    )
     pairs = lat.geometry == "block" and lat.springs == "componentwise" and pairs_pay(grid, dtype)
-    ip[K.I_PAIRS] = int(pairs)
+    ip = K.int_params(
+        nx=NX,
+        ny=NY,
+        nz=NZ,
+        nsteps=0,
+        step0=0,
+        phase_step0=0,
+        seed=r.seed,
+        periodic=int(lat.sides == "periodic"),
+        central=int(lat.springs == "central"),
+        block=int(lat.geometry == "block"),
+        ball_on=0,
+        box_i0=0,
+        box_i1=0,
+        box_j0=0,
+        box_j1=0,
+        release=int(b.release == "force"),
+        mirror=int(mirror_x) + 2 * int(mirror_y),
+        glue_every=glue_steps(cfg),
+        pairs=int(pairs),
+    )
     x_start, y_start = start_position(cfg)
     phases = protocol(cfg, x_start, y_start, dt)
     therm = np.flatnonzero(kind.ravel() == L.KIND_THERMO).astype(np.int64)

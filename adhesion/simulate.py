@@ -141,11 +141,20 @@ def advance(model: Model, state: SlideState, nsteps: int, phase: Phase, ball: bo
     NZ, NY, NX = grid.shape
     p = model.p.copy()
     ip = model.ip.copy()
-    p[K.P_XD0], p[K.P_YD0], p[K.P_ZD0] = phase.x0, start_position(model.cfg)[1], phase.z0
-    p[K.P_VXD], p[K.P_VZD] = phase.vx, phase.vz
-    ip[K.I_NSTEPS], ip[K.I_STEP0], ip[K.I_PSTEP0] = nsteps, state.step, phase.start
+    p[K.P_XD0] = phase.x0
+    p[K.P_YD0] = start_position(model.cfg)[1]
+    p[K.P_ZD0] = phase.z0
+    p[K.P_VXD] = phase.vx
+    p[K.P_VZD] = phase.vz
+    ip[K.I_NSTEPS] = nsteps
+    ip[K.I_STEP0] = state.step
+    ip[K.I_PSTEP0] = phase.start
     i0, i1, j0, j1, on = interaction_box(model, state, nsteps)
-    ip[K.I_BI0], ip[K.I_BI1], ip[K.I_BJ0], ip[K.I_BJ1], ip[K.I_BALL] = i0, i1, j0, j1, int(on and ball)
+    ip[K.I_BI0] = i0
+    ip[K.I_BI1] = i1
+    ip[K.I_BJ0] = j0
+    ip[K.I_BJ1] = j1
+    ip[K.I_BALL] = int(on and ball)
     fbrow = np.zeros((NY, 3))
     nzm = 1 if grid.geometry == "layer" else grid.nz
     bad = np.full(nzm * (NY - 2), -1, dtype=np.int64)

@@ -121,12 +121,18 @@ from adhesion.kernels.params import (
     P_YD0,
     P_ZD0,
     PAIR_SLOTS,
+    FloatParams,
+    IntParams,
+    float_params,
+    int_params,
 )
 from adhesion.kernels.run import run_chunk
 from adhesion.kernels.springs import N_FORWARD, central_block_force, node_force, spring_force
 
 __all__ = [
     "CENTRAL_BAND_ROWS",
+    "FloatParams",
+    "IntParams",
     "I_BALL",
     "I_BI0",
     "I_BI1",
@@ -182,9 +188,11 @@ __all__ = [
     "ball_contact",
     "ball_node_force",
     "central_block_force",
+    "float_params",
     "forces",
     "gauss",
     "holding_force",
+    "int_params",
     "node_force",
     "potential_energy",
     "run_chunk",

@@ -63,14 +63,16 @@ def _ball_row(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere
     A free node feels the springs and the ball (eqs. 6-7) and takes a BAOAB step (no noise); a
     glued one keeps its state here (it is moved with the ball after the ball's update) and its
     spring force goes to the ball. fbrow[j] gets the row's force on the ball. z0: the rest z of
-    the row; sphere = (xb, yb, zb, R, u0r, rr, ua, ra, cut): the ball's centre at the start of the
+    the row; sphere (:class:`~adhesion.kernels.params.Sphere`): the ball's centre at the start of the
     step and the parameters of :func:`ball_node_force`. A function of its own (not inlined into
     :func:`run_chunk`): the unrolled stencil inlined there made the first compilation minutes long.
     """
     ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
     sx, sy, sz = strides
-    k1, k2, kf, dtm, c1i, h = coef
-    xb, yb, zb, R, u0r, rr, ua, ra, cut = sphere
+    k1, k2, kf, dtm, c1i, h = coef.k1, coef.k2, coef.kf, coef.dtm, coef.c1i, coef.h
+    xb, yb, zb, R = sphere.x, sphere.y, sphere.z, sphere.radius
+    u0r, rr, ua, ra = sphere.repulsion_energy, sphere.repulsion_length, sphere.adhesion_energy, sphere.adhesion_range
+    cut = sphere.cutoff
     nx = sy  # the surface index of node (i, j) is j * nx + i
     bad = -1
     fbx = 0.0
@@ -121,9 +123,10 @@ def _ball_row(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere
 @nb.njit(cache=True)
 def _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, surf, ball):
     """Put every glued surface node at its offset gs from the ball's (updated) centre, with the
-    ball's velocity. surf = (nx, ny, ksurf, z0, bi0, bi1, bj0, bj1): the padded sizes, the
+    ball's velocity. surf (:class:`~adhesion.kernels.params.Surface`): the padded sizes, the
     surface plane and its rest z, and the nodes under the ball."""
-    nx, ny, ksurf, z0, bi0, bi1, bj0, bj1 = surf
+    nx, ny, ksurf, z0 = surf.nx, surf.ny, surf.ksurf, surf.z0
+    bi0, bi1, bj0, bj1 = surf.i0, surf.i1, surf.j0, surf.j1
     for j in range(bj0, bj1):
         for i in range(bi0, bi1):
             ns = j * nx + i
@@ -141,14 +144,15 @@ def _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, surf, ball):
 def _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block):
     """Eqs. (8)-(9) for the surface nodes under the ball, all decided from the same positions.
 
-    surf as in :func:`_move_glued`; springs = (k1, k2, kf); glue_p = (R, dR_crit, f_crit,
-    f_attach): a glued node whose load (see I_RELEASE) exceeds f_crit is released; a free
-    node within dR_crit of the sphere glues, at its present offset from the ball's centre, if its
-    load is at most f_attach.
+    surf as in :func:`_move_glued`; springs = (k1, k2, kf); glue_p
+    (:class:`~adhesion.kernels.params.GlueRule`): R, dR_crit, f_crit, f_attach: a glued node
+    whose load (see I_RELEASE) exceeds f_crit is released; a free node within dR_crit of the
+    sphere glues, at its present offset from the ball's centre, if its load is at most f_attach.
     """
-    nx, ny, ksurf, z0, bi0, bi1, bj0, bj1 = surf
+    nx, ny, ksurf, z0 = surf.nx, surf.ny, surf.ksurf, surf.z0
+    bi0, bi1, bj0, bj1 = surf.i0, surf.i1, surf.j0, surf.j1
     k1, k2, kf = springs
-    R, drc, fc, fa = glue_p
+    R, drc, fc, fa = glue_p.radius, glue_p.attach_distance, glue_p.detach_force, glue_p.attach_force
     xb = ball[0]
     yb = ball[1]
     zb = ball[2]

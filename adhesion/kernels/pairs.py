@@ -7,6 +7,7 @@ import numba as nb
 import numpy as np
 
 from adhesion.kernels.integrator import _langevin_range
+from adhesion.kernels.params import Noise
 from adhesion.kernels.sweeps import _row_w_block_at
 
 
@@ -14,17 +15,34 @@ from adhesion.kernels.sweeps import _row_w_block_at
 def _row_range_langevin(src, dst, dst6, diag, therm, rb, db, wb, i0, i1, rstrides, coef, noise):
     """:func:`_row_w_block_at` from src = (u, v, component stride) into dst = (u', v', component
     stride), then the Langevin O step of the thermostatted nodes among ``db + i0 .. db + i1 - 1``
-    on dst6, the six component arrays of dst; noise = (step, ntot, seed, c1, c2, c1i, h). Returns
+    on dst6, the six component arrays of dst; noise: :class:`~adhesion.kernels.params.Noise`. Returns
     the first non-finite written index or -1."""
     u, v, cr = src
     tu, tv, cw = dst
     bad = _row_w_block_at(u, v, tu, tv, diag, rb, db, wb, i0, i1, cr, cw, rstrides, coef)
-    step, ntot, seed, c1, c2, c1i, h = noise
     if therm.size > 0:
         q0 = np.searchsorted(therm, db + i0)
         q1 = np.searchsorted(therm, db + i1)
         tx, ty, tz, wx, wy, wz = dst6
-        _langevin_range(therm, q0, q1, tx, ty, tz, wx, wy, wz, db - wb, step, ntot, seed, c1, c2, c1i, h)
+        _langevin_range(
+            therm,
+            q0,
+            q1,
+            tx,
+            ty,
+            tz,
+            wx,
+            wy,
+            wz,
+            db - wb,
+            noise.step,
+            noise.ntot,
+            noise.seed,
+            noise.c1,
+            noise.c2,
+            noise.c1i,
+            noise.h,
+        )
     return bad
 
 
@@ -69,14 +87,13 @@ def _pair_band(state, window, diag, therm, j0, j1, dims, sides, coef, noise):
     The row kernel takes each field flat (:func:`_row_w_block_at`), the copies and the Langevin
     sources its six component arrays. dims = (nx, ny, nz, M); sides = (periodic, mirror_x,
     mirror_y); coef as in :func:`_row`;
-    noise = (step s, ntot, seed, c1, c2, c1i, h). Returns -1, or the index (in the ring or in B)
+    noise (:class:`~adhesion.kernels.params.Noise`) that of step s. Returns -1, or the index (in the ring or in B)
     of a new value that is not finite: the caller then redoes the pair one step at a time, which
     stops at the exact step and names the node.
     """
     nx, ny, nz, nslots = dims
     periodic, mirror_x, mirror_y = sides
-    step, ntot, seed, c1, c2, c1i, h = noise
-    noise2 = (step + 1, ntot, seed, c1, c2, c1i, h)
+    noise2 = Noise(noise.step + 1, noise.ntot, noise.seed, noise.c1, noise.c2, noise.c1i, noise.h)
     rows = window.shape[1] // (nslots * nx)  # ring rows per plane (band rows + 2)
     sp = rows * nx  # ring plane stride
     # the first mobile column, typed int64 like the other callers' (a literal 1 would compile

@@ -1,4 +1,11 @@
-"""The compiled time loop: :func:`run_chunk` advances the lattice and the ball a chunk of steps."""
+"""The compiled time loop: :func:`run_chunk` advances the lattice and the ball a chunk of steps.
+
+A step has four phases, each a function of its own: the step of the nodes (:func:`_node_sweep`,
+or two steps at a time, :func:`_pair_sweep`, for the componentwise block without the ball), the
+ball's force (:func:`_ball_force`), the ball's update (:func:`_ball_step`) and gluing with the
+side halo (:func:`_glue_and_halo`). The parallel loops are in the sweeps (``parallel=True``
+there); run_chunk itself is the serial loop over the steps.
+"""
 
 from __future__ import annotations
 
@@ -50,6 +57,12 @@ from adhesion.kernels.params import (
     P_U0R,
     P_UA,
     PAIR_SLOTS,
+    Box,
+    Coefficients,
+    GlueRule,
+    Noise,
+    Sphere,
+    Surface,
     _like,
 )
 from adhesion.kernels.springs import _spring_row
@@ -86,7 +99,7 @@ def _node_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, stride
     kmin, ksurf, nzm, ny = layout
     nx = strides[1]
     sx, sy, sz = strides
-    k1, k2 = coef[0], coef[1]
+    k1, k2 = coef.k1, coef.k2
     ntot = flat[0].size // 3
     if central and block:
         # cache-blocked: each task takes its rows up through the planes and computes the
@@ -206,7 +219,7 @@ def _glue_and_halo(new, w, glue, gs, surf, nz, ball, glue_p, strides, springs, g
     sides = (periodic, mirror_x, mirror_y); flags = (by_force, central, block).
     """
     tx, ty, tz, wx, wy, wz = new
-    nx, ny = surf[0], surf[1]
+    nx, ny = surf.nx, surf.ny
     periodic, mirror_x, mirror_y = sides
     by_force, central, block = flags
     if gluing:
@@ -232,7 +245,8 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
     (band rows + 2) * nx): the componentwise block's windows of the middle step of a two-step
     sweep (:func:`_pair_band`), (1, 6, 1) where there is none; glue (int8, NY*NX) glued
     flags of the surface nodes and gs (3, NY*NX) their offsets from the ball centre; fbrow (NY, 3)
-    and bad (rows,) scratch; p, ip parameters (P_*, I_* indices); ball (6,) position and velocity
+    and bad (rows,) scratch; p, ip the parameters (:class:`~adhesion.kernels.params.FloatParams`,
+    :class:`~adhesion.kernels.params.IntParams`, indexed by P_*, I_*); ball (6,) position and velocity
     of the ball (updated); fball (3,) last substrate force on the ball. Only surface nodes with
     i in [BI0, BI1) and j in [BJ0, BJ1) interact with the ball; the other nodes run through one
     branch-free loop per spring model and geometry (_row_*). With mirror planes (``ip[I_MIRROR]``)
@@ -290,7 +304,7 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
     strides = (sx, sy, sz)
     # the lattice kernels' coefficients in the state's precision: float64 ones would promote every
     # float32 load of the stencil to double
-    coef = (_like(k1, U), _like(k2, U), _like(kf, U), _like(dtm, U), _like(c1i, U), _like(h, U))
+    coef = Coefficients(_like(k1, U), _like(k2, U), _like(kf, U), _like(dtm, U), _like(c1i, U), _like(h, U))
     if block:
         kmin = 1
         nzm = nz - 2
@@ -303,11 +317,11 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
     layout = (kmin, ksurf, nzm, ny)
     ntot = nz * ny * nx
     nth = therm.size
-    glue_p = (R, drc, fc, fa)
+    glue_p = GlueRule(R, drc, fc, fa)
     # rest z = k - ksurf, so the surface plane's is 0
-    surf = (nx, ny, ksurf, np.int64(0), bi0, bi1, bj0, bj1)
+    surf = Surface(nx, ny, ksurf, np.int64(0), bi0, bi1, bj0, bj1)
     springs = (k1, k2, kf)
-    box = (ball_on, ksurf, bi0, bi1, bj0, bj1)
+    box = Box(ball_on, ksurf, bi0, bi1, bj0, bj1)
     # the two-step sweep's bands of rows, each with its window (ring) of the middle step
     nbands = ring.shape[0]
     pairs = block and not central and not ball_on and ring.shape[2] > 1 and ip[I_PAIRS] != 0
@@ -324,7 +338,7 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
             # the ball is driven alone (no substrate force): its two steps first
             b1 = _ball_update(ball[0], ball[1], ball[2], ball[3], ball[4], ball[5], 0.0, 0.0, 0.0, step - pstep0, p)
             b2 = _ball_update(b1[0], b1[1], b1[2], b1[3], b1[4], b1[5], 0.0, 0.0, 0.0, step + 1 - pstep0, p)
-            noise = (step, ntot, seed, c1, c2, c1i, h)
+            noise = Noise(step, ntot, seed, c1, c2, c1i, h)
             _pair_sweep(U, V, cur, ring, diag, therm, bad, dims, sides, coef, noise)
             ok = math.isfinite(b1[0] + b1[1] + b1[2]) and math.isfinite(b2[0] + b2[1] + b2[2])
             for r in range(nbands):
@@ -362,7 +376,7 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
             V[nxt, 2],
         )
         new = fields[6:]
-        sphere = (ball[0], ball[1], ball[2], R, u0r, rr, ua, ra, cut)
+        sphere = Sphere(ball[0], ball[1], ball[2], R, u0r, rr, ua, ra, cut)
         _node_sweep(
             fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box, central, block
         )

@@ -21,14 +21,15 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, block):
     compile with error_model="numpy": a zero-length central spring gives inf/nan (caught by the
     non-finite check) instead of an exception branch that would keep the loop scalar.
     fields = (ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz): the present displacement and
-    velocity and the buffers of the new ones; strides = (sx, sy, sz); coef = (k1, k2, kf, dtm, c1i, h);
+    velocity and the buffers of the new ones; strides = (sx, sy, sz); coef:
+    :class:`~adhesion.kernels.params.Coefficients`;
     tension = (Sc, Sp, t0): the central block's tension tiles of this plane and the one below, and
     the flat node index at tile index 0 (the other kernels ignore it: run_chunk passes them its
     (1, 2, 9, 1) scratch).
     """
     ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
     sx, sy, sz = strides
-    k1, k2, kf, dtm, c1i, h = coef
+    k1, k2, kf, dtm, c1i, h = coef.k1, coef.k2, coef.kf, coef.dtm, coef.c1i, coef.h
     sc, sp, t0 = tension
     ut0 = np.uint64(t0)
     ucs = np.uint64(flat[0].size // 3)
@@ -123,7 +124,7 @@ def _row_w_block_at(u, v, tu, tv, diag, rb, db, wb, i0, i1, cr, cw, rstrides, co
     the first written index whose new state is not finite, or -1.
     """
     _, sy, sz = rstrides
-    k1, k2, kf, dtm, c1i, h = coef
+    k1, k2, dtm, c1i, h = coef.k1, coef.k2, coef.dtm, coef.c1i, coef.h
     urb = np.uint64(rb)
     udb = np.uint64(db)
     uwb = np.uint64(wb)
@@ -188,7 +189,7 @@ def _row_w_layer(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
     (kept from when the fused 13-array loop was scalar: numba gives no noalias on arguments)."""
     ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
     sx, sy, sz = strides
-    k1, k2, kf, dtm, c1i, h = coef
+    k1, k2, kf, dtm, c1i, h = coef.k1, coef.k2, coef.kf, coef.dtm, coef.c1i, coef.h
     _lap_layer(ux, w, wx, base, i0, i1, sx, sy, k1, k2, kf)
     _baoab_range(ux, vx, tx, wx, base, i0, i1, dtm, c1i, h)
     _lap_layer(uy, w, wy, base, i0, i1, sx, sy, k1, k2, kf)
@@ -214,13 +215,13 @@ def _plain_row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, cent
 def _plane_rows(fields, w, diag, tension, glue, fbrow, k, j0, j1, strides, coef, flat, sphere, box, central, block):
     """Step rows j0 .. j1-1 of plane k; returns the first non-finite node or -1.
 
-    box = (ball on, ksurf, bi0, bi1, bj0, bj1): the surface nodes that interact with the ball
+    box (:class:`~adhesion.kernels.params.Box`): the surface nodes that interact with the ball
     (:func:`_ball_row`); tension as in :func:`_row`. A block's rows away from the ball run as one
     range (fewer loop set-ups; the side halo between them is masked), the others row by row
-    around the ball's nodes. (The prange bodies of :func:`run_chunk` pass these one by one: a
-    tuple holding the fields tuple did not pass into numba's parallel loop.)
+    around the ball's nodes. (The prange bodies of :func:`adhesion.kernels.run._node_sweep` pass
+    these one by one: a tuple holding the fields tuple did not pass into numba's parallel loop.)
     """
-    ball_on, ksurf, bi0, bi1, bj0, bj1 = box
+    ball_on, ksurf, bi0, bi1, bj0, bj1 = box.ball_on, box.ksurf, box.i0, box.i1, box.j0, box.j1
     z0 = k - ksurf  # the rest z of plane k
     nx = strides[1]
     ny = strides[2] // nx
