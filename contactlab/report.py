@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import base64
 import html
 import json
 import os
@@ -40,8 +41,23 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
+#: image types a report embeds, by file suffix
+MIME = {".png": "image/png", ".jpg": "image/jpeg", ".jpeg": "image/jpeg", ".svg": "image/svg+xml"}
+
+
+def embedded_image(path: Path) -> str | None:
+    """The image as a ``data:`` URI, so the report is one self-contained file; None if unreadable."""
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return None
+    mime = MIME.get(path.suffix.lower(), "application/octet-stream")
+    return f"data:{mime};base64,{base64.b64encode(data).decode('ascii')}"
+
+
 def write_report(out_dir: Path, stages: Sequence[StageReport], title: str = "contactlab demo") -> Path:
-    """Write ``out_dir/report.html`` with every stage's figures (relative links)."""
+    """Write ``out_dir/report.html``: every stage's status, numbers and figures, the figures
+    embedded (one file to mail or archive), each captioned with its path under ``out_dir``."""
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
         f"<title>{html.escape(title)}</title>",
@@ -68,7 +84,11 @@ def write_report(out_dir: Path, stages: Sequence[StageReport], title: str = "con
                 parts.append(f"<tr><th>{html.escape(str(k))}</th><td>{html.escape(_fmt(v))}</td></tr>")
             parts.append("</table>")
         for fig in s.figures:
-            rel = os.path.relpath(fig, out_dir)
-            parts.append(f"<figure><img src='{html.escape(rel)}'><figcaption>{html.escape(rel)}</figcaption></figure>")
+            rel = html.escape(os.path.relpath(fig, out_dir))
+            uri = embedded_image(Path(fig))
+            if uri is None:
+                parts.append(f"<p class='failed'>figure {rel} could not be read</p>")
+                continue
+            parts.append(f"<figure><img src='{uri}' alt='{rel}'><figcaption>{rel}</figcaption></figure>")
     parts.append("</body></html>")
     return write_text(out_dir / "report.html", "\n".join(parts))

@@ -1,7 +1,7 @@
 """The built-in sweeps: ``mu-vs-depth`` (the lattice seed's Fig. 8) and ``fe-studies`` (the FE
 seed's four parametric studies), each a SPEC plus what it writes from the results.
 
-- ``mu-vs-depth``: ``slide`` runs at 13 indentations d through the sign change of mu on the
+- ``mu-vs-depth``: ``slide`` runs at 15 indentations d through the sign change of mu on the
   mirrored half of the default layer (no return, no pull-off). ``mu_vs_depth.png`` shows
   mu(t -> inf) = <Fx>/<FN> of the stationary slide against d with the seed's three regimes
   (weak: adhesive FN < 0 and mu < 0; intermediate: FN near 0, where mu passes through its
@@ -28,7 +28,7 @@ from contactlab.rundir import save_figure, write_csv, write_json
 from sweep.spec import SweepSpec, parse_spec, point_id
 
 #: the depths of mu-vs-depth (lattice units a): dense around the default's d_c (about 0.9)
-MU_DEPTHS = (0.0, 0.2, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.6, 2.0, 2.4)
+MU_DEPTHS = (0.0, 0.2, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.6, 2.0, 2.4, 3.2, 4.0)
 
 #: |mu| above this multiple of the strong regime's |mu| marks the intermediate regime around d_c
 INSTABILITY_FACTOR = 2.0
@@ -123,7 +123,9 @@ def _finish_mu(spec: SweepSpec, out: Path) -> list[Path]:
         ax.axvspan(reg["strong_above"], span[1], color="tab:blue", alpha=0.12, label="strong")
         ax.axvline(reg["d_c"], color="k", lw=0.8, ls="--")
         ax.annotate(f"$d_c$ = {reg['d_c']:.3g}", (reg["d_c"], 0.0), xytext=(5, 5), textcoords="offset points")
-    ax.plot(d, mu, "o-", color="k")
+    below = fn < 0  # the two branches of mu = Fx/FN either side of its pole at d_c, drawn apart
+    ax.plot(d[below], mu[below], "o-", color="k")
+    ax.plot(d[~below], mu[~below], "o-", color="k")
     ax.axhline(0.0, color="0.5", lw=0.6)
     lim = 6 * max(abs(reg["mu_strong"]), 1e-3)
     ax.set_ylim(-lim, lim)
