@@ -7,7 +7,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from adhesion.commands import COMMANDS
-from contactlab.commands import BenchTarget, DemoStage, Registration
+from contactlab.commands import BenchTarget, CompileProbe, DemoStage, Registration
 
 
 def _slide_stage(out_dir: Path, quiet: bool) -> Sequence[Path]:
@@ -20,6 +20,14 @@ def _bench_lattice(quick: bool) -> dict[str, float]:
     from adhesion.bench import run_bench
 
     return run_bench(quick=quick)
+
+
+#: the default slide, cut short: the same kernels compile as for the whole run
+SHORT_DEFAULT_SLIDE = ["slide", "--set", "protocol.hold_time=1", "--set", "protocol.slide_distance=1",
+                       "--set", "protocol.return=false", "--set", "protocol.pull_off=false"]  # fmt: skip
+#: a 40 x 40 layer with a ball and a slide that fit it, the whole protocol
+SMALL_SLIDE = ["slide", "--set", "lattice.nx=40", "--set", "lattice.ny=40", "--set", "ball.radius=10",
+               "--set", "protocol.slide_distance=15"]  # fmt: skip
 
 
 REGISTRATION = Registration(
@@ -35,4 +43,5 @@ REGISTRATION = Registration(
         ),
     ),
     bench_targets=(BenchTarget("lattice", "node-steps per second of the lattice kernels", _bench_lattice),),
+    compile_probes=(CompileProbe("slide", lambda: list(SHORT_DEFAULT_SLIDE), lambda: list(SMALL_SLIDE)),),
 )

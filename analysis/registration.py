@@ -7,7 +7,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from analysis.commands import COMMANDS
-from contactlab.commands import BenchTarget, DemoStage, Registration
+from contactlab.commands import BenchTarget, CompileProbe, DemoStage, Registration
 
 
 def _experiment_stage(out_dir: Path, quiet: bool) -> Sequence[Path]:
@@ -23,6 +23,12 @@ def _bench_frames(quick: bool) -> dict[str, float]:
     return run_bench(quick=quick)
 
 
+def _sample_frames() -> list[str]:
+    from data_samples import sample_dir
+
+    return ["frames", str(sample_dir() / "frames"), "--px-per-mm", "40"]
+
+
 REGISTRATION = Registration(
     package="analysis",
     commands=COMMANDS,
@@ -36,4 +42,5 @@ REGISTRATION = Registration(
         ),
     ),
     bench_targets=(BenchTarget("frames", "segmentation and video throughput of the frames analysis", _bench_frames),),
+    compile_probes=(CompileProbe("frames", _sample_frames, _sample_frames),),
 )

@@ -1,17 +1,80 @@
-"""``contactlab bench NAME``: the performance figures a package registers (a BenchTarget)."""
+"""``contactlab bench NAME``: the performance figures a package registers (a BenchTarget), and
+``contactlab bench compile``: what a user waits for on the first run after install.
+
+``compile`` runs each registered :class:`~contactlab.commands.CompileProbe` as its own
+``contactlab`` process: the cold run with ``NUMBA_CACHE_DIR`` set to an empty folder (what a new
+install does), then the small warm run with that cache filled. Figures per probe NAME:
+``NAME_cold_wall_s`` (the cold process end to end), ``NAME_cold_compile_s`` and
+``NAME_cold_functions`` (numba's compile time and the functions it compiled, from the run's
+``run.json``), ``NAME_warm_s`` (the median wall time of the warm run's processes, after one run
+that fills the cache). ``--quick`` times the warm runs only, once, with the user's cache.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import statistics
+import subprocess
 import sys
+import tempfile
+import time
+from pathlib import Path
 
-from contactlab.commands import Command, Context
-from contactlab.registry import bench_targets
+from contactlab.commands import BenchTarget, Command, Context
+from contactlab.errors import RunFailure
+from contactlab.registry import bench_targets, compile_probes
+
+#: warm runs timed per probe (the median is reported)
+WARM_REPEATS = 3
+
+
+def _timed_run(argv: list[str], out: Path, env: dict[str, str]) -> tuple[float, dict]:
+    """Run ``contactlab ARGV --out OUT --quiet`` in a fresh process; its wall seconds and run.json."""
+    t = time.perf_counter()
+    res = subprocess.run(
+        [sys.executable, "-m", "contactlab", *argv, "--out", str(out), "--quiet", "--force"],
+        capture_output=True, text=True, env=env, check=False,
+    )  # fmt: skip
+    wall = time.perf_counter() - t
+    if res.returncode != 0:
+        raise RunFailure(
+            f"bench compile: `contactlab {' '.join(argv)}` exited {res.returncode}: {res.stderr.strip()[-500:]}"
+        )
+    info = out / "run.json"
+    return wall, (json.loads(info.read_text()) if info.is_file() else {})
+
+
+def compile_figures(quick: bool = False) -> dict[str, float]:
+    """Cold and warm times of every registered compile probe (see the module docstring)."""
+    figures: dict[str, float] = {}
+    for probe in compile_probes():
+        with tempfile.TemporaryDirectory(prefix=f"bench-compile-{probe.name}-") as tmp:
+            env = dict(os.environ)
+            if not quick:
+                env["NUMBA_CACHE_DIR"] = str(Path(tmp) / "numba-cache")
+                wall, info = _timed_run(probe.cold(), Path(tmp) / "cold", env)
+                figures[f"{probe.name}_cold_wall_s"] = wall
+                figures[f"{probe.name}_cold_compile_s"] = float(info.get("numba_compile_s") or 0.0)
+                figures[f"{probe.name}_cold_functions"] = float(info.get("numba_functions_compiled") or 0)
+                _timed_run(probe.warm(), Path(tmp) / "fill", env)  # the small run's own kernels into the cache
+            walls = [
+                _timed_run(probe.warm(), Path(tmp) / f"warm{i}", env)[0] for i in range(1 if quick else WARM_REPEATS)
+            ]
+            figures[f"{probe.name}_warm_s"] = statistics.median(walls)
+    return figures
+
+
+def _targets() -> dict[str, BenchTarget]:
+    compile_target = BenchTarget(
+        "compile", "cold compile and warm end-to-end times of each package's runs", compile_figures
+    )
+    return {**bench_targets(), "compile": compile_target}
 
 
 def _bench_args(p: argparse.ArgumentParser) -> None:
-    targets = bench_targets()
+    targets = _targets()
     p.add_argument(
         "target",
         choices=sorted(targets),
@@ -22,7 +85,7 @@ def _bench_args(p: argparse.ArgumentParser) -> None:
 
 
 def _bench(ctx: Context) -> int:
-    figures = bench_targets()[ctx.args.target].run(ctx.args.quick)
+    figures = _targets()[ctx.args.target].run(ctx.args.quick)
     if ctx.args.json:
         json.dump(figures, sys.stdout, indent=2, default=float)
         sys.stdout.write("\n")

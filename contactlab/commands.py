@@ -94,10 +94,26 @@ class BenchTarget:
 
 
 @dataclass(frozen=True)
+class CompileProbe:
+    """Two runs of a package's command that ``contactlab bench compile`` times in fresh processes.
+
+    cold(): the ``contactlab`` arguments (without ``--out``) of the run whose first-time cost is
+    measured with an empty numba cache (its configuration's kernels, compiled from scratch);
+    warm(): those of a small run timed end to end once the cache holds its kernels.
+    """
+
+    name: str
+    cold: Callable[[], list[str]]
+    warm: Callable[[], list[str]]
+
+
+@dataclass(frozen=True)
 class Registration:
-    """What one package adds to the command: its subcommands, demo stages and bench targets."""
+    """What one package adds to the command: its subcommands, demo stages, bench targets and
+    compile probes."""
 
     package: str
     commands: Sequence[Command] = ()
     demo_stages: Sequence[DemoStage] = ()
     bench_targets: Sequence[BenchTarget] = ()
+    compile_probes: Sequence[CompileProbe] = ()

@@ -72,14 +72,59 @@ class CompileTime:
     functions: int = 0
 
 
+#: what the progress bars say while numba compiles
+COMPILE_NOTE = "compiling kernels (first run only)"
+
+
+def _compile_notice() -> Any:
+    """A numba event listener that, while the outermost compilation lasts, relabels every open
+    progress bar with COMPILE_NOTE (or shows a bar of its own when none is open), so a user knows
+    why the first run waits."""
+    from numba.core import event
+
+    class CompileNotice(event.Listener):
+        def __init__(self) -> None:
+            self.depth = 0
+            self.saved: dict[Any, str] = {}
+            self.own: tqdm | None = None
+
+        def on_start(self, ev: Any) -> None:
+            self.depth += 1
+            if self.depth != 1 or not bars_enabled():
+                return
+            bars = [b for b in list(getattr(tqdm, "_instances", ())) if not b.disable]
+            for bar in bars:
+                self.saved[bar] = bar.desc
+                bar.set_description_str(COMPILE_NOTE)
+            if not bars:
+                self.own = tqdm(total=None, desc=COMPILE_NOTE, bar_format="{desc}: {elapsed}", leave=False)
+
+        def on_end(self, ev: Any) -> None:
+            self.depth = max(0, self.depth - 1)
+            if self.depth:
+                return
+            for bar, desc in self.saved.items():
+                bar.set_description_str(desc)
+            self.saved.clear()
+            if self.own is not None:
+                self.own.close()
+                self.own = None
+
+    return CompileNotice()
+
+
 @contextlib.contextmanager
 def numba_compile_time() -> Iterator[CompileTime]:
     """Measure the wall time numba spends compiling inside the block (loading from cache is not
-    compiling, so a second run of the same code shows 0) and log it when there was any."""
+    compiling, so a second run of the same code shows 0) and log it when there was any; while
+    numba compiles, the progress bars say so (COMPILE_NOTE)."""
     from numba.core import event
 
     result = CompileTime()
-    with event.install_recorder("numba:compile") as recorder:
+    with (
+        event.install_recorder("numba:compile") as recorder,
+        event.install_listener("numba:compile", _compile_notice()),
+    ):
         try:
             yield result
         finally:

@@ -18,7 +18,7 @@ from collections.abc import Sequence
 from functools import cache
 from importlib.metadata import entry_points
 
-from contactlab.commands import BenchTarget, Command, DemoStage, Registration
+from contactlab.commands import BenchTarget, Command, CompileProbe, DemoStage, Registration
 
 ENTRY_POINT_GROUP = "contactlab.packages"
 
@@ -64,3 +64,8 @@ def demo_stages() -> list[DemoStage]:
 def bench_targets() -> dict[str, BenchTarget]:
     """The bench targets of every registered package, by name."""
     return {b.name: b for b in _unique([b for r in registrations() for b in r.bench_targets], "bench target")}
+
+
+def compile_probes() -> list[CompileProbe]:
+    """The compile probes of every registered package."""
+    return _unique([c for r in registrations() for c in r.compile_probes], "compile probe")

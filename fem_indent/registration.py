@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from contactlab.commands import BenchTarget, DemoStage, Registration
+from contactlab.commands import BenchTarget, CompileProbe, DemoStage, Registration
 from fem_indent.commands import COMMANDS
 
 
@@ -35,4 +35,5 @@ REGISTRATION = Registration(
         ),
     ),
     bench_targets=(BenchTarget("fem", "wall time of the FE paper case and a refined mesh", _bench_fem),),
+    compile_probes=(CompileProbe("indent", lambda: ["indent"], lambda: ["indent"]),),
 )

@@ -28,3 +28,33 @@ def test_compile_time_is_measured_then_zero_from_the_cache():
     with prog.numba_compile_time() as again:
         triple(np.ones(5))
     assert again.functions == 0 and again.seconds == 0.0
+
+
+def test_open_bars_say_compiling_while_numba_compiles(monkeypatch):
+    import io
+
+    from tqdm.auto import tqdm
+
+    monkeypatch.setattr(prog, "bars_enabled", lambda: True)
+    bar = tqdm(total=10, desc="slide", file=io.StringIO())
+    shown: list[str] = []
+    original = bar.set_description_str
+
+    def record(desc=None, refresh=True):
+        shown.append(desc)
+        original(desc, refresh)
+
+    monkeypatch.setattr(bar, "set_description_str", record)
+
+    @numba.njit
+    def quadruple(x):
+        return 4.0 * x.sum()
+
+    with prog.numba_compile_time() as compiled:
+        assert quadruple(np.ones(2)) == 8.0
+    assert compiled.functions >= 1
+    assert shown == [prog.COMPILE_NOTE, "slide"], "relabelled during the compile, restored after"
+    with prog.numba_compile_time():
+        quadruple(np.ones(3))  # no compile: the bar keeps its label
+    assert shown == [prog.COMPILE_NOTE, "slide"]
+    bar.close()
