@@ -141,7 +141,7 @@ class Key:
         return tuple(records)
 
     def _check_range(self, v: float, bad: InputError) -> None:
-        if math.isnan(v):
+        if not math.isfinite(v):  # a range written "(0, inf)" means every finite positive number
             raise bad
         if self.low is not None and (v < self.low or (self.low_open and v == self.low)):
             raise bad

@@ -144,3 +144,18 @@ def test_help_text_lists_every_key():
     text = SCHEMA.help_text()
     for k in SCHEMA.keys:
         assert k.path in text
+
+
+@pytest.mark.parametrize("value", ["inf", "-inf", "nan", "[0.0, inf]"])
+def test_finite_means_finite(value):
+    """A range written (0, inf) holds every finite number: inf and nan are refused with the key."""
+    schema = Schema(
+        "t",
+        [
+            Key("a", "x", "float", 1.0, "a length", low=0.0, low_open=True),
+            Key("a", "xs", "floats", (0.0,), "times", low=0.0),
+        ],
+    )
+    key = "a.xs" if value.startswith("[") else "a.x"
+    with pytest.raises(InputError, match=key.replace(".", r"\.")):
+        schema.load(None, [f"{key}={value}"])
