@@ -7,7 +7,10 @@ Public API::
     res = run_indent(cfg)           # IndentResult
     res.summary                     # DataFrame, one row per output time (summary.csv columns, docs/outputs.md)
     res.surface                     # DataFrame, top-surface profiles (surface.csv columns, docs/outputs.md)
-    res.save("run-dir")             # surface.csv, summary.csv, fields_<t>.vtu, surface.png
+    res.history                     # DataFrame, one row per step end: time_s, depth_mm, load, contact_width_mm
+    res.save("run-dir")             # surface.csv, summary.csv, history.csv, fields_<t>.vtu, surface.png
+
+    cfg = lab_sphere_config()       # the lab's sphere into rubber under penetration control
 
 Heavy modules (numba kernels, scipy, matplotlib) are imported on first use, so importing the
 package (and ``contactlab --help``) stays fast.
@@ -20,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from fem_indent.cases import lab_sphere_config
 from fem_indent.config import SCHEMA, IndentConfig, default_config, load_config, schema
 
 if TYPE_CHECKING:
@@ -31,6 +35,7 @@ __all__ = [
     "IndentResult",
     "default_config",
     "demo",
+    "lab_sphere_config",
     "load_config",
     "run_indent",
     "run_study",
@@ -41,7 +46,8 @@ __all__ = [
 @dataclass
 class IndentResult:
     """Outcome of one run: the config, the model (mesh, dofs), snapshots at the output times,
-    the tables and timing facts (seconds: assembly, factorization, time loop, total)."""
+    the history rows (one per step end), the tables and timing facts (seconds: assembly,
+    factorization, time loop, total)."""
 
     config: IndentConfig
     model: Any
@@ -49,6 +55,7 @@ class IndentResult:
     timings: dict = field(default_factory=dict)
     steps: int = 0
     events: int = 0
+    history_rows: list = field(default_factory=list)
 
     @property
     def surface(self) -> pd.DataFrame:
@@ -63,17 +70,25 @@ class IndentResult:
         return summary_frame(self.snapshots, self.model)
 
     @property
+    def history(self) -> pd.DataFrame:
+        """time_s, depth_mm, load, contact_width_mm at every step end (history.csv, docs/outputs.md)."""
+        from fem_indent.results import history_frame
+
+        return history_frame(self.history_rows)
+
+    @property
     def dof(self) -> int:
         """Number of displacement degrees of freedom (free and prescribed)."""
         return int(self.model.n_dof)
 
     def save(self, path: str | Path, figures: bool = True) -> list[Path]:
-        """Write surface.csv, summary.csv, fields_<t>.vtu per output time and surface.png into ``path``."""
-        from fem_indent.results import fields_name, write_tables, write_vtu
+        """Write surface.csv, summary.csv, history.csv, fields_<t>.vtu per output time and surface.png into ``path``."""
+        from fem_indent.results import fields_name, write_history, write_tables, write_vtu
 
         out = Path(path)
         out.mkdir(parents=True, exist_ok=True)
         files = write_tables(out, self.snapshots, self.model)
+        files.append(write_history(out, self.history_rows))
         for snap in self.snapshots:
             files.append(write_vtu(out / fields_name(snap.time), snap, self.model))
         if figures:
@@ -98,10 +113,12 @@ def run_indent(
     cfg: IndentConfig | None = None,
     on_output: Callable[[Any, Any], None] | None = None,
     progress: Callable[[float], None] | None = None,
+    on_step: Callable[[dict[str, float]], None] | None = None,
 ) -> IndentResult:
     """Run one indentation (defaults: the seed's case study).
 
-    on_output(snapshot, model) is called at each output time when it is reached. Raises
+    on_output(snapshot, model) is called at each output time when it is reached, on_step(row)
+    with each history row (time_s, depth_mm, load, contact_width_mm) at every step end. Raises
     :class:`contactlab.errors.RunFailure` naming the time and increment if the contact procedure
     does not settle (snapshots reached so far have been passed to ``on_output``).
     """
@@ -111,10 +128,10 @@ def run_indent(
 
     cfg = cfg if cfg is not None else default_config()
     try:
-        out = simulate(cfg, on_output=on_output, progress=progress)
+        out = simulate(cfg, on_output=on_output, progress=progress, on_step=on_step)
     except ContactNotSettled as exc:
         raise RunFailure(f"contact procedure did not settle: {exc}") from None
-    return IndentResult(cfg, out.model, out.snapshots, out.timings, out.steps, out.events)
+    return IndentResult(cfg, out.model, out.snapshots, out.timings, out.steps, out.events, out.history)
 
 
 def run_study(

@@ -13,16 +13,18 @@ STUDY_NAMES = ("layer-thickness", "layer-stiffness", "micro-slip", "friction", "
 def _indent(ctx: Context) -> int:
     from contactlab.progress import log, progress
     from fem_indent import run_indent
-    from fem_indent.results import fields_name, write_tables, write_vtu
+    from fem_indent.results import fields_name, write_history, write_tables, write_vtu
 
     assert ctx.run_dir is not None and ctx.config is not None
     rd = ctx.run_dir
     cfg = ctx.config
     done: list = []
+    rows: list = []
 
     def on_output(snap, model) -> None:
         done.append(snap)
         write_tables(rd.path, done, model)
+        write_history(rd.path, rows)
         write_vtu(rd.path / fields_name(snap.time), snap, model)
         log.info("t = %g s: depth %.4f mm, written", snap.time, snap.depth)
 
@@ -35,9 +37,11 @@ def _indent(ctx: Context) -> int:
 
     try:
         with rd.stage("solve"):
-            res = run_indent(cfg, on_output=on_output, progress=tick)
+            res = run_indent(cfg, on_output=on_output, progress=tick, on_step=rows.append)
     finally:
         bar.close()
+        if rows:
+            write_history(rd.path, rows)  # every step end reached, also when a later step failed
     with rd.stage("figures"):
         res.plot(rd.path / "surface.png")
     rd.record(dof=res.dof, steps=res.steps, contact_events=res.events, timings=res.timings)
@@ -76,7 +80,8 @@ COMMANDS = [
         sweepable=True,
         description=(
             "Frictional indentation of an elastically layered viscoelastic solid by a rigid indenter "
-            "(plane strain or axisymmetric FE). Writes surface.csv, summary.csv, fields_<t>.vtu and surface.png."
+            "(plane strain or axisymmetric FE), under force or penetration control. Writes surface.csv, "
+            "summary.csv, history.csv, fields_<t>.vtu and surface.png."
         ),
     ),
     Command(

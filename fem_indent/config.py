@@ -3,6 +3,8 @@
 Defaults are the FE seed's case study (El-Shafei, sections V): half model 500 mm x 500 mm, flat
 indenter 2a = 400 mm, hard elastic layer h = 10 mm (h/H = 0.02) with Cl = 3 (C_inf + C1), a
 Wiechert substrate with one Maxwell arm, F = 10.5 kN/mm, mu = 0.3, eps = 0.75 mm, t = 0..60 s.
+``load.control = "penetration"`` prescribes the indenter's penetration instead (step, ramp, or
+ramp and back up: ``load.penetration_history``) and makes the force the outcome.
 
 Coordinates: x from the symmetry plane (x = 0) to ``half_width``; y = 0 at the top surface,
 y = -depth at the fixed bottom. In ``axisymmetric`` mode x is the radius r.
@@ -168,7 +170,7 @@ KEYS: tuple[Key, ...] = (
         "force",
         "float",
         10500.0,
-        "force on the whole indenter (N/mm in plane strain, N axisymmetric)",
+        "force on the whole indenter (control = force; N/mm in plane strain, N axisymmetric)",
         "N/mm or N",
         low=0.0,
         low_open=True,
@@ -178,7 +180,7 @@ KEYS: tuple[Key, ...] = (
         "history",
         "str",
         "step",
-        "load history: applied at t = 0, or ramped over ramp_time",
+        "force history (control = force): applied at t = 0, or ramped over ramp_time",
         choices=("step", "ramp"),
     ),
     Key(
@@ -190,6 +192,54 @@ KEYS: tuple[Key, ...] = (
         "s",
         low=0.0,
         low_open=True,
+    ),
+    Key(
+        "load",
+        "control",
+        "str",
+        "force",
+        "what the history prescribes: the force on the indenter (force, history) or its penetration "
+        "(penetration, penetration_history); the other one is the outcome",
+        choices=("force", "penetration"),
+    ),
+    Key(
+        "load",
+        "penetration_history",
+        "str",
+        "ramp",
+        "penetration history (control = penetration): step = penetration at t = 0; ramp = down at "
+        "penetration_rate to penetration, then held; ramp-unload = the ramp, then back up at the same rate "
+        "to penetration_final, then held",
+        choices=("step", "ramp", "ramp-unload"),
+    ),
+    Key(
+        "load",
+        "penetration",
+        "float",
+        1.0,
+        "largest penetration of the indenter below the undeformed surface (control = penetration)",
+        "mm",
+        low=0.0,
+        low_open=True,
+    ),
+    Key(
+        "load",
+        "penetration_rate",
+        "float",
+        0.001,
+        "speed of the indenter on the ramps (control = penetration; 0.001 mm/s = 1 um/s)",
+        "mm/s",
+        low=0.0,
+        low_open=True,
+    ),
+    Key(
+        "load",
+        "penetration_final",
+        "float",
+        0.0,
+        "penetration the ramp-unload history returns to; < 0 lifts the indenter above the undeformed "
+        "surface (must be < penetration)",
+        "mm",
     ),
     # time
     Key("time", "end", "float", 60.0, "end time of the run", "s", low=0.0),
@@ -236,6 +286,14 @@ def _check_geometry(cfg: Config) -> None:
         raise InputError('geometry.indenter = "cylinder": needs geometry.mode = "plane-strain" (use "sphere")')
 
 
+def _check_load(cfg: Config) -> None:
+    ld = cfg.load
+    if ld.control == "penetration" and ld.penetration_final >= ld.penetration:
+        raise InputError(
+            f"load.penetration_final = {ld.penetration_final:g}: must be < load.penetration = {ld.penetration:g} mm"
+        )
+
+
 def _check_time(cfg: Config) -> None:
     t = cfg.time
     for v in t.output_times:
@@ -248,7 +306,7 @@ def _check_time(cfg: Config) -> None:
 SCHEMA = Schema(
     name="indent",
     keys=KEYS,
-    checks=(_check_geometry, _check_time),
+    checks=(_check_geometry, _check_load, _check_time),
     title="FE frictional indentation of an elastically layered viscoelastic solid (defaults: the FE seed's case)",
 )
 

@@ -6,7 +6,9 @@ Sign conventions (all per contact node i of the top surface, half model):
 - lam_t[i] [N/mm or N] is the tangential contact force on the body, +x positive.
 - delta [mm] is the indenter penetration (its displacement downward); the indenter face is at
   y = -delta + phi(x), phi the profile (0 for a flat punch). The gap (eq. 6) is
-  g_i = phi(x_i) - delta - u_y,i >= 0 (the node may not pass above the face).
+  g_i = phi(x_i) - delta - u_y,i >= 0 (the node may not pass above the face). Penetration
+  control: delta = D prescribed in place of the load equation, sum_i lam_n[i] is the outcome;
+  delta < 0 is an indenter lifted above the undeformed surface.
 - u_t[i] = u_x,i - ref_i is the relative tangential displacement since the node came into
   contact (the rigid indenter does not move sideways, by symmetry).
 
@@ -21,12 +23,14 @@ frictionless (lam_t = 0 exactly).
 
 The adaptive incremental procedure (section IV) runs on the condensed equations
 u_c = u_free(s) + G f_c, with G = (K^{-1})_cc the flexibility of the contact dofs and s in [0, 1]
-the fraction of a step: the step's external change (load increment and the relaxation forces of
-the viscoelastic substrate) is applied proportionally to s. Each increment keeps the contact
+the fraction of a step: the step's external change (load or penetration increment and the
+relaxation forces of the viscoelastic substrate) is applied proportionally to s. Each increment keeps the contact
 statuses fixed, solves the (bilinear in micro-slip) equations exactly by Newton iteration on the
 small dense system, and is scaled back so that exactly one status change (new contact,
 separation, micro- to macro-slip, macro- to micro-slip / slip to stick) happens at its end
-(the search for that end: :func:`fem_indent.events.next_event`).
+(the search for that end: :func:`fem_indent.events.next_event`). A node whose force falls to
+zero separates (receding contact when the indenter comes back up); with every node open the
+indenter carries no force, which is a valid state under penetration control.
 """
 
 from __future__ import annotations
@@ -143,18 +147,34 @@ class CondensedContact:
 
     phi: (N,) profile heights at the nodes [mm]; fixed_x: (N,) True where u_x is prescribed
     (symmetry axis) so there is no tangential force; mu, eps: friction; load_scale: a typical
-    total contact force [N/mm or N] for the relative tolerances.
+    total contact force [N/mm or N] for the relative tolerances (force control).
+    control: ``"force"`` (the control value P of :meth:`step` is the load, sum lam_n = P) or
+    ``"penetration"`` (P is the prescribed delta [mm]); depth_scale [mm]: a typical penetration,
+    whose force with every candidate in contact sets the tolerances' force scale (penetration
+    control, from the first step's flexibility).
     """
 
     def __init__(
-        self, phi: np.ndarray, fixed_x: np.ndarray, mu: float, eps: float, load_scale: float, max_events: int
+        self,
+        phi: np.ndarray,
+        fixed_x: np.ndarray,
+        mu: float,
+        eps: float,
+        load_scale: float,
+        max_events: int,
+        control: str = "force",
+        depth_scale: float = 0.0,
     ) -> None:
+        if control not in ("force", "penetration"):
+            raise ValueError(f"control = {control!r}: must be 'force' or 'penetration'")
         self.phi = np.asarray(phi, dtype=float)
         self.fixed_x = np.asarray(fixed_x, dtype=bool)
         self.N = self.phi.size
         self.mu = float(mu)
         self.eps = float(eps)
-        self.lam_scale = load_scale / self.N
+        self.control = control
+        self.depth_scale = float(depth_scale)
+        self.lam_scale: float | None = load_scale / self.N if control == "force" else None
         self.max_events = int(max_events)
         self._jac: tuple | None = None
 
@@ -172,7 +192,8 @@ class CondensedContact:
         """Residual r(z) of the condensed equations at fixed statuses, and its Jacobian if ``build``.
 
         Rows: N tangential (friction law or lam_t = 0), N normal (zero gap, scaled by the contact
-        stiffness, or lam_n = 0), 1 load (sum lam_n = P). Returns (r, J, u_x, u_y).
+        stiffness, or lam_n = 0), 1 control (load: sum lam_n = P; penetration: delta = P).
+        Returns (r, J, u_x, u_y).
         """
         N = self.N
         Gxx, Gxy = G[:N, :N], G[:N, N:]
@@ -195,7 +216,7 @@ class CondensedContact:
             r[:N][stick] = ks * (ux[stick] - st.ref[stick])
         r[:N][slip] = lt[slip] + self.mu * st.sign[slip] * ln[slip]
         r[N : 2 * N] = np.where(closed, ks * (self.phi_c - d - uy), ln)
-        r[2 * N] = ln.sum() - P
+        r[2 * N] = ln.sum() - P if self.control == "force" else d - P
         if not build:
             return r, None, ux, uy
         idx = np.arange(N)
@@ -218,7 +239,10 @@ class CondensedContact:
         J[N + rc, 2 * N] = -ks
         ro = idx[~closed]
         J[N + ro, N + ro] = 1.0
-        J[2 * N, N : 2 * N] = 1.0
+        if self.control == "force":
+            J[2 * N, N : 2 * N] = 1.0
+        else:
+            J[2 * N, 2 * N] = 1.0
         return r, J, ux, uy
 
     def _solve(
@@ -234,6 +258,7 @@ class CondensedContact:
         closed = st.status != OPEN
         stick = (self.mu > 0.0) & closed & ~self.fixed_x & (st.status == STICK)
         nonlinear = self.eps > 0.0 and bool(stick.any())
+        force_scale = abs(P) if self.control == "force" else 0.0  # P is a depth under penetration control
         key = (st.status.tobytes(), st.sign.tobytes())
         z = x0.copy()
         if self._jac is None or self._jac[0] != key or self._jac[2] is not G:
@@ -248,7 +273,7 @@ class CondensedContact:
             z += dz
             if not nonlinear:
                 break
-            size = np.abs(dz[: 2 * N]).max() / max(abs(P), np.abs(z[: 2 * N]).max(), TINY)
+            size = np.abs(dz[: 2 * N]).max() / max(force_scale, np.abs(z[: 2 * N]).max(), TINY)
             size = max(size, abs(dz[2 * N]) / max(abs(z[2 * N]), DELTA_SCALE_FLOOR))
             if size <= NEWTON_TOL or (newton and size < ROUNDOFF_FLOOR and size > 0.5 * prev):
                 break  # converged (or at the round-off floor)
@@ -338,6 +363,16 @@ class CondensedContact:
             st.ref[i] = ux[i]
         return "stick"
 
+    def penetration_force_scale(self, G: np.ndarray) -> float:
+        """Mean nodal force [N/mm or N] that presses every candidate node down by depth_scale
+        (profile ignored) with flexibility G: the tolerances' force scale under penetration control."""
+        N = self.N
+        try:
+            lam = np.linalg.solve(G[N:, N:], np.full(N, self.depth_scale))
+        except np.linalg.LinAlgError:
+            lam = np.full(N, self.depth_scale * self._ks)
+        return max(float(np.abs(lam).mean()), TINY)
+
     # ------------------------------------------------------------------------------ one step
     def step(
         self,
@@ -353,12 +388,15 @@ class CondensedContact:
 
         G: (2N, 2N) flexibility of the contact dofs for this step's stiffness [mm/N];
         state: the state at the start; du_free: (2N,) displacement change of the contact dofs over
-        the whole step if the contact forces were held (relaxation), mm; P0, dP: load at the start
-        and its change. t0, dt only label the events (time t0 + s dt). Returns the end state;
-        raises ContactNotSettled after ``max_events`` events in the step.
+        the whole step if the contact forces were held (relaxation), mm; P0, dP: the control value
+        at the start and its change (the load, or the penetration [mm] under penetration control).
+        t0, dt only label the events (time t0 + s dt). Returns the end state; raises
+        ContactNotSettled after ``max_events`` events in the step.
         """
         N = self.N
         self._ks = 1.0 / max(float(np.mean(np.diag(G)[N:])), TINY)
+        if self.lam_scale is None:
+            self.lam_scale = self.penetration_force_scale(G)
         self.phi_c = np.where(np.isfinite(self.phi), self.phi, 0.0)
         st = state.copy()
         ufree0 = np.concatenate((st.ux, st.uy)) - G @ st.forces()

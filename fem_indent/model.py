@@ -65,10 +65,14 @@ def build_material(cfg: Config) -> Wiechert:
 
 def mesh_focus(cfg: Config, visco: Wiechert) -> float:
     """x [mm] the mesh grades towards: the flat punch's edge, or the Hertz estimate of the contact
-    half-width (radius, axisymmetric) of a curved indenter on the instantaneous substrate."""
+    half-width (radius, axisymmetric) of a curved indenter on the instantaneous substrate (force
+    control) or at the largest penetration D, sqrt(R D) (penetration control)."""
     g = cfg.geometry
     if g.indenter == "flat":
         return g.indenter_half_width
+    if cfg.load.control == "penetration":
+        b = np.sqrt(g.indenter_radius * cfg.load.penetration)
+        return float(np.clip(b, FOCUS_MIN * g.half_width, FOCUS_MAX * g.half_width))
     E = visco.C_instant / (1.0 - cfg.substrate.nu**2)
     R, F = g.indenter_radius, cfg.load.force
     b = (3.0 * F * R / (4.0 * E)) ** (1.0 / 3.0) if g.mode == "axisymmetric" else np.sqrt(4.0 * F * R / (np.pi * E))
@@ -142,8 +146,22 @@ def elimination_order(mesh: Mesh, cnodes: np.ndarray, free: np.ndarray, cpos: np
 
 
 def build_contact(cfg: Config, cand: ContactCandidates, fixed: np.ndarray, load_model: float) -> CondensedContact:
-    """The condensed contact problem on the candidates; no tangential force where u_x is fixed."""
+    """The condensed contact problem on the candidates; no tangential force where u_x is fixed.
+
+    load_model [N/mm or N]: the force the modelled part carries (force control); under
+    penetration control the tolerances scale with ``load.penetration`` instead."""
     c = cfg.contact
+    if cfg.load.control == "penetration":
+        return CondensedContact(
+            cand.phi,
+            fixed[2 * cand.nodes],
+            c.mu,
+            c.eps,
+            0.0,
+            cfg.solver.max_events,
+            control="penetration",
+            depth_scale=cfg.load.penetration,
+        )
     return CondensedContact(cand.phi, fixed[2 * cand.nodes], c.mu, c.eps, load_model, cfg.solver.max_events)
 
 
@@ -157,6 +175,8 @@ class IndentModel:
         self.load_total = cfg.load.force
         #: the force the modelled part carries: half of it in plane strain (symmetry), all of it axisymmetric
         self.load_model = self.load_total if self.axisymmetric else 0.5 * self.load_total
+        #: full-model force over the modelled part's force (2 in plane strain: the half model)
+        self.full_model_factor = 1.0 if self.axisymmetric else 2.0
         focus = mesh_focus(cfg, self.visco)
         t = _time.perf_counter()
         self.mesh: Mesh = build_mesh(cfg, focus)

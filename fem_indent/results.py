@@ -9,6 +9,9 @@ Columns (docs/outputs.md):
   contact_width_mm, n_stick, n_slip`` plus ``contact_force`` (sum of the multipliers, full
   model) and ``events`` (contact events so far). u_t_max is over the nodes in contact;
   contact_width is the full width 2 x_c (plane strain) or diameter (axisymmetric).
+- history: ``time_s, depth_mm, load, contact_width_mm`` at every step end (t = 0 included): the
+  F(d) and a(d) curves of a run. load is the applied force (force control) or the indenter's
+  reaction, the sum of the multipliers (penetration control), full model.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from contactlab.rundir import atomic_path, save_figure, write_csv
-from fem_indent.solver import IndentModel, Snapshot, summary_row, surface_table
+from fem_indent.solver import HISTORY_COLUMNS, IndentModel, Snapshot, summary_row, surface_table
 
 SURFACE_COLUMNS = ["time_s", "x_mm", "sigma_n_MPa", "sigma_t_MPa", "u_n_mm", "u_t_mm", "state"]
 SUMMARY_COLUMNS = [
@@ -57,6 +60,16 @@ def summary_frame(snapshots: Sequence[Snapshot], model: IndentModel) -> pd.DataF
         return pd.DataFrame(columns=SUMMARY_COLUMNS)
     df = pd.DataFrame(rows)
     return df[SUMMARY_COLUMNS + [c for c in df.columns if c not in SUMMARY_COLUMNS]]
+
+
+def history_frame(rows: Sequence[Mapping[str, float]]) -> pd.DataFrame:
+    """history.csv rows (one per step end, :data:`fem_indent.solver.HISTORY_COLUMNS`)."""
+    return pd.DataFrame(list(rows), columns=HISTORY_COLUMNS)
+
+
+def write_history(out_dir: str | Path, rows: Sequence[Mapping[str, float]]) -> Path:
+    """(Re)write history.csv with the rows so far."""
+    return write_csv(Path(out_dir) / "history.csv", history_frame(rows))
 
 
 def fields_name(t: float) -> str:

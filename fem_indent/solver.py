@@ -8,8 +8,14 @@ forces added through the trailing block, one backward substitution, and the Gaus
 strain and arm stresses (numba kernels). The loop over steps is Python; all per-step work is in
 compiled code (numba kernels, LAPACK).
 
-The load history: ``step`` applies the load at t = 0 as an instantaneous (dt = 0) step with the
-instantaneous moduli; ``ramp`` raises it linearly over ``ramp_time``. Between the step times the
+The load history (``load.control = "force"``): ``step`` applies the load at t = 0 as an
+instantaneous (dt = 0) step with the instantaneous moduli; ``ramp`` raises it linearly over
+``ramp_time``. Under ``load.control = "penetration"`` the indenter's penetration is prescribed
+instead (``penetration_history``: ``step`` at t = 0, ``ramp`` down at ``penetration_rate`` to
+``penetration`` and held, ``ramp-unload`` the ramp and back up at the same rate to
+``penetration_final`` and held; the turning points are step times) and the force is the sum of
+the contact multipliers. Every step end is a row of the run's history (time, penetration, force,
+contact width: history.csv, docs/outputs.md). Between the step times the
 strain is linear in time (eq. 19): the state at each step end satisfies the contact conditions
 there exactly; within a step the events are ordered along the step's linear path, an increment
 that ends at the fraction s of the step having consumed the time s dt (eq. 30's split of dt into
@@ -31,7 +37,24 @@ from fem_indent.contact import OPEN, SLIP, STICK, ContactNotSettled, ContactStat
 from fem_indent.material import prony_update
 from fem_indent.model import IndentModel
 
-__all__ = ["IndentModel", "RunOutput", "Snapshot", "load_at", "simulate", "summary_row", "surface_table", "time_grid"]
+__all__ = [
+    "HISTORY_COLUMNS",
+    "IndentModel",
+    "RunOutput",
+    "Snapshot",
+    "contact_force",
+    "contact_width",
+    "load_at",
+    "penetration_at",
+    "penetration_breaks",
+    "simulate",
+    "summary_row",
+    "surface_table",
+    "time_grid",
+]
+
+#: history.csv columns (docs/outputs.md): one row per step end
+HISTORY_COLUMNS = ["time_s", "depth_mm", "load", "contact_width_mm"]
 
 STATE_LABEL = np.array(["open", "stick", "slip"])
 #: relative tolerance (fraction of dt) on times: grid times closer than this are one, and an
@@ -60,40 +83,91 @@ class Snapshot:
 
 @dataclass
 class RunOutput:
-    """What the time loop produced: snapshots at the output times and timing facts."""
+    """What the time loop produced: snapshots at the output times, the history rows (one per
+    step end, :data:`HISTORY_COLUMNS`) and timing facts."""
 
     model: IndentModel
     snapshots: list[Snapshot] = field(default_factory=list)
+    history: list[dict[str, float]] = field(default_factory=list)
     timings: dict = field(default_factory=dict)
     steps: int = 0
     events: int = 0
 
 
-def time_grid(end: float, dt: float, output_times: tuple[float, ...]) -> np.ndarray:
-    """Step end times: multiples of dt up to ``end`` plus the output times and ``end`` (s)."""
+def time_grid(end: float, dt: float, output_times: tuple[float, ...], breaks: tuple[float, ...] = ()) -> np.ndarray:
+    """Step end times: multiples of dt up to ``end`` plus the output times, the turning points
+    ``breaks`` of the history and ``end`` (s)."""
     n = int(np.floor(end / dt + TIME_TOL))
-    grid = np.concatenate((np.arange(n + 1) * dt, np.asarray(output_times, dtype=float), [end]))
+    grid = np.concatenate(
+        (np.arange(n + 1) * dt, np.asarray(output_times, dtype=float), np.asarray(breaks, dtype=float), [end])
+    )
     grid = np.unique(grid[(grid >= 0.0) & (grid <= end)])
     keep = np.concatenate(([True], np.diff(grid) > TIME_TOL * max(dt, DT_FLOOR)))
     return grid[keep]
 
 
 def load_at(cfg: Config, t: float, model_load: float) -> float:
+    """The force history at t [s] (``load.history``), as a fraction of model_load."""
     if cfg.load.history == "step":
         return model_load
     return model_load * min(t / cfg.load.ramp_time, 1.0)
+
+
+def penetration_breaks(cfg: Config) -> tuple[float, ...]:
+    """Turning points [s] of the penetration history: the end of the ramp down and, for
+    ramp-unload, the end of the way back up."""
+    ld = cfg.load
+    if ld.penetration_history == "step":
+        return ()
+    t_down = ld.penetration / ld.penetration_rate
+    if ld.penetration_history == "ramp":
+        return (t_down,)
+    return (t_down, t_down + (ld.penetration - ld.penetration_final) / ld.penetration_rate)
+
+
+def penetration_at(cfg: Config, t: float) -> float:
+    """The prescribed penetration [mm] at t [s] (``load.penetration_history``; > 0 below the
+    undeformed surface)."""
+    ld = cfg.load
+    if ld.penetration_history == "step":
+        return ld.penetration
+    breaks = penetration_breaks(cfg)
+    if t <= breaks[0]:
+        return ld.penetration_rate * t
+    if ld.penetration_history == "ramp":
+        return ld.penetration
+    if t <= breaks[1]:
+        return ld.penetration - ld.penetration_rate * (t - breaks[0])
+    return ld.penetration_final
+
+
+def contact_force(snap: Snapshot, model: IndentModel) -> float:
+    """Sum of the normal multipliers of a snapshot, full model (N/mm or N)."""
+    total = snap.contact.lam_n.sum()
+    if model.cfg.load.control == "penetration":
+        return float(total) * model.full_model_factor
+    return float(total * model.load_total / model.load_model)
+
+
+def contact_width(model: IndentModel, status: np.ndarray) -> float:
+    """Full contact width 2 x_c [mm] (plane strain) or diameter (axisymmetric) of the nodes
+    in contact (status not open); 0 without contact."""
+    xc = model.cx[status != OPEN]
+    return 2.0 * float(xc.max()) if xc.size else 0.0
 
 
 def simulate(
     cfg: Config,
     on_output: Callable[[Snapshot, IndentModel], None] | None = None,
     progress: Callable[[float], None] | None = None,
+    on_step: Callable[[dict[str, float]], None] | None = None,
 ) -> RunOutput:
     """Run the indentation of ``cfg`` from t = 0 to ``time.end``.
 
     on_output(snapshot, model) is called at each output time as soon as it is reached (the
-    command writes its files then, so a failure later keeps them). Raises ContactNotSettled with
-    the time and increment when a step does not settle.
+    command writes its files then, so a failure later keeps them); on_step(row) with each
+    history row (:data:`HISTORY_COLUMNS`) as it is made. Raises ContactNotSettled with the time
+    and increment when a step does not settle.
     """
     t_start = _time.perf_counter()
     model = IndentModel(cfg)
@@ -108,19 +182,33 @@ def simulate(
     frelax = np.zeros(model.n_dof)
     state = model.contact.initial_state()
     outputs = sorted(set(float(t) for t in cfg.time.output_times))
-    grid = time_grid(cfg.time.end, cfg.time.dt, tuple(outputs))
-    P = 0.0
+    penetration = cfg.load.control == "penetration"
+    breaks = penetration_breaks(cfg) if penetration else ()
+    grid = time_grid(cfg.time.end, cfg.time.dt, tuple(outputs), breaks)
+    P = 0.0  # the control value: the modelled part's load, or the penetration [mm]
+
+    def control_at(t: float) -> float:
+        return penetration_at(cfg, t) if penetration else load_at(cfg, t, model.load_model)
+
+    def load_now() -> float:
+        """The full model's force: the applied load, or the indenter's reaction (penetration)."""
+        if penetration:
+            return float(state.lam_n.sum()) * model.full_model_factor
+        return P * model.load_total / model.load_model
+
+    def record(t: float) -> None:
+        row = {
+            "time_s": t,
+            "depth_mm": float(state.delta),
+            "load": load_now(),
+            "contact_width_mm": contact_width(model, state.status),
+        }
+        out.history.append(row)
+        if on_step is not None:
+            on_step(row)
 
     def emit(t: float) -> None:
-        snap = Snapshot(
-            t,
-            state.delta,
-            P * model.load_total / model.load_model,
-            u.copy(),
-            model.stress(strain, h),
-            state.copy(),
-            state.events,
-        )
+        snap = Snapshot(t, state.delta, load_now(), u.copy(), model.stress(strain, h), state.copy(), state.events)
         out.snapshots.append(snap)
         if on_output is not None:
             on_output(snap, model)
@@ -156,15 +244,18 @@ def simulate(
         out.steps += 1
 
     t0 = _time.perf_counter()
-    if cfg.load.history == "step":
-        advance(0.0, 0.0, model.load_model)
+    step_at_zero = cfg.load.penetration_history == "step" if penetration else cfg.load.history == "step"
+    if step_at_zero:
+        advance(0.0, 0.0, control_at(0.0))
+    record(0.0)
     out_i = 0
     if outputs and abs(outputs[0]) <= T_ZERO:
         emit(0.0)
         out_i = 1
     for k in range(1, grid.size):
         ta, tb = float(grid[k - 1]), float(grid[k])
-        advance(ta, tb - ta, load_at(cfg, tb, model.load_model))
+        advance(ta, tb - ta, control_at(tb))
+        record(tb)
         if progress is not None:
             progress(tb)
         while out_i < len(outputs) and outputs[out_i] <= tb + TIME_TOL * cfg.time.dt:
@@ -214,9 +305,7 @@ def summary_row(snap: Snapshot, model: IndentModel) -> dict[str, float]:
     """The summary.csv row (docs/outputs.md) of one snapshot (u_t_max over the nodes in contact)."""
     s = surface_table(snap, model)
     st = snap.contact
-    closed = st.status != OPEN
-    xc = model.cx[closed]
-    width = 2.0 * float(xc.max()) if xc.size else 0.0
+    width = contact_width(model, st.status)
     ut = np.abs(s["u_t_mm"][s["state"] != "open"])
     return {
         "time_s": snap.time,
@@ -229,6 +318,6 @@ def summary_row(snap: Snapshot, model: IndentModel) -> dict[str, float]:
         "contact_width_mm": width,
         "n_stick": int(np.sum(st.status == STICK)),
         "n_slip": int(np.sum(st.status == SLIP)),
-        "contact_force": float(st.lam_n.sum() * model.load_total / model.load_model),
+        "contact_force": contact_force(snap, model),
         "events": snap.events,
     }

@@ -7,6 +7,7 @@ import pandas as pd
 from contactlab.cli import main
 from fem_indent import default_config, demo, run_indent
 from fem_indent.results import SUMMARY_COLUMNS, SURFACE_COLUMNS
+from fem_indent.solver import HISTORY_COLUMNS
 
 SHORT = ["--set", "time.end=2", "--set", "time.dt=1", "--set", "time.output_times=[0, 2]"]
 
@@ -20,6 +21,7 @@ def test_indent_command_writes_the_contract_files(cli, tmp_path):
         "run.json",
         "surface.csv",
         "summary.csv",
+        "history.csv",
         "fields_0.vtu",
         "fields_60.vtu",
         "surface.png",
@@ -32,6 +34,11 @@ def test_indent_command_writes_the_contract_files(cli, tmp_path):
     assert list(summ.columns[: len(SUMMARY_COLUMNS)]) == SUMMARY_COLUMNS
     assert list(summ["time_s"]) == [0.0, 60.0]
     assert (summ["depth_mm"] > 0).all() and (summ["load"] == 10500.0).all()
+    hist = pd.read_csv(out / "history.csv")
+    assert list(hist.columns) == HISTORY_COLUMNS == ["time_s", "depth_mm", "load", "contact_width_mm"]
+    assert len(hist) == 121 and hist["time_s"].iloc[0] == 0.0 and hist["time_s"].iloc[-1] == 60.0
+    assert (hist["load"] == 10500.0).all() and (hist["contact_width_mm"] == 400.0).all()
+    assert list(hist["depth_mm"].iloc[[0, -1]]) == list(summ["depth_mm"])
     import meshio
 
     m = meshio.read(out / "fields_60.vtu")
@@ -73,6 +80,7 @@ def test_unsettled_contact_exits_1_after_writing_completed_output_times(tmp_path
     summ = pd.read_csv(out / "summary.csv")
     assert list(summ["time_s"]) == [0.0]
     assert (out / "fields_0.vtu").is_file()
+    assert list(pd.read_csv(out / "history.csv")["time_s"]) == [0.0]  # the step ends reached
 
 
 def test_study_command_with_a_base_case(tmp_path, capsys):

@@ -26,6 +26,11 @@ CONTRACT = {
     "contact.eps": 0.75,
     "load.force": 10500.0,
     "load.history": "step",
+    "load.control": "force",
+    "load.penetration_history": "ramp",
+    "load.penetration": 1.0,
+    "load.penetration_rate": 0.001,
+    "load.penetration_final": 0.0,
     "time.end": 60.0,
     "time.dt": 0.5,
     "time.output_times": (0.0, 60.0),
@@ -58,6 +63,10 @@ def test_defaults_are_the_contract_and_the_seed_case():
         ("time.dt=0", "time.dt", "(0, inf)"),
         ("time.output_times=[0, 61]", "time.output_times", "[0, 60]"),
         ("time.output_times=[-1]", "time.output_times", "[0, inf)"),
+        ('load.control="depth"', "load.control", "'force', 'penetration'"),
+        ('load.penetration_history="sine"', "load.penetration_history", "'ramp-unload'"),
+        ("load.penetration=0", "load.penetration", "(0, inf)"),
+        ("load.penetration_rate=-1", "load.penetration_rate", "(0, inf)"),
     ],
 )
 def test_bad_input_names_the_key_and_the_allowed_range(override, key, allowed):
@@ -76,3 +85,10 @@ def test_cross_checks_for_curved_indenters():
         None, ['geometry.mode="axisymmetric"', 'geometry.indenter="sphere"', "geometry.indenter_radius=1e3"]
     )
     assert cfg.geometry.indenter == "sphere"
+
+
+def test_penetration_final_must_be_above_the_largest_penetration():
+    with pytest.raises(InputError, match=r"load.penetration_final = 2: must be < load.penetration = 1 mm"):
+        SCHEMA.load(None, ['load.control="penetration"', "load.penetration_final=2"])
+    cfg = SCHEMA.load(None, ['load.control="penetration"', "load.penetration_final=-0.5"])
+    assert cfg.load.penetration_final == -0.5
