@@ -34,6 +34,8 @@ REGISTRATION = Registration(
             order=30,
         ),
     ),
-    bench_targets=(BenchTarget("fem", "wall time of the FE paper case and a refined mesh", _bench_fem),),
+    bench_targets=(
+        BenchTarget("fem", "wall time of the FE paper case, a refined mesh and the lab sphere", _bench_fem),
+    ),
     compile_probes=(CompileProbe("indent", lambda: ["indent"], lambda: ["indent"]),),
 )

@@ -116,5 +116,6 @@ def test_bench_quick_returns_the_contract_keys():
     from fem_indent.bench import run_bench
 
     b = run_bench(quick=True)
-    assert {"paper_case_s", "refined_case_s", "dof"} <= set(b)
+    assert {"paper_case_s", "refined_case_s", "dof", "lab_sphere_s"} <= set(b)
     assert b["paper_case_s"] > 0 and b["dof"] > 10000
+    assert b["lab_sphere_s"] > 0 and b["lab_sphere_steps"] == 200
