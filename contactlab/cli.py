@@ -10,15 +10,19 @@ unless ``--force``), ``CONFIG`` and ``--set section.key=value`` for commands wit
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
+import signal
 import sys
+import threading
 import traceback
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from pathlib import Path
 
 import contactlab
 from contactlab.commands import Command, Context
 from contactlab.config import Config
-from contactlab.errors import InputError, RunFailure
+from contactlab.errors import InputError, Interrupted, RunFailure
 from contactlab.progress import configure, numba_compile_time
 from contactlab.registry import registered_commands
 from contactlab.rundir import RunDir, prepare_out_dir
@@ -96,19 +100,51 @@ def main(argv: Sequence[str] | None = None) -> int:
     return execute(command, args, argv)
 
 
+@contextlib.contextmanager
+def _terminate_like_interrupt() -> Iterator[None]:
+    """SIGTERM unwinds the run as Ctrl-C does (raising Interrupted), so every command keeps its
+    results on either signal. Only the main thread can take signals; elsewhere nothing changes."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum: int, frame: object) -> None:
+        raise Interrupted(signum)
+
+    old = {s: signal.signal(s, handler) for s in (signal.SIGTERM, signal.SIGINT)}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+def _continues(args: argparse.Namespace) -> bool:
+    """True when the run resumes the run already in its --out directory."""
+    resume = getattr(args, "resume", None)
+    return bool(resume) and Path(resume).resolve() == Path(args.out).resolve()
+
+
 def execute(command: Command, args: argparse.Namespace, argv: list[str]) -> int:
-    """Load the config, prepare the run directory, run, record the outcome, map exit codes."""
+    """Load the config, prepare the run directory, run, record the outcome, map exit codes.
+
+    Bad input (InputError) is refused before the run directory is touched. A failure during the
+    run keeps what was computed; SIGINT and SIGTERM alike record the signal in run.json and say
+    where the run stopped. No traceback reaches the user for a failure they caused; an internal
+    error prints one line, and its traceback with -v.
+    """
     run_dir: RunDir | None = None
+    verbose = getattr(args, "verbose", 0)
     try:
         config: Config | None = None
         if command.schema is not None:
             config = command.schema().load(args.config, args.set)
         if command.writes:
-            prepare_out_dir(args.out, force=args.force)
+            prepare_out_dir(args.out, force=args.force, continues=_continues(args))
             run_dir = RunDir(args.out, command=command.name, argv=argv)
             if config is not None:
                 run_dir.write_text("config.toml", config.to_toml())
-        with numba_compile_time() as compiled:
+        with _terminate_like_interrupt(), numba_compile_time() as compiled:
             code = command.run(Context(args=args, config=config, run_dir=run_dir, quiet=args.quiet)) or 0
         if run_dir is not None:
             run_dir.record(numba_compile_s=compiled.seconds, numba_functions_compiled=compiled.functions)
@@ -121,13 +157,20 @@ def execute(command: Command, args: argparse.Namespace, argv: list[str]) -> int:
         print(f"contactlab {command.name}: run failed: {message}", file=sys.stderr)
         if run_dir is not None:
             print(f"contactlab {command.name}: results so far are in {run_dir.path}", file=sys.stderr)
-    except KeyboardInterrupt:
-        code, message = 130, "interrupted (SIGINT)"
+    except KeyboardInterrupt as exc:
+        signum = exc.signum if isinstance(exc, Interrupted) else signal.SIGINT
+        name = signal.Signals(signum).name
+        detail = str(exc) if str(exc) and str(exc) != name else ""
+        code, message = 128 + int(signum), f"interrupted ({name})" + (f": {detail}" if detail else "")
         print(f"contactlab {command.name}: {message}", file=sys.stderr)
+        if run_dir is not None:
+            run_dir.record(signal=name)
+            print(f"contactlab {command.name}: results so far are in {run_dir.path}", file=sys.stderr)
     except Exception as exc:  # an unexpected failure is still recorded in run.json
         code, message = 1, f"{type(exc).__name__}: {exc}"
-        traceback.print_exc()
-        print(f"contactlab {command.name}: run failed: {message}", file=sys.stderr)
+        if verbose:
+            traceback.print_exc()
+        print(f"contactlab {command.name}: run failed: {message} (internal error; -v shows where)", file=sys.stderr)
     if run_dir is not None:
         run_dir.finish(code, message)
     return code

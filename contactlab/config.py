@@ -284,9 +284,11 @@ class Schema:
         if path is not None:
             where = str(path)
             try:
-                text = Path(path).read_text()
+                text = Path(path).read_text(encoding="utf-8")
             except OSError as exc:
                 raise InputError(f"{where}: cannot read config file ({exc.strerror})") from None
+            except UnicodeDecodeError as exc:
+                raise InputError(f"{where}: not a text file in UTF-8 (byte {exc.start}); is it a TOML file?") from None
             try:
                 data = tomllib.loads(text)
             except tomllib.TOMLDecodeError as exc:

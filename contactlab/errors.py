@@ -19,3 +19,15 @@ class RunFailure(Exception):
     """
 
     exit_code = 1
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM arrived (exit code 128 + the signal's number). Like Ctrl-C, it unwinds
+    the run so that every command keeps what it computed; ``signal_name`` says which signal."""
+
+    def __init__(self, signum: int, where: str = "") -> None:
+        import signal
+
+        self.signum = signum
+        self.signal_name = signal.Signals(signum).name
+        super().__init__(where or self.signal_name)

@@ -13,6 +13,7 @@ import datetime as _dt
 import json
 import os
 import platform
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -24,14 +25,29 @@ from typing import Any
 from contactlab.errors import InputError
 
 
-def prepare_out_dir(path: str | Path, force: bool = False) -> Path:
-    """Create ``path``; refuse a non-empty directory unless ``force`` (InputError, exit 2)."""
+def prepare_out_dir(path: str | Path, force: bool = False, continues: bool = False) -> Path:
+    """Create ``path``, writable; refuse a non-empty directory unless ``force`` (InputError, exit 2).
+
+    A run directory describes one run: with ``force``, a directory that holds an earlier run
+    (its ``run.json``) is emptied first, so none of that run's files stay beside the new one's,
+    unless the new run ``continues`` the one there (``slide --resume DIR --out DIR``). A
+    non-empty directory that is not a run directory is written into and nothing in it is deleted.
+    """
     out = Path(path)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out}: exists and is not a directory")
-    if out.is_dir() and any(out.iterdir()) and not force:
-        raise InputError(f"--out {out}: directory is not empty; pass --force to write into it")
-    out.mkdir(parents=True, exist_ok=True)
+    if out.is_dir() and any(out.iterdir()):
+        if not force:
+            raise InputError(f"--out {out}: directory is not empty; pass --force to write into it")
+        if (out / "run.json").is_file() and not continues:
+            for child in out.iterdir():
+                shutil.rmtree(child) if child.is_dir() and not child.is_symlink() else child.unlink()
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=out):
+            pass
+    except OSError as exc:
+        raise InputError(f"--out {out}: cannot write there ({exc.strerror or exc})") from None
     return out
 
 

@@ -115,3 +115,64 @@ def test_a_run_repeats_from_its_saved_config_alone(cli, tmp_path: Path):
     assert (first / "summary.csv").read_text() == (again / "summary.csv").read_text()
     info = json.loads((again / "run.json").read_text())
     assert info["status"] == "ok" and info["exit_code"] == 0 and "solve" in info["stages"]
+
+
+def test_force_rerun_leaves_nothing_of_the_previous_run(cli, tmp_path: Path):
+    out = tmp_path / "run"
+    first = cli("indent", "--set", "time.end=2", "--set", "time.output_times=[0, 1, 2]", "--out", out, "--quiet")
+    assert first.returncode == 0, first.stderr
+    assert (out / "fields_1.vtu").is_file()
+    again = cli(
+        "indent", "--set", "time.end=2", "--set", "time.output_times=[0, 2]", "--out", out, "--force", "--quiet"
+    )
+    assert again.returncode == 0, again.stderr
+    assert not (out / "fields_1.vtu").exists(), "a file of the earlier run stayed beside the new one"
+
+
+def test_force_into_a_folder_that_is_not_a_run_deletes_nothing(cli, tmp_path: Path):
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "notes.txt").write_text("keep me")
+    res = cli("indent", "--set", "time.end=1", "--set", "time.output_times=[0, 1]", "--out", out, "--force", "--quiet")
+    assert res.returncode == 0, res.stderr
+    assert (out / "notes.txt").read_text() == "keep me"
+
+
+def test_bad_paths_and_files_exit_2_in_one_line(cli, tmp_path: Path):
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    binary = tmp_path / "latin1.toml"
+    binary.write_bytes("[contact]\nmu = 0.3 # r\xe9sum\xe9\n".encode("latin-1"))
+    for args, needle in [
+        (("indent", "--out", afile / "below", "--quiet"), str(afile)),
+        (("indent", binary, "--out", tmp_path / "o", "--quiet"), "UTF-8"),
+    ]:
+        res = cli(*args)
+        assert res.returncode == 2, res.stderr
+        assert needle in res.stderr and len(res.stderr.strip().splitlines()) == 1, res.stderr
+        assert "Traceback" not in res.stderr
+
+
+def test_sigterm_keeps_the_results_and_records_the_signal(tmp_path: Path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "study"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "contactlab", "study", "all", "--out", str(out), "--quiet"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    deadline = time.monotonic() + 300
+    while not list(out.glob("study_*.csv")) and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.1)  # the first study is written: the run is under way
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    if proc.returncode == 0:
+        pytest.skip("the study finished before the signal arrived")
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    assert "SIGTERM" in err and "Traceback" not in err
+    info = json.loads((out / "run.json").read_text())
+    assert info["signal"] == "SIGTERM" and info["status"] == "interrupted"
+    assert list(out.glob("study_*.csv")), "the studies done before the signal are kept"
