@@ -1,4 +1,4 @@
-"""`contactlab indent` / `contactlab study`, the public API, demo and bench (CONTRACT names)."""
+"""`contactlab indent` / `contactlab study`, the public API, demo and bench (the names of docs/outputs.md)."""
 
 from __future__ import annotations
 

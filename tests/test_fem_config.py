@@ -1,4 +1,5 @@
-"""The indent schema: CONTRACT keys and defaults, and bad input named with its allowed range."""
+"""The indent schema: the documented keys and defaults (docs/fem_indent.md), and bad input named
+with its allowed range."""
 
 from __future__ import annotations
 

@@ -120,7 +120,8 @@ def test_bonded_limit_eps_to_zero_with_large_mu():
 
 def test_thin_layer_on_a_rigid_base_is_in_uniaxial_strain_under_the_centre():
     """h << a, substrate ~rigid: at x = 0 the layer is in uniaxial strain, p = M delta / h with the
-    constrained modulus M = E (1 - nu) / ((1 + nu)(1 - 2 nu)) (DESIGN.md, thin-layer limit)."""
+    constrained modulus M = E (1 - nu) / ((1 + nu)(1 - 2 nu)) (thin-layer limit,
+    contactlab.theory.constrained_modulus)."""
     from contactlab.theory import constrained_modulus
 
     E, nu, h = 7212.0, 0.3, 10.0

@@ -1,6 +1,6 @@
 """Viscoelastic indentation against the correspondence principle and its elastic limits.
 
-References (DESIGN.md section 2, contactlab.theory.sls_creep_ratio): homogeneous Wiechert substrate,
+References (docs/fem_indent.md, contactlab.theory.sls_creep_ratio): homogeneous Wiechert substrate,
 frictionless flat punch under constant load: tractions constant in time, penetration creeping as
 delta(t)/delta(0) = 1 + (C1/C_inf)(1 - exp(-t/tau_c)), tau_c = tau (1 + C1/C_inf);
 delta(60)/delta(0) = 1.2814 for the seed's values. With a layer: t = 0+ is the elastic solution with
