@@ -1,12 +1,12 @@
-"""``contactlab indent`` and ``contactlab study``: thin layers over :mod:`fem_indent`."""
+"""``contactlab indent``: a thin layer over :mod:`fem_indent` (``contactlab study`` runs its studies
+through the sweep engine: :mod:`sweep.studies`)."""
 
 from __future__ import annotations
-
-import argparse
 
 from contactlab.commands import Command, Context
 from fem_indent.config import schema
 
+#: the names ``contactlab study`` takes (:data:`fem_indent.study.NAMES`, kept here for a light --help)
 STUDY_NAMES = ("layer-thickness", "layer-stiffness", "micro-slip", "friction", "all")
 
 
@@ -54,23 +54,6 @@ def _indent(ctx: Context) -> int:
     return 0
 
 
-def _study_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("name", choices=STUDY_NAMES, metavar="NAME", help="study: " + " | ".join(STUDY_NAMES))
-
-
-def _study(ctx: Context) -> int:
-    from contactlab.progress import log
-    from fem_indent.study import write_study
-
-    assert ctx.run_dir is not None and ctx.config is not None
-    rd = ctx.run_dir
-    with rd.stage("study"):
-        files = write_study(ctx.args.name, ctx.config, rd.path, progress=lambda m: log.info("study %s", m))
-    rd.record(study=ctx.args.name, files=[f.name for f in files])
-    print(f"study {ctx.args.name}: " + ", ".join(f.name for f in files) + f" -> {rd.path}")
-    return 0
-
-
 COMMANDS = [
     Command(
         "indent",
@@ -82,18 +65,6 @@ COMMANDS = [
             "Frictional indentation of an elastically layered viscoelastic solid by a rigid indenter "
             "(plane strain or axisymmetric FE), under force or penetration control. Writes surface.csv, "
             "summary.csv, history.csv, fields_<t>.vtu and surface.png."
-        ),
-    ),
-    Command(
-        "study",
-        "the FE seed's parametric studies: layer-thickness, layer-stiffness, micro-slip, friction, all",
-        _study,
-        add_arguments=_study_args,
-        schema=schema,
-        description=(
-            "Runs the seed's parameter values over a base case (optional CONFIG before NAME, and --set; "
-            "defaults: the seed's case) and writes study.csv and plots of the maxima against the parameter "
-            "at t = 0 and 60 s. Usage: contactlab study [CONFIG] NAME --out DIR [--set section.key=value]."
         ),
     ),
 ]

@@ -10,7 +10,8 @@ seed's four parametric studies), each a SPEC plus what it writes from the result
   and the regimes' bounds.
 - ``fe-studies``: the ``indent`` runs of the four studies of :mod:`fem_indent.study` (runs
   shared between studies, such as the base case, run once); ``study.csv`` and
-  ``study_<name>.csv`` / ``study_<name>.png`` as ``contactlab study all`` writes them.
+  ``study_<name>.csv`` / ``study_<name>.png`` as ``contactlab study all`` writes them
+  (:mod:`sweep.studies`).
 """
 
 from __future__ import annotations
@@ -24,8 +25,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from contactlab.rundir import save_figure, write_csv, write_json
-from sweep.spec import SweepSpec, parse_spec, point_id
+from contactlab.rundir import save_figure, write_json
+from sweep.spec import SweepSpec, parse_spec
 
 #: the depths of mu-vs-depth (lattice units a): dense around the default's d_c (about 0.9)
 MU_DEPTHS = (0.0, 0.2, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.6, 2.0, 2.4, 3.2, 4.0)
@@ -36,11 +37,11 @@ INSTABILITY_FACTOR = 2.0
 
 @dataclass(frozen=True)
 class Builtin:
-    """A named sweep: its SPEC (as a mapping) and what it writes after the runs."""
+    """A named sweep: its spec (from the sweepable commands' schemas) and what it writes after the runs."""
 
     name: str
     help: str
-    spec: Callable[[], dict[str, Any]]
+    spec: Callable[[Mapping[str, Any]], SweepSpec]
     finish: Callable[[SweepSpec, Path], list[Path]]
 
 
@@ -140,50 +141,22 @@ def _finish_mu(spec: SweepSpec, out: Path) -> list[Path]:
     return [png, js]
 
 
-def _fe_studies() -> dict[str, Any]:
+def _fe_studies_spec(schemas: Mapping[str, Any]) -> SweepSpec:
     from fem_indent.config import default_config
-    from fem_indent.study import STUDIES
+    from sweep.studies import study_names, study_spec
 
-    base = default_config()
-    runs = [{k: v for k, v in s.changes(base, value).items()} for s in STUDIES.values() for value in s.values]
-    return {"command": "indent", "runs": runs, "collect": {"keys": ["sigma_n_max_MPa", "sigma_t_max_MPa",
-                                                                      "u_n_max_mm", "u_t_max_mm"]}}  # fmt: skip
+    return study_spec(study_names("all"), None, default_config(), schemas)
 
 
 def _finish_fe(spec: SweepSpec, out: Path) -> list[Path]:
     from fem_indent.config import default_config
-    from fem_indent.results import plot_maxima
-    from fem_indent.study import STUDIES
+    from sweep.studies import study_names, write_study_outputs
 
-    base = default_config()
-    files: list[Path] = []
-    tagged = []
-    times = [t for t in (0.0, 60.0) if t in base.time.output_times]
-    for name, s in STUDIES.items():
-        rows = []
-        for value in s.values:
-            summary = out / "runs" / point_id(spec.command, base.replace(s.changes(base, value))) / "summary.csv"
-            if not summary.is_file():  # that run failed: results.csv says why
-                continue
-            df = pd.read_csv(summary)
-            df.insert(0, s.column, value)
-            rows.append(df)
-        if not rows:
-            continue
-        df = pd.concat(rows, ignore_index=True)
-        files.append(write_csv(out / f"study_{name}.csv", df))
-        files.append(
-            plot_maxima(
-                df, s.column, s.label, out / f"study_{name}.png", f"Study {name} (seed Figs. {s.figures})", times
-            )
-        )
-        t = df.rename(columns={s.column: "value"})
-        t.insert(0, "parameter", s.column)
-        t.insert(0, "study", name)
-        tagged.append(t)
-    if tagged:
-        files.append(write_csv(out / "study.csv", pd.concat(tagged, ignore_index=True)))
-    return files
+    return write_study_outputs(spec, out, study_names("all"), default_config())
+
+
+def _mu_depth_spec(schemas: Mapping[str, Any]) -> SweepSpec:
+    return parse_spec(_mu_spec(), "--builtin mu-vs-depth", schemas)
 
 
 BUILTINS: dict[str, Builtin] = {
@@ -192,14 +165,14 @@ BUILTINS: dict[str, Builtin] = {
         Builtin(
             "mu-vs-depth",
             "mu(t -> inf) against the indentation, d_c and the seed's three regimes (lattice Fig. 8)",
-            _mu_spec,
+            _mu_depth_spec,
             _finish_mu,
-        ),  # fmt: skip
-        Builtin("fe-studies", "the FE seed's four parametric studies (Figs. 5-23)", _fe_studies, _finish_fe),
+        ),
+        Builtin("fe-studies", "the FE seed's four parametric studies (Figs. 5-23)", _fe_studies_spec, _finish_fe),
     )
 }
 
 
 def builtin_spec(name: str, schemas: Mapping[str, Any]) -> SweepSpec:
-    """The SweepSpec of a built-in sweep (runs shared between its parts run once)."""
-    return parse_spec(BUILTINS[name].spec(), f"--builtin {name}", schemas, merge_duplicates=True)
+    """The SweepSpec of a built-in sweep."""
+    return BUILTINS[name].spec(schemas)

@@ -86,6 +86,42 @@ def _run(ctx: Context) -> int:
     return 0
 
 
+def _study_args(p: argparse.ArgumentParser) -> None:
+    from fem_indent.commands import STUDY_NAMES
+
+    p.add_argument("name", choices=STUDY_NAMES, metavar="NAME", help="study: " + " | ".join(STUDY_NAMES))
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a running dask scheduler, tcp://HOST:PORT")
+    p.add_argument("--workers", type=int, metavar="N", help="workers of the local cluster (default: one per core)")
+
+
+def _study(ctx: Context) -> int:
+    from contactlab.cli import available_commands
+    from sweep.engine import run_sweep
+    from sweep.spec import sweepable
+    from sweep.studies import study_names, study_spec, write_study_outputs
+
+    assert ctx.run_dir is not None and ctx.config is not None
+    a, rd = ctx.args, ctx.run_dir
+    if a.workers is not None and a.workers < 1:
+        raise InputError(f"--workers {a.workers}: must be at least 1")
+    names = study_names(a.name)
+    spec = study_spec(names, rd.path / "config.toml", ctx.config, sweepable(available_commands()))
+    with rd.stage("study"):
+        try:
+            run_sweep(spec, rd.path, scheduler=a.scheduler, workers=a.workers, quiet=ctx.quiet)
+        finally:  # a failed or interrupted study still tabulates the runs it finished
+            files = write_study_outputs(spec, rd.path, names, ctx.config)
+            rd.record(study=a.name, files=[f.name for f in files])
+    print(f"study {a.name}: " + ", ".join(f.name for f in files) + f" -> {rd.path}")
+    return 0
+
+
+def _indent_schema():
+    from fem_indent.config import schema
+
+    return schema()
+
+
 COMMANDS = [
     Command(
         "sweep",
@@ -94,5 +130,19 @@ COMMANDS = [
         add_arguments=_args,
         writes=False,
         description=DESCRIPTION,
-    )
+    ),
+    Command(
+        "study",
+        "the FE seed's parametric studies: layer-thickness, layer-stiffness, micro-slip, friction, all",
+        _study,
+        add_arguments=_study_args,
+        schema=_indent_schema,
+        description=(
+            "Runs the seed's parameter values over a base case (optional CONFIG before NAME, and --set; "
+            "defaults: the seed's case) through the sweep engine (runs/<id>/, results.csv, sweep.json; in "
+            "parallel on --workers or a --scheduler) and writes study.csv and plots of the maxima against "
+            "the parameter at t = 0 and 60 s. "
+            "Usage: contactlab study [CONFIG] NAME --out DIR [--set section.key=value]."
+        ),
+    ),
 ]

@@ -165,8 +165,14 @@ def test_sigterm_keeps_the_results_and_records_the_signal(tmp_path: Path):
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
     deadline = time.monotonic() + 300
-    while not list(out.glob("study_*.csv")) and time.monotonic() < deadline and proc.poll() is None:
-        time.sleep(0.1)  # the first study is written: the run is under way
+    def runs_done() -> int:
+        try:
+            return max(0, len((out / "results.csv").read_text().splitlines()) - 1)
+        except OSError:
+            return 0
+
+    while runs_done() < 2 and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.1)  # two runs are done: the study is under way
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=120)
     if proc.returncode == 0:
@@ -175,4 +181,5 @@ def test_sigterm_keeps_the_results_and_records_the_signal(tmp_path: Path):
     assert "SIGTERM" in err and "Traceback" not in err
     info = json.loads((out / "run.json").read_text())
     assert info["signal"] == "SIGTERM" and info["status"] == "interrupted"
-    assert list(out.glob("study_*.csv")), "the studies done before the signal are kept"
+    assert list(out.glob("study_*.csv")), "the runs done before the signal are tabulated"
+    assert (out / "results.csv").is_file()
