@@ -3,7 +3,10 @@
 Two building blocks, used by the tests and by the sample-experiment generator in ``data_samples/``:
 
 - :func:`draw_frame` draws one camera frame of a contact spot of known area (bright or dark,
-  rough edges, vignetting, blur, noise, JPEG) and returns it with the true contact mask.
+  rough edges, vignetting, blur, noise, JPEG, and the lab's nuisances: a lamp's brightness, a light
+  gradient, dust specks) and returns it with the true contact mask. :func:`hard_frames` draws a
+  sequence of them as lab videos are: low contrast, flicker from frame to frame, a drifting
+  gradient, dust that moves across the field, and few or no frames without contact (no reference).
 - :func:`force_log` turns a time-dependent contact area, normal force and protocol phases into a
   force log sampled like the lab's (1 Hz by default) with a known tau0, stiction spike and reversal.
   :func:`protocol_phases`, :func:`contact_history` give a ready-made history for a whole experiment
@@ -30,6 +33,11 @@ __all__ = [
     "draw_frame",
     "spot_mask",
     "illumination",
+    "light_gradient",
+    "dust",
+    "HardFrames",
+    "hard_frames",
+    "write_frames",
     "Protocol",
     "protocol_phases",
     "contact_history",
@@ -93,6 +101,34 @@ def illumination(
     return (1.0 - vignetting * r2).astype(np.float32)
 
 
+def light_gradient(shape: tuple[int, int], gradient: float, angle: float = 0.0) -> np.ndarray:
+    """A linear light field 1 + gradient (u cos(angle) + v sin(angle)) / 2 with u, v from -1 to 1 across the
+    frame (x right, y down): ``gradient`` is the relative change of the light from one side to the other."""
+    rows, cols = shape
+    u = np.linspace(-1.0, 1.0, cols, dtype=np.float32)[None, :]
+    v = np.linspace(-1.0, 1.0, rows, dtype=np.float32)[:, None]
+    return (1.0 + 0.5 * gradient * (u * np.cos(angle) + v * np.sin(angle))).astype(np.float32)
+
+
+def dust(shape: tuple[int, int], specks: Sequence[tuple[float, float, float]], contrast: float = 0.6) -> np.ndarray:
+    """Transmission of dust specks: 1 - contrast inside each speck (x, y, radius px), 1 elsewhere.
+
+    contrast > 0 darkens (dust blocking the light), < 0 brightens (a reflection); the speck edges are
+    anti-aliased over one pixel.
+    """
+    rows, cols = shape
+    out = np.ones(shape, dtype=np.float32)
+    for sx, sy, sr in specks:
+        x0, x1 = max(0, int(sx - sr - 2)), min(cols, int(sx + sr + 3))
+        y0, y1 = max(0, int(sy - sr - 2)), min(rows, int(sy + sr + 3))
+        if x0 >= x1 or y0 >= y1:
+            continue
+        yy, xx = np.mgrid[y0:y1, x0:x1].astype(np.float32)
+        cover = np.clip(sr + 0.5 - np.hypot(xx - sx, yy - sy), 0.0, 1.0)
+        out[y0:y1, x0:x1] *= 1.0 - contrast * cover
+    return out
+
+
 def draw_frame(
     shape: tuple[int, int] = (1200, 1600),
     center: tuple[float, float] | None = None,
@@ -109,6 +145,11 @@ def draw_frame(
     mask: np.ndarray | None = None,
     seed: int | None = 0,
     noise_seed: int | None = None,
+    gain: float = 1.0,
+    gradient: float = 0.0,
+    gradient_angle: float = 0.0,
+    specks: Sequence[tuple[float, float, float]] = (),
+    speck_contrast: float = 0.6,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Draw one camera frame of a contact spot; returns (image, true_mask).
 
@@ -120,8 +161,10 @@ def draw_frame(
     noise: Gaussian sigma (grey levels, 8-bit scale); jpeg_quality: encode and decode as JPEG;
     bit_depth: 8 (uint8) or 16 (uint16, values scaled by 257); mask: draw this boolean mask instead
     of a spot; seed: random seed of the edge roughness (and of the noise unless ``noise_seed``
-    is given: keep ``seed`` fixed and vary ``noise_seed`` for a sequence of frames of one contact).
-    The true contact area in pixels is ``true_mask.sum()``.
+    is given: keep ``seed`` fixed and vary ``noise_seed`` for a sequence of frames of one contact);
+    gain: the lamp's brightness (1 = nominal); gradient, gradient_angle: a linear light gradient
+    (see :func:`light_gradient`); specks: dust specks (x, y, radius px) of ``speck_contrast`` (see
+    :func:`dust`), in front of everything. The true contact area in pixels is ``true_mask.sum()``.
     """
     if polarity not in ("dark", "bright"):
         raise ValueError(f"polarity = {polarity!r}: must be 'dark' or 'bright'")
@@ -138,6 +181,12 @@ def draw_frame(
         s = cv2.GaussianBlur(s, (0, 0), blur)
     sign = -1.0 if polarity == "dark" else 1.0
     img = background * illumination(shape, vignetting) * (1.0 + sign * contrast * s)
+    if gain != 1.0:
+        img *= gain
+    if gradient != 0.0:
+        img *= light_gradient(shape, gradient, gradient_angle)
+    if len(specks):
+        img *= dust(shape, specks, speck_contrast)
     rng = np.random.default_rng(noise_seed if noise_seed is not None else (None if seed is None else seed + 7919))
     if noise > 0:
         img += rng.normal(0.0, noise, size=shape).astype(np.float32)
@@ -150,6 +199,98 @@ def draw_frame(
     elif bit_depth != 8:
         raise ValueError(f"bit_depth = {bit_depth}: must be 8 or 16")
     return img, mask
+
+
+@dataclass(frozen=True)
+class HardFrames:
+    """A contact video as lab videos are (see :func:`hard_frames`).
+
+    shape: (rows, cols); frames: how many; reference_frames: frames without contact at the start
+    (0: none, there is no reference); radius: (first, last) contact radius px, growing linearly over
+    the frames with contact; roughness: edge roughness; polarity: "dark" or "bright"; background:
+    grey level at the centre; cnr: per-pixel contrast-to-noise ratio, the contact's grey-level step
+    at the centre over the noise sigma (so contrast = cnr x noise / background); noise: grey levels;
+    vignetting; blur: px; flicker: the lamp's brightness varies uniformly within 1 +- flicker from
+    frame to frame; gradient: the light changes by this fraction across the frame, along a direction
+    turning by ``drift`` rad per frame; specks: dust specks of radius ``speck_radius`` px (a range)
+    and ``speck_contrast``, moving ``speck_speed`` px per frame in random directions (from random
+    places: some cross the contact); jpeg_quality: encode each frame; seed.
+    """
+
+    shape: tuple[int, int] = (240, 320)
+    frames: int = 8
+    reference_frames: int = 3
+    radius: tuple[float, float] = (40.0, 60.0)
+    roughness: float = 0.05
+    polarity: str = "dark"
+    background: float = 140.0
+    cnr: float = 4.0
+    noise: float = 8.0
+    vignetting: float = 0.2
+    blur: float = 1.2
+    flicker: float = 0.08
+    gradient: float = 0.1
+    drift: float = 0.4
+    specks: int = 6
+    speck_radius: tuple[float, float] = (1.5, 3.0)
+    speck_contrast: float = 0.6
+    speck_speed: float = 6.0
+    jpeg_quality: int | None = None
+    seed: int = 0
+
+    @property
+    def contrast(self) -> float:
+        return self.cnr * self.noise / self.background
+
+
+def hard_frames(cfg: HardFrames | None = None, **fields) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The frames of a :class:`HardFrames` video (or its fields as keywords): a list of (image, true_mask).
+
+    The first ``reference_frames`` frames have no contact; the contact then grows from radius[0] to
+    radius[1] about the frame centre (a little off it).
+    """
+    cfg = cfg if cfg is not None else HardFrames(**fields)
+    rng = np.random.default_rng(cfg.seed)
+    rows, cols = cfg.shape
+    start = rng.uniform(0, 1, size=(cfg.specks, 2)) * (cols, rows)
+    heading = rng.uniform(0, 2 * np.pi, size=cfg.specks)
+    size = rng.uniform(*cfg.speck_radius, size=cfg.specks)
+    angle0 = rng.uniform(0, 2 * np.pi)
+    center = ((cols - 1) / 2 + 0.07 * cols, (rows - 1) / 2 - 0.05 * rows)
+    n_contact = max(1, cfg.frames - cfg.reference_frames)
+    out = []
+    for i in range(cfg.frames):
+        k = i - cfg.reference_frames
+        r = 0.0 if k < 0 else cfg.radius[0] + (cfg.radius[1] - cfg.radius[0]) * k / max(1, n_contact - 1)
+        pos = start + cfg.speck_speed * i * np.stack([np.cos(heading), np.sin(heading)], axis=1)
+        pos = np.mod(pos, (cols, rows))  # specks leaving the field come back on the other side
+        specks = [(float(px), float(py), float(sr)) for (px, py), sr in zip(pos, size, strict=True)]
+        img, m = draw_frame(
+            cfg.shape, center=center, radius=r, polarity=cfg.polarity, background=cfg.background,
+            contrast=cfg.contrast, vignetting=cfg.vignetting, roughness=cfg.roughness, blur=cfg.blur,
+            noise=cfg.noise, jpeg_quality=cfg.jpeg_quality, seed=cfg.seed, noise_seed=cfg.seed * 7919 + i,
+            gain=1.0 + rng.uniform(-cfg.flicker, cfg.flicker), gradient=cfg.gradient,
+            gradient_angle=angle0 + cfg.drift * i, specks=specks, speck_contrast=cfg.speck_contrast,
+        )  # fmt: skip
+        out.append((img, m))
+    return out
+
+
+def write_frames(frames: Sequence[np.ndarray], path: str | Path, fps: float = 5.0) -> Path:
+    """Write grey frames as numbered PNGs into the folder ``path``, or as one MJPG video if it ends in .avi."""
+    path = Path(path)
+    if path.suffix.lower() == ".avi":
+        path.parent.mkdir(parents=True, exist_ok=True)
+        rows, cols = frames[0].shape
+        vw = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), fps, (cols, rows), isColor=False)
+        for img in frames:
+            vw.write(img)
+        vw.release()
+        return path
+    path.mkdir(parents=True, exist_ok=True)
+    for i, img in enumerate(frames):
+        cv2.imwrite(str(path / f"frame_{i:05d}.png"), img)
+    return path
 
 
 # --------------------------------------------------------------------------------- force logs

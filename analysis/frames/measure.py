@@ -2,12 +2,13 @@
 
 Per frame, streaming (never more than a few frames in memory): read (:mod:`analysis.frames.read`,
 in a reader thread), segment against the reference (:mod:`analysis.frames.segmentation`; the
-reference is the given one, or the mean of the frames before the first contact, found as they
-come), measure (area in px and mm^2, centroid, equivalent radius sqrt(A/pi), leading and trailing
-edge along the sliding direction) and map the changes against the previous ok frame or a base
-frame (:mod:`analysis.frames.changes`, with overlay PNGs). Each frame becomes one record keyed by
-the columns of area.csv (``AREA_COLUMNS``, docs/outputs.md); a frame that cannot be read or has
-the wrong size is a record with ``ok = False``, NaN area and the reason in ``error``, and the run
+reference is the given one, or the median of the frames before the first contact,
+:mod:`analysis.frames.reference`), measure (area in px and mm^2, centroid, equivalent radius
+sqrt(A/pi), leading and trailing edge along the sliding direction, the light, noise and contrast
+the segmentation estimated) and map the changes against the previous ok frame or a base frame
+(:mod:`analysis.frames.changes`, with overlay PNGs). Each frame becomes one record keyed by the
+columns of area.csv (``AREA_COLUMNS``, docs/outputs.md); a frame that cannot be read or has the
+wrong size is a record with ``ok = False``, NaN area and the reason in ``error``, and the run
 goes on.
 
 Coordinates: x to the right, y down, in pixels from the top-left pixel centre, or in mm with
@@ -16,6 +17,7 @@ Coordinates: x to the right, y down, in pixels from the top-left pixel centre, o
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -30,6 +32,7 @@ from analysis.frames.changes import change_overlay, changed_pixels
 from analysis.frames.options import FrameOptions, OptionError
 from analysis.frames.read import Frame, iter_frames, read_image, to_grey
 from analysis.frames.read import threaded as threaded_frames
+from analysis.frames.reference import ReferenceChoice, choose_reference
 from analysis.frames.segmentation import Segmentation, Segmenter
 
 __all__ = ["AREA_COLUMNS", "FramesResult", "analyse_frames", "measure_frames"]
@@ -58,6 +61,12 @@ AREA_COLUMNS = [
     "area_corrected_px",
     "area_corrected_mm2",
     "error",
+    "brightness",
+    "light_tilt",
+    "noise",
+    "contrast",
+    "cnr",
+    "quality",
 ]
 
 
@@ -73,7 +82,10 @@ class FramesResult:
     centroid_x_px, centroid_y_px, lead_px, trail_px (the same in pixels), blur_px (edge blur sigma),
     area_corrected_px / _mm2 (the pixel count corrected for the blur's shrinking of the half-level
     line, see :class:`Segmentation`; better for small blurred spots), error (why a frame is not
-    ok). Without ``px_per_mm`` every mm column is NaN.
+    ok), brightness (the frame's light against the reference: the brightness correction), light_tilt
+    (relative change of the light field across the region), noise (per-pixel noise sigma, relative),
+    contrast (relative), cnr (per-pixel contrast-to-noise ratio), quality ("good", "low_cnr": too
+    low a cnr to trust the area). Without ``px_per_mm`` every mm column is NaN.
     summary: counts, calibration, polarity, reference, thresholds (summary.json).
     overlays: paths of the change overlay PNGs written.
     """
@@ -106,7 +118,7 @@ def _clock_times(clock: pd.DataFrame | str | Path, frame_col: str = "frame", t_c
 def _bad_record(fr: Frame, t: float, error: str) -> dict[str, Any]:
     """The area.csv record of a frame that could not be measured."""
     return {**dict.fromkeys(AREA_COLUMNS, math.nan), "frame": fr.index, "t_s": t, "ok": False, "name": fr.name,
-            "error": error or "unreadable"}  # fmt: skip
+            "error": error or "unreadable", "quality": ""}  # fmt: skip
 
 
 def _record(fr: Frame, t: float, seg: Segmentation, came: int, left: int, scale: float, error: str) -> dict[str, Any]:
@@ -137,6 +149,12 @@ def _record(fr: Frame, t: float, seg: Segmentation, came: int, left: int, scale:
         "area_corrected_px": ac,
         "area_corrected_mm2": ac * scale**2,
         "error": error,
+        "brightness": seg.brightness,
+        "light_tilt": seg.light_tilt,
+        "noise": seg.noise_px,
+        "contrast": seg.contrast,
+        "cnr": seg.cnr,
+        "quality": seg.quality,
     }
 
 
@@ -152,12 +170,23 @@ def _read_reference(reference: str | Path | np.ndarray | None) -> tuple[np.ndarr
         raise OptionError("reference", reference, str(exc)) from exc
 
 
+def _median_of(col: pd.Series) -> float:
+    v = pd.to_numeric(col, errors="coerce").dropna()
+    return float(v.median()) if len(v) else math.nan
+
+
 def _summary(
-    source, opts: FrameOptions, table: pd.DataFrame, polarity: str | None, ref_desc: str, overlays: int
-) -> dict:
+    source, opts: FrameOptions, table: pd.DataFrame, polarity: str | None, ref: ReferenceChoice, overlays: int,
+    thresholds: list[float], background_grey: float,
+) -> dict:  # fmt: skip
     """summary.json of a frames run (docs/outputs.md)."""
     bad = table.loc[~table["ok"]] if not table.empty else table
     contact = table["area_px"] > 0
+    good = table.loc[table["ok"]] if not table.empty else table
+    measured = good.loc[good["cnr"].notna()] if not good.empty else good
+    low = good.loc[good["quality"] == "low_cnr"] if not good.empty else good
+    bright = pd.to_numeric(good["brightness"], errors="coerce") if not good.empty else pd.Series(dtype=float)
+    noise = _median_of(good["noise"]) if not good.empty else math.nan
     return {
         "source": str(source) if not isinstance(source, (list, tuple)) else f"{len(source)} files",
         "frames": int(len(table)),
@@ -167,7 +196,23 @@ def _summary(
         "frames_with_contact": int(contact.sum()) if not table.empty else 0,
         "px_per_mm": opts.px_per_mm,
         "polarity": polarity,
-        "reference": ref_desc,
+        "reference": ref.description,
+        "reference_frames_used": ref.used,
+        "reference_found": ref.found,
+        "reference_message": ref.message or None,
+        "light": opts.light,
+        "background_grey": background_grey,
+        "noise": noise,
+        "noise_grey": noise * background_grey,
+        "contrast": _median_of(measured["contrast"]) if not measured.empty else math.nan,
+        "cnr": _median_of(measured["cnr"]) if not measured.empty else math.nan,
+        "threshold": float(np.median(thresholds)) if thresholds else math.nan,
+        "brightness_min": float(bright.min()) if bright.notna().any() else math.nan,
+        "brightness_max": float(bright.max()) if bright.notna().any() else math.nan,
+        "light_tilt_max": float(pd.to_numeric(good["light_tilt"]).max()) if not good.empty else math.nan,
+        "min_cnr": opts.min_cnr,
+        "frames_low_cnr": int(len(low)),
+        "low_cnr_frames": [int(i) for i in low["frame"]][:1000],
         "roi": list(opts.roi) if opts.roi is not None else None,
         "direction": opts.direction,
         "base_frame": opts.base_frame,
@@ -209,13 +254,22 @@ def analyse_frames(
     frames = iter_frames(source)
     if threaded:
         frames = threaded_frames(frames)
+    if max_frames is not None:
+        frames = itertools.takewhile(lambda fr: fr.index < max_frames, frames)
     ref_img, ref_desc = _read_reference(opts.reference)
     scale = 1.0 / opts.px_per_mm if opts.px_per_mm else math.nan
     seg_kw = opts.segmenter_options()
+    if ref_img is None:
+        # the frames before the first contact make the reference; the frames read to find them come first
+        ref = choose_reference(frames, opts.reference_frames, seg_kw, contact_px=4 * opts.min_area_px)
+        frames = itertools.chain(ref.frames, frames)
+        ref_img = ref.image
+    else:
+        ref = ReferenceChoice(ref_img, ref_desc, used=1)
     segmenter = Segmenter(ref_img, **seg_kw) if ref_img is not None else None
-    ref_sum: np.ndarray | None = None
-    ref_n = 0
-    contact_seen = False
+    x, y, w, h = segmenter._roi if segmenter is not None else (0, 0, 0, 0)
+    background_grey = float(np.median(ref_img[y : y + h, x : x + w][::4, ::4])) if ref_img is not None else math.nan
+    thresholds: list[float] = []
     locked_pol: str | None = None if opts.polarity == "auto" else opts.polarity
     prev_mask: np.ndarray | None = None
     prev_bbox: tuple[int, int, int, int] | None = None
@@ -230,17 +284,11 @@ def analyse_frames(
         bar = _progress(total=None, desc="frames")
     chg = Path(changes_dir) if changes_dir is not None else None
     for fr in frames:
-        if max_frames is not None and fr.index >= max_frames:
-            break
         t = _frame_time(fr, opts.time_from, opts.interval, opts.t0, clock_t)
         img = fr.image
         err = fr.error
-        if img is not None and segmenter is None:
-            segmenter = Segmenter(img, **seg_kw)
-            ref_sum, ref_n = img.astype(np.float64), 1
-            ref_desc = f"auto: frame {fr.index}"
         seg = None
-        if img is not None:
+        if img is not None and segmenter is not None:
             try:
                 seg = segmenter(img, polarity=locked_pol)
             except ValueError as exc:
@@ -253,14 +301,8 @@ def analyse_frames(
                 bar.update(1)
             continue
         n_ok_seen += 1
-        if seg.area_px > 0 and not contact_seen:
-            contact_seen = True
-        elif seg.area_px == 0 and not contact_seen and opts.reference is None and 0 < ref_n < opts.reference_frames:
-            if fr.index > 0 and ref_sum is not None:  # refine the automatic reference with pre-contact frames
-                ref_sum += img
-                ref_n += 1
-                segmenter = Segmenter(np.rint(ref_sum / ref_n).astype(segmenter.reference.dtype), **seg_kw)
-                ref_desc = f"auto: mean of {ref_n} frames before contact"
+        if seg.area_px > 0:
+            thresholds.append(seg.threshold)
         if locked_pol is None and seg.polarity is not None and seg.area_px >= 10 * opts.min_area_px:
             locked_pol = seg.polarity
         shape = segmenter.shape
@@ -300,7 +342,8 @@ def analyse_frames(
     table = pd.DataFrame(records, columns=AREA_COLUMNS)
     if not table.empty:
         table["ok"] = table["ok"].astype(bool)
-    return FramesResult(table, _summary(source, opts, table, locked_pol, ref_desc, len(overlays)), overlays)
+    summary = _summary(source, opts, table, locked_pol, ref, len(overlays), thresholds, background_grey)
+    return FramesResult(table, summary, overlays)
 
 
 def _frame_time(fr: Frame, how: str, interval: float | None, t0: float, clock_t: pd.Series | None) -> float:

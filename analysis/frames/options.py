@@ -44,8 +44,10 @@ class FrameOptions:
     frame number's time), "index"; roi: (x, y, w, h) px; base_frame: compare every frame with this
     frame (index) instead of the previous ok frame; direction: sliding direction "+x", "-x", "+y",
     "-y" (leading and trailing edges); changes_every: write a change overlay every this many ok
-    frames (0: none); min_area_px, k_sigma, min_contrast, open_px, downsample: of
-    :class:`~analysis.frames.Segmenter`.
+    frames (0: none); min_area_px, k_sigma, min_contrast, open_px, downsample, light, min_cnr,
+    speck_px: of :class:`~analysis.frames.Segmenter`. Without a reference the frames before the
+    first contact (at most ``reference_frames``) make it (their median, see
+    :mod:`analysis.frames.reference`).
     """
 
     px_per_mm: float | None = None
@@ -65,6 +67,9 @@ class FrameOptions:
     min_contrast: float = 0.04
     open_px: int = 0
     downsample: int = 4
+    light: str = "plane"
+    min_cnr: float = 1.0
+    speck_px: int | None = None
 
     def __post_init__(self) -> None:
         if self.time_from not in TIME_SOURCES:
@@ -75,6 +80,8 @@ class FrameOptions:
             raise OptionError("interval", self.interval, "must be > 0")
         if self.time_from == "interval" and self.interval is None:
             raise OptionError("time_from", "interval", "needs an interval (s between frames)")
+        if not self.reference_frames >= 1:
+            raise OptionError("reference_frames", self.reference_frames, "must be >= 1")
         if self.time_from == "clock" and self.clock is None:
             raise OptionError("time_from", "clock", "needs a clock (a force log with columns frame, t_s)")
 
@@ -84,5 +91,6 @@ class FrameOptions:
 
     def segmenter_options(self) -> dict[str, Any]:
         """The keywords of :class:`~analysis.frames.Segmenter` (all but the reference)."""
-        keys = ("polarity", "roi", "k_sigma", "min_contrast", "min_area_px", "open_px", "downsample", "direction")
+        keys = ("polarity", "roi", "k_sigma", "min_contrast", "min_area_px", "open_px", "downsample", "direction",
+                "light", "min_cnr", "speck_px")  # fmt: skip
         return {k: getattr(self, k) for k in keys}

@@ -1,14 +1,29 @@
 """Segmentation of the contact in one frame against a reference frame without contact.
 
-1. Flat-field: the ratio of the frame to the reference removes vignetting and dust.
-2. Robust threshold of the ratio: the background level and noise from the median and MAD of a
-   downsampled ratio image, candidate contact pixels beyond ``k_sigma`` noise and
-   ``min_contrast``, the contact level from their core, and the final threshold halfway between
-   background and contact level, applied at full resolution only inside the candidate's bounding
-   box (so the area is an exact full-resolution pixel count, at a fraction of the cost).
-3. Clean-up: an optional morphological opening (cv2), components smaller than ``min_area_px``
-   dropped, holes smaller than ``min_area_px`` filled; the contact is the union of the remaining
+1. Flat-field: the ratio of the frame to the reference removes vignetting and fixed dust. The ratio
+   is formed on block means of ``downsample`` x ``downsample`` pixels (the denoising scale: a block
+   mean has 1/downsample of a pixel's noise), and divided by the frame's light field against the
+   reference (:mod:`analysis.frames.light`: brightness and tilt, fitted outside the contact), so a
+   flickering lamp or a drifting gradient is neither contact nor a change of it.
+2. Two-class threshold of the normalised ratio: the background level and its noise from the median
+   and MAD of the block means, candidate contact blocks beyond ``k_sigma`` noise sigmas and
+   ``min_contrast``, the contact level from their core, and the threshold halfway between
+   background and contact level. The threshold thus adapts to the video's own contrast and noise,
+   and specks of high contrast (a few blocks) barely move the medians it comes from.
+3. The edge at full resolution: the halfway test is applied to every pixel of a window around the
+   candidates (an exact full-resolution pixel count). Where the per-pixel contrast-to-noise ratio
+   (CNR = contrast / the noise of one pixel) is below ``BAND_CNR``, single pixels are too noisy to
+   decide away from the edge: the contact is then the thresholded block image, and only a band of
+   blocks along its edge is decided pixel by pixel, so the edge stays where it is whatever the
+   denoising scale (the halfway test errs as often inwards as outwards).
+4. Clean-up: an optional morphological opening, components smaller than ``min_area_px`` dropped and
+   holes smaller than it filled; specks (up to ``speck_px``) outside the main contact whose contrast
+   is more than twice the contact's are dropped, and holes up to ``speck_px`` of the opposite
+   contrast (dust inside the contact) are filled. The contact is the union of the remaining
    components inside the optional ROI.
+5. Quality: a spot whose per-pixel CNR is below ``min_cnr`` is measured but flagged ``low_cnr``; one
+   visible only at 4 x ``downsample`` (too faint to find at the denoising scale) is flagged with
+   area 0.
 
 Coordinates: x to the right, y down, in pixels from the top-left pixel centre.
 """
@@ -21,13 +36,21 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+from analysis.frames.light import LIGHT_MODELS, LightField, fit_light, plane_design
 from analysis.frames.options import OptionError
 from analysis.frames.read import to_grey
 
-__all__ = ["DIRECTIONS", "Segmentation", "Segmenter", "segment"]
+__all__ = ["DIRECTIONS", "QUALITIES", "BAND_CNR", "Segmentation", "Segmenter", "segment"]
 
 #: sliding direction -> (axis: 0 = x, 1 = y; sign)
 DIRECTIONS = {"+x": (0, 1), "-x": (0, -1), "+y": (1, 1), "-y": (1, -1)}
+
+#: values of Segmentation.quality: "good", or "low_cnr" (the spot's contrast-to-noise ratio is too low to trust)
+QUALITIES = ("good", "low_cnr")
+
+#: below this per-pixel CNR only a band along the edge is decided pixel by pixel (a pixel errs with
+#: probability Phi(-CNR / 2): 0.13 % at 6)
+BAND_CNR = 6.0
 
 
 @dataclass
@@ -38,12 +61,18 @@ class Segmentation:
     coordinates; mask: uint8 0/1 sub-image of the contact inside bbox (None without contact);
     centroid_x_px, centroid_y_px: NaN without contact; lead_px, trail_px: the extreme contact pixel
     coordinates along the sliding direction (lead = furthest ahead); polarity: "dark" or "bright"
-    (None when undecided); level: contact level of the ratio image; threshold: the ratio
-    threshold used; background: background level of the ratio; noise: its robust sigma;
-    blur_px: Gaussian sigma of the edge estimated from the 25 %/75 % level lines;
-    area_corrected_px: area + pi blur_px^2 (components - holes), the first-order correction of the
-    half-level line's shift towards the centre of curvature under blur (total curvature 2 pi per
-    closed boundary), so small blurred spots do not read low.
+    (None when undecided); level: contact level of the normalised ratio image; threshold: the ratio
+    threshold used; background: background level of the normalised ratio (about 1); noise: its
+    robust sigma at the denoising scale; noise_px: the same for one pixel (noise x downsample);
+    contrast: |level - background| (relative); cnr: contrast / noise_px, the per-pixel
+    contrast-to-noise ratio (NaN without contact); quality: "good" or "low_cnr" (cnr below the
+    segmenter's min_cnr, or a spot too faint to find at the denoising scale); brightness: the
+    frame's light against the reference at the region's centre (1 = the same); light_tilt: the
+    relative change of the fitted light field across the region; blur_px: Gaussian sigma of the edge
+    estimated from the 25 %/75 % level lines; area_corrected_px: area + pi blur_px^2 (components -
+    holes), the first-order correction of the half-level line's shift towards the centre of
+    curvature under blur (total curvature 2 pi per closed boundary), so small blurred spots do not
+    read low.
     """
 
     area_px: int = 0
@@ -58,6 +87,12 @@ class Segmentation:
     threshold: float = math.nan
     background: float = math.nan
     noise: float = math.nan
+    noise_px: float = math.nan
+    contrast: float = math.nan
+    cnr: float = math.nan
+    quality: str = "good"
+    brightness: float = math.nan
+    light_tilt: float = math.nan
     blur_px: float = math.nan
     area_corrected_px: float = math.nan
 
@@ -75,12 +110,16 @@ class Segmenter:
     """Segments frames against one reference frame; the reference's derived arrays are cached.
 
     reference: frame without contact (uint8/uint16/float, grey); polarity: "auto", "dark", "bright";
-    roi: (x, y, w, h) pixels, None = whole frame; k_sigma: candidate pixels deviate from the
-    background by more than k_sigma robust noise sigmas of the downsampled ratio and by more than
+    roi: (x, y, w, h) pixels, None = whole frame; k_sigma: candidate blocks deviate from the
+    background by more than k_sigma robust noise sigmas of the block-mean ratio and by more than
     min_contrast (relative); min_area_px: smallest contact component and largest hole filled (px);
     open_px: radius (px) of a morphological opening (0 = none, the default: on blurred small
-    spots an opening costs about 0.3 % of the area); downsample: factor of the candidate
-    search; direction: sliding direction "+x", "-x", "+y", "-y" for the leading/trailing edges.
+    spots an opening costs about 0.3 % of the area); downsample: block size (px) of the denoising
+    scale; direction: sliding direction "+x", "-x", "+y", "-y" for the leading/trailing edges;
+    light: light model of each frame against the reference, "plane" (brightness and tilt),
+    "gain" (brightness) or "none"; min_cnr: per-pixel contrast-to-noise ratio below which a frame
+    is flagged ``low_cnr``; speck_px: largest speck (px) dropped or filled for its contrast (None:
+    4 x min_area_px).
     """
 
     reference: np.ndarray
@@ -92,6 +131,9 @@ class Segmenter:
     open_px: int = 0
     downsample: int = 4
     direction: str = "+x"
+    light: str = "plane"
+    min_cnr: float = 1.0
+    speck_px: int | None = None
     _ref_sub: np.ndarray = field(init=False, repr=False)
     _ref_low: np.ndarray = field(init=False, repr=False)
     _inv_low: np.ndarray = field(init=False, repr=False)
@@ -103,6 +145,12 @@ class Segmenter:
             raise OptionError("polarity", self.polarity, "must be auto, bright or dark")
         if self.direction not in DIRECTIONS:
             raise OptionError("direction", self.direction, f"must be one of {', '.join(DIRECTIONS)}")
+        if self.light not in LIGHT_MODELS:
+            raise OptionError("light", self.light, f"must be one of {', '.join(LIGHT_MODELS)}")
+        if not int(self.downsample) >= 1:
+            raise OptionError("downsample", self.downsample, "must be >= 1")
+        if not self.min_cnr >= 0:
+            raise OptionError("min_cnr", self.min_cnr, "must be >= 0")
         ref = to_grey(np.asarray(self.reference))
         self.reference = ref
         rows, cols = ref.shape
@@ -114,9 +162,23 @@ class Segmenter:
                 raise OptionError("roi", f"{x},{y},{w},{h}", f"must lie inside the {cols}x{rows} frame (x,y,w,h)")
             self._roi = (x, y, w, h)
         x, y, w, h = self._roi
+        self._f = f = max(1, min(int(self.downsample), w, h))
         self._ref_sub = np.ascontiguousarray(ref[y : y + h, x : x + w])
-        self._ref_low = np.maximum(self._low(ref[y : y + h, x : x + w]), 0.5)
+        self._ref_low = np.maximum(self._low(self._ref_sub), 0.5)
         self._inv_low = (1.0 / self._ref_low).astype(np.float32)
+        # the block means are whole grey levels: their rounding (sigma 1/sqrt(12), frame and reference)
+        # is the least noise a ratio can have, also where compression leaves most blocks unchanged
+        self._noise_floor = 0.29 * math.sqrt(2.0) / max(1.0, float(np.median(self._ref_low)))
+        h4, w4 = self._ref_low.shape
+        # px coordinates (region) of the block centres, and of the coarse light-fit grid (about 30 rows)
+        self._xs_low = np.arange(w4, dtype=np.float32) * f + (f - 1) / 2.0
+        self._ys_low = np.arange(h4, dtype=np.float32) * f + (f - 1) / 2.0
+        self._coarse = max(1, min(h4, w4) // 30)
+        c = self._coarse
+        self._xs_c = np.arange(w4 // c, dtype=np.float32) * (f * c) + (f * c - 1) / 2.0
+        self._ys_c = np.arange(h4 // c, dtype=np.float32) * (f * c) + (f * c - 1) / 2.0
+        self._design = plane_design(self._xs_c, self._ys_c, w, h)
+        self._speck = int(self.speck_px) if self.speck_px is not None else 4 * int(self.min_area_px)
         r = int(self.open_px)
         self._kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1)) if r > 0 else None
 
@@ -125,12 +187,18 @@ class Segmenter:
         return self.reference.shape  # type: ignore[return-value]
 
     def _low(self, img: np.ndarray) -> np.ndarray:
-        f = self.downsample
+        """Block means of f x f pixels (float32); a partial block at the right or bottom is left out."""
+        f = self._f
         h, w = img.shape
+        h4, w4 = max(1, h // f), max(1, w // f)
         if f <= 1:
             return img.astype(np.float32)
-        # bilinear at 1/f: each low-res pixel averages the 2x2 block at the centre of its f x f block
-        return cv2.resize(img, (max(1, w // f), max(1, h // f)), interpolation=cv2.INTER_LINEAR).astype(np.float32)
+        img = img[: h4 * f, : w4 * f]
+        if f & (f - 1) == 0:  # halving with INTER_LINEAR is an exact 2 x 2 mean and much faster than INTER_AREA
+            while img.shape[0] > h4:
+                img = cv2.resize(img, (img.shape[1] // 2, img.shape[0] // 2), interpolation=cv2.INTER_LINEAR)
+            return img.astype(np.float32)
+        return cv2.resize(img, (w4, h4), interpolation=cv2.INTER_AREA).astype(np.float32)
 
     def check(self, frame: np.ndarray) -> np.ndarray:
         """The frame as a grey image at the reference's bit depth; ValueError if its size differs."""
@@ -146,79 +214,117 @@ class Segmenter:
             )
         return img
 
+    def ratio(self, frame: np.ndarray) -> tuple[np.ndarray, LightField]:
+        """The block-mean ratio frame / reference of the region, divided by the fitted light field."""
+        x, y, w, h = self._roi
+        sub = self.check(frame)[y : y + h, x : x + w]
+        ratio = self._low(sub)
+        cv2.multiply(ratio, self._inv_low, dst=ratio)
+        light = self._fit_light(ratio)
+        self._normalise(ratio, light)
+        return ratio, light
+
+    def _fit_light(self, ratio: np.ndarray) -> LightField:
+        x, y, w, h = self._roi
+        c = self._coarse
+        if c > 1:
+            hc, wc = ratio.shape[0] // c, ratio.shape[1] // c
+            coarse = cv2.resize(ratio[: hc * c, : wc * c], (wc, hc), interpolation=cv2.INTER_AREA)
+        else:
+            coarse = ratio
+        return fit_light(coarse, self._xs_c, self._ys_c, w, h, self.light, self._design)
+
+    def _normalise(self, ratio: np.ndarray, light: LightField) -> None:
+        if light.flat:
+            cv2.multiply(ratio, 1.0 / light.gain, dst=ratio)
+        else:
+            cv2.divide(ratio, light.on_grid(self._xs_low, self._ys_low), dst=ratio)
+
     def __call__(self, frame: np.ndarray, polarity: str | None = None) -> Segmentation:
         """Segment one frame (same size as the reference); see :func:`segment`."""
         img = self.check(frame)
         pol = polarity or self.polarity
         x, y, w, h = self._roi
         sub = img[y : y + h, x : x + w]
-        f = max(1, self.downsample)
+        f = self._f
         ratio = self._low(sub)
         cv2.multiply(ratio, self._inv_low, dst=ratio)
-        step = max(1, int(math.sqrt(ratio.size / 8000)))
+        light = self._fit_light(ratio)
+        self._normalise(ratio, light)
+        step = max(1, int(math.sqrt(ratio.size / 4000)))
         sample = ratio[::step, ::step].ravel()
         bg = float(np.median(sample))
-        noise = 1.4826 * float(np.median(np.abs(sample - bg))) + 1e-6
+        noise = max(1.4826 * float(np.median(np.abs(sample - bg))), self._noise_floor)
         gap = max(self.k_sigma * noise, self.min_contrast * bg)
-        seg = Segmentation(background=bg, noise=noise)
+        seg = Segmentation(background=bg, noise=noise, noise_px=noise * f, brightness=light.gain,
+                           light_tilt=light.tilt)  # fmt: skip
         min_low = max(1.0, self.min_area_px / (f * f) * 0.5)
         dark = cv2.compare(ratio, bg - gap, cv2.CMP_LT) if pol in ("auto", "dark") else None
         bright = cv2.compare(ratio, bg + gap, cv2.CMP_GT) if pol in ("auto", "bright") else None
         if pol == "auto":
             n_dark, n_bright = cv2.countNonZero(dark), cv2.countNonZero(bright)
             if max(n_dark, n_bright) < min_low:
-                return seg
+                return self._faint(seg, ratio, pol)
             pol = "dark" if n_dark >= n_bright else "bright"
-        seg.polarity = pol
         cand = dark if pol == "dark" else bright
         contours, _ = cv2.findContours(cand, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
         boxes = [cv2.boundingRect(c) for c in contours if _pixel_area(c) >= min_low]
         if not boxes:
-            return seg
+            return self._faint(seg, ratio, pol)
+        seg.polarity = pol
         lx0 = min(b[0] for b in boxes)
         ly0 = min(b[1] for b in boxes)
         lx1 = max(b[0] + b[2] for b in boxes)
         ly1 = max(b[1] + b[3] for b in boxes)
-        # contact level from the candidate's core (one low-res pixel in from its edge)
+        # contact level from the candidate's core (one block in from its edge)
         cw = cand[ly0:ly1, lx0:lx1]
         rw = ratio[ly0:ly1, lx0:lx1]
         core = cv2.erode(cw, np.ones((3, 3), np.uint8), borderType=cv2.BORDER_CONSTANT, borderValue=0)
         vals = rw[core > 0]
         if vals.size >= 3:
             level = float(np.median(vals[:: max(1, vals.size // 4000)]))
-        else:  # a spot only a few low-res pixels wide: its most extreme pixel
+        else:  # a spot only a few blocks wide: its most extreme block
             vals = rw[cw > 0]
             level = float(vals.min() if pol == "dark" else vals.max())
         thr = 0.5 * (bg + level)
         seg.level, seg.threshold = level, thr
-        # full-resolution window: the union of the kept candidates' boxes plus a margin; the ratio
-        # test img < thr * ref is done in integers: img < ceil(thr * ref) (dark), img > floor(thr * ref) (bright)
-        m = 2 * f + 4
-        wx0, wy0 = max(0, lx0 * f - m), max(0, ly0 * f - m)
-        wx1, wy1 = min(w, lx1 * f + m), min(h, ly1 * f + m)
+        seg.contrast = abs(level - bg)
+        seg.cnr = seg.contrast / seg.noise_px
+        if seg.cnr < self.min_cnr:
+            seg.quality = "low_cnr"
+        band = seg.cnr < BAND_CNR and f > 1
+        # full-resolution window: the kept candidates' blocks plus a margin of 3 blocks, aligned to blocks
+        h4, w4 = ratio.shape
+        bx0, by0 = max(0, lx0 - 3), max(0, ly0 - 3)
+        bx1, by1 = min(w4, lx1 + 3), min(h4, ly1 + 3)
+        wx0, wy0 = bx0 * f, by0 * f
+        wx1 = w if bx1 == w4 else bx1 * f
+        wy1 = h if by1 == h4 else by1 * f
         win = sub[wy0:wy1, wx0:wx1]
         refw = self._ref_sub[wy0:wy1, wx0:wx1]
-        if pol == "dark":
-            limit = cv2.addWeighted(refw, thr, refw, 0.0, 0.5 - 1e-4)
-            mask = cv2.compare(win, limit, cv2.CMP_LT)
-        else:
-            limit = cv2.addWeighted(refw, thr, refw, 0.0, -0.5 + 1e-4)
-            mask = cv2.compare(win, limit, cv2.CMP_GT)
-        mask, perimeter, euler = self._clean(mask)
+        scale = self._window_light(light, wx0, wy0, wx1, wy1, seg.contrast)
+        mask = self._compare(win, refw, thr, scale, pol)
+        if band:
+            mask = self._band(mask, ratio[by0:by1, bx0:bx1], thr, pol, win.shape)
+        gap_px = max(0.5 * seg.contrast, gap)
+        mask, perimeter, euler = self._clean(mask, _RatioProbe(win, refw, scale), bg, level, gap_px)
         cols = cv2.reduce(mask, 0, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel()
         area = int(cols.sum())
         if area == 0:
             return seg
         if perimeter > 0:
-            seg.blur_px = self._edge_width(win, refw, mask, bg, level, pol, perimeter)
+            if band:
+                seg.blur_px = self._edge_width_smooth(win, refw, scale, mask, bg, level, pol, perimeter)
+            else:
+                seg.blur_px = self._edge_width(win, refw, scale, mask, bg, level, pol, perimeter)
             seg.area_corrected_px = area + math.pi * seg.blur_px**2 * euler
         rows = cv2.reduce(mask, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel()
         nzc, nzr = np.flatnonzero(cols), np.flatnonzero(rows)
-        bx, bx1, by, by1 = int(nzc[0]), int(nzc[-1]) + 1, int(nzr[0]), int(nzr[-1]) + 1
+        bx, bx1_, by, by1_ = int(nzc[0]), int(nzc[-1]) + 1, int(nzr[0]), int(nzr[-1]) + 1
         ox, oy = x + wx0, y + wy0
         seg.area_px = area
-        seg.bbox = (ox + bx, oy + by, ox + bx1, oy + by1)
-        seg.mask = mask[by:by1, bx:bx1]
+        seg.bbox = (ox + bx, oy + by, ox + bx1_, oy + by1_)
+        seg.mask = mask[by:by1_, bx:bx1_]
         seg.centroid_x_px = ox + float(np.dot(cols, np.arange(cols.size))) / area
         seg.centroid_y_px = oy + float(np.dot(rows, np.arange(rows.size))) / area
         axis, sign = DIRECTIONS[self.direction]
@@ -227,27 +333,115 @@ class Segmenter:
         seg.lead_px, seg.trail_px = (hi, lo) if sign > 0 else (lo, hi)
         return seg
 
+    def _faint(self, seg: Segmentation, ratio: np.ndarray, pol: str) -> Segmentation:
+        """No candidate at the denoising scale: look at 4 x that scale for a spot too faint to measure.
+
+        Found: the frame is flagged ``low_cnr`` with its estimated contrast (area 0); else it has no contact.
+        """
+        h4, w4 = ratio.shape
+        if min(h4, w4) < 16:
+            return seg
+        hc, wc = h4 // 4, w4 // 4
+        coarse = cv2.resize(ratio[: hc * 4, : wc * 4], (wc, hc), interpolation=cv2.INTER_AREA)
+        coarse = cv2.GaussianBlur(coarse, (0, 0), 1.0)
+        bg = float(np.median(coarse))
+        noise = 1.4826 * float(np.median(np.abs(coarse - bg))) + 1e-6
+        gap = max(self.k_sigma * noise, 0.5 * self.min_contrast * bg)
+        # a spot: at least a few coarse blocks (each 4 f x 4 f px) beyond the gap
+        need = max(3.0, 10.0 * self.min_area_px / (16.0 * self._f * self._f))
+        found = []
+        for p, cmp, lim in (("dark", cv2.CMP_LT, bg - gap), ("bright", cv2.CMP_GT, bg + gap)):
+            if pol in ("auto", p):
+                m = cv2.compare(coarse, lim, cmp)
+                n = cv2.countNonZero(m)
+                if n >= need:
+                    found.append((n, p, float(np.median(coarse[m > 0]))))
+        if not found:
+            return seg
+        _n, p, level = max(found)
+        seg.polarity = p
+        seg.contrast = abs(level - bg)
+        # the smoothed coarse level underestimates the contrast of a small spot: a lower bound of the cnr
+        seg.cnr = seg.contrast / seg.noise_px
+        seg.quality = "low_cnr"
+        return seg
+
     @staticmethod
-    def _edge_width(win, refw, mask, bg: float, level: float, pol: str, perimeter: float) -> float:
+    def _window_light(light: LightField, wx0: int, wy0: int, wx1: int, wy1: int, contrast: float):
+        """The light field over the window: a number where it varies by under 2 % of the contrast, else an array."""
+        if light.flat or (abs(light.gx) * (wx1 - wx0) + abs(light.gy) * (wy1 - wy0)) < 0.02 * contrast:
+            xm, ym = 0.5 * (wx0 + wx1 - 1), 0.5 * (wy0 + wy1 - 1)
+            return light.gain + light.gx * (xm - light.xc) + light.gy * (ym - light.yc)
+        return light.on_grid(np.arange(wx0, wx1, dtype=np.float32), np.arange(wy0, wy1, dtype=np.float32))
+
+    @staticmethod
+    def _compare(win: np.ndarray, refw: np.ndarray, thr: float, scale, pol: str) -> np.ndarray:
+        """Pixels beyond the threshold: win < thr x light x ref (dark) or > (bright); uint8 0/255.
+
+        With a constant light the test is done in integers: img < ceil(thr ref) (dark), img > floor(thr ref)
+        (bright); with a varying light in float32.
+        """
+        if np.isscalar(scale):
+            t = float(thr * scale)
+            if pol == "dark":
+                return cv2.compare(win, cv2.addWeighted(refw, t, refw, 0.0, 0.5 - 1e-4), cv2.CMP_LT)
+            return cv2.compare(win, cv2.addWeighted(refw, t, refw, 0.0, -0.5 + 1e-4), cv2.CMP_GT)
+        limit = cv2.multiply(refw, scale, scale=float(thr), dtype=cv2.CV_32F)
+        return cv2.compare(win.astype(np.float32), limit, cv2.CMP_LT if pol == "dark" else cv2.CMP_GT)
+
+    def _band(self, full: np.ndarray, ratio_w: np.ndarray, thr: float, pol: str, shape: tuple[int, int]) -> np.ndarray:
+        """The thresholded blocks, with the pixels of a band of blocks along their edge decided one by one."""
+        f = self._f
+        blocks = cv2.compare(ratio_w, thr, cv2.CMP_LT if pol == "dark" else cv2.CMP_GT)
+        edge = cv2.morphologyEx(blocks, cv2.MORPH_GRADIENT, np.ones((3, 3), np.uint8))
+        rows, cols = shape
+        up = [cv2.resize(a, (a.shape[1] * f, a.shape[0] * f), interpolation=cv2.INTER_NEAREST) for a in (blocks, edge)]
+        if up[0].shape != shape:  # a partial block at the right or bottom of the region
+            dr, dc = rows - up[0].shape[0], cols - up[0].shape[1]
+            up = [cv2.copyMakeBorder(a, 0, dr, 0, dc, cv2.BORDER_REPLICATE) for a in up]
+        inner, near = up
+        out = cv2.bitwise_and(full, near)
+        cv2.bitwise_or(out, cv2.bitwise_and(inner, cv2.bitwise_not(near)), dst=out)
+        return out
+
+    @staticmethod
+    def _edge_width(win, refw, scale, mask, bg: float, level: float, pol: str, perimeter: float) -> float:
         """Gaussian blur sigma (px) of the contact edge from the areas at 25 % and 75 % of the contrast.
 
         Across a blurred straight edge the 25 % and 75 % level lines lie 2 x 0.674 sigma apart, so
         sigma = (A25 - A75) / (1.349 P) with P the perimeter; A25 is counted only within 3 px of the
         contact so that noise far from it does not count.
         """
-        op = cv2.CMP_LT if pol == "dark" else cv2.CMP_GT
-        off = 0.5 - 1e-4 if pol == "dark" else -0.5 + 1e-4
-        a25 = cv2.compare(win, cv2.addWeighted(refw, bg + 0.25 * (level - bg), refw, 0.0, off), op)
+        a25 = Segmenter._compare(win, refw, bg + 0.25 * (level - bg), scale, pol)
         near = cv2.dilate(mask, np.ones((7, 7), np.uint8))
         n25 = cv2.countNonZero(cv2.bitwise_and(a25, a25, mask=near))
-        n75 = cv2.countNonZero(cv2.compare(win, cv2.addWeighted(refw, bg + 0.75 * (level - bg), refw, 0.0, off), op))
+        n75 = cv2.countNonZero(Segmenter._compare(win, refw, bg + 0.75 * (level - bg), scale, pol))
         return max(0.0, (n25 - n75) / (1.349 * perimeter))
 
-    def _clean(self, mask: np.ndarray) -> np.ndarray:
-        """Optional opening, components under min_area_px dropped, holes under it filled.
+    @staticmethod
+    def _edge_width_smooth(win, refw, scale, mask, bg: float, level: float, pol: str, perimeter: float) -> float:
+        """The edge blur as :meth:`_edge_width`, measured on the ratio smoothed by 1.5 px (noisy frames) and
+        deconvolved in quadrature (the smoothing adds its sigma^2 to the edge's)."""
+        s = 1.5
+        ratio = _RatioProbe(win, refw, scale).ratio()
+        sm = cv2.GaussianBlur(ratio, (0, 0), s)
+        op = cv2.CMP_LT if pol == "dark" else cv2.CMP_GT
+        near = cv2.dilate(mask, np.ones((9, 9), np.uint8))
+        a25 = cv2.compare(sm, bg + 0.25 * (level - bg), op)
+        n25 = cv2.countNonZero(cv2.bitwise_and(a25, a25, mask=near))
+        a75 = cv2.compare(sm, bg + 0.75 * (level - bg), op)
+        n75 = cv2.countNonZero(cv2.bitwise_and(a75, a75, mask=near))
+        measured = max(0.0, (n25 - n75) / (1.349 * perimeter))
+        return math.sqrt(max(0.0, measured**2 - s**2))
+
+    def _clean(self, mask: np.ndarray, probe: _RatioProbe, bg: float, level: float, gap: float):
+        """Optional opening, small components dropped, small holes filled, specks judged by their contrast.
 
         mask: uint8 0/255; returns (mask 0/1, perimeter of the kept boundaries in px, Euler number =
-        kept components - kept holes).
+        kept components - kept holes). Components under min_area_px are dropped and holes under it
+        filled. Up to speck_px: a component other than the largest whose contrast is more than
+        twice the contact's is a speck (dropped), and a hole whose ratio lies beyond the background
+        by more than ``gap`` on the side opposite the contact is dust inside it (filled).
 
         Components and holes come from one cv2.findContours pass (two-level hierarchy); their pixel
         counts are estimated from the contour (area + half the perimeter + 1) to decide, and the
@@ -259,16 +453,29 @@ class Segmenter:
         contours, hier = cv2.findContours(out, cv2.RETR_CCOMP, cv2.CHAIN_APPROX_NONE)
         if not contours:
             return out, 0.0, 0
+        outer = [i for i, hh in enumerate(hier[0]) if hh[3] < 0]
+        areas = {i: _pixel_area(contours[i]) for i in outer}
+        largest = max(outer, key=areas.__getitem__) if outer else -1
+        contrast = level - bg
         small_fg, small_holes = [], []
         perimeter, euler = 0.0, 0
-        for c, hh in zip(contours, hier[0], strict=True):
+        for i, (c, hh) in enumerate(zip(contours, hier[0], strict=True)):
             if hh[3] < 0:  # an outer boundary
-                if _pixel_area(c) < self.min_area_px:
+                a = areas[i]
+                drop = a < self.min_area_px
+                if not drop and a <= self._speck and i != largest:
+                    drop = abs(probe.mean(c) - bg) > 2.0 * abs(contrast)
+                if drop:
                     small_fg.append(c)
                 else:
                     perimeter += cv2.arcLength(c, True)
                     euler += 1
-            elif _hole_area(c) < self.min_area_px:
+                continue
+            a = _hole_area(c)
+            fill = a < self.min_area_px
+            if not fill and a <= self._speck:
+                fill = (probe.mean(c, hole=True) - bg) * np.sign(contrast) < -gap
+            if fill:
                 small_holes.append(c)
             else:
                 perimeter += cv2.arcLength(c, True)
@@ -278,6 +485,31 @@ class Segmenter:
         if small_fg:
             cv2.drawContours(out, small_fg, -1, 0, thickness=cv2.FILLED)
         return out, perimeter, euler
+
+
+class _RatioProbe:
+    """The full-resolution normalised ratio win / (light x ref) of a window, on demand (one contour at a time)."""
+
+    def __init__(self, win: np.ndarray, refw: np.ndarray, scale) -> None:
+        self.win, self.refw, self.scale = win, refw, scale
+
+    def ratio(self, y0: int = 0, y1: int | None = None, x0: int = 0, x1: int | None = None) -> np.ndarray:
+        w = self.win[y0:y1, x0:x1].astype(np.float32)
+        r = np.maximum(self.refw[y0:y1, x0:x1].astype(np.float32), 0.5)
+        light = self.scale if np.isscalar(self.scale) else self.scale[y0:y1, x0:x1]
+        return w / (r * light)
+
+    def mean(self, contour: np.ndarray, hole: bool = False) -> float:
+        """Mean ratio of the pixels a contour encloses (a hole's contour runs through the foreground
+        around it: its boundary pixels are left out)."""
+        bx, by, bw, bh = cv2.boundingRect(contour)
+        inside = np.zeros((bh, bw), np.uint8)
+        cv2.drawContours(inside, [contour], -1, 1, thickness=cv2.FILLED, offset=(-bx, -by))
+        if hole:
+            cv2.drawContours(inside, [contour], -1, 0, thickness=1, offset=(-bx, -by))
+        if not inside.any():
+            return math.nan
+        return float(cv2.mean(self.ratio(by, by + bh, bx, bx + bw), mask=inside)[0])
 
 
 def _pixel_area(c: np.ndarray) -> float:

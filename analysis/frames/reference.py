@@ -1,0 +1,174 @@
+"""The reference of a run without a reference image: chosen from the frames without contact at the start.
+
+:func:`choose_reference` reads frames until the first that shows a contact (against the mean of
+those before it) or until it has ``max_frames`` without contact, and returns the median of these
+(each scaled to the first one's brightness, so a flickering lamp does not blur it and a speck of
+dust in one of them is gone), with the frames it read so that the driver measures them too.
+
+Without a frame free of contact (the video starts in contact) the reference would hold the
+contact itself. :func:`reference_spot` looks for a compact spot in the reference against a smooth
+(quadratic) light field fitted to it; if it finds one, the reference becomes that smooth field,
+and the choice says so in ``message``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from typing import Any
+
+import cv2
+import numpy as np
+
+from analysis.frames.light import plane_design, robust_fit
+from analysis.frames.read import Frame
+from analysis.frames.segmentation import Segmenter
+
+__all__ = ["ReferenceChoice", "choose_reference", "reference_spot", "smooth_background"]
+
+#: rows of the coarse grid on which the reference is searched for a spot
+_GRID_ROWS = 60
+
+
+@dataclass
+class ReferenceChoice:
+    """What :func:`choose_reference` chose.
+
+    image: the reference (None when no frame could be read); description: for summary.json;
+    frames: the frames read while choosing, in order (to be measured); used: frames in the median;
+    found: a frame without contact was found (False: the reference is a smooth light field);
+    message: why none was found ("" when found); spot: (x, y, area px) of the spot seen in the
+    median of the frames read, when none was found.
+    """
+
+    image: np.ndarray | None
+    description: str
+    frames: list[Frame] = field(default_factory=list)
+    used: int = 0
+    found: bool = True
+    message: str = ""
+    spot: tuple[float, float, float] | None = None
+
+
+def _robust_median(pool: list[np.ndarray], options: dict[str, Any]) -> np.ndarray:
+    if len(pool) == 1:
+        return pool[0]
+    first = Segmenter(pool[0], **{**options, "light": "gain", "roi": None})
+    stack = np.empty((len(pool), *pool[0].shape), dtype=np.float32)
+    for k, img in enumerate(pool):
+        gain = first.ratio(img)[1].gain if k > 0 else 1.0
+        np.multiply(img, np.float32(1.0 / gain), out=stack[k], casting="unsafe")
+    med = np.median(stack, axis=0) if len(pool) > 2 else stack.mean(axis=0)
+    top = 255 if pool[0].dtype == np.uint8 else 65535
+    return np.clip(np.rint(med), 0, top).astype(pool[0].dtype)
+
+
+def choose_reference(
+    frames: Iterator[Frame], max_frames: int, options: dict[str, Any], contact_px: int
+) -> ReferenceChoice:
+    """Read frames until one shows a contact of ``contact_px`` or more, or ``max_frames`` had none.
+
+    options: the :class:`Segmenter` keywords (polarity, roi, ...); the frames without contact
+    (readable, of the first one's size) make the reference. See the module docstring.
+    """
+    read: list[Frame] = []
+    pool: list[np.ndarray] = []
+    total: np.ndarray | None = None
+    seg: Segmenter | None = None
+    for fr in frames:
+        read.append(fr)
+        img = fr.image
+        if img is None or (pool and img.shape != pool[0].shape):
+            continue
+        if seg is not None:
+            s = seg(img)
+            if s.area_px >= contact_px or (s.area_px == 0 and s.quality == "low_cnr"):
+                break
+        pool.append(img)
+        total = img.astype(np.float64) if total is None else total + img
+        if len(pool) >= max(1, max_frames):
+            break
+        seg = Segmenter(np.rint(total / len(pool)).astype(img.dtype), **options)
+    if not pool:
+        return ReferenceChoice(None, "auto: no readable frame", read, 0, False, "no readable frame")
+    ref = _robust_median(pool, options)
+    how = "median" if len(pool) > 2 else "mean"
+    first = next(fr.index for fr in read if fr.image is not None)
+    desc = f"auto: {how} of {len(pool)} frames before contact" if len(pool) > 1 else f"auto: frame {first}"
+    spot = reference_spot(ref, options.get("min_area_px", 30))
+    if spot is None:
+        return ReferenceChoice(ref, desc, read, len(pool), True, "")
+    x, y, a = spot
+    msg = (
+        f"no frame without contact found: the first {len(pool)} frame(s) show a spot of about {a:.0f} px at "
+        f"({x:.0f}, {y:.0f}) px; measured against a smooth light field fitted to them instead (give a "
+        "reference image without contact for exact flat-fielding)"
+    )
+    return ReferenceChoice(smooth_background(ref), "auto: smooth light field (no frame without contact)", read,
+                           len(pool), False, msg, spot)  # fmt: skip
+
+
+def _coarse(ref: np.ndarray) -> tuple[np.ndarray, int]:
+    rows, cols = ref.shape
+    c = max(1, rows // _GRID_ROWS)
+    hc, wc = rows // c, cols // c
+    return cv2.resize(ref[: hc * c, : wc * c].astype(np.float32), (wc, hc), interpolation=cv2.INTER_AREA), c
+
+
+def _quadratic(values: np.ndarray, c: int, shape: tuple[int, int]) -> tuple[np.ndarray | None, np.ndarray]:
+    """A robust quadratic fit to a coarse image of block size c px; returns (coef, design)."""
+    rows, cols = shape
+    hc, wc = values.shape
+    xs = np.arange(wc) * c + (c - 1) / 2.0
+    ys = np.arange(hc) * c + (c - 1) / 2.0
+    design = plane_design(xs, ys, cols, rows, order=2)
+    r = values.ravel()
+    med = float(np.median(r))
+    mad = 1.4826 * float(np.median(np.abs(r - med))) + 1e-6
+    coef, _ = robust_fit(values, design, np.abs(r - med) <= 3.0 * mad)
+    return coef, design
+
+
+def reference_spot(ref: np.ndarray, min_area_px: int = 30) -> tuple[float, float, float] | None:
+    """A compact spot in a would-be reference (x, y, area in px), or None.
+
+    The reference is compared with a robust quadratic fit to itself (vignetting and a gradient are
+    smooth); a spot is a connected region deviating by more than 6 robust sigmas and 3 % from it,
+    of at least 10 x min_area_px and at most half the frame.
+    """
+    ref = np.asarray(ref)
+    values, c = _coarse(ref)
+    coef, design = _quadratic(values, c, ref.shape)
+    if coef is None:
+        return None
+    fit = (design @ coef).reshape(values.shape)
+    rel = cv2.GaussianBlur((values / np.maximum(fit, 1e-6) - 1.0).astype(np.float32), (0, 0), 1.0)
+    sig = 1.4826 * float(np.median(np.abs(rel - np.median(rel)))) + 1e-6
+    out = cv2.compare(np.abs(rel), max(6.0 * sig, 0.03), cv2.CMP_GT)
+    n, labels, stats, cents = cv2.connectedComponentsWithStats(out, connectivity=8)
+    if n <= 1:
+        return None
+    k = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    area = float(stats[k, cv2.CC_STAT_AREA]) * c * c
+    if area < 10 * min_area_px or area > 0.5 * ref.size:
+        return None
+    cx, cy = cents[k]
+    return (float(cx * c + (c - 1) / 2.0), float(cy * c + (c - 1) / 2.0), area)
+
+
+def smooth_background(ref: np.ndarray) -> np.ndarray:
+    """The robust quadratic light field of an image (leaving out a spot), at full resolution and bit depth."""
+    ref = np.asarray(ref)
+    values, c = _coarse(ref)
+    coef, _ = _quadratic(values, c, ref.shape)
+    rows, cols = ref.shape
+    if coef is None:
+        coef = np.array([float(np.median(values)), 0, 0, 0, 0, 0])
+    xc, yc = (cols - 1) / 2.0, (rows - 1) / 2.0
+    d = max(1.0, float(np.hypot(xc, yc)))
+    u = (np.arange(cols, dtype=np.float32) - xc)[None, :]
+    v = (np.arange(rows, dtype=np.float32) - yc)[:, None]
+    c0, cu, cv, cuu, cuv, cvv = (float(k) for k in coef)
+    full = c0 + cu * u + cv * v + (cuu * u * u + cvv * v * v + cuv * u * v) / d
+    top = 255 if ref.dtype == np.uint8 else 65535
+    return np.clip(np.rint(full), 1, top).astype(ref.dtype if ref.dtype in (np.uint8, np.uint16) else np.uint16)
