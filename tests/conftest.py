@@ -36,3 +36,26 @@ def cli() -> Callable[..., subprocess.CompletedProcess]:
         )
 
     return _run
+
+
+#: the ball held away from the lattice (no indentation, no slide): the lattice alone
+BALL_AWAY = {"ball.radius": 2.0, "protocol.indentation": 0.0, "protocol.slide_distance": 0.0}
+#: no damping, no foundation, no thermostat: the lattice's own elastic dynamics
+UNDAMPED = {"lattice.damping": 0.0, "lattice.foundation": 0.0, "lattice.thermostat": "none"}
+
+
+def adhesion_model(*presets: dict, **overrides):
+    """An :class:`adhesion.model.Model` of the default configuration with the ball away
+    (BALL_AWAY), then ``presets`` and ``overrides`` (dotted keys) applied in that order.
+
+    A plain function, not a fixture: module-level helpers of the tests (and a subprocess that
+    imports them) build models with it too.
+    """
+    from adhesion.config import schema
+    from adhesion.model import build_model
+
+    values = dict(BALL_AWAY)
+    for p in presets:
+        values.update(p)
+    values.update(overrides)
+    return build_model(schema().defaults().replace(values))

@@ -6,25 +6,18 @@ import math
 
 import numpy as np
 import pytest
+from conftest import adhesion_model
 
 from adhesion import kernels as K
 from adhesion import lattice as L
 from adhesion import machine as M
 from adhesion import simulate as S
 from adhesion.ball import pair_force
-from adhesion.config import schema
 
 
 def model(**kv):
-    base = {
-        "ball.radius": 2.0,
-        "protocol.indentation": 0.0,
-        "protocol.slide_distance": 0.0,
-        "lattice.nx": 9,
-        "lattice.ny": 8,
-    }
-    base.update(kv)
-    return S.build_model(schema().defaults().replace(base))
+    """A small layer (9 x 8) with the ball away, then ``kv``."""
+    return adhesion_model({"lattice.nx": 9, "lattice.ny": 8}, **kv)
 
 
 # ----------------------------------------------------------------------------- NumPy twins
@@ -149,7 +142,6 @@ def test_one_langevin_step_matches_numpy(springs, geometry, sides, ny):
     """The run kernel (the block's weight-free componentwise and once-per-spring central forms
     included) against the NumPy twin of the spring sum. ny = 37 gives the central block three
     bands of rows (K.CENTRAL_BAND_ROWS = 16), so the tension tiles meet at band borders."""
-    assert ny <= 8 or ny > 2 * K.CENTRAL_BAND_ROWS
     m = model(
         **{
             "lattice.ny": ny,
@@ -162,6 +154,9 @@ def test_one_langevin_step_matches_numpy(springs, geometry, sides, ny):
             "lattice.damp_interior": False,
         }
     )
+    if geometry == "block" and springs == "central":
+        # 35 mobile rows in bands of 16: two full bands and one of 3, whose tiles meet at two borders
+        assert m.tension.shape[:2] == ({8: 1, 37: 3}[ny], 2)
     st = S.initial_state(m)
     rng = np.random.default_rng(1)
     mob = (m.kind.ravel() == L.KIND_MOBILE) | (m.kind.ravel() == L.KIND_THERMO)

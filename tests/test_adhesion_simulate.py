@@ -86,7 +86,7 @@ def test_non_finite_state_stops_naming_step_and_node(tmp_path):
         r"\((9|10|11), [567], 0\)",
     ):  # the planted node or a neighbour it reached
         run_slide(None, out_dir=tmp_path, resume=tmp_path)
-    from adhesion.simulate import read_checkpoint
+    from adhesion.checkpoint import read_checkpoint
 
     _, st, rows, _, _ = read_checkpoint(ck)
     assert int(st["step"]) == 300 and len(rows) == 16

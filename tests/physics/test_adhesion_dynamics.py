@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import UNDAMPED, adhesion_model
 
 from adhesion import kernels as K
 from adhesion import lattice as L
@@ -12,16 +13,8 @@ from adhesion.config import schema
 
 
 def model(**kv):
-    base = {
-        "ball.radius": 2.0,
-        "protocol.indentation": 0.0,
-        "protocol.slide_distance": 0.0,
-        "lattice.damping": 0.0,
-        "lattice.foundation": 0.0,
-        "lattice.thermostat": "none",
-    }
-    base.update(kv)
-    return S.build_model(schema().defaults().replace(base))
+    """An undamped lattice with the ball away, then ``kv``."""
+    return adhesion_model(UNDAMPED, **kv)
 
 
 def _smooth_field(m, amp, rng):

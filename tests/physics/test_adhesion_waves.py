@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import adhesion_model
 
 from adhesion import kernels as K
 from adhesion import lattice as L
@@ -22,19 +23,18 @@ from adhesion import simulate as S
 from adhesion import waves as W
 from adhesion.config import schema
 
+#: a periodic strip of 4 rows, undamped, the ball (R = 1) away; the foundation stays the default
+STRIP = {
+    "ball.radius": 1.0,
+    "lattice.damping": 0.0,
+    "lattice.thermostat": "none",
+    "lattice.sides": "periodic",
+    "lattice.ny": 4,
+}
+
 
 def _model(**kv):
-    base = {
-        "ball.radius": 1.0,
-        "protocol.indentation": 0.0,
-        "protocol.slide_distance": 0.0,
-        "lattice.damping": 0.0,
-        "lattice.thermostat": "none",
-        "lattice.sides": "periodic",
-        "lattice.ny": 4,
-    }
-    base.update(kv)
-    return S.build_model(schema().defaults().replace(base))
+    return adhesion_model(STRIP, **kv)
 
 
 # --------------------------------------------------------------------------- dispersion
