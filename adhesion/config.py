@@ -405,12 +405,52 @@ def _check_interactions(cfg: Config) -> None:
         raise InputError("ball.attach_distance = 0: must be > 0 when ball.detach_force > 0 (gluing on)")
 
 
+#: planned bytes per lattice node (padded grid): u and v in two buffers (12 words), the weights and
+#: the diagonal stiffness, the two-step windows and tension tiles, with room to spare
+NODE_BYTES = {"float64": 160, "float32": 96}
+#: planned bytes per time-series row (a dict of 13 floats while the run lasts, then a DataFrame row)
+ROW_BYTES = 1200
+#: planned bytes per surface node of one field snapshot (about ten float32 fields)
+SNAPSHOT_NODE_BYTES = 40
+
+
+def protocol_time(cfg: Config) -> float:
+    """The protocol's duration (1/gamma): approach, hold, slide, return, pull-off."""
+    pr = cfg.protocol
+    slide = pr.slide_distance / pr.velocity
+    pull = pr.pull_off_height / pr.pull_off_velocity if pr.pull_off else 0.0
+    return pr.approach_time + pr.hold_time + slide * (2 if getattr(pr, "return") else 1) + pull
+
+
+def _check_resources(cfg: Config) -> None:
+    from contactlab.limits import check_memory, check_steps
+
+    lat, run = cfg.lattice, cfg.run
+    steps = protocol_time(cfg) / run.dt
+    check_steps(steps, "the protocol", "run.dt and the protocol's times")
+    planes = lat.nz + 2 if lat.geometry == "block" else 1
+    nodes = (lat.nx + 2) * (lat.ny + 2) * planes
+    rows = steps / run.sample_every
+    snaps = steps / run.snapshot_every if run.snapshot_every else 0.0
+    need = (
+        nodes * NODE_BYTES[run.precision]
+        + rows * (ROW_BYTES + 8 * lat.nx)
+        + snaps * SNAPSHOT_NODE_BYTES * lat.nx * lat.ny
+    )
+    size = f"{lat.nx} x {lat.ny}" + (f" x {lat.nz}" if lat.geometry == "block" else "")
+    check_memory(
+        need,
+        f"a {size} {lat.geometry} over {steps:.3g} steps ({rows:.3g} samples, {snaps:.3g} snapshots)",
+        "lattice.nx, lattice.ny, lattice.nz, run.dt, run.sample_every, run.snapshot_every",
+    )
+
+
 def schema() -> Schema:
     """The Schema of ``contactlab slide``."""
     return Schema(
         "slide",
         _keys(),
-        checks=(_check_geometry, _check_dt, _check_interactions),
+        checks=(_check_geometry, _check_dt, _check_interactions, _check_resources),
         title="lattice sliding run (lattice units a = k1 = m = 1, time 1/gamma)",
     )
 

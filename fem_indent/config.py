@@ -14,6 +14,8 @@ Beyond each key's range, cross-key checks of the geometry and of the time grid.
 
 from __future__ import annotations
 
+import math
+
 from contactlab.config import Config, Key, Schema
 from contactlab.errors import InputError
 
@@ -303,10 +305,30 @@ def _check_time(cfg: Config) -> None:
         raise InputError("time.output_times = []: give at least one time in [0, time.end]")
 
 
+#: the default mesh's degrees of freedom (1891 nodes at refinement 1) and the factor's nonzeros of
+#: the refined case (refinement 8: 231,842 dof, nnz(L+U) = 45.6 M), which scale the estimate below
+DOF_AT_REFINEMENT_1 = 3782
+NNZ_PER_DOF_REFINED = 45.6e6 / 231_842
+#: planned bytes per factor nonzero (value and index, with the assembly's copies) and per step of
+#: the history (a row of history.csv while the run lasts)
+FACTOR_BYTES = 24
+STEP_BYTES = 200
+
+
+def _check_resources(cfg: Config) -> None:
+    from contactlab.limits import check_memory, check_steps
+
+    steps = cfg.time.end / cfg.time.dt
+    check_steps(steps, "the time history", "time.end / time.dt")
+    dof = DOF_AT_REFINEMENT_1 * cfg.mesh.refinement**2
+    need = dof * NNZ_PER_DOF_REFINED * FACTOR_BYTES * max(1.0, math.log(dof) / math.log(231_842)) + steps * STEP_BYTES
+    check_memory(need, f"a mesh of about {dof:.3g} dof over {steps:.3g} steps", "mesh.refinement, time.dt")
+
+
 SCHEMA = Schema(
     name="indent",
     keys=KEYS,
-    checks=(_check_geometry, _check_load, _check_time),
+    checks=(_check_geometry, _check_load, _check_time, _check_resources),
     title="FE frictional indentation of an elastically layered viscoelastic solid (defaults: the FE seed's case)",
 )
 
