@@ -23,7 +23,7 @@ import contactlab
 from contactlab.commands import Command, Context
 from contactlab.config import Config
 from contactlab.errors import InputError, Interrupted, RunFailure
-from contactlab.progress import configure, numba_compile_time
+from contactlab.progress import configure, library_warnings_to, numba_compile_time
 from contactlab.registry import registered_commands
 from contactlab.rundir import RunDir, prepare_out_dir
 
@@ -144,10 +144,19 @@ def execute(command: Command, args: argparse.Namespace, argv: list[str]) -> int:
             run_dir = RunDir(args.out, command=command.name, argv=argv)
             if config is not None:
                 run_dir.write_text("config.toml", config.to_toml())
-        with _terminate_like_interrupt(), numba_compile_time() as compiled:
+        log_file = run_dir.path / "log.txt" if run_dir is not None else None
+        with (
+            _terminate_like_interrupt(),
+            library_warnings_to(log_file) as warned,
+            numba_compile_time() as compiled,
+        ):
             code = command.run(Context(args=args, config=config, run_dir=run_dir, quiet=args.quiet)) or 0
         if run_dir is not None:
-            run_dir.record(numba_compile_s=compiled.seconds, numba_functions_compiled=compiled.functions)
+            run_dir.record(
+                numba_compile_s=compiled.seconds, numba_functions_compiled=compiled.functions, warnings=warned.count
+            )
+            if warned.count:
+                log.warning("%d warnings from the libraries, in %s", warned.count, log_file)
         message = "ok" if code == 0 else f"exit code {code}"
     except InputError as exc:
         code, message = 2, str(exc)

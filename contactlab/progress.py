@@ -146,3 +146,47 @@ def numba_compile_time() -> Iterator[CompileTime]:
             result.functions,
             result.seconds,
         )
+
+
+class _Counter(logging.Handler):
+    def __init__(self) -> None:
+        super().__init__(logging.WARNING)
+        self.count = 0
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.count += 1
+
+
+@contextlib.contextmanager
+def library_warnings_to(log_file: Any) -> Iterator[_Counter]:
+    """Route Python warnings (numpy's RuntimeWarnings and the like) raised inside the block into
+    ``log_file`` instead of stderr, and count them (``.count``); the block's own ``contactlab``
+    messages are written there too. Without a file (a command that writes no run directory) the
+    block changes nothing."""
+    import warnings
+
+    counter = _Counter()
+    if log_file is None:
+        yield counter
+        return
+    handler = logging.FileHandler(log_file, encoding="utf-8", delay=True)
+    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
+    py = logging.getLogger("py.warnings")
+    ours = logging.getLogger("contactlab")
+    old_propagate = py.propagate
+    py.addHandler(handler)
+    py.addHandler(counter)
+    py.propagate = False
+    ours.addHandler(handler)
+    with warnings.catch_warnings():
+        warnings.simplefilter("default")
+        logging.captureWarnings(True)
+        try:
+            yield counter
+        finally:
+            logging.captureWarnings(False)
+            py.removeHandler(handler)
+            py.removeHandler(counter)
+            py.propagate = old_propagate
+            ours.removeHandler(handler)
+            handler.close()

@@ -165,6 +165,7 @@ def test_sigterm_keeps_the_results_and_records_the_signal(tmp_path: Path):
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
     deadline = time.monotonic() + 300
+
     def runs_done() -> int:
         try:
             return max(0, len((out / "results.csv").read_text().splitlines()) - 1)
@@ -183,3 +184,23 @@ def test_sigterm_keeps_the_results_and_records_the_signal(tmp_path: Path):
     assert info["signal"] == "SIGTERM" and info["status"] == "interrupted"
     assert list(out.glob("study_*.csv")), "the runs done before the signal are tabulated"
     assert (out / "results.csv").is_file()
+
+
+def test_library_warnings_go_to_the_run_log_and_are_counted(tmp_path: Path, monkeypatch, capsys):
+    import numpy as np
+
+    from contactlab import registry
+    from contactlab.commands import Command, Registration
+
+    def noisy(ctx) -> int:
+        np.log(np.zeros(2))  # RuntimeWarning: divide by zero
+        return 0
+
+    real = registry.registrations()
+    extra = Registration("noisy", commands=(Command("noisy", "warns", noisy),))
+    monkeypatch.setattr(registry, "registrations", lambda: (*real, extra))
+    out = tmp_path / "run"
+    assert main(["noisy", "--out", str(out), "--quiet"]) == 0
+    assert "divide by zero" in (out / "log.txt").read_text()
+    assert json.loads((out / "run.json").read_text())["warnings"] == 1
+    assert "divide by zero" not in capsys.readouterr().err
