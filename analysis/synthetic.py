@@ -232,7 +232,7 @@ class HardFrames:
     gradient: float = 0.1
     drift: float = 0.4
     specks: int = 6
-    speck_radius: tuple[float, float] = (1.5, 3.0)
+    speck_radius: tuple[float, float] = (1.0, 2.5)
     speck_contrast: float = 0.6
     speck_speed: float = 6.0
     jpeg_quality: int | None = None

@@ -93,10 +93,10 @@ def robust_fit(values: np.ndarray, design: np.ndarray, keep: np.ndarray) -> tupl
         if keep.sum() < 2 * design.shape[1]:
             break
         a = design[keep]
-        normal = a.T @ a
-        if np.linalg.cond(normal) > 1e12:
-            break  # the kept pixels do not span the terms
-        coef = np.linalg.solve(normal, a.T @ r[keep])
+        try:
+            coef = np.linalg.solve(a.T @ a, a.T @ r[keep])
+        except np.linalg.LinAlgError:  # the kept pixels do not span the terms
+            break
         res = r - design @ coef
         sig = max(1.4826 * _median(np.abs(res[keep])), _SIGMA_FLOOR)
         good = (np.abs(res) <= 3.0 * sig).reshape(rows, cols).astype(np.uint8)

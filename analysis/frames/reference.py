@@ -82,7 +82,7 @@ def choose_reference(
             continue
         if seg is not None:
             s = seg(img)
-            if s.area_px >= contact_px or (s.area_px == 0 and s.quality == "low_cnr"):
+            if s.area_px >= contact_px or s.quality == "low_cnr":
                 break
         pool.append(img)
         total = img.astype(np.float64) if total is None else total + img

@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from analysis.frames.light import LIGHT_MODELS, LightField, fit_light, plane_design
+from analysis.frames.light import LIGHT_MODELS, LightField, _median, fit_light, plane_design
 from analysis.frames.options import OptionError
 from analysis.frames.read import to_grey
 
@@ -240,8 +240,15 @@ class Segmenter:
         else:
             cv2.divide(ratio, light.on_grid(self._xs_low, self._ys_low), dst=ratio)
 
-    def __call__(self, frame: np.ndarray, polarity: str | None = None) -> Segmentation:
-        """Segment one frame (same size as the reference); see :func:`segment`."""
+    def __call__(
+        self, frame: np.ndarray, polarity: str | None = None, contrast_hint: float | None = None
+    ) -> Segmentation:
+        """Segment one frame (same size as the reference); see :func:`segment`.
+
+        polarity: overrides the segmenter's; contrast_hint: the contact's usual contrast (relative,
+        from earlier frames): a speck of more than twice it is dropped even where it is the largest
+        component (a frame without contact but with dust).
+        """
         img = self.check(frame)
         pol = polarity or self.polarity
         x, y, w, h = self._roi
@@ -253,39 +260,33 @@ class Segmenter:
         self._normalise(ratio, light)
         step = max(1, int(math.sqrt(ratio.size / 4000)))
         sample = ratio[::step, ::step].ravel()
-        bg = float(np.median(sample))
-        noise = max(1.4826 * float(np.median(np.abs(sample - bg))), self._noise_floor)
+        bg = _median(sample)
+        noise = max(1.4826 * _median(np.abs(sample - bg)), self._noise_floor)
+        base = Segmentation(background=bg, noise=noise, noise_px=noise * f, brightness=light.gain,
+                            light_tilt=light.tilt)  # fmt: skip
+        seg = Segmentation(**vars(base))
         gap = max(self.k_sigma * noise, self.min_contrast * bg)
-        seg = Segmentation(background=bg, noise=noise, noise_px=noise * f, brightness=light.gain,
-                           light_tilt=light.tilt)  # fmt: skip
-        min_low = max(1.0, self.min_area_px / (f * f) * 0.5)
-        dark = cv2.compare(ratio, bg - gap, cv2.CMP_LT) if pol in ("auto", "dark") else None
-        bright = cv2.compare(ratio, bg + gap, cv2.CMP_GT) if pol in ("auto", "bright") else None
-        if pol == "auto":
-            n_dark, n_bright = cv2.countNonZero(dark), cv2.countNonZero(bright)
-            if max(n_dark, n_bright) < min_low:
-                return self._faint(seg, ratio, pol)
-            pol = "dark" if n_dark >= n_bright else "bright"
-        cand = dark if pol == "dark" else bright
-        contours, _ = cv2.findContours(cand, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
-        boxes = [cv2.boundingRect(c) for c in contours if _pixel_area(c) >= min_low]
-        if not boxes:
-            return self._faint(seg, ratio, pol)
+        found = self._candidates(ratio, ratio, bg, gap, pol, (3,))
+        # marginal: a level within two gaps, a speck, or a large candidate of scattered blocks (noise)
+        marginal = (
+            found is None
+            or abs(found[2] - bg) < 2.0 * gap
+            or found[3] <= self._speck
+            or (found[3] >= 16 * f * f and found[4] < 0.3)
+        )
+        if marginal and min(ratio.shape) >= 8:
+            # none, marginal or speck-sized at the block scale: candidates on the block ratio smoothed by one block
+            # (its noise measured there), where a contact of low contrast stands out and a speck is diluted
+            smooth = cv2.GaussianBlur(ratio, (5, 5), 1.0)
+            noise_s = max(1.4826 * _median(np.abs(smooth[::step, ::step].ravel() - bg)), self._noise_floor / 4)
+            gap_s = max(self.k_sigma * noise_s, self.min_contrast * bg)
+            found_s = self._candidates(smooth, ratio, bg, gap_s, pol, (5, 3))
+            if found_s is not None:
+                found, gap = found_s, gap_s
+        if found is None:
+            return self._faint(base, ratio, pol, gap)
+        pol, (lx0, ly0, lx1, ly1), level = found[:3]
         seg.polarity = pol
-        lx0 = min(b[0] for b in boxes)
-        ly0 = min(b[1] for b in boxes)
-        lx1 = max(b[0] + b[2] for b in boxes)
-        ly1 = max(b[1] + b[3] for b in boxes)
-        # contact level from the candidate's core (one block in from its edge)
-        cw = cand[ly0:ly1, lx0:lx1]
-        rw = ratio[ly0:ly1, lx0:lx1]
-        core = cv2.erode(cw, np.ones((3, 3), np.uint8), borderType=cv2.BORDER_CONSTANT, borderValue=0)
-        vals = rw[core > 0]
-        if vals.size >= 3:
-            level = float(np.median(vals[:: max(1, vals.size // 4000)]))
-        else:  # a spot only a few blocks wide: its most extreme block
-            vals = rw[cw > 0]
-            level = float(vals.min() if pol == "dark" else vals.max())
         thr = 0.5 * (bg + level)
         seg.level, seg.threshold = level, thr
         seg.contrast = abs(level - bg)
@@ -307,11 +308,17 @@ class Segmenter:
         if band:
             mask = self._band(mask, ratio[by0:by1, bx0:bx1], thr, pol, win.shape)
         gap_px = max(0.5 * seg.contrast, gap)
-        mask, perimeter, euler = self._clean(mask, _RatioProbe(win, refw, scale), bg, level, gap_px)
+        speck_level = level if contrast_hint is None else bg + math.copysign(contrast_hint, level - bg)
+        probe = _RatioProbe(win, refw, scale)
+        mask, perimeter, euler = self._clean(mask, probe, bg, level, gap_px, speck_level, contrast_hint is not None)
         cols = cv2.reduce(mask, 0, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel()
         area = int(cols.sum())
-        if area == 0:
-            return seg
+        if area == 0:  # only specks: no contact, unless a faint one shows at a coarser scale
+            return self._faint(base, ratio, polarity or self.polarity, gap)
+        if area <= self._speck and contrast_hint is None:  # a speck or a small contact, or dust beside a faint one
+            faint = self._faint(base, ratio, polarity or self.polarity, gap)
+            if faint.quality == "low_cnr" and faint.polarity == pol:
+                return faint
         if perimeter > 0:
             if band:
                 seg.blur_px = self._edge_width_smooth(win, refw, scale, mask, bg, level, pol, perimeter)
@@ -333,20 +340,67 @@ class Segmenter:
         seg.lead_px, seg.trail_px = (hi, lo) if sign > 0 else (lo, hi)
         return seg
 
-    def _faint(self, seg: Segmentation, ratio: np.ndarray, pol: str) -> Segmentation:
-        """No candidate at the denoising scale: look at 4 x that scale for a spot too faint to measure.
+    def _candidates(
+        self, detect: np.ndarray, ratio: np.ndarray, bg: float, gap: float, pol: str, erosions: tuple[int, ...]
+    ) -> tuple[str, tuple[int, int, int, int], float, float, float] | None:
+        """Candidate contact blocks of ``detect`` beyond bg +- gap: (polarity, their bounding box in
+        blocks (x0, y0, x1, y1), the contact level, the largest candidate's area in px, the share of
+        its blocks in its core) or None.
 
+        The level is the median ratio of the core of the largest candidate (the candidate eroded by the
+        first of ``erosions`` (block kernels) that leaves 3 blocks): specks elsewhere do not move it and
+        those inside it are too few to; a spot only a few blocks wide gives its most extreme block.
+        """
+        f = self._f
+        min_low = max(1.0, self.min_area_px / (f * f) * 0.5)
+        dark = cv2.compare(detect, bg - gap, cv2.CMP_LT) if pol in ("auto", "dark") else None
+        bright = cv2.compare(detect, bg + gap, cv2.CMP_GT) if pol in ("auto", "bright") else None
+        if pol == "auto":
+            n_dark, n_bright = cv2.countNonZero(dark), cv2.countNonZero(bright)
+            if max(n_dark, n_bright) < min_low:
+                return None
+            pol = "dark" if n_dark >= n_bright else "bright"
+        cand = dark if pol == "dark" else bright
+        contours, _ = cv2.findContours(cand, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+        areas = [_pixel_area(c) for c in contours]
+        kept = [i for i, a in enumerate(areas) if a >= min_low]
+        if not kept:
+            return None
+        boxes = [cv2.boundingRect(contours[i]) for i in kept]
+        box = (min(b[0] for b in boxes), min(b[1] for b in boxes), max(b[0] + b[2] for b in boxes),
+               max(b[1] + b[3] for b in boxes))  # fmt: skip
+        main = max(range(len(kept)), key=lambda j: areas[kept[j]])
+        mx, my, mw, mh = boxes[main]
+        main_px = areas[kept[main]] * f * f
+        cw = cand[my : my + mh, mx : mx + mw]
+        rw = ratio[my : my + mh, mx : mx + mw]
+        vals = rw[:0]
+        for k in erosions:
+            core = cv2.erode(cw, np.ones((k, k), np.uint8), borderType=cv2.BORDER_CONSTANT, borderValue=0)
+            vals = rw[core > 0]
+            if vals.size >= 3:
+                solid = vals.size / max(1.0, main_px / (f * f))
+                return pol, box, _median(vals[:: max(1, vals.size // 4000)]), main_px, solid
+        vals = rw[cw > 0]
+        return pol, box, float(vals.min() if pol == "dark" else vals.max()), main_px, 0.0
+
+    def _faint(self, seg: Segmentation, ratio: np.ndarray, pol: str, clip: float) -> Segmentation:
+        """No contact at the denoising scale: look at 4 x that scale for a spot too faint to measure.
+
+        The block ratio is first clipped to background +- ``clip`` so that specks do not add up.
         Found: the frame is flagged ``low_cnr`` with its estimated contrast (area 0); else it has no contact.
         """
         h4, w4 = ratio.shape
         if min(h4, w4) < 16:
             return seg
         hc, wc = h4 // 4, w4 // 4
-        coarse = cv2.resize(ratio[: hc * 4, : wc * 4], (wc, hc), interpolation=cv2.INTER_AREA)
+        bg0 = seg.background
+        clipped = np.clip(ratio[: hc * 4, : wc * 4], bg0 - clip, bg0 + clip)
+        coarse = cv2.resize(clipped, (wc, hc), interpolation=cv2.INTER_AREA)
         coarse = cv2.GaussianBlur(coarse, (0, 0), 1.0)
         bg = float(np.median(coarse))
         noise = 1.4826 * float(np.median(np.abs(coarse - bg))) + 1e-6
-        gap = max(self.k_sigma * noise, 0.5 * self.min_contrast * bg)
+        gap = max(min(self.k_sigma, 4.0) * noise, 0.25 * self.min_contrast * bg)
         # a spot: at least a few coarse blocks (each 4 f x 4 f px) beyond the gap
         need = max(3.0, 10.0 * self.min_area_px / (16.0 * self._f * self._f))
         found = []
@@ -434,14 +488,18 @@ class Segmenter:
         measured = max(0.0, (n25 - n75) / (1.349 * perimeter))
         return math.sqrt(max(0.0, measured**2 - s**2))
 
-    def _clean(self, mask: np.ndarray, probe: _RatioProbe, bg: float, level: float, gap: float):
+    def _clean(
+        self, mask: np.ndarray, probe: _RatioProbe, bg: float, level: float, gap: float, speck_level: float,
+        hinted: bool = False,
+    ):  # fmt: skip
         """Optional opening, small components dropped, small holes filled, specks judged by their contrast.
 
         mask: uint8 0/255; returns (mask 0/1, perimeter of the kept boundaries in px, Euler number =
         kept components - kept holes). Components under min_area_px are dropped and holes under it
-        filled. Up to speck_px: a component other than the largest whose contrast is more than
-        twice the contact's is a speck (dropped), and a hole whose ratio lies beyond the background
-        by more than ``gap`` on the side opposite the contact is dust inside it (filled).
+        filled. Up to speck_px: a component other than the largest (any, when ``hinted``) whose
+        contrast is more than twice that of ``speck_level`` is a speck (dropped), and a hole whose
+        ratio lies beyond the background by more than ``gap`` on the side opposite the contact is
+        dust inside it (filled).
 
         Components and holes come from one cv2.findContours pass (two-level hierarchy); their pixel
         counts are estimated from the contour (area + half the perimeter + 1) to decide, and the
@@ -457,14 +515,15 @@ class Segmenter:
         areas = {i: _pixel_area(contours[i]) for i in outer}
         largest = max(outer, key=areas.__getitem__) if outer else -1
         contrast = level - bg
+        speck_contrast = abs(speck_level - bg)
         small_fg, small_holes = [], []
         perimeter, euler = 0.0, 0
         for i, (c, hh) in enumerate(zip(contours, hier[0], strict=True)):
             if hh[3] < 0:  # an outer boundary
                 a = areas[i]
                 drop = a < self.min_area_px
-                if not drop and a <= self._speck and i != largest:
-                    drop = abs(probe.mean(c) - bg) > 2.0 * abs(contrast)
+                if not drop and a <= self._speck and (i != largest or hinted):
+                    drop = abs(probe.mean(c) - bg) > 2.0 * speck_contrast
                 if drop:
                     small_fg.append(c)
                 else:
