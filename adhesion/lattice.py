@@ -103,7 +103,7 @@ def elastic_constants(geometry: str, springs: str, k1: float = 1.0, k2: float = 
 
 
 def analytic_constants(geometry: str, springs: str, k1: float = 1.0, k2: float = 0.5) -> dict[str, float]:
-    """The closed forms (DESIGN.md): C11, C12, C44 per unit cell (a = 1)."""
+    """The closed forms of C11, C12, C44 per unit cell (a = 1) from the spring stencils (docs/adhesion.md)."""
     if springs == "central":
         if geometry == "layer":
             return {"C11": k1 + k2, "C12": k2, "C44": k2}

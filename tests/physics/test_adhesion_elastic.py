@@ -1,4 +1,5 @@
-"""Elastic constants and long-wavelength sound speeds of the lattices (DESIGN.md section 2)."""
+"""Elastic constants and long-wavelength sound speeds of the lattices against their closed forms
+(:func:`adhesion.lattice.analytic_constants`; docs/adhesion.md, Validation)."""
 
 from __future__ import annotations
 
