@@ -3,6 +3,9 @@
 - ``segment_fps``: frames per second of :class:`~analysis.frames.Segmenter` on 1600x1200 8-bit frames
   already in memory (synthetic contacts of 80-320 px radius with rough edges, vignetting, noise),
   OpenCV limited to one thread: the median over repeats.
+- ``segment_hard_fps``: the same on hard frames (:func:`analysis.synthetic.hard_frames`: per-pixel
+  contrast-to-noise ratio 3 at noise 8 grey levels, lamp flicker +-8 %, a drifting 10 % light
+  gradient, 40 moving dust specks; the reference is the median of 3 frames without contact).
 - ``video_fps``: frames per second of :func:`~analysis.frames.analyse_frames` end to end from an
   MJPG AVI of the same frames (decoding in a reader thread, segmentation and change areas in the
   main thread: two cores), overlays off, the median over repeats.
@@ -24,7 +27,9 @@ import cv2
 import numpy as np
 
 from analysis.frames import Segmenter, analyse_frames, iter_frames
-from analysis.synthetic import draw_frame
+from analysis.frames.read import Frame
+from analysis.frames.reference import choose_reference
+from analysis.synthetic import HardFrames, draw_frame, hard_frames
 
 
 def _frames(shape: tuple[int, int], n: int) -> tuple[np.ndarray, list[np.ndarray]]:
@@ -42,6 +47,29 @@ def _frames(shape: tuple[int, int], n: int) -> tuple[np.ndarray, list[np.ndarray
     return ref, out
 
 
+def _hard_frames(shape: tuple[int, int], n: int) -> tuple[np.ndarray, list[np.ndarray]]:
+    rows, cols = shape
+    r = 0.27 * min(rows, cols)
+    cfg = HardFrames(shape=shape, frames=n + 3, reference_frames=3, radius=(0.25 * r, r), cnr=3.0, noise=8.0,
+                     specks=40 if not shape[0] < 400 else 6, seed=5)  # fmt: skip
+    drawn = [img for img, _ in hard_frames(cfg)]
+    ref = choose_reference(iter([Frame(i, str(i), i, None, img) for i, img in enumerate(drawn[:4])]), 8, {}, 120)
+    return ref.image, drawn[3:]
+
+
+def _segment_fps(ref: np.ndarray, frames: list[np.ndarray], repeats: int, calls: int) -> float:
+    seg = Segmenter(ref)
+    for f in frames[:3]:
+        seg(f)
+    fps = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        for k in range(calls):
+            seg(frames[k % len(frames)])
+        fps.append(calls / (time.perf_counter() - t))
+    return float(statistics.median(fps))
+
+
 def run_bench(quick: bool = False) -> dict[str, float]:
     """Measure the frames figures; returns segment_fps, video_fps and extras (see module docstring)."""
     shape = (240, 320) if quick else (1200, 1600)
@@ -53,17 +81,10 @@ def run_bench(quick: bool = False) -> dict[str, float]:
     try:
         cv2.setNumThreads(1)
         ref, frames = _frames(shape, n_frames)
-        seg = Segmenter(ref)
-        for f in frames[:3]:
-            seg(f)
-        fps = []
-        for _ in range(repeats):
-            t = time.perf_counter()
-            for k in range(calls):
-                seg(frames[k % n_frames])
-            fps.append(calls / (time.perf_counter() - t))
-        result["segment_fps"] = float(statistics.median(fps))
+        result["segment_fps"] = _segment_fps(ref, frames, repeats, calls)
         result["segment_ms_median"] = 1000.0 / result["segment_fps"]
+        hard_ref, hard = _hard_frames(shape, max(2, n_frames // 4))
+        result["segment_hard_fps"] = _segment_fps(hard_ref, hard, repeats, calls // 2)
         with tempfile.TemporaryDirectory(prefix="contactlab-bench-") as tmp:
             path = Path(tmp) / "bench.avi"
             vw = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 25.0, (shape[1], shape[0]), isColor=False)

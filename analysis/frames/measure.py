@@ -270,6 +270,8 @@ def analyse_frames(
     x, y, w, h = segmenter._roi if segmenter is not None else (0, 0, 0, 0)
     background_grey = float(np.median(ref_img[y : y + h, x : x + w][::4, ::4])) if ref_img is not None else math.nan
     thresholds: list[float] = []
+    contrasts: list[float] = []
+    contrast_hint: float | None = None
     locked_pol: str | None = None if opts.polarity == "auto" else opts.polarity
     prev_mask: np.ndarray | None = None
     prev_bbox: tuple[int, int, int, int] | None = None
@@ -290,7 +292,7 @@ def analyse_frames(
         seg = None
         if img is not None and segmenter is not None:
             try:
-                seg = segmenter(img, polarity=locked_pol)
+                seg = segmenter(img, polarity=locked_pol, contrast_hint=contrast_hint)
             except ValueError as exc:
                 if opts.reference is not None and n_ok_seen == 0 and not any(r["ok"] for r in records):
                     raise OptionError("reference", ref_desc, f"{exc} (the first readable frame, {fr.name})") from exc
@@ -305,6 +307,10 @@ def analyse_frames(
             thresholds.append(seg.threshold)
         if locked_pol is None and seg.polarity is not None and seg.area_px >= 10 * opts.min_area_px:
             locked_pol = seg.polarity
+        if seg.area_px >= 10 * opts.min_area_px and seg.quality == "good" and seg.polarity == locked_pol:
+            # the contact's usual contrast: a speck of far more is dust even in a frame without contact
+            contrasts.append(seg.contrast)
+            contrast_hint = float(np.median(contrasts[-16:]))
         shape = segmenter.shape
         if prev_mask is None:
             prev_mask = np.zeros(shape, dtype=bool)

@@ -14,8 +14,9 @@
    candidates (an exact full-resolution pixel count). Where the per-pixel contrast-to-noise ratio
    (CNR = contrast / the noise of one pixel) is below ``BAND_CNR``, single pixels are too noisy to
    decide away from the edge: the contact is then the thresholded block image, and only a band of
-   blocks along its edge is decided pixel by pixel, so the edge stays where it is whatever the
-   denoising scale (the halfway test errs as often inwards as outwards).
+   blocks along its edge is decided pixel by pixel (on 3 x 3 means), so the edge stays where it is
+   whatever the denoising scale (the halfway test errs as often inwards as outwards; the 3 x 3 mean
+   moves a boundary in by 1/(3 r), pi 2/3 px^2 of area per boundary).
 4. Clean-up: an optional morphological opening, components smaller than ``min_area_px`` dropped and
    holes smaller than it filled; specks (up to ``speck_px``) outside the main contact whose contrast
    is more than twice the contact's are dropped, and holes up to ``speck_px`` of the opposite
@@ -304,26 +305,29 @@ class Segmenter:
         win = sub[wy0:wy1, wx0:wx1]
         refw = self._ref_sub[wy0:wy1, wx0:wx1]
         scale = self._window_light(light, wx0, wy0, wx1, wy1, seg.contrast)
-        mask = self._compare(win, refw, thr, scale, pol)
+        if band:
+            # pixels decided on their 3 x 3 mean: a third of the noise, and the edge moves in by only
+            # sigma^2 / (2 r) with sigma^2 = 2/3 px^2 (pi 2/3 px^2 of area per boundary)
+            win, refw = cv2.blur(win, (3, 3)), cv2.blur(refw, (3, 3))
+        window = _Window(win, refw, scale)
+        mask = window.beyond(thr, pol)
         if band:
             mask = self._band(mask, ratio[by0:by1, bx0:bx1], thr, pol, win.shape)
         gap_px = max(0.5 * seg.contrast, gap)
         speck_level = level if contrast_hint is None else bg + math.copysign(contrast_hint, level - bg)
-        probe = _RatioProbe(win, refw, scale)
-        mask, perimeter, euler = self._clean(mask, probe, bg, level, gap_px, speck_level, contrast_hint is not None)
+        mask, perimeter, euler = self._clean(mask, window, bg, level, gap_px, speck_level, contrast_hint is not None)
         cols = cv2.reduce(mask, 0, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel()
         area = int(cols.sum())
         if area == 0:  # only specks: no contact, unless a faint one shows at a coarser scale
             return self._faint(base, ratio, polarity or self.polarity, gap)
         if area <= self._speck and contrast_hint is None:  # a speck or a small contact, or dust beside a faint one
             faint = self._faint(base, ratio, polarity or self.polarity, gap)
-            if faint.quality == "low_cnr" and faint.polarity == pol:
+            if faint.quality == "low_cnr":
                 return faint
         if perimeter > 0:
-            if band:
-                seg.blur_px = self._edge_width_smooth(win, refw, scale, mask, bg, level, pol, perimeter)
-            else:
-                seg.blur_px = self._edge_width(win, refw, scale, mask, bg, level, pol, perimeter)
+            seg.blur_px = self._edge_width(window, mask, bg, level, pol, perimeter)
+            if band:  # the 3 x 3 mean adds its variance, 2/3 px^2, to the edge's
+                seg.blur_px = math.sqrt(max(0.0, seg.blur_px**2 - 2.0 / 3.0))
             seg.area_corrected_px = area + math.pi * seg.blur_px**2 * euler
         rows = cv2.reduce(mask, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel()
         nzc, nzr = np.flatnonzero(cols), np.flatnonzero(rows)
@@ -367,22 +371,36 @@ class Segmenter:
         if not kept:
             return None
         boxes = [cv2.boundingRect(contours[i]) for i in kept]
-        box = (min(b[0] for b in boxes), min(b[1] for b in boxes), max(b[0] + b[2] for b in boxes),
-               max(b[1] + b[3] for b in boxes))  # fmt: skip
         main = max(range(len(kept)), key=lambda j: areas[kept[j]])
         mx, my, mw, mh = boxes[main]
         main_px = areas[kept[main]] * f * f
         cw = cand[my : my + mh, mx : mx + mw]
         rw = ratio[my : my + mh, mx : mx + mw]
-        vals = rw[:0]
+        level, solid = math.nan, 0.0
         for k in erosions:
             core = cv2.erode(cw, np.ones((k, k), np.uint8), borderType=cv2.BORDER_CONSTANT, borderValue=0)
             vals = rw[core > 0]
             if vals.size >= 3:
                 solid = vals.size / max(1.0, main_px / (f * f))
-                return pol, box, _median(vals[:: max(1, vals.size // 4000)]), main_px, solid
-        vals = rw[cw > 0]
-        return pol, box, float(vals.min() if pol == "dark" else vals.max()), main_px, 0.0
+                level = _median(vals[:: max(1, vals.size // 4000)])
+                break
+        if math.isnan(level):
+            vals = rw[cw > 0]
+            level = float(vals.min() if pol == "dark" else vals.max())
+        # the window leaves out specks: speck-sized candidates with a block more than twice the contrast
+        # (their pixels would be dropped as specks; a window over the whole frame would cost a lot)
+        far = 2.0 * abs(level - bg)
+        inside = []
+        for j, (bx, by, bw, bh) in enumerate(boxes):
+            if j != main and areas[kept[j]] * f * f <= self._speck:
+                part = ratio[by : by + bh, bx : bx + bw]
+                extreme = float(part.min() if pol == "dark" else part.max())
+                if abs(extreme - bg) > far:
+                    continue
+            inside.append((bx, by, bw, bh))
+        box = (min(b[0] for b in inside), min(b[1] for b in inside), max(b[0] + b[2] for b in inside),
+               max(b[1] + b[3] for b in inside))  # fmt: skip
+        return pol, box, level, main_px, solid
 
     def _faint(self, seg: Segmentation, ratio: np.ndarray, pol: str, clip: float) -> Segmentation:
         """No contact at the denoising scale: look at 4 x that scale for a spot too faint to measure.
@@ -400,7 +418,7 @@ class Segmenter:
         coarse = cv2.GaussianBlur(coarse, (0, 0), 1.0)
         bg = float(np.median(coarse))
         noise = 1.4826 * float(np.median(np.abs(coarse - bg))) + 1e-6
-        gap = max(min(self.k_sigma, 4.0) * noise, 0.25 * self.min_contrast * bg)
+        gap = max(min(self.k_sigma, 5.0) * noise, 0.25 * self.min_contrast * bg)
         # a spot: at least a few coarse blocks (each 4 f x 4 f px) beyond the gap
         need = max(3.0, 10.0 * self.min_area_px / (16.0 * self._f * self._f))
         found = []
@@ -428,21 +446,6 @@ class Segmenter:
             return light.gain + light.gx * (xm - light.xc) + light.gy * (ym - light.yc)
         return light.on_grid(np.arange(wx0, wx1, dtype=np.float32), np.arange(wy0, wy1, dtype=np.float32))
 
-    @staticmethod
-    def _compare(win: np.ndarray, refw: np.ndarray, thr: float, scale, pol: str) -> np.ndarray:
-        """Pixels beyond the threshold: win < thr x light x ref (dark) or > (bright); uint8 0/255.
-
-        With a constant light the test is done in integers: img < ceil(thr ref) (dark), img > floor(thr ref)
-        (bright); with a varying light in float32.
-        """
-        if np.isscalar(scale):
-            t = float(thr * scale)
-            if pol == "dark":
-                return cv2.compare(win, cv2.addWeighted(refw, t, refw, 0.0, 0.5 - 1e-4), cv2.CMP_LT)
-            return cv2.compare(win, cv2.addWeighted(refw, t, refw, 0.0, -0.5 + 1e-4), cv2.CMP_GT)
-        limit = cv2.multiply(refw, scale, scale=float(thr), dtype=cv2.CV_32F)
-        return cv2.compare(win.astype(np.float32), limit, cv2.CMP_LT if pol == "dark" else cv2.CMP_GT)
-
     def _band(self, full: np.ndarray, ratio_w: np.ndarray, thr: float, pol: str, shape: tuple[int, int]) -> np.ndarray:
         """The thresholded blocks, with the pixels of a band of blocks along their edge decided one by one."""
         f = self._f
@@ -459,37 +462,21 @@ class Segmenter:
         return out
 
     @staticmethod
-    def _edge_width(win, refw, scale, mask, bg: float, level: float, pol: str, perimeter: float) -> float:
+    def _edge_width(window: _Window, mask, bg: float, level: float, pol: str, perimeter: float) -> float:
         """Gaussian blur sigma (px) of the contact edge from the areas at 25 % and 75 % of the contrast.
 
         Across a blurred straight edge the 25 % and 75 % level lines lie 2 x 0.674 sigma apart, so
         sigma = (A25 - A75) / (1.349 P) with P the perimeter; A25 is counted only within 3 px of the
         contact so that noise far from it does not count.
         """
-        a25 = Segmenter._compare(win, refw, bg + 0.25 * (level - bg), scale, pol)
+        a25 = window.beyond(bg + 0.25 * (level - bg), pol)
         near = cv2.dilate(mask, np.ones((7, 7), np.uint8))
         n25 = cv2.countNonZero(cv2.bitwise_and(a25, a25, mask=near))
-        n75 = cv2.countNonZero(Segmenter._compare(win, refw, bg + 0.75 * (level - bg), scale, pol))
+        n75 = cv2.countNonZero(window.beyond(bg + 0.75 * (level - bg), pol))
         return max(0.0, (n25 - n75) / (1.349 * perimeter))
 
-    @staticmethod
-    def _edge_width_smooth(win, refw, scale, mask, bg: float, level: float, pol: str, perimeter: float) -> float:
-        """The edge blur as :meth:`_edge_width`, measured on the ratio smoothed by 1.5 px (noisy frames) and
-        deconvolved in quadrature (the smoothing adds its sigma^2 to the edge's)."""
-        s = 1.5
-        ratio = _RatioProbe(win, refw, scale).ratio()
-        sm = cv2.GaussianBlur(ratio, (0, 0), s)
-        op = cv2.CMP_LT if pol == "dark" else cv2.CMP_GT
-        near = cv2.dilate(mask, np.ones((9, 9), np.uint8))
-        a25 = cv2.compare(sm, bg + 0.25 * (level - bg), op)
-        n25 = cv2.countNonZero(cv2.bitwise_and(a25, a25, mask=near))
-        a75 = cv2.compare(sm, bg + 0.75 * (level - bg), op)
-        n75 = cv2.countNonZero(cv2.bitwise_and(a75, a75, mask=near))
-        measured = max(0.0, (n25 - n75) / (1.349 * perimeter))
-        return math.sqrt(max(0.0, measured**2 - s**2))
-
     def _clean(
-        self, mask: np.ndarray, probe: _RatioProbe, bg: float, level: float, gap: float, speck_level: float,
+        self, mask: np.ndarray, probe: _Window, bg: float, level: float, gap: float, speck_level: float,
         hinted: bool = False,
     ):  # fmt: skip
         """Optional opening, small components dropped, small holes filled, specks judged by their contrast.
@@ -497,7 +484,7 @@ class Segmenter:
         mask: uint8 0/255; returns (mask 0/1, perimeter of the kept boundaries in px, Euler number =
         kept components - kept holes). Components under min_area_px are dropped and holes under it
         filled. Up to speck_px: a component other than the largest (any, when ``hinted``) whose
-        contrast is more than twice that of ``speck_level`` is a speck (dropped), and a hole whose
+        peak contrast is more than twice that of ``speck_level`` is a speck (dropped), and a hole whose
         ratio lies beyond the background by more than ``gap`` on the side opposite the contact is
         dust inside it (filled).
 
@@ -523,7 +510,7 @@ class Segmenter:
                 a = areas[i]
                 drop = a < self.min_area_px
                 if not drop and a <= self._speck and (i != largest or hinted):
-                    drop = abs(probe.mean(c) - bg) > 2.0 * speck_contrast
+                    drop = abs(probe.peak(c, level < bg) - bg) > 2.0 * speck_contrast
                 if drop:
                     small_fg.append(c)
                 else:
@@ -546,29 +533,64 @@ class Segmenter:
         return out, perimeter, euler
 
 
-class _RatioProbe:
-    """The full-resolution normalised ratio win / (light x ref) of a window, on demand (one contour at a time)."""
+class _Window:
+    """A full-resolution window of the frame and the reference, with the light over it (a number or an
+    array): the threshold tests and the normalised ratio win / (light x ref) of its pixels."""
 
     def __init__(self, win: np.ndarray, refw: np.ndarray, scale) -> None:
         self.win, self.refw, self.scale = win, refw, scale
+        self._ratio: np.ndarray | None = None
 
-    def ratio(self, y0: int = 0, y1: int | None = None, x0: int = 0, x1: int | None = None) -> np.ndarray:
-        w = self.win[y0:y1, x0:x1].astype(np.float32)
-        r = np.maximum(self.refw[y0:y1, x0:x1].astype(np.float32), 0.5)
-        light = self.scale if np.isscalar(self.scale) else self.scale[y0:y1, x0:x1]
-        return w / (r * light)
+    def ratio(self) -> np.ndarray:
+        """The normalised ratio of every pixel of the window (float32), computed once."""
+        if self._ratio is None:
+            light = np.maximum(self.refw.astype(np.float32), 0.5)
+            light *= self.scale
+            self._ratio = cv2.divide(self.win.astype(np.float32), light)
+        return self._ratio
+
+    def beyond(self, thr: float, pol: str) -> np.ndarray:
+        """Pixels whose ratio is below ``thr`` (dark) or above it (bright); uint8 0/255.
+
+        With a constant light the test is done in integers, win < ceil(thr x light x ref) (dark) or
+        win > floor(thr x light x ref) (bright); with a varying one on the float ratio.
+        """
+        if np.isscalar(self.scale):
+            t, refw = float(thr * self.scale), self.refw
+            if pol == "dark":
+                return cv2.compare(self.win, cv2.addWeighted(refw, t, refw, 0.0, 0.5 - 1e-4), cv2.CMP_LT)
+            return cv2.compare(self.win, cv2.addWeighted(refw, t, refw, 0.0, -0.5 + 1e-4), cv2.CMP_GT)
+        return cv2.compare(self.ratio(), float(thr), cv2.CMP_LT if pol == "dark" else cv2.CMP_GT)
+
+    def peak(self, contour: np.ndarray, dark: bool) -> float:
+        """The lowest (dark) or highest ratio of the pixels a contour encloses: a speck's own contrast,
+        however little of it fills the component."""
+        part, inside = self._inside(contour, False)
+        if part is None:
+            return math.nan
+        lo, hi, _, _ = cv2.minMaxLoc(part, mask=inside)
+        return float(lo if dark else hi)
 
     def mean(self, contour: np.ndarray, hole: bool = False) -> float:
         """Mean ratio of the pixels a contour encloses (a hole's contour runs through the foreground
         around it: its boundary pixels are left out)."""
+        part, inside = self._inside(contour, hole)
+        return math.nan if part is None else float(cv2.mean(part, mask=inside)[0])
+
+    def _inside(self, contour: np.ndarray, hole: bool) -> tuple[np.ndarray | None, np.ndarray]:
         bx, by, bw, bh = cv2.boundingRect(contour)
         inside = np.zeros((bh, bw), np.uint8)
         cv2.drawContours(inside, [contour], -1, 1, thickness=cv2.FILLED, offset=(-bx, -by))
         if hole:
             cv2.drawContours(inside, [contour], -1, 0, thickness=1, offset=(-bx, -by))
         if not inside.any():
-            return math.nan
-        return float(cv2.mean(self.ratio(by, by + bh, bx, bx + bw), mask=inside)[0])
+            return None, inside
+        if self._ratio is not None or not np.isscalar(self.scale):
+            part = self.ratio()[by : by + bh, bx : bx + bw]
+        else:
+            ref = np.maximum(self.refw[by : by + bh, bx : bx + bw].astype(np.float32), 0.5)
+            part = self.win[by : by + bh, bx : bx + bw].astype(np.float32) / (ref * self.scale)
+        return np.ascontiguousarray(part), inside
 
 
 def _pixel_area(c: np.ndarray) -> float:
