@@ -39,7 +39,7 @@ def _frames_args(p: argparse.ArgumentParser) -> None:
         "--reference",
         default=None,
         metavar="IMG",
-        help="frame without contact; default: mean of the frames before the first contact",
+        help="frame without contact; default: the median of the frames before the first contact",
     )
     p.add_argument("--reference-frames", type=int, default=8, help="at most this many pre-contact frames (default 8)")
     p.add_argument(
@@ -97,7 +97,25 @@ def _frames_args(p: argparse.ArgumentParser) -> None:
         metavar="PX",
         help="smallest contact patch and largest hole filled, px (default 30)",
     )
-    p.add_argument("--k-sigma", type=float, default=6.0, help="contact candidates beyond k noise sigmas (default 6)")
+    p.add_argument(
+        "--k-sigma",
+        type=float,
+        default=6.0,
+        help="contact candidates beyond k noise sigmas of the denoised ratio (default 6)",
+    )
+    p.add_argument(
+        "--light",
+        choices=("plane", "gain", "none"),
+        default="plane",
+        help="correct each frame's light against the reference: brightness and tilt (plane, default), "
+        "brightness only (gain), or not at all (none)",
+    )
+    p.add_argument(
+        "--min-cnr",
+        type=float,
+        default=1.0,
+        help="flag frames whose per-pixel contrast-to-noise ratio is below this (quality low_cnr; default 1)",
+    )
     p.add_argument(
         "--min-contrast",
         type=float,
@@ -114,6 +132,7 @@ FRAME_OPTION_FLAGS = {
     "t0": "--t0", "time_from": "--time-from", "clock": "--clock", "roi": "--roi", "base_frame": "--base-frame",
     "direction": "--direction", "reference_frames": "--reference-frames", "changes_every": "--changes-every",
     "min_area_px": "--min-area", "k_sigma": "--k-sigma", "min_contrast": "--min-contrast", "open_px": "--open-px",
+    "light": "--light", "min_cnr": "--min-cnr",
 }  # fmt: skip
 
 
@@ -127,7 +146,7 @@ def frame_options(a: argparse.Namespace) -> Any:
             px_per_mm=a.px_per_mm, reference=a.reference, polarity=a.polarity, interval=a.interval, t0=a.t0,
             time_from=a.time_from, clock=a.clock, roi=a.roi, base_frame=a.base_frame, direction=a.direction,
             reference_frames=a.reference_frames, changes_every=a.changes_every, min_area_px=a.min_area,
-            k_sigma=a.k_sigma, min_contrast=a.min_contrast, open_px=a.open_px,
+            k_sigma=a.k_sigma, min_contrast=a.min_contrast, open_px=a.open_px, light=a.light, min_cnr=a.min_cnr,
         )  # fmt: skip
 
 

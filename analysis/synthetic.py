@@ -232,7 +232,7 @@ class HardFrames:
     gradient: float = 0.1
     drift: float = 0.4
     specks: int = 6
-    speck_radius: tuple[float, float] = (1.0, 2.5)
+    speck_radius: tuple[float, float] = (1.0, 2.2)
     speck_contrast: float = 0.6
     speck_speed: float = 6.0
     jpeg_quality: int | None = None
@@ -241,6 +241,13 @@ class HardFrames:
     @property
     def contrast(self) -> float:
         return self.cnr * self.noise / self.background
+
+    def lamp(self) -> tuple[np.ndarray, np.ndarray]:
+        """The lamp's brightness and the gradient's direction (rad) in every frame."""
+        rng = np.random.default_rng([self.seed, 1])
+        gains = 1.0 + rng.uniform(-self.flicker, self.flicker, size=self.frames)
+        angles = rng.uniform(0, 2 * np.pi) + self.drift * np.arange(self.frames)
+        return gains, angles
 
 
 def hard_frames(cfg: HardFrames | None = None, **fields) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -255,7 +262,7 @@ def hard_frames(cfg: HardFrames | None = None, **fields) -> list[tuple[np.ndarra
     start = rng.uniform(0, 1, size=(cfg.specks, 2)) * (cols, rows)
     heading = rng.uniform(0, 2 * np.pi, size=cfg.specks)
     size = rng.uniform(*cfg.speck_radius, size=cfg.specks)
-    angle0 = rng.uniform(0, 2 * np.pi)
+    gains, angles = cfg.lamp()
     center = ((cols - 1) / 2 + 0.07 * cols, (rows - 1) / 2 - 0.05 * rows)
     n_contact = max(1, cfg.frames - cfg.reference_frames)
     out = []
@@ -269,8 +276,8 @@ def hard_frames(cfg: HardFrames | None = None, **fields) -> list[tuple[np.ndarra
             cfg.shape, center=center, radius=r, polarity=cfg.polarity, background=cfg.background,
             contrast=cfg.contrast, vignetting=cfg.vignetting, roughness=cfg.roughness, blur=cfg.blur,
             noise=cfg.noise, jpeg_quality=cfg.jpeg_quality, seed=cfg.seed, noise_seed=cfg.seed * 7919 + i,
-            gain=1.0 + rng.uniform(-cfg.flicker, cfg.flicker), gradient=cfg.gradient,
-            gradient_angle=angle0 + cfg.drift * i, specks=specks, speck_contrast=cfg.speck_contrast,
+            gain=float(gains[i]), gradient=cfg.gradient, gradient_angle=float(angles[i]), specks=specks,
+            speck_contrast=cfg.speck_contrast,
         )  # fmt: skip
         out.append((img, m))
     return out

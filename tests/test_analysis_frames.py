@@ -177,6 +177,10 @@ def test_bad_inputs(tmp_path):
         measure_frames(d, time_from="interval")
     with pytest.raises(TypeError, match="unknown option"):
         measure_frames(d, px_per_m=10)
+    with pytest.raises(InputError, match="^light flat: must be one of none, gain, plane"):
+        measure_frames(d, light="flat")
+    with pytest.raises(InputError, match="^reference_frames 0: must be >= 1"):
+        measure_frames(d, reference_frames=0)
 
 
 def test_memory_is_flat_in_the_number_of_frames(tmp_path):
@@ -214,6 +218,12 @@ def test_cli_frames_outputs(tmp_path, capsys):
     assert tab["ok"].tolist() == [True, True, True, False, True]
     s = json.loads((out / "summary.json").read_text())
     assert s["frames_bad"] == 1 and s["bad_frames"][0]["name"] == "frame_4.png"
+    for key in ("noise", "noise_grey", "contrast", "cnr", "threshold", "brightness_min", "brightness_max",
+                "frames_low_cnr", "reference_found", "reference_message"):  # fmt: skip
+        assert key in s, key
+    assert s["reference_found"] and s["frames_low_cnr"] == 0
+    assert list(tab.columns[-6:]) == ["brightness", "light_tilt", "noise", "contrast", "cnr", "quality"]
+    assert tab.loc[tab["ok"], "quality"].eq("good").all() and tab.loc[~tab["ok"], "quality"].isna().all()
     assert (out / "area.png").is_file() and len(list((out / "changes").glob("*.png"))) == 4
     with pytest.raises(SystemExit) as e:
         main(["frames", str(d), "--roi", "1,2,3", "--out", str(tmp_path / "o2")])
@@ -223,6 +233,8 @@ def test_cli_frames_outputs(tmp_path, capsys):
     assert "--roi 0,0,9999,10: must lie inside" in capsys.readouterr().err, "the command line names its flag"
     assert main(["frames", str(d), "--px-per-mm", "-2", "--out", str(tmp_path / "o2c")]) == 2
     assert "--px-per-mm -2.0: must be > 0" in capsys.readouterr().err
+    assert main(["frames", str(d), "--min-cnr", "-1", "--out", str(tmp_path / "o2d")]) == 2
+    assert "--min-cnr -1.0: must be >= 0" in capsys.readouterr().err
     assert main(["frames", str(tmp_path / "nowhere"), "--out", str(tmp_path / "o3")]) == 2
     empty = tmp_path / "allbad"
     empty.mkdir()
@@ -276,7 +288,8 @@ def test_bench_quick_reports_the_contract_keys():
     from analysis.bench import run_bench
 
     r = run_bench(quick=True)
-    for key in ("segment_fps", "video_fps", "decode_fps", "video_peak_mb_third", "video_peak_mb_all"):
+    keys = ("segment_fps", "segment_hard_fps", "video_fps", "decode_fps", "video_peak_mb_third", "video_peak_mb_all")
+    for key in keys:
         assert key in r and np.isfinite(r[key]) and r[key] > 0, key
     assert r["video_peak_mb_all"] < 1.5 * r["video_peak_mb_third"] + 1.0
 

@@ -272,6 +272,15 @@ def analyse_frames(
     thresholds: list[float] = []
     contrasts: list[float] = []
     contrast_hint: float | None = None
+    if segmenter is not None and ref.contact and ref.frames[-1].image is not None:
+        # the frame that ended the search for a reference shows the contact: its contrast tells the
+        # frames read before it (measured first) a speck from a contact
+        try:
+            first = segmenter(ref.frames[-1].image)
+        except ValueError:
+            first = None
+        if first is not None and first.area_px >= 10 * opts.min_area_px and first.quality == "good":
+            contrast_hint = first.contrast
     locked_pol: str | None = None if opts.polarity == "auto" else opts.polarity
     prev_mask: np.ndarray | None = None
     prev_bbox: tuple[int, int, int, int] | None = None

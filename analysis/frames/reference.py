@@ -38,7 +38,8 @@ class ReferenceChoice:
     frames: the frames read while choosing, in order (to be measured); used: frames in the median;
     found: a frame without contact was found (False: the reference is a smooth light field);
     message: why none was found ("" when found); spot: (x, y, area px) of the spot seen in the
-    median of the frames read, when none was found.
+    median of the frames read, when none was found; contact: the last frame read showed a contact
+    (it ended the search).
     """
 
     image: np.ndarray | None
@@ -48,6 +49,7 @@ class ReferenceChoice:
     found: bool = True
     message: str = ""
     spot: tuple[float, float, float] | None = None
+    contact: bool = False
 
 
 def _robust_median(pool: list[np.ndarray], options: dict[str, Any]) -> np.ndarray:
@@ -66,7 +68,8 @@ def _robust_median(pool: list[np.ndarray], options: dict[str, Any]) -> np.ndarra
 def choose_reference(
     frames: Iterator[Frame], max_frames: int, options: dict[str, Any], contact_px: int
 ) -> ReferenceChoice:
-    """Read frames until one shows a contact of ``contact_px`` or more, or ``max_frames`` had none.
+    """Read frames until one shows a contact of ``contact_px`` or more (one component: specks of dust do
+    not add up), or ``max_frames`` had none.
 
     options: the :class:`Segmenter` keywords (polarity, roi, ...); the frames without contact
     (readable, of the first one's size) make the reference. See the module docstring.
@@ -75,6 +78,7 @@ def choose_reference(
     pool: list[np.ndarray] = []
     total: np.ndarray | None = None
     seg: Segmenter | None = None
+    contact = False
     for fr in frames:
         read.append(fr)
         img = fr.image
@@ -82,7 +86,8 @@ def choose_reference(
             continue
         if seg is not None:
             s = seg(img)
-            if s.area_px >= contact_px or s.quality == "low_cnr":
+            if _largest_px(s.mask) >= contact_px or s.quality == "low_cnr":
+                contact = True
                 break
         pool.append(img)
         total = img.astype(np.float64) if total is None else total + img
@@ -97,7 +102,7 @@ def choose_reference(
     desc = f"auto: {how} of {len(pool)} frames before contact" if len(pool) > 1 else f"auto: frame {first}"
     spot = reference_spot(ref, options.get("min_area_px", 30))
     if spot is None:
-        return ReferenceChoice(ref, desc, read, len(pool), True, "")
+        return ReferenceChoice(ref, desc, read, len(pool), True, "", contact=contact)
     x, y, a = spot
     msg = (
         f"no frame without contact found: the first {len(pool)} frame(s) show a spot of about {a:.0f} px at "
@@ -105,7 +110,15 @@ def choose_reference(
         "reference image without contact for exact flat-fielding)"
     )
     return ReferenceChoice(smooth_background(ref), "auto: smooth light field (no frame without contact)", read,
-                           len(pool), False, msg, spot)  # fmt: skip
+                           len(pool), False, msg, spot, contact)  # fmt: skip
+
+
+def _largest_px(mask: np.ndarray | None) -> int:
+    """Pixels of the largest component of a contact mask (dust makes many small ones)."""
+    if mask is None:
+        return 0
+    n, _, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    return int(stats[1:, cv2.CC_STAT_AREA].max()) if n > 1 else 0
 
 
 def _coarse(ref: np.ndarray) -> tuple[np.ndarray, int]:
