@@ -55,8 +55,21 @@ def holding_force(ux, uy, uz, w, n, rx, ry, rz, strides, k1, k2, kf, central, bl
     return _holding_load(fx, fy, fz, rx, ry, rz)
 
 
-@nb.njit(cache=True)
+@nb.njit(inline="always", cache=True)
 def _ball_row(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere, central, block):
+    """:func:`_ball_row_at` compiled for the lattice: central and block are the caller's constants,
+    so the variants of the other lattices are neither typed nor compiled."""
+    if central:
+        if block:
+            return _ball_row_central_block(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere)
+        return _ball_row_central_layer(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere)
+    if block:
+        return _ball_row_componentwise_block(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere)
+    return _ball_row_componentwise_layer(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere)
+
+
+@nb.njit(inline="always", cache=True)
+def _ball_row_at(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere, central, block):
     """Step the surface nodes base+i0 .. base+i1-1 of row ``j`` under the ball; returns the first
     non-finite node or -1.
 
@@ -64,8 +77,9 @@ def _ball_row(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere
     glued one keeps its state here (it is moved with the ball after the ball's update) and its
     spring force goes to the ball. fbrow[j] gets the row's force on the ball. z0: the rest z of
     the row; sphere (:class:`~adhesion.kernels.params.Sphere`): the ball's centre at the start of the
-    step and the parameters of :func:`ball_node_force`. A function of its own (not inlined into
-    :func:`run_chunk`): the unrolled stencil inlined there made the first compilation minutes long.
+    step and the parameters of :func:`ball_node_force`. Compiled once per lattice, as a function of
+    its own (:func:`_ball_row_central_block` ...; not inlined into the sweeps: the unrolled stencil
+    inlined there made the first compilation minutes long).
     """
     ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
     sx, sy, sz = strides
@@ -120,6 +134,27 @@ def _ball_row(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere
     return bad
 
 
+# _ball_row_at for each spring model and geometry (each compiled at its first use)
+@nb.njit(cache=True)
+def _ball_row_componentwise_layer(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere):
+    return _ball_row_at(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere, False, False)
+
+
+@nb.njit(cache=True)
+def _ball_row_componentwise_block(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere):
+    return _ball_row_at(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere, False, True)
+
+
+@nb.njit(cache=True)
+def _ball_row_central_layer(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere):
+    return _ball_row_at(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere, True, False)
+
+
+@nb.njit(cache=True)
+def _ball_row_central_block(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere):
+    return _ball_row_at(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere, True, True)
+
+
 @nb.njit(cache=True)
 def _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, surf, ball):
     """Put every glued surface node at its offset gs from the ball's (updated) centre, with the
@@ -140,8 +175,21 @@ def _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, surf, ball):
                 wz[n] = ball[5]
 
 
-@nb.njit(cache=True)
+@nb.njit(inline="always", cache=True)
 def _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block):
+    """:func:`_update_glue_at` compiled for the lattice (central, block: the caller's constants, as
+    in :func:`_ball_row`)."""
+    if central:
+        if block:
+            return _update_glue_central_block(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force)
+        return _update_glue_central_layer(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force)
+    if block:
+        return _update_glue_componentwise_block(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force)
+    return _update_glue_componentwise_layer(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force)
+
+
+@nb.njit(inline="always", cache=True)
+def _update_glue_at(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block):
     """Eqs. (8)-(9) for the surface nodes under the ball, all decided from the same positions.
 
     surf as in :func:`_move_glued`; springs = (k1, k2, kf); glue_p
@@ -188,6 +236,27 @@ def _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, 
                 gs[0, ns] = rx
                 gs[1, ns] = ry
                 gs[2, ns] = rz
+
+
+# _update_glue_at for each spring model and geometry (each compiled at its first use)
+@nb.njit(cache=True)
+def _update_glue_componentwise_layer(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force):
+    _update_glue_at(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, False, False)
+
+
+@nb.njit(cache=True)
+def _update_glue_componentwise_block(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force):
+    _update_glue_at(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, False, True)
+
+
+@nb.njit(cache=True)
+def _update_glue_central_layer(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force):
+    _update_glue_at(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, True, False)
+
+
+@nb.njit(cache=True)
+def _update_glue_central_block(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force):
+    _update_glue_at(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, True, True)
 
 
 @nb.njit(inline="always", cache=True)

@@ -6,7 +6,6 @@ from __future__ import annotations
 import math
 
 import numba as nb
-import numpy as np
 
 from adhesion.kernels.ball import ball_node_force
 from adhesion.kernels.springs import node_force
@@ -110,17 +109,16 @@ def potential_energy(ux, uy, uz, kind, nx, ny, nz, k1, k2, kf, central, block):
     return e
 
 
-@nb.njit(parallel=True, cache=True)
+@nb.njit(cache=True)
 def surface_max_uz(uz, nx, ny, ksurf):
-    """Largest upward displacement of the surface plane (for the ball's interaction box)."""
-    best = np.zeros(ny)
-    for j in nb.prange(1, ny - 1):
+    """Largest upward displacement of the surface plane (for the ball's interaction box). A serial
+    loop: a surface is read in microseconds, and a parallel one took seconds to compile."""
+    mx = -1e300
+    for j in range(1, ny - 1):
         b = (ksurf * ny + j) * nx
-        mx = -1e300
         for i in range(1, nx - 1):
             mx = max(mx, uz[b + i])
-        best[j] = mx
-    return best[1 : ny - 1].max()
+    return mx
 
 
 @nb.njit(cache=True)

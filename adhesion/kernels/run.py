@@ -86,84 +86,122 @@ def _pair_sweep(U, V, cur, ring, diag, therm, bad, dims, sides, coef, noise):
         _restore_mxcsr(mxcsr)
 
 
-@nb.njit(parallel=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def _node_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box, central, block):
     """The step of the nodes: force and BAOAB update (damping only) of every mobile node, in
     parallel tasks; the surface nodes under the ball also get its force, and fbrow[j] their force
     on it (:func:`_plane_rows`). bad[r] gets task r's first non-finite node or -1.
 
     layout = (kmin, ksurf, nzm, ny): the first mobile plane, the surface plane, the mobile planes
-    and the padded rows. The central block runs in bands of rows (one task each, its tension tiles
-    tension[r]); the other lattices in tasks of 32 rows of a plane (a block) or of one row (a layer).
+    and the padded rows. The central block runs in bands of rows (:func:`_central_block_sweep`);
+    the other lattices in tasks of 32 rows of a plane (a block) or of one row (a layer)
+    (:func:`_row_tasks`). central and block are the caller's constants: only the sweep of the
+    lattice is typed and compiled.
     """
+    if central:
+        if block:
+            _central_block_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box)
+        else:
+            _central_layer_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box)
+    elif block:
+        _componentwise_block_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box)
+    else:
+        _componentwise_layer_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box)
+
+
+@nb.njit(parallel=True, cache=True)
+def _central_block_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box):
+    """:func:`_node_sweep` of the central block, in bands of rows (one task each, its tension
+    tiles tension[r])."""
     kmin, ksurf, nzm, ny = layout
     nx = strides[1]
     sx, sy, sz = strides
     k1, k2 = coef.k1, coef.k2
     ntot = flat[0].size // 3
-    if central and block:
-        # cache-blocked: each task takes its rows up through the planes and computes the
-        # tensions of a plane's rows (and of the row on either side, where backward springs
-        # start) into a tile just before their forces need them; the tile of the plane below
-        # is the previous plane's. Two threads that both compute a border row write it in
-        # their own tiles.
-        ntask_c = tension.shape[0]
-        rows_c = tension.shape[3] // nx - 2
-        for r in nb.prange(ntask_c):
-            mxcsr = _flush_subnormals()
-            j0 = r * rows_c + 1
-            j1 = min(j0 + rows_c, ny - 1)
-            ta = tension[r, 0]
-            tb = tension[r, 1]
-            t0 = (j0 - 1) * nx  # plane 0, the fixed bottom: its springs into plane 1
-            _spring_row(flat[0], ntot, w, ta, t0, (j1 + 1) * nx, t0, sx, sy, sz, k1, k2)
-            badi = -1
-            for k in range(kmin, ksurf + 1):
-                odd = (k - kmin) % 2 == 1
-                sc = ta if odd else tb
-                sp = tb if odd else ta
-                t0 = (k * ny + j0 - 1) * nx
-                # rows j0-1 .. j1; the top plane's row j1 has no plane above that needs it
-                last = j1 + 1 if k < ksurf else j1
-                _spring_row(flat[0], ntot, w, sc, t0, (k * ny + last) * nx, t0, sx, sy, sz, k1, k2)
-                b = _plane_rows(
-                    fields,
-                    w,
-                    diag,
-                    (sc, sp, t0),
-                    glue,
-                    fbrow,
-                    k,
-                    j0,
-                    j1,
-                    strides,
-                    coef,
-                    flat,
-                    sphere,
-                    box,
-                    central,
-                    block,
-                )
-                if badi < 0:
-                    badi = b
-            bad[r] = badi
-            _restore_mxcsr(mxcsr)
-    else:
-        # parallel tasks: block planes in groups of rows (one loop each), layer rows one by one
-        rows_per_task = 32 if block else 1
-        nblk = (ny - 2 + rows_per_task - 1) // rows_per_task
-        ntask = nzm * nblk
-        no_tiles = (tension[0, 0], tension[0, 0], np.int64(0))
-        for r in nb.prange(ntask):
-            # every task with subnormals flushed (the same on every thread: deterministic)
-            mxcsr = _flush_subnormals()
-            k = r // nblk + kmin
-            j0 = (r % nblk) * rows_per_task + 1
-            j1 = min(j0 + rows_per_task, ny - 1)
-            bad[r] = _plane_rows(
-                fields, w, diag, no_tiles, glue, fbrow, k, j0, j1, strides, coef, flat, sphere, box, central, block
+    # cache-blocked: each task takes its rows up through the planes and computes the
+    # tensions of a plane's rows (and of the row on either side, where backward springs
+    # start) into a tile just before their forces need them; the tile of the plane below
+    # is the previous plane's. Two threads that both compute a border row write it in
+    # their own tiles.
+    ntask_c = tension.shape[0]
+    rows_c = tension.shape[3] // nx - 2
+    for r in nb.prange(ntask_c):
+        mxcsr = _flush_subnormals()
+        j0 = r * rows_c + 1
+        j1 = min(j0 + rows_c, ny - 1)
+        ta = tension[r, 0]
+        tb = tension[r, 1]
+        t0 = (j0 - 1) * nx  # plane 0, the fixed bottom: its springs into plane 1
+        _spring_row(flat[0], ntot, w, ta, t0, (j1 + 1) * nx, t0, sx, sy, sz, k1, k2)
+        badi = -1
+        for k in range(kmin, ksurf + 1):
+            odd = (k - kmin) % 2 == 1
+            sc = ta if odd else tb
+            sp = tb if odd else ta
+            t0 = (k * ny + j0 - 1) * nx
+            # rows j0-1 .. j1; the top plane's row j1 has no plane above that needs it
+            last = j1 + 1 if k < ksurf else j1
+            _spring_row(flat[0], ntot, w, sc, t0, (k * ny + last) * nx, t0, sx, sy, sz, k1, k2)
+            b = _plane_rows(
+                fields,
+                w,
+                diag,
+                (sc, sp, t0),
+                glue,
+                fbrow,
+                k,
+                j0,
+                j1,
+                strides,
+                coef,
+                flat,
+                sphere,
+                box,
+                True,
+                True,
             )
-            _restore_mxcsr(mxcsr)
+            if badi < 0:
+                badi = b
+        bad[r] = badi
+        _restore_mxcsr(mxcsr)
+
+
+@nb.njit(inline="always", cache=True)
+def _row_tasks(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box, central, block):
+    """:func:`_node_sweep` of the layers and the componentwise block: parallel tasks of 32 rows
+    of a plane (block) or one row (layer); central and block the caller's constants."""
+    kmin, ksurf, nzm, ny = layout
+    # parallel tasks: block planes in groups of rows (one loop each), layer rows one by one
+    rows_per_task = 32 if block else 1
+    nblk = (ny - 2 + rows_per_task - 1) // rows_per_task
+    ntask = nzm * nblk
+    no_tiles = (tension[0, 0], tension[0, 0], np.int64(0))
+    for r in nb.prange(ntask):
+        # every task with subnormals flushed (the same on every thread: deterministic)
+        mxcsr = _flush_subnormals()
+        k = r // nblk + kmin
+        j0 = (r % nblk) * rows_per_task + 1
+        j1 = min(j0 + rows_per_task, ny - 1)
+        bad[r] = _plane_rows(
+            fields, w, diag, no_tiles, glue, fbrow, k, j0, j1, strides, coef, flat, sphere, box, central, block
+        )
+        _restore_mxcsr(mxcsr)
+
+
+# _row_tasks for each lattice but the central block (each compiled at its first use)
+@nb.njit(parallel=True, cache=True)
+def _componentwise_layer_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box):
+    _row_tasks(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box, False, False)
+
+
+@nb.njit(parallel=True, cache=True)
+def _componentwise_block_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box):
+    _row_tasks(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box, False, True)
+
+
+@nb.njit(parallel=True, cache=True)
+def _central_layer_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box):
+    _row_tasks(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box, True, False)
 
 
 @nb.njit(inline="always", cache=True)
@@ -205,8 +243,10 @@ def _ball_step(ball, gx, gy, gz, nstep, p):
     return True
 
 
-@nb.njit(cache=True)
-def _glue_and_halo(new, w, glue, gs, surf, nz, ball, glue_p, strides, springs, gluing, check, sides, flags):
+@nb.njit(inline="always", cache=True)
+def _glue_and_halo(
+    new, w, glue, gs, surf, nz, ball, glue_p, strides, springs, gluing, check, sides, by_force, central, block
+):
     """Gluing, eqs. (8)-(9), over the nodes under the ball, and the side halo of the new state.
 
     new = (tx, ty, tz, wx, wy, wz): the new state; nz: the padded grid's planes. First the glued
@@ -216,12 +256,12 @@ def _glue_and_halo(new, w, glue, gs, surf, nz, ball, glue_p, strides, springs, g
     mirror-symmetric contact stays symmetric). A node is released above f_crit but glues only at
     or below fa: with fa = f_crit a released node glues again at the next check, still loaded
     near f_crit, and the friction becomes a per-check flicker set by the check interval.
-    sides = (periodic, mirror_x, mirror_y); flags = (by_force, central, block).
+    sides = (periodic, mirror_x, mirror_y); by_force: the release rule (I_RELEASE); central, block:
+    the spring model and geometry, compile-time constants (see :func:`_run_steps`).
     """
     tx, ty, tz, wx, wy, wz = new
     nx, ny = surf.nx, surf.ny
     periodic, mirror_x, mirror_y = sides
-    by_force, central, block = flags
     if gluing:
         _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, surf, ball)
     if periodic:
@@ -232,33 +272,16 @@ def _glue_and_halo(new, w, glue, gs, surf, nz, ball, glue_p, strides, springs, g
         _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block)
 
 
-@nb.njit(cache=True)
-def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
-    """Advance the lattice and the ball ``ip[I_NSTEPS]`` steps; the time loop is compiled.
+@nb.njit(inline="always", cache=True)
+def _run_steps(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball, central, block):
+    """The time loop of :func:`run_chunk` for one spring model and geometry.
 
-    U, V: (2, 3, N) ping-pong buffers, ``cur`` the present one; w: (N,) see the module doc; diag
-    (N,): the componentwise block's diagonal stiffness (:func:`adhesion.lattice.diagonal_stiffness`);
-    tension (bands, 2, 9, (CENTRAL_BAND_ROWS + 2) nx): scratch tiles of the central block's spring
-    tensions (:func:`_spring_row`), two for each band of rows; (1, 2, 9, 1) otherwise;
-    therm: flat indices of the thermostatted nodes (their O step gets the Langevin source after
-    the sweep; a glued one is then overwritten by the ball's motion); ring (bands, 6, slots *
-    (band rows + 2) * nx): the componentwise block's windows of the middle step of a two-step
-    sweep (:func:`_pair_band`), (1, 6, 1) where there is none; glue (int8, NY*NX) glued
-    flags of the surface nodes and gs (3, NY*NX) their offsets from the ball centre; fbrow (NY, 3)
-    and bad (rows,) scratch; p, ip the parameters (:class:`~adhesion.kernels.params.FloatParams`,
-    :class:`~adhesion.kernels.params.IntParams`, indexed by P_*, I_*); ball (6,) position and velocity
-    of the ball (updated); fball (3,) last substrate force on the ball. Only surface nodes with
-    i in [BI0, BI1) and j in [BJ0, BJ1) interact with the ball; the other nodes run through one
-    branch-free loop per spring model and geometry (_row_*). With mirror planes (``ip[I_MIRROR]``)
-    the ball feels the whole lattice: the force across a plane cancels, the others double.
-
-    The componentwise block without the ball steps two at a time (:func:`_pair_band`: A is read
-    and B written once for two steps, half the memory traffic of two sweeps); a pair that meets a
-    non-finite value is redone one step at a time from its untouched start, ``ip[I_PAIRS] = 0``
-    turns the pairs off. Both give the same numbers, bit for bit.
-
-    Returns (steps done, flat index of the first node whose new state was not finite or -1,
-    the buffer now holding the state). On a non-finite value the step is not taken.
+    central, block: constants of the entry it is inlined into (:func:`_run_componentwise_layer`
+    ...): numba prunes the branches of the other lattices before it types them (a branch on a
+    constant, not on an argument, even a literal one), so their sweeps, row kernels and stencils
+    are neither typed nor compiled. The kernels it calls get the constants on through functions
+    inlined in turn (:func:`_node_sweep`, :func:`_glue_and_halo`), which pick the variant compiled
+    for the lattice.
     """
     nx = ip[I_NX]
     ny = ip[I_NY]
@@ -268,8 +291,6 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
     pstep0 = ip[I_PSTEP0]
     seed = ip[I_SEED]
     periodic = ip[I_PERIODIC] != 0
-    central = ip[I_CENTRAL] != 0
-    block = ip[I_BLOCK] != 0
     ball_on = ip[I_BALL] != 0
     bi0 = ip[I_BI0]
     bi1 = ip[I_BI1]
@@ -324,17 +345,19 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
     box = Box(ball_on, ksurf, bi0, bi1, bj0, bj1)
     # the two-step sweep's bands of rows, each with its window (ring) of the middle step
     nbands = ring.shape[0]
-    pairs = block and not central and not ball_on and ring.shape[2] > 1 and ip[I_PAIRS] != 0
+    pairs = False
+    if block and not central:
+        pairs = not ball_on and ring.shape[2] > 1 and ip[I_PAIRS] != 0
     dims = (nx, ny, nz, PAIR_SLOTS)
     sides = (periodic, mirror_x, mirror_y)
-    flags = (by_force, central, block)
     gluing = ball_on and fc > 0.0
     single = 0  # steps to take one at a time (the redo of a pair that failed)
     s = 0
     while s < nsteps:
         step = step0 + s
         nxt = 1 - cur
-        if pairs and single == 0 and s + 2 <= nsteps:
+        # block and central are constants: the other lattices compile without this branch
+        if block and not central and pairs and single == 0 and s + 2 <= nsteps:
             # the ball is driven alone (no substrate force): its two steps first
             b1 = _ball_update(ball[0], ball[1], ball[2], ball[3], ball[4], ball[5], 0.0, 0.0, 0.0, step - pstep0, p)
             b2 = _ball_update(b1[0], b1[1], b1[2], b1[3], b1[4], b1[5], 0.0, 0.0, 0.0, step + 1 - pstep0, p)
@@ -394,9 +417,89 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
         if not _ball_step(ball, gx, gy, gz, step - pstep0, p):
             return s, -2, cur
         _glue_and_halo(
-            new, w, glue, gs, surf, nz, ball, glue_p, strides, springs, gluing, step % glue_every == 0, sides, flags
+            new,
+            w,
+            glue,
+            gs,
+            surf,
+            nz,
+            ball,
+            glue_p,
+            strides,
+            springs,
+            gluing,
+            step % glue_every == 0,
+            sides,
+            by_force,
+            central,
+            block,
         )
         cur = nxt
         s += 1
         single = max(single - 1, 0)
     return nsteps, -1, cur
+
+
+# _run_steps for each spring model and geometry, each compiled at its first call
+@nb.njit(cache=True)
+def _run_componentwise_layer(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
+    return _run_steps(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball, False, False)
+
+
+@nb.njit(cache=True)
+def _run_componentwise_block(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
+    return _run_steps(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball, False, True)
+
+
+@nb.njit(cache=True)
+def _run_central_layer(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
+    return _run_steps(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball, True, False)
+
+
+@nb.njit(cache=True)
+def _run_central_block(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
+    return _run_steps(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball, True, True)
+
+
+#: the compiled time loops by (central, block)
+_ENTRIES = {
+    (False, False): _run_componentwise_layer,
+    (False, True): _run_componentwise_block,
+    (True, False): _run_central_layer,
+    (True, True): _run_central_block,
+}
+
+
+def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
+    """Advance the lattice and the ball ``ip[I_NSTEPS]`` steps; the time loop is compiled.
+
+    The entry compiled for the lattice's spring model and geometry (``ip[I_CENTRAL]``,
+    ``ip[I_BLOCK]``; see :func:`_run_steps`) runs the steps, so a first run compiles only its own
+    lattice's kernels.
+
+    U, V: (2, 3, N) ping-pong buffers, ``cur`` the present one; w: (N,) see the module doc; diag
+    (N,): the componentwise block's diagonal stiffness (:func:`adhesion.lattice.diagonal_stiffness`);
+    tension (bands, 2, 9, (CENTRAL_BAND_ROWS + 2) nx): scratch tiles of the central block's spring
+    tensions (:func:`_spring_row`), two for each band of rows; (1, 2, 9, 1) otherwise;
+    therm: flat indices of the thermostatted nodes (their O step gets the Langevin source after
+    the sweep; a glued one is then overwritten by the ball's motion); ring (bands, 6, slots *
+    (band rows + 2) * nx): the componentwise block's windows of the middle step of a two-step
+    sweep (:func:`_pair_band`), (1, 6, 1) where there is none; glue (int8, NY*NX) glued
+    flags of the surface nodes and gs (3, NY*NX) their offsets from the ball centre; fbrow (NY, 3)
+    and bad (rows,) scratch; p, ip the parameters (:class:`~adhesion.kernels.params.FloatParams`,
+    :class:`~adhesion.kernels.params.IntParams`, indexed by P_*, I_*); ball (6,) position and velocity
+    of the ball (updated); fball (3,) last substrate force on the ball. Only surface nodes with
+    i in [BI0, BI1) and j in [BJ0, BJ1) interact with the ball; the other nodes run through one
+    branch-free loop per spring model and geometry (_row_*). With mirror planes (``ip[I_MIRROR]``)
+    the ball feels the whole lattice: the force across a plane cancels, the others double.
+
+    The componentwise block without the ball steps two at a time (:func:`_pair_band`: A is read
+    and B written once for two steps, half the memory traffic of two sweeps); a pair that meets a
+    non-finite value is redone one step at a time from its untouched start, ``ip[I_PAIRS] = 0``
+    turns the pairs off. Both give the same numbers, bit for bit.
+
+    Returns (steps done, flat index of the first node whose new state was not finite or -1,
+    the buffer now holding the state). On a non-finite value the step is not taken.
+    """
+    entry = _ENTRIES[(bool(ip[I_CENTRAL] != 0), bool(ip[I_BLOCK] != 0))]
+    return entry(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball)

@@ -52,9 +52,9 @@ def node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
     """Total spring (and foundation) force on node ``n``; the stencil unrolled.
 
     numba retypes inlined IR at every inlined call, untaken branches included, so this is inlined
-    only once into each small kernel that evaluates it node by node (:func:`_ball_row`,
-    :func:`_update_glue`, :func:`holding_force`, :func:`forces`); the row loops call
-    :func:`_node_force_call`. Inlined into :func:`run_chunk` and every row kernel, with its 26
+    only once into each small kernel that evaluates it node by node (:func:`_ball_row_at`,
+    :func:`_update_glue_at`, :func:`holding_force`, :func:`forces`); the central layer's row loop
+    calls :func:`_central_layer_force`. Inlined into :func:`run_chunk` and every row kernel, with its 26
     springs inlined too, it made the first compilation minutes long.
     """
     q = SQRT2
@@ -109,11 +109,12 @@ def node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz"})
-def _node_force_call(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
-    """:func:`node_force` as a function of its own, for the central layer's row loop (LLVM inlines
-    it there, with the row kernels' flags); error_model="numpy": a zero-length central spring gives
-    inf/nan (caught by the row's non-finite check), with no exception branch."""
-    return node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
+def _central_layer_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf):
+    """:func:`node_force` of the central layer, a function of its own for its row loop (LLVM inlines
+    it there); the constant flags leave numba only that branch to type. error_model="numpy": a
+    zero-length central spring gives inf/nan (caught by the row's non-finite check), with no
+    exception branch."""
+    return node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, True, False)
 
 
 @nb.njit(inline="always", cache=True)

@@ -9,7 +9,7 @@ import numpy as np
 from adhesion.kernels.ball import _ball_row
 from adhesion.kernels.checks import _first_nonfinite, _not_finite
 from adhesion.kernels.integrator import _baoab_range, baoab_step
-from adhesion.kernels.springs import _cross, _diagonals, _node_force_call, central_block_force
+from adhesion.kernels.springs import _central_layer_force, _cross, _diagonals, central_block_force
 
 
 @nb.njit(inline="always", cache=True)
@@ -45,9 +45,8 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, block):
         if block:
             fx, fy, fz = central_block_force(flat[0], ucs, sc, sp, n, n - ut0, usx, usy, usz)
         else:
-            # the central layer (the componentwise ones have _row_w_layer, _row_w_block_at); the
-            # constant flags give every row kernel the same, single, specialization of the call
-            fx, fy, fz = _node_force_call(ux, uy, uz, w, n, usx, usy, usz, k1, k2, kf, True, False)
+            # the central layer (the componentwise ones have _row_w_layer, _row_w_block_at)
+            fx, fy, fz = _central_layer_force(ux, uy, uz, w, n, usx, usy, usz, k1, k2, kf)
         nux, bx = baoab_step(ux[n], vx[n], fx, dtm, c1i, h)
         nuy, by = baoab_step(uy[n], vy[n], fy, dtm, c1i, h)
         nuz, bz = baoab_step(uz[n], vz[n], fz, dtm, c1i, h)
