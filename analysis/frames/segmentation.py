@@ -267,6 +267,7 @@ class Segmenter:
                             light_tilt=light.tilt)  # fmt: skip
         seg = Segmentation(**vars(base))
         gap = max(self.k_sigma * noise, self.min_contrast * bg)
+        noise_det = noise  # the noise of the image the candidates come from
         found = self._candidates(ratio, ratio, bg, gap, pol, (3,))
         # marginal: a level within two gaps, a speck, or a large candidate of scattered blocks (noise)
         marginal = (
@@ -283,7 +284,7 @@ class Segmenter:
             gap_s = max(self.k_sigma * noise_s, self.min_contrast * bg)
             found_s = self._candidates(smooth, ratio, bg, gap_s, pol, (5, 3))
             if found_s is not None:
-                found, gap = found_s, gap_s
+                found, gap, noise_det = found_s, gap_s, noise_s
         if found is None:
             return self._faint(base, ratio, pol, gap)
         pol, (lx0, ly0, lx1, ly1), level = found[:3]
@@ -292,7 +293,11 @@ class Segmenter:
         seg.level, seg.threshold = level, thr
         seg.contrast = abs(level - bg)
         seg.cnr = seg.contrast / seg.noise_px
-        if seg.cnr < self.min_cnr:
+        # a level within two noise gaps of the background comes from candidates the noise picked out of
+        # a fainter spot: biased, and so is the area
+        # so is one from a core of few blocks (below 30 % of the candidate's) where pixels are noisy
+        scattered = found[4] < 0.3 and seg.cnr < BAND_CNR
+        if seg.cnr < self.min_cnr or seg.contrast < 2.0 * self.k_sigma * noise_det or scattered:
             seg.quality = "low_cnr"
         band = seg.cnr < BAND_CNR and f > 1
         # full-resolution window: the kept candidates' blocks plus a margin of 3 blocks, aligned to blocks
