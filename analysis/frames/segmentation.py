@@ -22,9 +22,11 @@
    is more than twice the contact's are dropped, and holes up to ``speck_px`` of the opposite
    contrast (dust inside the contact) are filled. The contact is the union of the remaining
    components inside the optional ROI.
-5. Quality: a spot whose per-pixel CNR is below ``min_cnr`` is measured but flagged ``low_cnr``; one
-   visible only at 4 x ``downsample`` (too faint to find at the denoising scale) is flagged with
-   area 0.
+5. Quality: a spot whose per-pixel CNR is below ``min_cnr``, whose level lies within two noise gaps
+   of the background, or whose level comes from a core of few scattered blocks at a noisy edge, is
+   measured but flagged ``low_cnr`` (the noise picked its candidates: level and area are biased);
+   one visible only at 4 x ``downsample`` (too faint to find at the denoising scale) is flagged
+   with area 0.
 
 Coordinates: x to the right, y down, in pixels from the top-left pixel centre.
 """
