@@ -79,17 +79,20 @@ def plane_design(xs: np.ndarray, ys: np.ndarray, width: int, height: int, order:
     return np.stack(terms, axis=1)
 
 
-def robust_fit(values: np.ndarray, design: np.ndarray, keep: np.ndarray) -> tuple[np.ndarray | None, float]:
+def robust_fit(
+    values: np.ndarray, design: np.ndarray, keep: np.ndarray, rounds: int = 3
+) -> tuple[np.ndarray | None, float]:
     """Least-squares fit of ``design @ coef`` to a grid of values, leaving out outliers and their neighbours.
 
     values: (rows, cols); design: (rows x cols, terms); keep: the pixels to start from (bool, flat).
-    Three rounds: fit, residual sigma from the MAD of the kept pixels, keep the pixels within 3 sigma
-    whose 8 neighbours are also within it. Returns (coef or None when too few pixels are kept, sigma).
+    Up to ``rounds`` rounds: fit, residual sigma from the MAD of the kept pixels, keep the pixels
+    within 3 sigma whose 8 neighbours are also within it (the last round's fit uses them).
+    Returns (coef or None when too few pixels are kept, sigma).
     """
     r = values.ravel()
     rows, cols = values.shape
     coef, sig = None, math.nan
-    for _ in range(3):
+    for k in range(rounds):
         if keep.sum() < 2 * design.shape[1]:
             break
         a = design[keep]
@@ -99,6 +102,8 @@ def robust_fit(values: np.ndarray, design: np.ndarray, keep: np.ndarray) -> tupl
             break
         res = r - design @ coef
         sig = max(1.4826 * _median(np.abs(res[keep])), _SIGMA_FLOOR)
+        if k == rounds - 1:
+            break
         good = (np.abs(res) <= 3.0 * sig).reshape(rows, cols).astype(np.uint8)
         # the neighbours of an outlier (the contact's blurred rim, a speck's halo) are left out too
         new = cv2.erode(good, np.ones((3, 3), np.uint8), borderType=cv2.BORDER_REPLICATE).ravel() > 0
@@ -124,16 +129,16 @@ def fit_light(
         return LightField(1.0, 0.0, 0.0, xc, yc, width, height)
     r = ratio.ravel()
     med = _median(r)
-    sig = max(1.4826 * _median(np.abs(r - med)), _SIGMA_FLOOR)
-    keep = np.abs(r - med) <= 3.0 * sig
-    gain = _median(r[keep]) if keep.sum() >= 3 else med
+    dev = np.abs(r - med)
+    keep = dev <= 3.0 * max(1.4826 * _median(dev), _SIGMA_FLOOR)
     if model == "gain" or r.size < 12:
-        return LightField(gain, 0.0, 0.0, xc, yc, width, height)
+        return LightField(_median(r[keep]) if keep.sum() >= 3 else med, 0.0, 0.0, xc, yc, width, height)
     if design is None:
         design = plane_design(xs, ys, width, height)
-    coef, sig = robust_fit(ratio, design, keep)
+    # two rounds: the first fit leaves out what lies far from the median, the second what lies far from it
+    coef, sig = robust_fit(ratio, design, keep, rounds=2)
     if coef is None:
-        return LightField(gain, 0.0, 0.0, xc, yc, width, height)
+        return LightField(_median(r[keep]) if keep.sum() >= 3 else med, 0.0, 0.0, xc, yc, width, height)
     field = LightField(float(coef[0]), float(coef[1]), float(coef[2]), xc, yc, width, height)
     if field.tilt < 2.0 * sig:
         return LightField(float(coef[0]), 0.0, 0.0, xc, yc, width, height)
