@@ -53,16 +53,22 @@ class ReferenceChoice:
 
 
 def _robust_median(pool: list[np.ndarray], options: dict[str, Any]) -> np.ndarray:
+    """The median of frames, each scaled to the first one's brightness, at their bit depth.
+
+    Three frames (the common case) take a min/max network (cv2, no stack of frames in memory).
+    """
     if len(pool) == 1:
         return pool[0]
     first = Segmenter(pool[0], **{**options, "light": "gain", "roi": None})
-    stack = np.empty((len(pool), *pool[0].shape), dtype=np.float32)
-    for k, img in enumerate(pool):
-        gain = first.ratio(img)[1].gain if k > 0 else 1.0
-        np.multiply(img, np.float32(1.0 / gain), out=stack[k], casting="unsafe")
-    med = np.median(stack, axis=0) if len(pool) > 2 else stack.mean(axis=0)
-    top = 255 if pool[0].dtype == np.uint8 else 65535
-    return np.clip(np.rint(med), 0, top).astype(pool[0].dtype)
+    depth = cv2.CV_8U if pool[0].dtype == np.uint8 else cv2.CV_16U
+    scaled = [pool[0]] + [cv2.multiply(img, 1.0 / first.ratio(img)[1].gain, dtype=depth) for img in pool[1:]]
+    if len(scaled) == 2:
+        return cv2.addWeighted(scaled[0], 0.5, scaled[1], 0.5, 0.0)
+    if len(scaled) == 3:
+        a, b, c = scaled
+        return cv2.max(cv2.min(a, b), cv2.min(cv2.max(a, b), c))
+    med = np.median(np.stack(scaled), axis=0)
+    return np.rint(med).astype(pool[0].dtype)
 
 
 def choose_reference(
@@ -90,10 +96,11 @@ def choose_reference(
                 contact = True
                 break
         pool.append(img)
-        total = img.astype(np.float64) if total is None else total + img
+        total = img.astype(np.float32) if total is None else cv2.add(total, img, dtype=cv2.CV_32F)
         if len(pool) >= max(1, max_frames):
             break
-        seg = Segmenter(np.rint(total / len(pool)).astype(img.dtype), **options)
+        mean = total if len(pool) == 1 else cv2.multiply(total, 1.0 / len(pool))
+        seg = Segmenter(np.rint(mean).astype(img.dtype), **options)
     if not pool:
         return ReferenceChoice(None, "auto: no readable frame", read, 0, False, "no readable frame")
     ref = _robust_median(pool, options)
