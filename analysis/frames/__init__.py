@@ -4,8 +4,12 @@ The modules, one job each:
 
 - :mod:`analysis.frames.read`: frames from a video, an image folder, a glob or a list of paths,
   streamed in natural order, in a reader thread (:func:`iter_frames`, :func:`read_image`);
+- :mod:`analysis.frames.light`: a frame's light against its reference (brightness and tilt),
+  fitted outside the contact (:func:`~analysis.frames.light.fit_light`);
 - :mod:`analysis.frames.segmentation`: the contact in one frame against a reference without
   contact (:class:`Segmenter`, :func:`segment`, :class:`Segmentation`);
+- :mod:`analysis.frames.reference`: the reference of a run without one, the median of the frames
+  before the first contact (:func:`~analysis.frames.reference.choose_reference`);
 - :mod:`analysis.frames.changes`: where the contact grew and receded (:func:`change_overlay`,
   :func:`change_snapshots`);
 - :mod:`analysis.frames.options`: :class:`FrameOptions`, checked once, and :class:`OptionError`;
