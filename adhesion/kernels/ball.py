@@ -7,9 +7,10 @@ import math
 
 import numba as nb
 
+from adhesion.kernels.cpu import INNER
 from adhesion.kernels.integrator import baoab_step, drift, kick, ornstein_uhlenbeck, ornstein_uhlenbeck_about
 from adhesion.kernels.params import P_C1B, P_DT, P_KD, P_MB, P_VXD, P_VZD, P_XD0, P_YD0, P_ZD0
-from adhesion.kernels.springs import node_force
+from adhesion.kernels.springs import lattice_node_force, node_force
 
 
 @nb.njit(inline="always", cache=True)
@@ -57,8 +58,9 @@ def holding_force(ux, uy, uz, w, n, rx, ry, rz, strides, k1, k2, kf, central, bl
 
 @nb.njit(inline="always", cache=True)
 def _ball_row(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere, central, block):
-    """:func:`_ball_row_at` compiled for the lattice: central and block are the caller's constants,
-    so the variants of the other lattices are neither typed nor compiled."""
+    """The rows under the ball compiled for the lattice (:func:`_ball_row_kernel`): central and block
+    are the caller's constants, so the variants of the other lattices are neither typed nor
+    compiled."""
     if central:
         if block:
             return _ball_row_central_block(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere)
@@ -68,94 +70,90 @@ def _ball_row(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere
     return _ball_row_componentwise_layer(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere)
 
 
-@nb.njit(inline="always", cache=True)
-def _ball_row_at(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere, central, block):
-    """Step the surface nodes base+i0 .. base+i1-1 of row ``j`` under the ball; returns the first
-    non-finite node or -1.
+def _ball_row_kernel(central: bool, block: bool):
+    """The compiled :func:`_ball_row` of one spring model and geometry (the flags are constants of
+    the closure: numba types and compiles only that lattice's stencil)."""
 
-    A free node feels the springs and the ball (eqs. 6-7) and takes a BAOAB step (no noise); a
-    glued one keeps its state here (it is moved with the ball after the ball's update) and its
-    spring force goes to the ball. fbrow[j] gets the row's force on the ball. z0: the rest z of
-    the row; sphere (:class:`~adhesion.kernels.params.Sphere`): the ball's centre at the start of the
-    step and the parameters of :func:`ball_node_force`. Compiled once per lattice, as a function of
-    its own (:func:`_ball_row_central_block` ...; not inlined into the sweeps: the unrolled stencil
-    inlined there made the first compilation minutes long).
-    """
-    ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
-    sx, sy, sz = strides
-    k1, k2, kf, dtm, c1i, h = coef.k1, coef.k2, coef.kf, coef.dtm, coef.c1i, coef.h
-    xb, yb, zb, R = sphere.x, sphere.y, sphere.z, sphere.radius
-    u0r, rr, ua, ra = sphere.repulsion_energy, sphere.repulsion_length, sphere.adhesion_energy, sphere.adhesion_range
-    cut = sphere.cutoff
-    nx = sy  # the surface index of node (i, j) is j * nx + i
-    bad = -1
-    fbx = 0.0
-    fby = 0.0
-    fbz = 0.0
-    for i in range(i0, i1):
-        n = base + i
-        fx, fy, fz = node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
-        ns = j * nx + i
-        if glue[ns] != 0:
-            fbx += fx
-            fby += fy
-            fbz += fz
-            tx[n] = ux[n]
-            ty[n] = uy[n]
-            tz[n] = uz[n]
-            wx[n] = vx[n]
-            wy[n] = vy[n]
-            wz[n] = vz[n]
-            continue
-        gx, gy, gz = ball_node_force(
-            (i - 1) + ux[n] - xb, (j - 1) + uy[n] - yb, z0 + uz[n] - zb, R, u0r, rr, ua, ra, cut
+    @nb.njit(**INNER)
+    def ball_row(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere):
+        """Step the surface nodes base+i0 .. base+i1-1 of row ``j`` under the ball; returns the first
+        non-finite node or -1.
+
+        A free node feels the springs and the ball (eqs. 6-7) and takes a BAOAB step (no noise); a
+        glued one keeps its state here (it is moved with the ball after the ball's update) and its
+        spring force goes to the ball. fbrow[j] gets the row's force on the ball. z0: the rest z of
+        the row; sphere (:class:`~adhesion.kernels.params.Sphere`): the ball's centre at the start of the
+        step and the parameters of :func:`ball_node_force`. Compiled once per lattice, as a function of
+        its own (:func:`_ball_row_central_block` ...; not inlined into the sweeps: the unrolled stencil
+        inlined there made the first compilation minutes long).
+        """
+        ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
+        sx, sy, sz = strides
+        k1, k2, kf, dtm, c1i, h = coef.k1, coef.k2, coef.kf, coef.dtm, coef.c1i, coef.h
+        xb, yb, zb, R = sphere.x, sphere.y, sphere.z, sphere.radius
+        u0r, rr, ua, ra = (
+            sphere.repulsion_energy,
+            sphere.repulsion_length,
+            sphere.adhesion_energy,
+            sphere.adhesion_range,
         )
-        fx += gx
-        fy += gy
-        fz += gz
-        fbx -= gx
-        fby -= gy
-        fbz -= gz
-        nux, bx = baoab_step(ux[n], vx[n], fx, dtm, c1i, h)
-        nuy, by = baoab_step(uy[n], vy[n], fy, dtm, c1i, h)
-        nuz, bz = baoab_step(uz[n], vz[n], fz, dtm, c1i, h)
-        chk = nux + nuy + nuz + bx + by + bz
-        if chk - chk != 0.0 and bad < 0:
-            bad = n
-        tx[n] = nux
-        ty[n] = nuy
-        tz[n] = nuz
-        wx[n] = bx
-        wy[n] = by
-        wz[n] = bz
-    fbrow[j, 0] = fbx
-    fbrow[j, 1] = fby
-    fbrow[j, 2] = fbz
-    return bad
+        cut = sphere.cutoff
+        nx = sy  # the surface index of node (i, j) is j * nx + i
+        bad = -1
+        fbx = 0.0
+        fby = 0.0
+        fbz = 0.0
+        for i in range(i0, i1):
+            n = base + i
+            fx, fy, fz = lattice_node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
+            ns = j * nx + i
+            if glue[ns] != 0:
+                fbx += fx
+                fby += fy
+                fbz += fz
+                tx[n] = ux[n]
+                ty[n] = uy[n]
+                tz[n] = uz[n]
+                wx[n] = vx[n]
+                wy[n] = vy[n]
+                wz[n] = vz[n]
+                continue
+            gx, gy, gz = ball_node_force(
+                (i - 1) + ux[n] - xb, (j - 1) + uy[n] - yb, z0 + uz[n] - zb, R, u0r, rr, ua, ra, cut
+            )
+            fx += gx
+            fy += gy
+            fz += gz
+            fbx -= gx
+            fby -= gy
+            fbz -= gz
+            nux, bx = baoab_step(ux[n], vx[n], fx, dtm, c1i, h)
+            nuy, by = baoab_step(uy[n], vy[n], fy, dtm, c1i, h)
+            nuz, bz = baoab_step(uz[n], vz[n], fz, dtm, c1i, h)
+            chk = nux + nuy + nuz + bx + by + bz
+            if chk - chk != 0.0 and bad < 0:
+                bad = n
+            tx[n] = nux
+            ty[n] = nuy
+            tz[n] = nuz
+            wx[n] = bx
+            wy[n] = by
+            wz[n] = bz
+        fbrow[j, 0] = fbx
+        fbrow[j, 1] = fby
+        fbrow[j, 2] = fbz
+        return bad
+
+    return ball_row
 
 
-# _ball_row_at for each spring model and geometry (each compiled at its first use)
-@nb.njit(cache=True)
-def _ball_row_componentwise_layer(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere):
-    return _ball_row_at(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere, False, False)
+_ball_row_componentwise_layer = _ball_row_kernel(False, False)
+_ball_row_componentwise_block = _ball_row_kernel(False, True)
+_ball_row_central_layer = _ball_row_kernel(True, False)
+_ball_row_central_block = _ball_row_kernel(True, True)
 
 
-@nb.njit(cache=True)
-def _ball_row_componentwise_block(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere):
-    return _ball_row_at(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere, False, True)
-
-
-@nb.njit(cache=True)
-def _ball_row_central_layer(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere):
-    return _ball_row_at(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere, True, False)
-
-
-@nb.njit(cache=True)
-def _ball_row_central_block(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere):
-    return _ball_row_at(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere, True, True)
-
-
-@nb.njit(cache=True)
+@nb.njit(**INNER)
 def _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, surf, ball):
     """Put every glued surface node at its offset gs from the ball's (updated) centre, with the
     ball's velocity. surf (:class:`~adhesion.kernels.params.Surface`): the padded sizes, the
@@ -177,8 +175,8 @@ def _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, surf, ball):
 
 @nb.njit(inline="always", cache=True)
 def _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block):
-    """:func:`_update_glue_at` compiled for the lattice (central, block: the caller's constants, as
-    in :func:`_ball_row`)."""
+    """Gluing compiled for the lattice (:func:`_update_glue_kernel`); central, block: the caller's
+    constants, as in :func:`_ball_row`."""
     if central:
         if block:
             return _update_glue_central_block(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force)
@@ -188,75 +186,65 @@ def _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, 
     return _update_glue_componentwise_layer(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force)
 
 
-@nb.njit(inline="always", cache=True)
-def _update_glue_at(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block):
-    """Eqs. (8)-(9) for the surface nodes under the ball, all decided from the same positions.
+def _update_glue_kernel(central: bool, block: bool):
+    """The compiled :func:`_update_glue` of one spring model and geometry (as :func:`_ball_row_kernel`)."""
 
-    surf as in :func:`_move_glued`; springs = (k1, k2, kf); glue_p
-    (:class:`~adhesion.kernels.params.GlueRule`): R, dR_crit, f_crit, f_attach: a glued node
-    whose load (see I_RELEASE) exceeds f_crit is released; a free node within dR_crit of the
-    sphere glues, at its present offset from the ball's centre, if its load is at most f_attach.
-    """
-    nx, ny, ksurf, z0 = surf.nx, surf.ny, surf.ksurf, surf.z0
-    bi0, bi1, bj0, bj1 = surf.i0, surf.i1, surf.j0, surf.j1
-    k1, k2, kf = springs
-    R, drc, fc, fa = glue_p.radius, glue_p.attach_distance, glue_p.detach_force, glue_p.attach_force
-    xb = ball[0]
-    yb = ball[1]
-    zb = ball[2]
-    for j in range(bj0, bj1):
-        for i in range(bi0, bi1):
-            ns = j * nx + i
-            n = (ksurf * ny + j) * nx + i
-            glued = glue[ns] != 0
-            if glued:
-                rx = gs[0, ns]
-                ry = gs[1, ns]
-                rz = gs[2, ns]
-            else:
-                rx = float(i - 1) + tx[n] - xb
-                ry = float(j - 1) + ty[n] - yb
-                rz = float(z0) + tz[n] - zb
-                if abs(math.sqrt(rx * rx + ry * ry + rz * rz) - R) >= drc:
-                    continue
-            # the load eq. (8) compares with f_crit: the holding force (ball.release = 'force') or
-            # k1 |r - r0|; one inlined node_force for both cases (each inlined copy is retyped)
-            if by_force:
-                fx, fy, fz = node_force(
-                    tx, ty, tz, w, n, strides[0], strides[1], strides[2], k1, k2, kf, central, block
-                )
-                load = _holding_load(fx, fy, fz, rx, ry, rz)
-            else:
-                load = k1 * math.sqrt(tx[n] ** 2 + ty[n] ** 2 + tz[n] ** 2)
-            if glued:
-                if load > fc:
-                    glue[ns] = 0
-            elif load <= fa:
-                glue[ns] = 1
-                gs[0, ns] = rx
-                gs[1, ns] = ry
-                gs[2, ns] = rz
+    @nb.njit(**INNER)
+    def update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force):
+        """Eqs. (8)-(9) for the surface nodes under the ball, all decided from the same positions.
 
+        surf as in :func:`_move_glued`; springs = (k1, k2, kf); glue_p
+        (:class:`~adhesion.kernels.params.GlueRule`): R, dR_crit, f_crit, f_attach: a glued node
+        whose load (see I_RELEASE) exceeds f_crit is released; a free node within dR_crit of the
+        sphere glues, at its present offset from the ball's centre, if its load is at most f_attach.
+        """
+        nx, ny, ksurf, z0 = surf.nx, surf.ny, surf.ksurf, surf.z0
+        bi0, bi1, bj0, bj1 = surf.i0, surf.i1, surf.j0, surf.j1
+        k1, k2, kf = springs
+        R, drc, fc, fa = glue_p.radius, glue_p.attach_distance, glue_p.detach_force, glue_p.attach_force
+        xb = ball[0]
+        yb = ball[1]
+        zb = ball[2]
+        for j in range(bj0, bj1):
+            for i in range(bi0, bi1):
+                ns = j * nx + i
+                n = (ksurf * ny + j) * nx + i
+                glued = glue[ns] != 0
+                if glued:
+                    rx = gs[0, ns]
+                    ry = gs[1, ns]
+                    rz = gs[2, ns]
+                else:
+                    rx = float(i - 1) + tx[n] - xb
+                    ry = float(j - 1) + ty[n] - yb
+                    rz = float(z0) + tz[n] - zb
+                    if abs(math.sqrt(rx * rx + ry * ry + rz * rz) - R) >= drc:
+                        continue
+                # the load eq. (8) compares with f_crit: the holding force (ball.release = 'force') or
+                # k1 |r - r0|
+                if by_force:
+                    fx, fy, fz = lattice_node_force(
+                        tx, ty, tz, w, n, strides[0], strides[1], strides[2], k1, k2, kf, central, block
+                    )
+                    load = _holding_load(fx, fy, fz, rx, ry, rz)
+                else:
+                    load = k1 * math.sqrt(tx[n] ** 2 + ty[n] ** 2 + tz[n] ** 2)
+                if glued:
+                    if load > fc:
+                        glue[ns] = 0
+                elif load <= fa:
+                    glue[ns] = 1
+                    gs[0, ns] = rx
+                    gs[1, ns] = ry
+                    gs[2, ns] = rz
 
-# _update_glue_at for each spring model and geometry (each compiled at its first use)
-@nb.njit(cache=True)
-def _update_glue_componentwise_layer(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force):
-    _update_glue_at(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, False, False)
-
-
-@nb.njit(cache=True)
-def _update_glue_componentwise_block(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force):
-    _update_glue_at(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, False, True)
+    return update_glue
 
 
-@nb.njit(cache=True)
-def _update_glue_central_layer(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force):
-    _update_glue_at(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, True, False)
-
-
-@nb.njit(cache=True)
-def _update_glue_central_block(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force):
-    _update_glue_at(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, True, True)
+_update_glue_componentwise_layer = _update_glue_kernel(False, False)
+_update_glue_componentwise_block = _update_glue_kernel(False, True)
+_update_glue_central_layer = _update_glue_kernel(True, False)
+_update_glue_central_block = _update_glue_kernel(True, True)
 
 
 @nb.njit(inline="always", cache=True)

@@ -7,6 +7,8 @@ import math
 import numba as nb
 import numpy as np
 
+from adhesion.kernels.cpu import INNER
+
 
 @nb.njit(inline="always", cache=True)
 def _not_finite(x):
@@ -16,7 +18,7 @@ def _not_finite(x):
     return x - x != 0.0
 
 
-@nb.njit(cache=True)
+@nb.njit(**INNER)
 def _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1):
     """Flat index of the first node in base+i0..base+i1-1 with a non-finite new state, or -1."""
     nonfinite = 0

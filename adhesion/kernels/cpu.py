@@ -1,4 +1,5 @@
-"""CPU settings the kernels compile and run with: LLVM's vectorizer options and the MXCSR.
+"""CPU settings the kernels compile and run with: LLVM's vectorizer options, the options of the
+kernels that only other kernels call, and the MXCSR.
 
 The package's ``__init__`` imports this module first, at import, and numba compiles a kernel only
 at its first call, so the options hold for every kernel; a cached kernel keeps the code it was
@@ -21,6 +22,10 @@ from numba.extending import intrinsic
 # keeps the code it was compiled with).
 _llvm.set_option("", "-runtime-memory-check-threshold=4096")
 _llvm.set_option("", "-vectorize-memory-check-threshold=4096")
+
+#: the options of a kernel that only other kernels call: no entry from Python (numba's wrapper that
+#: unboxes the arguments, a tuple of twelve arrays for the row kernels, compiled for every kernel)
+INNER = {"cache": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
 
 _X86 = platform.machine().lower() in ("x86_64", "amd64", "i386", "i686")
 _FTZ_DAZ = 0x8040  # MXCSR flush-to-zero (bit 15) and denormals-are-zero (bit 6)

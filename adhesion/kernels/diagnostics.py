@@ -8,28 +8,42 @@ import math
 import numba as nb
 
 from adhesion.kernels.ball import ball_node_force
-from adhesion.kernels.springs import node_force
+from adhesion.kernels.springs import lattice_node_force
 
 
-@nb.njit(parallel=True, cache=True)
-def forces(ux, uy, uz, w, nx, ny, nz, k1, k2, kf, central, block, out):
-    """Spring and foundation forces on every mobile node (no ball), into ``out`` (3, N)."""
-    sx = 1
-    sy = nx
-    sz = nx * ny
-    kmin = 1 if block else 0
-    nzm = nz - 2 if block else 1
-    nrows = nzm * (ny - 2)
-    for r in nb.prange(nrows):
-        k = r // (ny - 2) + kmin
-        j = r % (ny - 2) + 1
-        base = (k * ny + j) * nx
-        for i in range(1, nx - 1):
-            n = base + i
-            fx, fy, fz = node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
-            out[0, n] = fx
-            out[1, n] = fy
-            out[2, n] = fz
+def forces(ux, uy, uz, w, nx, ny, nz, k1, k2, kf, central, block, out) -> None:
+    """Spring and foundation forces on every mobile node (no ball), into ``out`` (3, N).
+
+    The kernel compiled for the lattice (:func:`_forces_kernel`) computes them, so a run compiles
+    only its own lattice's stencil (the same compiled one as the rows under the ball)."""
+    _FORCES[(bool(central), bool(block))](ux, uy, uz, w, nx, ny, nz, k1, k2, kf, out)
+
+
+def _forces_kernel(central: bool, block: bool):
+    """:func:`forces` of one spring model and geometry (the flags constants of the closure). A
+    serial loop: it runs at snapshots only, and a parallel one took seconds to compile."""
+
+    @nb.njit(cache=True)
+    def forces_of(ux, uy, uz, w, nx, ny, nz, k1, k2, kf, out):
+        sx = 1
+        sy = nx
+        sz = nx * ny
+        kmin = 1 if block else 0
+        nzm = nz - 2 if block else 1
+        for k in range(kmin, kmin + nzm):
+            for j in range(1, ny - 1):
+                base = (k * ny + j) * nx
+                for i in range(1, nx - 1):
+                    n = base + i
+                    fx, fy, fz = lattice_node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
+                    out[0, n] = fx
+                    out[1, n] = fy
+                    out[2, n] = fz
+
+    return forces_of
+
+
+_FORCES = {(central, block): _forces_kernel(central, block) for central in (False, True) for block in (False, True)}
 
 
 @nb.njit(cache=True)

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from adhesion.kernels.cpu import INNER
 from adhesion.kernels.noise import gauss
 
 
@@ -71,7 +72,7 @@ def baoab_step(u, v, f, dtm, c1i, h):
     return drift(u, a, b, h), b
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(**INNER)
 def _baoab_range(uc, vc, tc, wc, base, i0, i1, dtm, c1i, h):
     """:func:`baoab_step` of one component of nodes base+i0 .. base+i1-1 with the force stored in wc
     (the new velocity buffer)."""
@@ -81,7 +82,7 @@ def _baoab_range(uc, vc, tc, wc, base, i0, i1, dtm, c1i, h):
         tc[n], wc[n] = baoab_step(uc[n], vc[n], wc[n], dtm, c1i, h)
 
 
-@nb.njit(cache=True)
+@nb.njit(**INNER)
 def _langevin(therm, tx, ty, tz, wx, wy, wz, step, ntot, seed, c1, c2, c1i, h):
     """O step of the thermostatted nodes after the sweep: their c1i a becomes c1 a + c2 xi (u follows)."""
     _langevin_range(therm, 0, therm.size, tx, ty, tz, wx, wy, wz, 0, step, ntot, seed, c1, c2, c1i, h)

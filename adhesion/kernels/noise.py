@@ -23,9 +23,12 @@ def _mix(z: np.uint64) -> np.uint64:
     return z ^ (z >> _S31)
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(cache=True)
 def gauss(seed: int, counter: int) -> float:
-    """A standard normal number, a pure function of (seed, counter) (Box-Muller on two hashes)."""
+    """A standard normal number, a pure function of (seed, counter) (Box-Muller on two hashes).
+
+    Called, not inlined by numba (LLVM inlines it): inlined three times into each Langevin loop it
+    made their first compilation seconds longer."""
     base = _mix(np.uint64(seed) * _G + np.uint64(counter) * np.uint64(2))
     h1 = _mix(base ^ np.uint64(0x632BE59BD9B4E019))
     h2 = _mix(base + _G)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from adhesion.kernels.cpu import INNER
 from adhesion.kernels.integrator import _langevin_range
 from adhesion.kernels.params import Noise
 from adhesion.kernels.sweeps import _row_w_block_at
@@ -69,7 +70,7 @@ def _ring_row_halo(ring, rn, nx, periodic, mirror_x):
             r[rn] = -r[rn + 1] if f == 0 else r[rn + 1]
 
 
-@nb.njit(cache=True)
+@nb.njit(**INNER)
 def _pair_band(state, window, diag, therm, j0, j1, dims, sides, coef, noise):
     """Two time steps of the componentwise block's rows j0 .. j1-1 (all mobile planes), no ball.
 

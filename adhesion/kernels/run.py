@@ -15,7 +15,7 @@ import numba as nb
 import numpy as np
 
 from adhesion.kernels.ball import _ball_update, _move_glued, _update_glue
-from adhesion.kernels.cpu import _flush_subnormals, _restore_mxcsr
+from adhesion.kernels.cpu import INNER, _flush_subnormals, _restore_mxcsr
 from adhesion.kernels.halo import _mirror_halo, _periodic_halo
 from adhesion.kernels.integrator import _langevin
 from adhesion.kernels.pairs import _pair_band
@@ -69,7 +69,7 @@ from adhesion.kernels.springs import _spring_row
 from adhesion.kernels.sweeps import _plane_rows
 
 
-@nb.njit(parallel=True, cache=True)
+@nb.njit(**INNER, parallel=True)
 def _pair_sweep(U, V, cur, ring, diag, therm, bad, dims, sides, coef, noise):
     """Two steps of the componentwise block without the ball, in bands of rows, in parallel
     (:func:`_pair_band`): U[cur], V[cur] to U[1 - cur], V[1 - cur]; bad[r] gets band r's first
@@ -95,7 +95,7 @@ def _node_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, stride
     layout = (kmin, ksurf, nzm, ny): the first mobile plane, the surface plane, the mobile planes
     and the padded rows. The central block runs in bands of rows (:func:`_central_block_sweep`);
     the other lattices in tasks of 32 rows of a plane (a block) or of one row (a layer)
-    (:func:`_row_tasks`). central and block are the caller's constants: only the sweep of the
+    (:func:`_row_sweep`). central and block are the caller's constants: only the sweep of the
     lattice is typed and compiled.
     """
     if central:
@@ -109,7 +109,7 @@ def _node_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, stride
         _componentwise_layer_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box)
 
 
-@nb.njit(parallel=True, cache=True)
+@nb.njit(**INNER, parallel=True)
 def _central_block_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box):
     """:func:`_node_sweep` of the central block, in bands of rows (one task each, its tension
     tiles tension[r])."""
@@ -166,42 +166,36 @@ def _central_block_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layou
         _restore_mxcsr(mxcsr)
 
 
-@nb.njit(inline="always", cache=True)
-def _row_tasks(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box, central, block):
-    """:func:`_node_sweep` of the layers and the componentwise block: parallel tasks of 32 rows
-    of a plane (block) or one row (layer); central and block the caller's constants."""
-    kmin, ksurf, nzm, ny = layout
-    # parallel tasks: block planes in groups of rows (one loop each), layer rows one by one
-    rows_per_task = 32 if block else 1
-    nblk = (ny - 2 + rows_per_task - 1) // rows_per_task
-    ntask = nzm * nblk
-    no_tiles = (tension[0, 0], tension[0, 0], np.int64(0))
-    for r in nb.prange(ntask):
-        # every task with subnormals flushed (the same on every thread: deterministic)
-        mxcsr = _flush_subnormals()
-        k = r // nblk + kmin
-        j0 = (r % nblk) * rows_per_task + 1
-        j1 = min(j0 + rows_per_task, ny - 1)
-        bad[r] = _plane_rows(
-            fields, w, diag, no_tiles, glue, fbrow, k, j0, j1, strides, coef, flat, sphere, box, central, block
-        )
-        _restore_mxcsr(mxcsr)
+def _row_sweep(central: bool, block: bool):
+    """The compiled :func:`_node_sweep` of a layer or of the componentwise block: parallel tasks
+    of 32 rows of a plane (block) or of one row (layer); central and block are constants of the
+    closure (see :func:`_time_loop`)."""
+
+    @nb.njit(**INNER, parallel=True)
+    def row_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box):
+        kmin, ksurf, nzm, ny = layout
+        # parallel tasks: block planes in groups of rows (one loop each), layer rows one by one
+        rows_per_task = 32 if block else 1
+        nblk = (ny - 2 + rows_per_task - 1) // rows_per_task
+        ntask = nzm * nblk
+        no_tiles = (tension[0, 0], tension[0, 0], np.int64(0))
+        for r in nb.prange(ntask):
+            # every task with subnormals flushed (the same on every thread: deterministic)
+            mxcsr = _flush_subnormals()
+            k = r // nblk + kmin
+            j0 = (r % nblk) * rows_per_task + 1
+            j1 = min(j0 + rows_per_task, ny - 1)
+            bad[r] = _plane_rows(
+                fields, w, diag, no_tiles, glue, fbrow, k, j0, j1, strides, coef, flat, sphere, box, central, block
+            )
+            _restore_mxcsr(mxcsr)
+
+    return row_sweep
 
 
-# _row_tasks for each lattice but the central block (each compiled at its first use)
-@nb.njit(parallel=True, cache=True)
-def _componentwise_layer_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box):
-    _row_tasks(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box, False, False)
-
-
-@nb.njit(parallel=True, cache=True)
-def _componentwise_block_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box):
-    _row_tasks(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box, False, True)
-
-
-@nb.njit(parallel=True, cache=True)
-def _central_layer_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box):
-    _row_tasks(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box, True, False)
+_componentwise_layer_sweep = _row_sweep(False, False)
+_componentwise_block_sweep = _row_sweep(False, True)
+_central_layer_sweep = _row_sweep(True, False)
 
 
 @nb.njit(inline="always", cache=True)
@@ -257,7 +251,7 @@ def _glue_and_halo(
     or below fa: with fa = f_crit a released node glues again at the next check, still loaded
     near f_crit, and the friction becomes a per-check flicker set by the check interval.
     sides = (periodic, mirror_x, mirror_y); by_force: the release rule (I_RELEASE); central, block:
-    the spring model and geometry, compile-time constants (see :func:`_run_steps`).
+    the spring model and geometry, the caller's constants (see :func:`_time_loop`).
     """
     tx, ty, tz, wx, wy, wz = new
     nx, ny = surf.nx, surf.ny
@@ -272,209 +266,192 @@ def _glue_and_halo(
         _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block)
 
 
-@nb.njit(inline="always", cache=True)
-def _run_steps(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball, central, block):
-    """The time loop of :func:`run_chunk` for one spring model and geometry.
+def _time_loop(central: bool, block: bool):
+    """The compiled time loop of :func:`run_chunk` for one spring model and geometry.
 
-    central, block: constants of the entry it is inlined into (:func:`_run_componentwise_layer`
-    ...): numba prunes the branches of the other lattices before it types them (a branch on a
-    constant, not on an argument, even a literal one), so their sweeps, row kernels and stencils
-    are neither typed nor compiled. The kernels it calls get the constants on through functions
-    inlined in turn (:func:`_node_sweep`, :func:`_glue_and_halo`), which pick the variant compiled
-    for the lattice.
+    central and block are constants of the closure: numba prunes the branches of the other
+    lattices before it types them (a branch on a constant; one on an argument, even a literal one,
+    is typed whole), so their sweeps, row kernels and stencils are neither typed nor compiled. The
+    kernels it calls get the constants on through functions inlined in turn (:func:`_node_sweep`,
+    :func:`_glue_and_halo`), which pick the variant compiled for the lattice. numba caches each
+    closure under its constants.
     """
-    nx = ip[I_NX]
-    ny = ip[I_NY]
-    nz = ip[I_NZ]
-    nsteps = ip[I_NSTEPS]
-    step0 = ip[I_STEP0]
-    pstep0 = ip[I_PSTEP0]
-    seed = ip[I_SEED]
-    periodic = ip[I_PERIODIC] != 0
-    ball_on = ip[I_BALL] != 0
-    bi0 = ip[I_BI0]
-    bi1 = ip[I_BI1]
-    bj0 = ip[I_BJ0]
-    bj1 = ip[I_BJ1]
-    by_force = ip[I_RELEASE] != 0
-    mirror_x = (ip[I_MIRROR] & 1) != 0
-    mirror_y = (ip[I_MIRROR] & 2) != 0
-    glue_every = max(ip[I_GLUE_EVERY], 1)
-    fa = p[P_FA]
-    dt = p[P_DT]
-    m = p[P_MASS]
-    k1 = p[P_K1]
-    k2 = p[P_K2]
-    kf = p[P_KF]
-    c1 = p[P_C1]
-    c2 = p[P_C2]
-    c1i = p[P_C1I]
-    R = p[P_R]
-    u0r = p[P_U0R]
-    rr = p[P_RR]
-    ua = p[P_UA]
-    ra = p[P_RA]
-    drc = p[P_DRC]
-    fc = p[P_FC]
-    cut = p[P_CUT]
-    dtm = dt / m
-    h = 0.5 * dt
-    sx = 1
-    sy = nx
-    sz = nx * ny
-    strides = (sx, sy, sz)
-    # the lattice kernels' coefficients in the state's precision: float64 ones would promote every
-    # float32 load of the stencil to double
-    coef = Coefficients(_like(k1, U), _like(k2, U), _like(kf, U), _like(dtm, U), _like(c1i, U), _like(h, U))
-    if block:
-        kmin = 1
-        nzm = nz - 2
-        ksurf = nz - 2
-    else:
-        kmin = 0
-        nzm = 1
-        ksurf = 0
-    nrows = nzm * (ny - 2)
-    layout = (kmin, ksurf, nzm, ny)
-    ntot = nz * ny * nx
-    nth = therm.size
-    glue_p = GlueRule(R, drc, fc, fa)
-    # rest z = k - ksurf, so the surface plane's is 0
-    surf = Surface(nx, ny, ksurf, np.int64(0), bi0, bi1, bj0, bj1)
-    springs = (k1, k2, kf)
-    box = Box(ball_on, ksurf, bi0, bi1, bj0, bj1)
-    # the two-step sweep's bands of rows, each with its window (ring) of the middle step
-    nbands = ring.shape[0]
-    pairs = False
-    if block and not central:
-        pairs = not ball_on and ring.shape[2] > 1 and ip[I_PAIRS] != 0
-    dims = (nx, ny, nz, PAIR_SLOTS)
-    sides = (periodic, mirror_x, mirror_y)
-    gluing = ball_on and fc > 0.0
-    single = 0  # steps to take one at a time (the redo of a pair that failed)
-    s = 0
-    while s < nsteps:
-        step = step0 + s
-        nxt = 1 - cur
-        # block and central are constants: the other lattices compile without this branch
-        if block and not central and pairs and single == 0 and s + 2 <= nsteps:
-            # the ball is driven alone (no substrate force): its two steps first
-            b1 = _ball_update(ball[0], ball[1], ball[2], ball[3], ball[4], ball[5], 0.0, 0.0, 0.0, step - pstep0, p)
-            b2 = _ball_update(b1[0], b1[1], b1[2], b1[3], b1[4], b1[5], 0.0, 0.0, 0.0, step + 1 - pstep0, p)
-            noise = Noise(step, ntot, seed, c1, c2, c1i, h)
-            _pair_sweep(U, V, cur, ring, diag, therm, bad, dims, sides, coef, noise)
-            ok = math.isfinite(b1[0] + b1[1] + b1[2]) and math.isfinite(b2[0] + b2[1] + b2[2])
-            for r in range(nbands):
-                ok = ok and bad[r] < 0
-            if ok:
-                for q in range(6):
-                    ball[q] = b2[q]
-                fball[0] = 0.0
-                fball[1] = 0.0
-                fball[2] = 0.0
-                if periodic:
-                    _periodic_halo(U[nxt, 0], U[nxt, 1], U[nxt, 2], nx, ny, nz)
-                if mirror_x or mirror_y:
-                    _mirror_halo(U[nxt, 0], U[nxt, 1], U[nxt, 2], nx, ny, nz, mirror_x, mirror_y)
-                cur = nxt
-                s += 2
-                continue
-            single = 2
-            for r in range(nbands):
-                bad[r] = -1
-        # the same buffers flat, the three components one after another (_row_w_block_at)
-        flat = (U[cur].reshape(3 * ntot), V[cur].reshape(3 * ntot), U[nxt].reshape(3 * ntot), V[nxt].reshape(3 * ntot))
-        fields = (
-            U[cur, 0],
-            U[cur, 1],
-            U[cur, 2],
-            V[cur, 0],
-            V[cur, 1],
-            V[cur, 2],
-            U[nxt, 0],
-            U[nxt, 1],
-            U[nxt, 2],
-            V[nxt, 0],
-            V[nxt, 1],
-            V[nxt, 2],
-        )
-        new = fields[6:]
-        sphere = Sphere(ball[0], ball[1], ball[2], R, u0r, rr, ua, ra, cut)
-        _node_sweep(
-            fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box, central, block
-        )
-        # Langevin sources (O step of the thermostatted nodes): replace c1i a by c1 a + c2 xi
-        if nth > 0:
-            _langevin(therm, new[0], new[1], new[2], new[3], new[4], new[5], step, ntot, seed, c1, c2, c1i, h)
-        for r in range(nrows):
-            if bad[r] >= 0:
-                return s, bad[r], cur
-        # the ball: substrate force + Prandtl-Tomlinson drive, damping relative to the drive
-        gx, gy, gz = _ball_force(fbrow, bj0, bj1, ball_on, mirror_x, mirror_y)
-        fball[0] = gx
-        fball[1] = gy
-        fball[2] = gz
-        if not _ball_step(ball, gx, gy, gz, step - pstep0, p):
-            return s, -2, cur
-        _glue_and_halo(
-            new,
-            w,
-            glue,
-            gs,
-            surf,
-            nz,
-            ball,
-            glue_p,
-            strides,
-            springs,
-            gluing,
-            step % glue_every == 0,
-            sides,
-            by_force,
-            central,
-            block,
-        )
-        cur = nxt
-        s += 1
-        single = max(single - 1, 0)
-    return nsteps, -1, cur
+
+    @nb.njit(cache=True)
+    def run_chunk_of(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
+        nx = ip[I_NX]
+        ny = ip[I_NY]
+        nz = ip[I_NZ]
+        nsteps = ip[I_NSTEPS]
+        step0 = ip[I_STEP0]
+        pstep0 = ip[I_PSTEP0]
+        seed = ip[I_SEED]
+        periodic = ip[I_PERIODIC] != 0
+        ball_on = ip[I_BALL] != 0
+        bi0 = ip[I_BI0]
+        bi1 = ip[I_BI1]
+        bj0 = ip[I_BJ0]
+        bj1 = ip[I_BJ1]
+        by_force = ip[I_RELEASE] != 0
+        mirror_x = (ip[I_MIRROR] & 1) != 0
+        mirror_y = (ip[I_MIRROR] & 2) != 0
+        glue_every = max(ip[I_GLUE_EVERY], 1)
+        fa = p[P_FA]
+        dt = p[P_DT]
+        m = p[P_MASS]
+        k1 = p[P_K1]
+        k2 = p[P_K2]
+        kf = p[P_KF]
+        c1 = p[P_C1]
+        c2 = p[P_C2]
+        c1i = p[P_C1I]
+        R = p[P_R]
+        u0r = p[P_U0R]
+        rr = p[P_RR]
+        ua = p[P_UA]
+        ra = p[P_RA]
+        drc = p[P_DRC]
+        fc = p[P_FC]
+        cut = p[P_CUT]
+        dtm = dt / m
+        h = 0.5 * dt
+        sx = 1
+        sy = nx
+        sz = nx * ny
+        strides = (sx, sy, sz)
+        # the lattice kernels' coefficients in the state's precision: float64 ones would promote every
+        # float32 load of the stencil to double
+        coef = Coefficients(_like(k1, U), _like(k2, U), _like(kf, U), _like(dtm, U), _like(c1i, U), _like(h, U))
+        if block:
+            kmin = 1
+            nzm = nz - 2
+            ksurf = nz - 2
+        else:
+            kmin = 0
+            nzm = 1
+            ksurf = 0
+        nrows = nzm * (ny - 2)
+        layout = (kmin, ksurf, nzm, ny)
+        ntot = nz * ny * nx
+        nth = therm.size
+        glue_p = GlueRule(R, drc, fc, fa)
+        # rest z = k - ksurf, so the surface plane's is 0
+        surf = Surface(nx, ny, ksurf, np.int64(0), bi0, bi1, bj0, bj1)
+        springs = (k1, k2, kf)
+        box = Box(ball_on, ksurf, bi0, bi1, bj0, bj1)
+        # the two-step sweep's bands of rows, each with its window (ring) of the middle step
+        nbands = ring.shape[0]
+        pairs = False
+        if block and not central:
+            pairs = not ball_on and ring.shape[2] > 1 and ip[I_PAIRS] != 0
+        dims = (nx, ny, nz, PAIR_SLOTS)
+        sides = (periodic, mirror_x, mirror_y)
+        gluing = ball_on and fc > 0.0
+        single = 0  # steps to take one at a time (the redo of a pair that failed)
+        s = 0
+        while s < nsteps:
+            step = step0 + s
+            nxt = 1 - cur
+            # block and central are constants: the other lattices compile without this branch
+            if block and not central and pairs and single == 0 and s + 2 <= nsteps:
+                # the ball is driven alone (no substrate force): its two steps first
+                b1 = _ball_update(ball[0], ball[1], ball[2], ball[3], ball[4], ball[5], 0.0, 0.0, 0.0, step - pstep0, p)
+                b2 = _ball_update(b1[0], b1[1], b1[2], b1[3], b1[4], b1[5], 0.0, 0.0, 0.0, step + 1 - pstep0, p)
+                noise = Noise(step, ntot, seed, c1, c2, c1i, h)
+                _pair_sweep(U, V, cur, ring, diag, therm, bad, dims, sides, coef, noise)
+                ok = math.isfinite(b1[0] + b1[1] + b1[2]) and math.isfinite(b2[0] + b2[1] + b2[2])
+                for r in range(nbands):
+                    ok = ok and bad[r] < 0
+                if ok:
+                    for q in range(6):
+                        ball[q] = b2[q]
+                    fball[0] = 0.0
+                    fball[1] = 0.0
+                    fball[2] = 0.0
+                    if periodic:
+                        _periodic_halo(U[nxt, 0], U[nxt, 1], U[nxt, 2], nx, ny, nz)
+                    if mirror_x or mirror_y:
+                        _mirror_halo(U[nxt, 0], U[nxt, 1], U[nxt, 2], nx, ny, nz, mirror_x, mirror_y)
+                    cur = nxt
+                    s += 2
+                    continue
+                single = 2
+                for r in range(nbands):
+                    bad[r] = -1
+            # the same buffers flat, the three components one after another (_row_w_block_at)
+            flat = (
+                U[cur].reshape(3 * ntot),
+                V[cur].reshape(3 * ntot),
+                U[nxt].reshape(3 * ntot),
+                V[nxt].reshape(3 * ntot),
+            )
+            fields = (
+                U[cur, 0],
+                U[cur, 1],
+                U[cur, 2],
+                V[cur, 0],
+                V[cur, 1],
+                V[cur, 2],
+                U[nxt, 0],
+                U[nxt, 1],
+                U[nxt, 2],
+                V[nxt, 0],
+                V[nxt, 1],
+                V[nxt, 2],
+            )
+            new = fields[6:]
+            sphere = Sphere(ball[0], ball[1], ball[2], R, u0r, rr, ua, ra, cut)
+            _node_sweep(
+                fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box, central, block
+            )
+            # Langevin sources (O step of the thermostatted nodes): replace c1i a by c1 a + c2 xi
+            if nth > 0:
+                _langevin(therm, new[0], new[1], new[2], new[3], new[4], new[5], step, ntot, seed, c1, c2, c1i, h)
+            for r in range(nrows):
+                if bad[r] >= 0:
+                    return s, bad[r], cur
+            # the ball: substrate force + Prandtl-Tomlinson drive, damping relative to the drive
+            gx, gy, gz = _ball_force(fbrow, bj0, bj1, ball_on, mirror_x, mirror_y)
+            fball[0] = gx
+            fball[1] = gy
+            fball[2] = gz
+            if not _ball_step(ball, gx, gy, gz, step - pstep0, p):
+                return s, -2, cur
+            _glue_and_halo(
+                new,
+                w,
+                glue,
+                gs,
+                surf,
+                nz,
+                ball,
+                glue_p,
+                strides,
+                springs,
+                gluing,
+                step % glue_every == 0,
+                sides,
+                by_force,
+                central,
+                block,
+            )
+            cur = nxt
+            s += 1
+            single = max(single - 1, 0)
+        return nsteps, -1, cur
+
+    return run_chunk_of
 
 
-# _run_steps for each spring model and geometry, each compiled at its first call
-@nb.njit(cache=True)
-def _run_componentwise_layer(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
-    return _run_steps(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball, False, False)
-
-
-@nb.njit(cache=True)
-def _run_componentwise_block(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
-    return _run_steps(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball, False, True)
-
-
-@nb.njit(cache=True)
-def _run_central_layer(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
-    return _run_steps(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball, True, False)
-
-
-@nb.njit(cache=True)
-def _run_central_block(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
-    return _run_steps(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball, True, True)
-
-
-#: the compiled time loops by (central, block)
-_ENTRIES = {
-    (False, False): _run_componentwise_layer,
-    (False, True): _run_componentwise_block,
-    (True, False): _run_central_layer,
-    (True, True): _run_central_block,
-}
+#: the compiled time loops by (central, block), each compiled at its first call
+_ENTRIES = {(central, block): _time_loop(central, block) for central in (False, True) for block in (False, True)}
 
 
 def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
     """Advance the lattice and the ball ``ip[I_NSTEPS]`` steps; the time loop is compiled.
 
     The entry compiled for the lattice's spring model and geometry (``ip[I_CENTRAL]``,
-    ``ip[I_BLOCK]``; see :func:`_run_steps`) runs the steps, so a first run compiles only its own
+    ``ip[I_BLOCK]``; see :func:`_time_loop`) runs the steps, so a first run compiles only its own
     lattice's kernels.
 
     U, V: (2, 3, N) ping-pong buffers, ``cur`` the present one; w: (N,) see the module doc; diag

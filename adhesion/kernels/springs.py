@@ -9,6 +9,7 @@ import math
 import numba as nb
 import numpy as np
 
+from adhesion.kernels.cpu import INNER
 from adhesion.kernels.params import _like
 
 SQRT2 = math.sqrt(2.0)
@@ -34,7 +35,7 @@ def spring_force(dx: float, dy: float, dz: float, l0: float, k: float, central: 
     return k * dx, k * dy, k * dz
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(**INNER, error_model="numpy")
 def _bond(ux, uy, uz, w, n, m, ex, ey, ez, l0, k, central):
     """Force on node ``n`` from its spring to node ``m`` (rest vector ``e``, length ``l0``, weight
     ``w[m]``). A function of its own, not inlined by numba: typing 26 inlined copies per
@@ -52,10 +53,11 @@ def node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
     """Total spring (and foundation) force on node ``n``; the stencil unrolled.
 
     numba retypes inlined IR at every inlined call, untaken branches included, so this is inlined
-    only once into each small kernel that evaluates it node by node (:func:`_ball_row_at`,
-    :func:`_update_glue_at`, :func:`holding_force`, :func:`forces`); the central layer's row loop
-    calls :func:`_central_layer_force`. Inlined into :func:`run_chunk` and every row kernel, with its 26
-    springs inlined too, it made the first compilation minutes long.
+    only into :func:`_node_force_kernel` (the rows under the ball, gluing and :func:`forces` call
+    its variant of the lattice, :func:`lattice_node_force`), :func:`holding_force` and
+    :func:`_central_layer_force` (the central layer's row loop). Inlined into :func:`run_chunk`
+    and every row kernel, with its 26 springs inlined too, it made the first compilation minutes
+    long.
     """
     q = SQRT2
     if block:
@@ -108,7 +110,38 @@ def node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
     return fx, fy, fz
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz"})
+@nb.njit(inline="always", cache=True)
+def lattice_node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block):
+    """:func:`node_force` compiled for the lattice as a function of its own
+    (:func:`_node_force_kernel`): central and block are the caller's constants, so only that
+    lattice's stencil is typed and compiled, once for all the kernels that evaluate it node by
+    node."""
+    if central:
+        if block:
+            return _node_force_central_block(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf)
+        return _node_force_central_layer(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf)
+    if block:
+        return _node_force_componentwise_block(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf)
+    return _node_force_componentwise_layer(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf)
+
+
+def _node_force_kernel(central: bool, block: bool):
+    """:func:`node_force` of one spring model and geometry (the flags constants of the closure)."""
+
+    @nb.njit(**INNER)
+    def node_force_of(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf):
+        return node_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf, central, block)
+
+    return node_force_of
+
+
+_node_force_componentwise_layer = _node_force_kernel(False, False)
+_node_force_componentwise_block = _node_force_kernel(False, True)
+_node_force_central_layer = _node_force_kernel(True, False)
+_node_force_central_block = _node_force_kernel(True, True)
+
+
+@nb.njit(**INNER, error_model="numpy", fastmath={"contract", "nsz"})
 def _central_layer_force(ux, uy, uz, w, n, sx, sy, sz, k1, k2, kf):
     """:func:`node_force` of the central layer, a function of its own for its row loop (LLVM inlines
     it there); the constant flags leave numba only that branch to type. error_model="numpy": a
@@ -145,7 +178,7 @@ def _recip3(a, b, c, scale):
     return scale * (b * c), scale * (a * c), scale * (a * b)
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz"})
+@nb.njit(**INNER, error_model="numpy", fastmath={"contract", "nsz"})
 def _spring_row(u, cs, w, S, n0, n1, off, sx, sy, sz, k1, k2):
     """Tensions ``S[b, n - off] = k w_n w_m (1 - l0/r)`` of the nine forward central springs of
     nodes n0 .. n1-1 (block; r the spring's length, l0 its rest length; S a tile of rows: the band

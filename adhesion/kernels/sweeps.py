@@ -8,6 +8,7 @@ import numpy as np
 
 from adhesion.kernels.ball import _ball_row
 from adhesion.kernels.checks import _first_nonfinite, _not_finite
+from adhesion.kernels.cpu import INNER
 from adhesion.kernels.integrator import _baoab_range, baoab_step
 from adhesion.kernels.springs import _central_layer_force, _cross, _diagonals, central_block_force
 
@@ -72,19 +73,19 @@ def _row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, block):
     return _first_nonfinite(tx, ty, tz, wx, wy, wz, base, i0, i1)
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz"})
+@nb.njit(**INNER, error_model="numpy", fastmath={"contract", "nsz"})
 def _row_c_block(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
     """Central block row (see _row): the forces from the spring tensions of _spring_row."""
     return _row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, True)
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz"})
+@nb.njit(**INNER, error_model="numpy", fastmath={"contract", "nsz"})
 def _row_c_layer(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
     """Central layer row (see _row)."""
     return _row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, False)
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz"})
+@nb.njit(**INNER, error_model="numpy", fastmath={"contract", "nsz"})
 def _row_w_block(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
     """Componentwise block row: :func:`_row_w_block_at` over the lattice's own buffers
     (vectorized, weight-free, one pass a component). flat = (u, v, u', v'): the present and the
@@ -94,7 +95,7 @@ def _row_w_block(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
     return _row_w_block_at(u, v, tu, tv, diag, base, base, base, i0, i1, n3, n3, strides, coef)
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath={"contract", "nsz"})
+@nb.njit(**INNER, error_model="numpy", fastmath={"contract", "nsz"})
 def _row_w_block_at(u, v, tu, tv, diag, rb, db, wb, i0, i1, cr, cw, rstrides, coef):
     """Componentwise block step of nodes i0 .. i1-1 with the state read, the diagonal read and
     the new state written at three different places: node i is read at ``rb + i`` of u and v
@@ -157,7 +158,7 @@ def _row_w_block_at(u, v, tu, tv, diag, rb, db, wb, i0, i1, cr, cw, rstrides, co
     return _first_nonfinite(tu, tu[cw:], tu[2 * cw :], tv, tv[cw:], tv[2 * cw :], wb, i0, i1)
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(**INNER)
 def _lap_layer(uc, w, out, base, i0, i1, sx, sy, k1, k2, kf):
     """Componentwise spring and foundation force on one component (layer stencil) into out."""
     ub = np.uint64(base)
@@ -181,11 +182,12 @@ def _lap_layer(uc, w, out, base, i0, i1, sx, sy, k1, k2, kf):
         out[n] = k1 * f1 + k2 * f2 - kf * u
 
 
-@nb.njit(cache=True)
+@nb.njit(**INNER)
 def _row_w_layer(fields, w, diag, tension, base, i0, i1, strides, coef, flat):
     """Componentwise layer row: the components decouple, so each is a stencil loop (force into the
     new-velocity buffer) and a pointwise update: short loops over few arrays that LLVM vectorizes
-    (kept from when the fused 13-array loop was scalar: numba gives no noalias on arguments)."""
+    (kept from when the fused 13-array loop was scalar: numba gives no noalias on arguments). The
+    two loops are functions called once per component, compiled once (LLVM inlines them)."""
     ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
     sx, sy, sz = strides
     k1, k2, kf, dtm, c1i, h = coef.k1, coef.k2, coef.kf, coef.dtm, coef.c1i, coef.h
