@@ -62,22 +62,30 @@ def bloch_matrix(
     fixed bottom adds to D_ll only, a bond to the open top is absent. The layer adds kf I (the
     foundation). m omega0^2 are its eigenvalues. ky = 0: waves along x (the sliding direction).
     """
+    return bloch_matrices(np.array([float(k)]), geometry, springs, k1, k2, kf, nz, ky)[0]
+
+
+def bloch_matrices(
+    ks: np.ndarray, geometry: str, springs: str, k1: float, k2: float, kf: float = 0.0, nz: int = 1, ky: float = 0.0
+) -> np.ndarray:
+    """:func:`bloch_matrix` for every wavenumber of ``ks`` at once: shape (len(ks), 3 nz, 3 nz)."""
     if geometry not in L.GEOMETRIES or springs not in L.SPRINGS:
         raise ValueError(f"geometry {geometry!r} / springs {springs!r}: must be in {L.GEOMETRIES} / {L.SPRINGS}")
+    ks = np.asarray(ks, dtype=float)
     rest, nearest = L.stencil(geometry)
     nzm = 1 if geometry == "layer" else nz
-    D = np.zeros((3 * nzm, 3 * nzm), dtype=complex)
+    D = np.zeros((ks.size, 3 * nzm, 3 * nzm), dtype=complex)
     for e, nn in zip(rest, nearest, strict=True):
         kb = k1 if nn else k2
         B = kb * np.eye(3) if springs == "componentwise" else kb * np.outer(e, e) / (e @ e)
-        ph = np.exp(1j * (k * e[0] + ky * e[1]))
+        ph = np.exp(1j * (ks * e[0] + ky * e[1]))[:, None, None]
         for lp in range(nzm):
             lq = lp + int(e[2])
             if geometry == "block" and lq >= nzm:
                 continue  # the open top: no node there
-            D[3 * lp : 3 * lp + 3, 3 * lp : 3 * lp + 3] += B
+            D[:, 3 * lp : 3 * lp + 3, 3 * lp : 3 * lp + 3] += B
             if lq >= 0:
-                D[3 * lp : 3 * lp + 3, 3 * lq : 3 * lq + 3] -= B * ph
+                D[:, 3 * lp : 3 * lp + 3, 3 * lq : 3 * lq + 3] -= B * ph
     if geometry == "layer":
         D += kf * np.eye(3)
     return D
@@ -101,11 +109,8 @@ def branches(
     linearised about the unstressed lattice).
     """
     ks = np.atleast_1d(np.asarray(k, dtype=float))
-    out = np.empty((ks.size, 3 * (1 if geometry == "layer" else nz)))
-    for i, q in enumerate(ks):
-        lam = np.linalg.eigvalsh(bloch_matrix(float(q), geometry, springs, k1, k2, kf, nz, ky))
-        out[i] = np.sqrt(np.clip(lam, 0.0, None) / mass)
-    return out
+    lam = np.linalg.eigvalsh(bloch_matrices(ks, geometry, springs, k1, k2, kf, nz, ky))
+    return np.sqrt(np.clip(lam, 0.0, None) / mass)
 
 
 def damped(omega0: np.ndarray | float, gamma: float, mass: float = 1.0) -> np.ndarray:
