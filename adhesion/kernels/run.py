@@ -266,10 +266,13 @@ def _glue_and_halo(
         _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block)
 
 
-def _time_loop(central: bool, block: bool):
-    """The compiled time loop of :func:`run_chunk` for one spring model and geometry.
+def _time_loop(central: bool, block: bool, pairs: bool = False):
+    """The compiled time loop of :func:`run_chunk` for one spring model and geometry, and for the
+    componentwise block with or without the two-step sweep (``pairs``, from ``ip[I_PAIRS]``: only
+    a block well over the last-level cache has it, and the sweep compiled for twice as long as the
+    rest of the block's kernels together).
 
-    central and block are constants of the closure: numba prunes the branches of the other
+    central, block and pairs are constants of the closure: numba prunes the branches of the other
     lattices before it types them (a branch on a constant; one on an argument, even a literal one,
     is typed whole), so their sweeps, row kernels and stencils are neither typed nor compiled. The
     kernels it calls get the constants on through functions inlined in turn (:func:`_node_sweep`,
@@ -341,9 +344,9 @@ def _time_loop(central: bool, block: bool):
         box = Box(ball_on, ksurf, bi0, bi1, bj0, bj1)
         # the two-step sweep's bands of rows, each with its window (ring) of the middle step
         nbands = ring.shape[0]
-        pairs = False
-        if block and not central:
-            pairs = not ball_on and ring.shape[2] > 1 and ip[I_PAIRS] != 0
+        two_steps = False
+        if block and not central and pairs:
+            two_steps = not ball_on and ring.shape[2] > 1
         dims = (nx, ny, nz, PAIR_SLOTS)
         sides = (periodic, mirror_x, mirror_y)
         gluing = ball_on and fc > 0.0
@@ -353,7 +356,7 @@ def _time_loop(central: bool, block: bool):
             step = step0 + s
             nxt = 1 - cur
             # block and central are constants: the other lattices compile without this branch
-            if block and not central and pairs and single == 0 and s + 2 <= nsteps:
+            if block and not central and pairs and two_steps and single == 0 and s + 2 <= nsteps:
                 # the ball is driven alone (no substrate force): its two steps first
                 b1 = _ball_update(ball[0], ball[1], ball[2], ball[3], ball[4], ball[5], 0.0, 0.0, 0.0, step - pstep0, p)
                 b2 = _ball_update(b1[0], b1[1], b1[2], b1[3], b1[4], b1[5], 0.0, 0.0, 0.0, step + 1 - pstep0, p)
@@ -443,8 +446,11 @@ def _time_loop(central: bool, block: bool):
     return run_chunk_of
 
 
-#: the compiled time loops by (central, block), each compiled at its first call
-_ENTRIES = {(central, block): _time_loop(central, block) for central in (False, True) for block in (False, True)}
+#: the compiled time loops by (central, block, pairs), each compiled at its first call
+_ENTRIES = {
+    **{(central, block, False): _time_loop(central, block) for central in (False, True) for block in (False, True)},
+    (False, True, True): _time_loop(False, True, True),
+}
 
 
 def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
@@ -478,5 +484,7 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
     Returns (steps done, flat index of the first node whose new state was not finite or -1,
     the buffer now holding the state). On a non-finite value the step is not taken.
     """
-    entry = _ENTRIES[(bool(ip[I_CENTRAL] != 0), bool(ip[I_BLOCK] != 0))]
+    central = bool(ip[I_CENTRAL] != 0)
+    block = bool(ip[I_BLOCK] != 0)
+    entry = _ENTRIES[(central, block, block and not central and bool(ip[I_PAIRS] != 0))]
     return entry(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball)
