@@ -128,13 +128,18 @@ def mu_infinity(result_or_timeseries: Any, fraction: float = 0.5) -> float:
 
 
 def demo_config() -> Any:
-    """The demo's short run (< 60 s here): the default layer, smaller and shorter."""
+    """The demo's short run: the default layer, smaller and shorter, a ball of half the default
+    radius on 70 x 56 nodes sliding 12 a. It keeps the seed's phenomena: the shear stress tau of
+    the stationary slide is the default ball's within a few per cent (tau0 is a property of the
+    interface, not of the load or the contact's size), Fx peaks above it as the slide starts
+    (stiction) and mu = Fx/FN is positive."""
     return default_config().replace(
         {
-            "lattice.nx": 120,
-            "lattice.ny": 90,
-            "protocol.slide_distance": 30.0,
-            "protocol.hold_time": 10.0,
+            "lattice.nx": 70,
+            "lattice.ny": 56,
+            "ball.radius": 40.0,
+            "protocol.slide_distance": 12.0,
+            "protocol.hold_time": 5.0,
             "run.snapshot_every": 1000,
             "protocol.pull_off_height": 4.0,
         }
