@@ -57,6 +57,15 @@ two compilations of the same code (a fresh one and the one numba loads from its 
 run resumed in a new process could then leave the series of the run it continues. The row
 loops count non-finite values as integers, a reduction that vectorizes without reassoc.
 
+Variants: a first run compiles only its own lattice's kernels. :func:`run_chunk` calls the time
+loop compiled for the spring model and geometry (and, for the componentwise block, with or without
+the two-step sweep), a closure over those flags (:func:`adhesion.kernels.run._time_loop`): numba
+prunes a branch on a constant before typing it, but types a branch on an argument whole. The
+sweeps, the rows under the ball, gluing, the node force and :func:`forces` have a variant per
+lattice the same way. Kernels only other kernels call have no Python wrapper
+(:data:`adhesion.kernels.cpu.INNER`), and large bodies are called, not inlined by numba (numba
+copies and re-types an inlined body at every call site; LLVM inlines the calls).
+
 Every kernel is ``cache=True``. numba checks a cached kernel against the source file that defines
 it only, not against those of the kernels it inlines or calls: after editing one of these
 modules, delete ``adhesion/kernels/__pycache__`` so that the kernels of the others that use it
