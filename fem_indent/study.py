@@ -89,43 +89,64 @@ def write_study(
     profiles: bool = True,
 ) -> list[Path]:
     """Run a study (or ``all``) and write its CSV and figures into out_dir; returns the files."""
-    from fem_indent.results import plot_maxima, plot_profiles
 
     out = Path(out_dir)
     names = list(STUDIES) if name == "all" else [name]
     if name not in NAMES:
         raise InputError(f"study {name!r}: must be one of {', '.join(NAMES)}")
-    times = [t for t in (0.0, 60.0) if t in base.time.output_times] or list(base.time.output_times)
     files: list[Path] = []
-    frames = []
+    frames: list = []
     for n in names:
-        s = STUDIES[n]
         keep: dict = {}
         df = run_study(n, base, progress=progress, keep=keep)
-        if name == "all":
-            files.append(write_csv(out / f"study_{n}.csv", df))
-            tagged = df.rename(columns={s.column: "value"})
-            tagged.insert(0, "parameter", s.column)
-            tagged.insert(0, "study", n)
-            frames.append(tagged)
-        else:
-            files.append(write_csv(out / csv_name, df))
-        files.append(
-            plot_maxima(df, s.column, s.label, out / f"study_{n}.png", f"Study {n} (seed Figs. {s.figures})", times)
-        )
-        if profiles and n == "layer-thickness" and base.geometry.indenter == "flat":
-            cases = {f"h/H={v:g}": keep[v].surface for v in (0.0, 0.02) if v in keep}
-            files.append(
-                plot_profiles(
-                    cases,
-                    base.geometry.indenter_half_width,
-                    out / "profiles_layer-thickness.png",
-                    "Surface response, h/H = 0 and 0.02 (seed Figs. 4, 6, 8, 10)",
-                    times,
-                )
-            )
+        surfaces = {v: r.surface for v, r in keep.items()} if profiles else {}
+        files += write_study_outputs(n, df, surfaces, base, out, csv_name, frames if name == "all" else None)
     if name == "all":
         files.append(write_csv(out / csv_name, pd.concat(frames, ignore_index=True)))
+    return files
+
+
+def write_study_outputs(
+    name: str,
+    df: pd.DataFrame,
+    surfaces: dict,
+    base: Config,
+    out: Path,
+    csv_name: str = "study.csv",
+    tagged: list | None = None,
+) -> list[Path]:
+    """One study's table and figures from its summary rows ``df`` (the study's column first).
+
+    surfaces: {value: surface table} for the profile figure of ``layer-thickness`` (flat punch);
+    tagged: when given (``all``), the table goes to ``study_<name>.csv`` and a copy with
+    ``study, parameter, value`` first is appended for the combined ``study.csv``; else to csv_name.
+    """
+    from fem_indent.results import plot_maxima, plot_profiles
+
+    s = STUDIES[name]
+    times = [t for t in (0.0, 60.0) if t in base.time.output_times] or list(base.time.output_times)
+    files: list[Path] = []
+    if tagged is not None:
+        files.append(write_csv(out / f"study_{name}.csv", df))
+        t = df.rename(columns={s.column: "value"})
+        t.insert(0, "parameter", s.column)
+        t.insert(0, "study", name)
+        tagged.append(t)
+    else:
+        files.append(write_csv(out / csv_name, df))
+    title = f"Study {name} (seed Figs. {s.figures})"
+    files.append(plot_maxima(df, s.column, s.label, out / f"study_{name}.png", title, times))
+    cases = {f"h/H={v:g}": surfaces[v] for v in (0.0, 0.02) if v in surfaces}
+    if name == "layer-thickness" and base.geometry.indenter == "flat" and cases:
+        files.append(
+            plot_profiles(
+                cases,
+                base.geometry.indenter_half_width,
+                out / "profiles_layer-thickness.png",
+                "Surface response, h/H = 0 and 0.02 (seed Figs. 4, 6, 8, 10)",
+                times,
+            )
+        )
     return files
 
 

@@ -50,12 +50,11 @@ def write_study_outputs(
     spec: SweepSpec, out: Path, names: Sequence[str], base: Config, csv_name: str = "study.csv"
 ) -> list[Path]:
     """Tables and figures of the studies ``names`` from the runs under ``out/runs``; returns the files."""
-    from fem_indent.results import plot_maxima, plot_profiles
     from fem_indent.study import STUDIES
+    from fem_indent.study import write_study_outputs as write_one
 
-    times = [t for t in (0.0, 60.0) if t in base.time.output_times] or list(base.time.output_times)
     files: list[Path] = []
-    tagged = []
+    tagged: list = []
     for name in names:
         s = STUDIES[name]
         rows, surfaces = [], {}
@@ -66,32 +65,11 @@ def write_study_outputs(
             df = pd.read_csv(rd / "summary.csv")
             df.insert(0, s.column, value)
             rows.append(df)
-            surfaces[value] = rd / "surface.csv"
-        if not rows:
-            continue
-        df = pd.concat(rows, ignore_index=True)
-        if len(names) > 1:
-            files.append(write_csv(out / f"study_{name}.csv", df))
-            t = df.rename(columns={s.column: "value"})
-            t.insert(0, "parameter", s.column)
-            t.insert(0, "study", name)
-            tagged.append(t)
-        else:
-            files.append(write_csv(out / csv_name, df))
-        title = f"Study {name} (seed Figs. {s.figures})"
-        files.append(plot_maxima(df, s.column, s.label, out / f"study_{name}.png", title, times))
-        if name == "layer-thickness" and base.geometry.indenter == "flat":
-            cases = {f"h/H={v:g}": pd.read_csv(surfaces[v]) for v in (0.0, 0.02) if v in surfaces}
-            if cases:
-                files.append(
-                    plot_profiles(
-                        cases,
-                        base.geometry.indenter_half_width,
-                        out / "profiles_layer-thickness.png",
-                        "Surface response, h/H = 0 and 0.02 (seed Figs. 4, 6, 8, 10)",
-                        times,
-                    )
-                )
+            if name == "layer-thickness" and value in (0.0, 0.02):
+                surfaces[value] = pd.read_csv(rd / "surface.csv")
+        if rows:
+            df = pd.concat(rows, ignore_index=True)
+            files += write_one(name, df, surfaces, base, out, csv_name, tagged if len(names) > 1 else None)
     if tagged:
         files.append(write_csv(out / csv_name, pd.concat(tagged, ignore_index=True)))
     return files

@@ -176,8 +176,7 @@ def test_sigterm_keeps_the_results_and_records_the_signal(tmp_path: Path):
         time.sleep(0.1)  # two runs are done: the study is under way
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=120)
-    if proc.returncode == 0:
-        pytest.skip("the study finished before the signal arrived")
+    assert proc.returncode != 0, "the signal came after the study ended: it runs 25 FE runs, two were done"
     assert proc.returncode == 128 + signal.SIGTERM, err
     assert "SIGTERM" in err and "Traceback" not in err
     info = json.loads((out / "run.json").read_text())
