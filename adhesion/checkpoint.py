@@ -112,6 +112,39 @@ def write_checkpoint(
             np.savez(fh, **arrs)
 
 
+def _bad_checkpoint(path: Path, exc: BaseException) -> InputError:
+    why = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+    return InputError(f"--resume {path.parent}: {path.name} cannot be read, truncated or not a checkpoint ({why})")
+
+
+def _config_of(z, path: Path) -> Config:
+    """The configuration saved in an open checkpoint (older checkpoints get the rules they ran with)."""
+    import tomllib
+
+    from adhesion.config import schema
+
+    data = tomllib.loads(str(z["config_toml"]))
+    # written before ball.release existed, when eq. (8) glued by displacement: continue so
+    data.setdefault("ball", {}).setdefault("release", "displacement")
+    data["ball"].setdefault("glue_interval", data.get("run", {}).get("dt", schema().defaults().run.dt))
+    data["ball"].setdefault("attach_fraction", 1.0)
+    return schema().from_dict(data, where=str(path))
+
+
+def read_checkpoint_config(path: Path) -> Config:
+    """Only the configuration of checkpoint.npz (InputError naming the file when it is missing,
+    empty, truncated or not a checkpoint)."""
+    if not path.exists():
+        raise InputError(f"--resume {path.parent}: no checkpoint.npz there (the run wrote none)")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            return _config_of(z, path)
+    except InputError:
+        raise
+    except Exception as exc:  # zip, npy and TOML errors of a damaged file alike
+        raise _bad_checkpoint(path, exc) from None
+
+
 def read_checkpoint(path: Path) -> tuple[Config, dict, list[dict], list[dict], list[dict]]:
     """checkpoint.npz back: (config, state arrays, series rows, snapshots, line-probe rows).
 
@@ -119,21 +152,22 @@ def read_checkpoint(path: Path) -> tuple[Config, dict, list[dict], list[dict], l
     before the probe existed), so it stays aligned with the series. A checkpoint without
     ``ball.release`` predates the key and resumes with ``"displacement"``, the rule it ran with;
     one without ``ball.glue_interval`` checked eq. (8) every step and goes on doing so; one without
-    ``ball.attach_fraction`` glued up to f_crit (1.0) and goes on doing so.
+    ``ball.attach_fraction`` glued up to f_crit (1.0) and goes on doing so. A missing, empty,
+    truncated or foreign file raises InputError naming it.
     """
-    from adhesion.config import schema
-
     if not path.exists():
         raise InputError(f"--resume {path.parent}: no checkpoint.npz there (the run wrote none)")
-    with np.load(path, allow_pickle=False) as z:
-        import tomllib
+    try:
+        return _read(path)
+    except InputError:
+        raise
+    except Exception as exc:  # zip, npy and TOML errors of a damaged file alike
+        raise _bad_checkpoint(path, exc) from None
 
-        data = tomllib.loads(str(z["config_toml"]))
-        # written before ball.release existed, when eq. (8) glued by displacement: continue so
-        data.setdefault("ball", {}).setdefault("release", "displacement")
-        data["ball"].setdefault("glue_interval", data.get("run", {}).get("dt", schema().defaults().run.dt))
-        data["ball"].setdefault("attach_fraction", 1.0)
-        cfg = schema().from_dict(data, where=str(path))
+
+def _read(path: Path) -> tuple[Config, dict, list[dict], list[dict], list[dict]]:
+    with np.load(path, allow_pickle=False) as z:
+        cfg = _config_of(z, path)
         st = {k[6:]: z[k] for k in z.files if k.startswith("state_")}
         names = [c for c in COLUMNS if c != "phase"]
         rows = []

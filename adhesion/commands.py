@@ -16,13 +16,26 @@ def _schema():
     return schema()
 
 
+def _resumed_config(run_dir: Path):
+    """The configuration saved in ``run_dir/checkpoint.npz`` (InputError when there is none that
+    can be read), checked before the output directory is touched."""
+    from adhesion.checkpoint import read_checkpoint_config
+
+    return read_checkpoint_config(run_dir / "checkpoint.npz")
+
+
+def _continues(args: argparse.Namespace, config: Any) -> bool:
+    """``--resume DIR --out DIR``: the run goes on in its own directory (--force keeps its files)."""
+    return bool(args.resume) and Path(args.resume).resolve() == Path(args.out).resolve()
+
+
 def _add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--resume",
         metavar="DIR",
         default=None,
-        help="continue the run whose checkpoint.npz is in DIR (its saved configuration is used; give "
-        "--out DIR --force to continue in place)",
+        help="continue the run whose checkpoint.npz is in DIR with its saved configuration (CONFIG and "
+        "--set are refused with it); give --out DIR --force to continue in place",
     )
 
 
@@ -131,6 +144,8 @@ COMMANDS = [
         add_arguments=_add_arguments,
         schema=_schema,
         sweepable=True,
+        resumed_config=_resumed_config,
+        continues=_continues,
         description=(
             "Approach, hold, slide, return and pull-off of an adhesive rigid ball on a mass-spring lattice "
             "(lattice seed, section 2.2). Writes timeseries.csv, snapshots.npz, waves.npz, summary.json, figures, "

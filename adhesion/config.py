@@ -59,6 +59,22 @@ from contactlab.errors import InputError
 #: stiffening of strained central springs and the contact).
 STABILITY_MARGIN = 0.9
 
+# Bounds of the keys whose absurd but finite values overflow the run (lattice units are of order
+# one: a = k1 = m = 1/gamma = 1). Measured on a 48 x 40 layer: kB T = 1e4, U0 = 1e300 or a length
+# of 1e-300 (exp(-h/R) of a node pressed into the ball) make the fields non-finite within steps.
+#: kB T (k1 a^2): thermal displacements of about 10 a at the most
+MAX_TEMPERATURE = 100.0
+#: U0_rep and |U0_adh| (k1 a^2): a thousand times a bond's energy
+MAX_INTERACTION_ENERGY = 1000.0
+#: R_rep, R_adh and interaction_range (a): a hundredth of the lattice spacing
+MIN_INTERACTION_LENGTH = 0.01
+#: w (k1/a): ten times the default well's
+MAX_WORK_OF_ADHESION = 10.0
+#: the gluing check interval (1/gamma): far beyond any protocol, below an overflow of its steps
+MAX_GLUE_INTERVAL = 1e6
+#: the drive may move at most this far in one step (a): faster, it jumps over the nodes
+MAX_DRIVE_STEP = 0.5
+
 
 def _keys() -> list[Key]:
     L, B, P, R = "lattice", "ball", "protocol", "run"
@@ -97,7 +113,17 @@ def _keys() -> list[Key]:
         Key(L, "foundation", "float", 0.05, "layer only: spring from every node to its rest position", "k1", low=0.0),
         Key(L, "mass", "float", 1.0, "node mass", "m", low=0.0, low_open=True),
         Key(L, "damping", "float", 1.0, "gamma: damping of every node (1/gamma is the time unit)", "m/t", low=0.0),
-        Key(L, "temperature", "float", 0.0, "kB T of the Langevin sources (D = 2 gamma kB T)", "k1 a^2", low=0.0),
+        Key(
+            L,
+            "temperature",
+            "float",
+            0.0,
+            "kB T of the Langevin sources (D = 2 gamma kB T); at most MAX_TEMPERATURE, where thermal displacements "
+            "are already several a (beyond, the noise overflows the fields)",
+            "k1 a^2",
+            low=0.0,
+            high=MAX_TEMPERATURE,
+        ),
         Key(
             L,
             "thermostat",
@@ -152,10 +178,29 @@ def _keys() -> list[Key]:
             "m/t",
             low=0.0,
         ),
-        Key(B, "repulsion_energy", "float", 1.0, "U0_rep of eq. (6)", "k1 a^2", low=0.0, low_open=True),
-        Key(B, "repulsion_length", "float", 0.1, "R_rep of eq. (6)", "a", low=0.0, low_open=True),
-        Key(B, "adhesion_energy", "float", 0.3, "|U0_adh| of eq. (7); 0 = no adhesive belt", "k1 a^2", low=0.0),
-        Key(B, "adhesion_length", "float", 0.3, "R_adh of eq. (7)", "a", low=0.0, low_open=True),
+        Key(
+            B,
+            "repulsion_energy",
+            "float",
+            1.0,
+            "U0_rep of eq. (6)",
+            "k1 a^2",
+            low=0.0,
+            low_open=True,
+            high=MAX_INTERACTION_ENERGY,
+        ),
+        Key(B, "repulsion_length", "float", 0.1, "R_rep of eq. (6)", "a", low=MIN_INTERACTION_LENGTH),
+        Key(
+            B,
+            "adhesion_energy",
+            "float",
+            0.3,
+            "|U0_adh| of eq. (7); 0 = no adhesive belt",
+            "k1 a^2",
+            low=0.0,
+            high=MAX_INTERACTION_ENERGY,
+        ),
+        Key(B, "adhesion_length", "float", 0.3, "R_adh of eq. (7)", "a", low=MIN_INTERACTION_LENGTH),
         Key(
             B,
             "work_of_adhesion",
@@ -165,13 +210,14 @@ def _keys() -> list[Key]:
             "per unit area (-min U = w a^2, see adhesion.ball.adhesion_energy_for_w)",
             "k1/a",
             low=0.0,
+            high=MAX_WORK_OF_ADHESION,
         ),
         Key(
             B,
             "interaction_range",
             "float",
             0.0,
-            "range of the adhesive belt; > 0 replaces adhesion_length",
+            f"range of the adhesive belt; > 0 (then at least {MIN_INTERACTION_LENGTH}) replaces adhesion_length",
             "a",
             low=0.0,
         ),
@@ -216,6 +262,7 @@ def _keys() -> list[Key]:
             "1/gamma",
             low=0.0,
             low_open=True,
+            high=MAX_GLUE_INTERVAL,
         ),
         Key(
             B,
@@ -403,6 +450,35 @@ def _check_interactions(cfg: Config) -> None:
     b = cfg.ball
     if b.detach_force > 0 and b.attach_distance <= 0:
         raise InputError("ball.attach_distance = 0: must be > 0 when ball.detach_force > 0 (gluing on)")
+    if 0 < b.interaction_range < MIN_INTERACTION_LENGTH:
+        raise InputError(
+            f"ball.interaction_range = {b.interaction_range!r}: must be 0 (off) or >= {MIN_INTERACTION_LENGTH}"
+        )
+
+
+def _check_drive(cfg: Config) -> None:
+    """The ball on its drive spring is stable at the time step, and the drive moves less than
+    MAX_DRIVE_STEP per step in every phase (an absurd speed or clearance would jump it through the
+    lattice in a step or two)."""
+    b, pr, dt = cfg.ball, cfg.protocol, cfg.run.dt
+    lim = STABILITY_MARGIN * 2.0 * math.sqrt(b.mass / b.drive_stiffness)
+    if dt > lim:
+        raise InputError(
+            f"run.dt = {dt!r}: above the stability limit of the ball on its drive; must be <= {lim:.4g} "
+            f"({STABILITY_MARGIN} x 2 sqrt(M/K) for ball.mass = {b.mass}, ball.drive_stiffness = {b.drive_stiffness})"
+        )
+    speeds = {
+        "protocol.approach_time": (pr.indentation + pr.start_gap) / pr.approach_time,
+        "protocol.velocity": pr.velocity,
+        "protocol.pull_off_velocity": pr.pull_off_velocity if pr.pull_off else 0.0,
+    }
+    for key, v in speeds.items():
+        if v * dt > MAX_DRIVE_STEP:
+            what = "the approach (protocol.indentation + protocol.start_gap)/t0" if "approach" in key else key
+            raise InputError(
+                f"{key} = {cfg.get(key)!r}: {what} moves the drive {v * dt:.3g} a per step of run.dt = {dt}; "
+                f"must be at most {MAX_DRIVE_STEP} a per step"
+            )
 
 
 #: planned bytes per lattice node (padded grid): u and v in two buffers (12 words), the weights and
@@ -450,7 +526,7 @@ def schema() -> Schema:
     return Schema(
         "slide",
         _keys(),
-        checks=(_check_geometry, _check_dt, _check_interactions, _check_resources),
+        checks=(_check_geometry, _check_dt, _check_interactions, _check_drive, _check_resources),
         title="lattice sliding run (lattice units a = k1 = m = 1, time 1/gamma)",
     )
 

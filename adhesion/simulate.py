@@ -60,7 +60,7 @@ from adhesion.model import (
     total_steps,
 )
 from contactlab.config import Config
-from contactlab.errors import RunFailure
+from contactlab.errors import Interrupted, RunFailure
 
 __all__ = [
     "COLUMNS",
@@ -386,7 +386,8 @@ def run(
     resume: a run directory holding checkpoint.npz; the run continues from there (its saved
     configuration is used). stop_after_steps: stop (and checkpoint) once this many steps are
     done, as an interruption would (for tests).
-    Raises RunFailure (non-finite state; series and last good state kept) or KeyboardInterrupt.
+    Raises RunFailure (non-finite state; series and last good state kept) or Interrupted (SIGINT or SIGTERM:
+    the signal, the step reached and the command that goes on in the message).
     """
     from contactlab.progress import progress, timed_first_call
 
@@ -460,13 +461,22 @@ def run(
             if interrupted:
                 bar.close()
                 if stop.signal is not None:
-                    raise KeyboardInterrupt(f"signal {stop.signal} at step {state.step}; checkpoint in {ckpt}")
+                    raise Interrupted(stop.signal, _stopped_at(state.step, total, r.dt, ckpt))
                 return _pack(model, state, rows, snaps, probes, steps_run, time.perf_counter() - t0, compile_s, False)
     bar.close()
     state.done = True
     if ckpt is not None:
         write_checkpoint(ckpt, model, state, rows, snaps, probes)
     return _pack(model, state, rows, snaps, probes, steps_run, time.perf_counter() - t0, compile_s, True)
+
+
+def _stopped_at(step: int, total: int, dt: float, ckpt: Path | None) -> str:
+    """Where an interrupted run stopped and how to go on (the Interrupted message)."""
+    where = f"stopped at step {step} of {total} (t = {step * dt:g})"
+    if ckpt is None:
+        return where + "; no checkpoint (no output directory)"
+    d = ckpt.parent
+    return f"{where}, checkpoint in {ckpt}; go on with: contactlab slide --resume {d} --out {d} --force"
 
 
 def _node_name(grid: L.Grid, n: int) -> str:

@@ -15,6 +15,7 @@ import logging
 import signal
 import sys
 import threading
+import time
 import traceback
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -119,16 +120,28 @@ def _terminate_like_interrupt() -> Iterator[None]:
             signal.signal(s, h)
 
 
-def _continues(args: argparse.Namespace) -> bool:
-    """True when the run resumes the run already in its --out directory."""
+def _load_config(command: Command, args: argparse.Namespace) -> Config | None:
+    """The run's configuration: CONFIG and --set over the defaults, or with ``--resume DIR`` the
+    saved run's own (CONFIG and --set refused there: the saved run decides every key)."""
+    if command.schema is None:
+        return None
     resume = getattr(args, "resume", None)
-    return bool(resume) and Path(resume).resolve() == Path(args.out).resolve()
+    if resume and command.resumed_config is not None:
+        given = (["CONFIG"] if args.config else []) + (["--set"] if args.set else [])
+        if given:
+            raise InputError(
+                f"--resume {resume}: continues the saved run with its own configuration ({resume}/config.toml); "
+                f"{' and '.join(given)} cannot change it (start a new run without --resume instead)"
+            )
+        return command.resumed_config(Path(resume))
+    return command.schema().load(args.config, args.set)
 
 
 def execute(command: Command, args: argparse.Namespace, argv: list[str]) -> int:
     """Load the config, prepare the run directory, run, record the outcome, map exit codes.
 
-    Bad input (InputError) is refused before the run directory is touched. A failure during the
+    Bad input (InputError) is refused before the run directory is touched: the configuration, then
+    the command's ``prepare`` (its inputs), then the directory. A failure during the
     run keeps what was computed; SIGINT and SIGTERM alike record the signal in run.json and say
     where the run stopped. No traceback reaches the user for a failure they caused; an internal
     error prints one line, and its traceback with -v.
@@ -136,12 +149,16 @@ def execute(command: Command, args: argparse.Namespace, argv: list[str]) -> int:
     run_dir: RunDir | None = None
     verbose = getattr(args, "verbose", 0)
     try:
-        config: Config | None = None
-        if command.schema is not None:
-            config = command.schema().load(args.config, args.set)
+        config = _load_config(command, args)
+        t_prepare = time.perf_counter()
+        prepared = command.prepare(args, config) if command.prepare is not None else None
+        t_prepare = time.perf_counter() - t_prepare
         if command.writes:
-            prepare_out_dir(args.out, force=args.force, continues=_continues(args))
+            continues = command.continues is not None and command.continues(args, config)
+            prepare_out_dir(args.out, force=args.force, continues=continues)
             run_dir = RunDir(args.out, command=command.name, argv=argv)
+            if command.prepare is not None:
+                run_dir.info["stages"]["inputs"] = t_prepare
             if config is not None:
                 run_dir.write_text("config.toml", config.to_toml())
         log_file = run_dir.path / "log.txt" if run_dir is not None else None
@@ -150,7 +167,8 @@ def execute(command: Command, args: argparse.Namespace, argv: list[str]) -> int:
             library_warnings_to(log_file) as warned,
             numba_compile_time() as compiled,
         ):
-            code = command.run(Context(args=args, config=config, run_dir=run_dir, quiet=args.quiet)) or 0
+            ctx = Context(args=args, config=config, run_dir=run_dir, quiet=args.quiet, prepared=prepared)
+            code = command.run(ctx) or 0
         if run_dir is not None:
             run_dir.record(
                 numba_compile_s=compiled.seconds, numba_functions_compiled=compiled.functions, warnings=warned.count

@@ -18,6 +18,7 @@ import argparse
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from contactlab.config import Config, Schema
 from contactlab.rundir import RunDir
@@ -29,13 +30,14 @@ class Context:
 
     args: the parsed arguments; config: the validated configuration (None when the command
     has no schema); run_dir: the output directory (None when the command does not write);
-    quiet: progress bars off.
+    quiet: progress bars off; prepared: what the command's ``prepare`` returned (None without one).
     """
 
     args: argparse.Namespace
     config: Config | None
     run_dir: RunDir | None
     quiet: bool
+    prepared: Any = None
 
 
 @dataclass(frozen=True)
@@ -51,6 +53,15 @@ class Command:
     writes: the command takes ``--out DIR`` (required) and ``--force``.
     sweepable: one run is the command on a configuration alone (CONFIG, ``--set``, ``--out``),
       so ``contactlab sweep`` can run grids of it.
+    prepare(args, config): reads and checks the inputs before the run directory is touched, so
+      that bad input (InputError) leaves an existing directory as it was; its return value
+      reaches ``run`` as ``ctx.prepared``.
+    resumed_config(dir): for a command with ``--resume DIR``: the configuration of the run saved
+      in DIR (InputError when DIR holds none that can go on). The run then uses it; CONFIG and
+      ``--set`` are refused with ``--resume`` (the saved run decides every key).
+    continues(args, config): True when the run already in ``--out`` is the one this run goes on
+      with (``slide --resume DIR --out DIR``; a study rerun with the same configuration): then
+      ``--force`` keeps its files instead of clearing the directory.
     """
 
     name: str
@@ -61,6 +72,9 @@ class Command:
     writes: bool = True
     description: str = ""
     sweepable: bool = False
+    prepare: Callable[[argparse.Namespace, Config | None], Any] | None = None
+    resumed_config: Callable[[Path], Config] | None = None
+    continues: Callable[[argparse.Namespace, Config | None], bool] | None = None
 
 
 @dataclass(frozen=True)

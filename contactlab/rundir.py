@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import datetime as _dt
 import json
+import math
 import os
 import platform
 import shutil
@@ -94,7 +95,23 @@ def write_bytes(target: str | Path, data: bytes) -> Path:
 
 
 def write_json(target: str | Path, obj: Any) -> Path:
-    return write_text(target, json.dumps(obj, indent=2, default=_json_default, allow_nan=True) + "\n")
+    """Write ``obj`` as JSON atomically; a NaN or infinite number is written ``null`` (JSON has
+    neither), so every command's summary.json and run.json is valid JSON for any reader."""
+    return write_text(target, json.dumps(json_safe(obj), indent=2, allow_nan=False) + "\n")
+
+
+def json_safe(obj: Any) -> Any:
+    """``obj`` with numpy scalars and arrays as Python numbers and lists, paths as strings, tuples
+    as lists and every NaN or infinite float as None."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [json_safe(v) for v in obj]
+    if obj is None or isinstance(obj, bool | int | str):
+        return obj
+    return json_safe(_json_default(obj))
 
 
 def write_csv(target: str | Path, frame: Any, **kwargs: Any) -> Path:

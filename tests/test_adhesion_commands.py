@@ -83,7 +83,8 @@ def test_sigterm_checkpoints_and_resume_continues_the_same_series(cli, tmp_path)
         time.sleep(0.05)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130, err
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    assert "interrupted (SIGTERM): stopped at step" in err and f"--resume {b} --out {b} --force" in err, err
     assert (b / "checkpoint.npz").exists() and (b / "timeseries.csv").exists()
     part = pd.read_csv(b / "timeseries.csv")
     r = cli("slide", "--out", b, "--force", "--resume", b, "--quiet")
