@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import math
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -12,15 +13,7 @@ from typing import Any
 from contactlab.commands import Command, Context
 from contactlab.errors import InputError, RunFailure
 
-
-def _roi(text: str) -> tuple[int, int, int, int]:
-    try:
-        vals = tuple(int(v) for v in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--roi {text!r}: must be X,Y,W,H in pixels") from None
-    if len(vals) != 4:
-        raise argparse.ArgumentTypeError(f"--roi {text!r}: must be X,Y,W,H in pixels")
-    return vals  # type: ignore[return-value]
+log = logging.getLogger("contactlab")
 
 
 def _window(text: str) -> tuple[float, float]:
@@ -69,7 +62,7 @@ def _frames_args(p: argparse.ArgumentParser) -> None:
         metavar="FORCES.csv",
         help="a log with columns frame, t_s giving each frame number's time",
     )
-    p.add_argument("--roi", type=_roi, default=None, metavar="X,Y,W,H", help="only look for contact inside this box")
+    p.add_argument("--roi", default=None, metavar="X,Y,W,H", help="only look for contact inside this box (pixels)")
     p.add_argument(
         "--base-frame",
         type=int,
@@ -160,23 +153,50 @@ def flag_errors(option_error: type) -> Iterator[None]:
         raise InputError(f"{flag} {exc.value}: {exc.why}") from exc
 
 
+def _prepare_frames(a: argparse.Namespace, config: Any = None) -> Any:
+    """Check the frames options against the source before the run directory is touched (numbers
+    finite and in range, --roi inside the frame, --base-frame inside the frames, --time-from name
+    on numbered names, --reference and --clock readable); returns the FrameOptions."""
+    from analysis.frames import OptionError, check_options
+
+    opts = frame_options(a)
+    with flag_errors(OptionError):
+        check_options(a.source, opts)
+    return opts
+
+
 def _run_frames(ctx: Context) -> int:
     from analysis.figures import area_figure
-    from analysis.frames import OptionError, analyse_frames
+    from analysis.frames import FramesInterrupted, OptionError, analyse_frames
+    from contactlab.errors import Interrupted
 
     a = ctx.args
     rd = ctx.run_dir
-    opts = frame_options(a)
-    with rd.stage("frames"), flag_errors(OptionError):
-        res = analyse_frames(a.source, opts, changes_dir=rd.path / "changes", progress=not ctx.quiet)
+    opts = ctx.prepared if ctx.prepared is not None else frame_options(a)
+    try:
+        with rd.stage("frames"), flag_errors(OptionError):
+            res = analyse_frames(a.source, opts, changes_dir=rd.path / "changes", progress=not ctx.quiet,
+                                 log_file=rd.path / "log.txt")  # fmt: skip
+    except FramesInterrupted as exc:
+        res = exc.result
         res.save(rd.path)
-    rd.record(frames=res.summary["frames"], frames_bad=res.summary["frames_bad"])
-    if res.summary["frames_ok"] == 0:
-        raise RunFailure(f"frames: none of the {res.summary['frames']} frames of {a.source} could be read")
+        s = res.summary
+        rd.record(frames=s["frames"], frames_bad=s["frames_bad"], stopped_at_frame=s["stopped_at_frame"])
+        raise Interrupted(
+            exc.signum, f"{exc}; area.csv and summary.json hold them (rerun with --force to measure every frame)"
+        ) from None
+    res.save(rd.path)
+    s = res.summary
+    rd.record(
+        frames=s["frames"], frames_bad=s["frames_bad"], incomplete=s["incomplete"], frames_warnings=len(s["warnings"])
+    )
+    for w in s["warnings"]:
+        log.warning("frames: %s: %s", a.source, w)
+    if s["frames_ok"] == 0:
+        raise RunFailure(f"frames: none of the {s['frames']} frames of {a.source} could be read")
     with rd.stage("figures"):
         area_figure(res.table, rd.path / "area.png", time_unit=a.time_unit)
     if not ctx.quiet:
-        s = res.summary
         print(f"{s['frames']} frames ({s['frames_bad']} bad), contact in {s['frames_with_contact']}; "
               f"area.csv, summary.json, {s['overlays']} overlays in {rd.path}")  # fmt: skip
     return 0
@@ -260,12 +280,25 @@ def snapshots_from_changes(frames_dir: str | Path, window: tuple[float, float], 
     return items
 
 
-def _run_curves(ctx: Context) -> int:
-    from analysis.curves import analyse_curves, parse_columns
-    from analysis.figures import default_zoom, figure2, figure3
+def _check_zoom(zoom: tuple[float, float] | None, t: Any) -> None:
+    """Refuse a --zoom that is not finite, reversed or outside the first run's time range (s)."""
+    if zoom is None:
+        return
+    a, b = zoom
+    if not (math.isfinite(a) and math.isfinite(b)):
+        raise InputError(f"--zoom {a:g},{b:g}: T0 and T1 must be finite times in s")
+    if b <= a:
+        raise InputError(f"--zoom {a:g},{b:g}: T0 must be before T1")
+    lo, hi = float(t.min()), float(t.max())
+    if b < lo or a > hi:
+        raise InputError(f"--zoom {a:g},{b:g}: outside the first run's times ({lo:g} to {hi:g} s)")
 
-    a = ctx.args
-    rd = ctx.run_dir
+
+def _prepare_curves(a: argparse.Namespace, config: Any) -> dict[str, Any]:
+    """Every input of ``curves`` read and checked before its run directory is touched: the
+    options, the logs (bad cells counted; logs that do not overlap refused) and --zoom."""
+    from analysis.curves import check_parameters, parse_columns, read_inputs
+
     if not a.forces and not a.run:
         raise InputError("curves: give --forces F.csv --area A.csv, or --run DIR")
     if len(a.area) != len(a.forces):
@@ -273,16 +306,40 @@ def _run_curves(ctx: Context) -> int:
     n_runs = len(a.forces) + len(a.run)
     if len(a.depth) not in (0, 1, n_runs):
         raise InputError(f"--depth: give one value or one per run ({n_runs}), not {len(a.depth)}")
+    check_parameters(a.radius, a.modulus, a.poisson, list(a.depth))
     depths = a.depth * n_runs if len(a.depth) == 1 else (a.depth or [None] * n_runs)
     cols = parse_columns(a.columns)
-    results = []
+    inputs = [read_inputs(f, ar, columns=cols, fz_sign=a.fz_sign) for f, ar in zip(a.forces, a.area, strict=True)]
+    inputs += [read_inputs(run=run) for run in a.run]
+    _check_zoom(a.zoom, inputs[0].forces["t_s"])
+    if a.changes and not (Path(a.changes) / "area.csv").is_file():
+        raise InputError(f"--changes {a.changes}: no area.csv (is it a `contactlab frames` output directory?)")
+    return {"inputs": inputs, "depths": depths}
+
+
+def _run_curves(ctx: Context) -> int:
+    import logging
+
+    from analysis.curves import curves_of
+    from analysis.figures import default_zoom, figure2, figure3
+    from analysis.logs import describe_quality
+
+    a = ctx.args
+    rd = ctx.run_dir
+    inputs, depths = ctx.prepared["inputs"], ctx.prepared["depths"]
+    log = logging.getLogger("contactlab.curves")
+    for inp in inputs:  # what was wrong in the logs: warned here (stderr and log.txt), counted in summary.json
+        for what in ("forces", "area"):
+            line = describe_quality(inp.quality.get(what, {}))
+            if line:
+                log.warning("--%s %s: %s", what, inp.source.get(what), line)
+        if inp.quality.get("forces_without_area"):
+            n, m = inp.quality["forces_without_area"], len(inp.forces)
+            log.warning("--forces %s: %d of %d samples have no area sample near them in time (p, tau NaN there)",
+                        inp.source.get("forces"), n, m)  # fmt: skip
     with rd.stage("curves"):
-        for k, (f, ar) in enumerate(zip(a.forces, a.area, strict=True)):
-            results.append(analyse_curves(f, ar, columns=cols, radius=a.radius, modulus=a.modulus,
-                                          poisson=a.poisson, depth=depths[k], fz_sign=a.fz_sign))  # fmt: skip
-        for j, run in enumerate(a.run):
-            results.append(analyse_curves(run=run, radius=a.radius, modulus=a.modulus, poisson=a.poisson,
-                                          depth=depths[len(a.forces) + j]))  # fmt: skip
+        results = [curves_of(inp, radius=a.radius, modulus=a.modulus, poisson=a.poisson, depth=depths[k])
+                   for k, inp in enumerate(inputs)]  # fmt: skip
     for k, lab in enumerate(a.label[: len(results)]):
         results[k].label = lab
     import pandas as pd
@@ -319,15 +376,18 @@ COMMANDS = [
         help="contact area from a video, a folder of images or a glob",
         run=_run_frames,
         add_arguments=_frames_args,
+        prepare=_prepare_frames,
         description="Contact area per frame (flat-field, robust threshold, clean-up), change maps (red: came "
         "into contact, blue: left) and their areas. Writes area.csv, summary.json, changes/*.png, area.png. "
-        "Unreadable frames get ok = False and NaN area; the run goes on.",
+        "Unreadable, truncated or damaged frames get ok = False, NaN area and the reason; the run goes on. "
+        "SIGINT or SIGTERM writes area.csv and summary.json of the frames measured so far.",
     ),
     Command(
         name="curves",
         help="p, tau, mu curves and their landmarks from forces and area (or a lattice run)",
         run=_run_curves,
         add_arguments=_curves_args,
+        prepare=_prepare_curves,
         description="Merges forces and area on time, computes p = FN/A, tau = Fx/A, mu = |Fx|/FN, finds the "
         "phases, tau0 per sliding phase, the stiction spike, stick-slip, reversals, A against Hertz and mu "
         "from eq. (11). Writes curves.csv, summary.json, curves.png (Fig. 2 panels), zoom.png (Fig. 3).",

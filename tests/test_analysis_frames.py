@@ -179,7 +179,7 @@ def test_bad_inputs(tmp_path):
         measure_frames(d, px_per_m=10)
     with pytest.raises(InputError, match="^light flat: must be one of none, gain, plane"):
         measure_frames(d, light="flat")
-    with pytest.raises(InputError, match="^reference_frames 0: must be >= 1"):
+    with pytest.raises(InputError, match="^reference_frames 0: must be a whole number from 1"):
         measure_frames(d, reference_frames=0)
 
 
@@ -225,16 +225,14 @@ def test_cli_frames_outputs(tmp_path, capsys):
     assert list(tab.columns[-6:]) == ["brightness", "light_tilt", "noise", "contrast", "cnr", "quality"]
     assert tab.loc[tab["ok"], "quality"].eq("good").all() and tab.loc[~tab["ok"], "quality"].isna().all()
     assert (out / "area.png").is_file() and len(list((out / "changes").glob("*.png"))) == 4
-    with pytest.raises(SystemExit) as e:
-        main(["frames", str(d), "--roi", "1,2,3", "--out", str(tmp_path / "o2")])
-    assert e.value.code == 2
-    capsys.readouterr()
+    assert main(["frames", str(d), "--roi", "1,2,3", "--out", str(tmp_path / "o2")]) == 2
+    assert "--roi 1,2,3: must be X,Y,W,H" in capsys.readouterr().err
     assert main(["frames", str(d), "--roi", "0,0,9999,10", "--out", str(tmp_path / "o2b")]) == 2
     assert "--roi 0,0,9999,10: must lie inside" in capsys.readouterr().err, "the command line names its flag"
     assert main(["frames", str(d), "--px-per-mm", "-2", "--out", str(tmp_path / "o2c")]) == 2
-    assert "--px-per-mm -2.0: must be > 0" in capsys.readouterr().err
+    assert "--px-per-mm -2.0: must be a finite number > 0" in capsys.readouterr().err
     assert main(["frames", str(d), "--min-cnr", "-1", "--out", str(tmp_path / "o2d")]) == 2
-    assert "--min-cnr -1.0: must be >= 0" in capsys.readouterr().err
+    assert "--min-cnr -1.0: must be a finite number from 0" in capsys.readouterr().err
     assert main(["frames", str(tmp_path / "nowhere"), "--out", str(tmp_path / "o3")]) == 2
     empty = tmp_path / "allbad"
     empty.mkdir()

@@ -3,7 +3,8 @@
 The modules, one job each:
 
 - :mod:`analysis.frames.read`: frames from a video, an image folder, a glob or a list of paths,
-  streamed in natural order, in a reader thread (:func:`iter_frames`, :func:`read_image`);
+  streamed in natural order, in a reader thread, every decoding checked (:func:`iter_frames`,
+  :func:`read_image`, :func:`decode_image`; :func:`probe` learns a source's frames cheaply);
 - :mod:`analysis.frames.light`: a frame's light against its reference (brightness and tilt),
   fitted outside the contact (:func:`~analysis.frames.light.fit_light`);
 - :mod:`analysis.frames.segmentation`: the contact in one frame against a reference without
@@ -14,19 +15,32 @@ The modules, one job each:
   :func:`change_snapshots`);
 - :mod:`analysis.frames.options`: :class:`FrameOptions`, checked once, and :class:`OptionError`;
 - :mod:`analysis.frames.measure`: the driver, :func:`analyse_frames` and :func:`measure_frames`,
-  one area.csv record per frame (:class:`FramesResult`).
+  one area.csv record per frame (:class:`FramesResult`; :class:`FramesInterrupted` keeps them on
+  a signal), and :func:`check_options`, what is refused before a run starts.
 """
 
 from analysis.frames.changes import change_overlay, change_snapshots, changed_pixels
-from analysis.frames.measure import AREA_COLUMNS, FramesResult, analyse_frames, measure_frames
+from analysis.frames.measure import (
+    AREA_COLUMNS,
+    FramesInterrupted,
+    FramesResult,
+    analyse_frames,
+    check_options,
+    load_clock,
+    measure_frames,
+)
 from analysis.frames.options import FrameOptions, OptionError
 from analysis.frames.read import (
     IMAGE_SUFFIXES,
     VIDEO_SUFFIXES,
     Frame,
+    ReadStats,
+    SourceInfo,
+    decode_image,
     iter_frames,
     list_images,
     natural_key,
+    probe,
     read_image,
     threaded,
     to_grey,
@@ -44,10 +58,17 @@ __all__ = [
     "Segmentation",
     "Segmenter",
     "FramesResult",
+    "FramesInterrupted",
+    "ReadStats",
+    "SourceInfo",
     "natural_key",
     "list_images",
     "iter_frames",
     "read_image",
+    "decode_image",
+    "probe",
+    "check_options",
+    "load_clock",
     "to_grey",
     "threaded",
     "segment",

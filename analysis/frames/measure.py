@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import signal
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,12 +31,22 @@ import pandas as pd
 
 from analysis.frames.changes import change_overlay, changed_pixels
 from analysis.frames.options import FrameOptions, OptionError
-from analysis.frames.read import Frame, iter_frames, read_image, to_grey
+from analysis.frames.read import Frame, ReadStats, SourceInfo, iter_frames, probe, read_image, to_grey
 from analysis.frames.read import threaded as threaded_frames
 from analysis.frames.reference import ReferenceChoice, choose_reference
 from analysis.frames.segmentation import Segmentation, Segmenter
+from contactlab.errors import Interrupted
+from contactlab.native_stderr import native_stderr_to
 
-__all__ = ["AREA_COLUMNS", "FramesResult", "analyse_frames", "measure_frames"]
+__all__ = [
+    "AREA_COLUMNS",
+    "FramesResult",
+    "FramesInterrupted",
+    "analyse_frames",
+    "measure_frames",
+    "check_options",
+    "load_clock",
+]
 
 AREA_COLUMNS = [
     "frame",
@@ -102,17 +113,42 @@ class FramesResult:
         return [write_csv(out / "area.csv", self.table), write_json(out / "summary.json", self.summary)]
 
 
-def _clock_times(clock: pd.DataFrame | str | Path, frame_col: str = "frame", t_col: str = "t_s") -> pd.Series:
-    df = pd.read_csv(clock) if not isinstance(clock, pd.DataFrame) else clock
+def load_clock(clock: pd.DataFrame | str | Path, frame_col: str = "frame", t_col: str = "t_s") -> pd.Series:
+    """Each frame number's time (s) from a clock table (a force log with columns frame, t_s).
+
+    Rows without a frame number are skipped (a log sampled between frames); a row whose frame or
+    t_s is not a finite number, or a frame given two different times, raises :class:`OptionError`
+    naming the file, the line and the column (times are never guessed). A frame on several rows
+    (a log sampled faster than the camera) takes the time of its first.
+    """
+    name = clock if not isinstance(clock, pd.DataFrame) else "(table)"
+    if isinstance(clock, pd.DataFrame):
+        df = clock.astype(str).where(clock.notna(), "")
+    else:
+        try:
+            df = pd.read_csv(clock, dtype=str, keep_default_na=False)
+        except FileNotFoundError:
+            raise OptionError("clock", name, "no such file") from None
+        except (OSError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+            raise OptionError("clock", name, f"cannot be read as CSV ({str(exc).splitlines()[0][:120]})") from None
     missing = [c for c in (frame_col, t_col) if c not in df.columns]
     if missing:
         raise OptionError(
-            "clock",
-            clock if not isinstance(clock, pd.DataFrame) else "(table)",
-            f"column(s) {', '.join(missing)} not found; columns found: {', '.join(map(str, df.columns))}",
+            "clock", name, f"column(s) {', '.join(missing)} not found; columns found: {', '.join(map(str, df.columns))}"
         )
-    d = df[[frame_col, t_col]].dropna()
-    return d.groupby(frame_col)[t_col].first()
+    frames = df[frame_col].str.strip()
+    times = df[t_col].str.strip()
+    keep = frames != ""
+    f_num = pd.to_numeric(frames[keep], errors="coerce")
+    t_num = pd.to_numeric(times[keep], errors="coerce")
+    for col, raw, num in ((frame_col, frames[keep], f_num), (t_col, times[keep], t_num)):
+        bad = ~np.isfinite(num.to_numpy(dtype=float))
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            line = int(raw.index[i]) + 2  # the header is line 1
+            raise OptionError("clock", name, f"line {line}: {col} = {raw.iloc[i]!r} is not a finite number")
+    table = pd.DataFrame({"frame": f_num.to_numpy(float), "t": t_num.to_numpy(float)})
+    return table.groupby("frame")["t"].first()  # a log sampled faster than the frames: the first sample
 
 
 def _bad_record(fr: Frame, t: float, error: str) -> dict[str, Any]:
@@ -225,6 +261,70 @@ def _summary(
     }
 
 
+def check_options(
+    source: str | Path | Sequence[str | Path], opts: FrameOptions, info: SourceInfo | None = None
+) -> SourceInfo:
+    """Refuse options that cannot work on this source, before any frame is measured.
+
+    Checks --time-from name (every file name needs a number; a video has none), --base-frame
+    (inside the frames), --roi (inside the frame: the reference's, else the first readable
+    frame's), --reference (readable, of the frames' size) and the clock (:func:`load_clock`).
+    Raises :class:`OptionError`; returns what :func:`~analysis.frames.read.probe` learnt.
+    """
+    info = info if info is not None else probe(source)
+    if opts.time_from == "name":
+        if info.kind == "video":
+            raise OptionError("time_from", "name", "a video's frames have no file names; use video, interval or clock")
+        if info.unnumbered:
+            more = f" (and {len(info.unnumbered) - 1} more)" if len(info.unnumbered) > 1 else ""
+            raise OptionError(
+                "time_from", "name", f"{info.unnumbered[0]}{more} has no number in its name to read a time from"
+            )
+    if opts.base_frame is not None and info.frames is not None and opts.base_frame >= info.frames:
+        raise OptionError(
+            "base_frame", opts.base_frame, f"beyond the frames: the source has {info.frames} (0 to {info.frames - 1})"
+        )
+    ref_img, _ = _read_reference(opts.reference)
+    shape = ref_img.shape if ref_img is not None else info.shape
+    if ref_img is not None and info.shape is not None and ref_img.shape != info.shape:
+        raise OptionError(
+            "reference",
+            opts.reference,
+            f"size {ref_img.shape[1]}x{ref_img.shape[0]} differs from the frames' {info.shape[1]}x{info.shape[0]}",
+        )
+    if opts.roi is not None and shape is not None:
+        x, y, w, h = opts.roi
+        if x + w > shape[1] or y + h > shape[0]:
+            raise OptionError(
+                "roi", ",".join(map(str, opts.roi)), f"must lie inside the {shape[1]}x{shape[0]} frame (x,y,w,h)"
+            )
+    if opts.clock is not None:
+        load_clock(opts.clock)
+    return info
+
+
+def _time_source(opts: FrameOptions, info: SourceInfo, clock_t: pd.Series | None) -> str:
+    """Where every frame's time comes from ("auto" resolved once for the whole source)."""
+    if opts.time_from != "auto":
+        return opts.time_from
+    if opts.interval is not None:
+        return "interval"
+    if clock_t is not None:
+        return "clock"
+    if info.kind == "video":
+        return "video"
+    return "name" if not info.unnumbered else "index"
+
+
+class FramesInterrupted(Interrupted):
+    """SIGINT or SIGTERM (or Ctrl-C) arrived during :func:`analyse_frames`: ``result`` holds the
+    frames measured before it (its summary says ``interrupted`` and ``stopped_at_frame``)."""
+
+    def __init__(self, signum: int, result: FramesResult, where: str) -> None:
+        super().__init__(signum, where)
+        self.result = result
+
+
 def analyse_frames(
     source: str | Path | Sequence[str | Path],
     options: FrameOptions | None = None,
@@ -233,6 +333,7 @@ def analyse_frames(
     threaded: bool = True,
     progress: bool = False,
     max_frames: int | None = None,
+    log_file: str | Path | None = None,
     **option_values: Any,
 ) -> FramesResult:
     """Measure the contact in every frame of ``source``; see the module docstring.
@@ -241,8 +342,11 @@ def analyse_frames(
     or its fields as keywords (``analyse_frames(src, px_per_mm=10, interval=0.5)``), not both;
     changes_dir: where to write the overlay PNGs (every ``options.changes_every`` ok frames);
     threaded: decode in a reader thread; progress: show a progress bar; max_frames: stop after
-    this many frames. Returns a :class:`FramesResult`; bad options raise
-    :class:`~analysis.frames.OptionError` (an InputError).
+    this many frames; log_file: where what the decoders write to the C-level stderr goes (None:
+    onto stderr at the end; see :mod:`contactlab.native_stderr`). Returns a :class:`FramesResult`
+    whose summary lists what is suspicious under ``warnings``; bad options raise
+    :class:`~analysis.frames.OptionError` (an InputError); a signal or Ctrl-C raises
+    :class:`FramesInterrupted` holding the frames measured so far.
     """
     if options is not None and option_values:
         raise TypeError("analyse_frames: give a FrameOptions or its fields as keywords, not both")
@@ -250,10 +354,111 @@ def analyse_frames(
     if unknown:
         raise TypeError(f"analyse_frames: unknown option(s) {', '.join(unknown)}")
     opts = options if options is not None else FrameOptions(**option_values)
-    clock_t = _clock_times(opts.clock) if opts.clock is not None else None
-    frames = iter_frames(source)
-    if threaded:
-        frames = threaded_frames(frames)
+    with native_stderr_to(log_file) as chatter:
+        mark = chatter.mark()
+        info = check_options(source, opts, probe(source, need_shape=opts.roi is not None or opts.reference is not None))
+        clock_t = load_clock(opts.clock) if opts.clock is not None else None
+        how = _time_source(opts, info, clock_t)
+        stats = ReadStats()
+        reader = iter_frames(source, stats)
+        if threaded:
+            reader = threaded_frames(reader)
+        st = _State(opts, how, clock_t)
+        stopped: KeyboardInterrupt | None = None
+        try:
+            _measure(st, reader, changes_dir, progress, max_frames)
+        except KeyboardInterrupt as exc:
+            stopped = exc
+        finally:
+            close = getattr(reader, "close", None)
+            if close is not None:
+                close()
+            if st.bar is not None:
+                st.bar.close()
+        decoder_lines = len(chatter.since(mark))
+    table = pd.DataFrame(st.records, columns=AREA_COLUMNS)
+    if not table.empty:
+        table["ok"] = table["ok"].astype(bool)
+    summary = _summary(source, opts, table, st.locked_pol, st.ref, len(st.overlays), st.thresholds, st.background_grey)
+    summary.update(_read_summary(table, stats, info, how, decoder_lines, st))
+    if stopped is not None:
+        signum = stopped.signum if isinstance(stopped, Interrupted) else signal.SIGINT
+        name = signal.Signals(signum).name
+        at = int(table["frame"].iloc[-1]) + 1 if len(table) else 0
+        of = f" of {stats.announced}" if stats.announced else (f" of {info.frames}" if info.frames else "")
+        summary.update(interrupted=name, stopped_at_frame=at)
+        res = FramesResult(table, summary, st.overlays)
+        raise FramesInterrupted(signum, res, f"stopped at frame {at}{of}: frames 0 to {at - 1} were measured") from None
+    return FramesResult(table, summary, st.overlays)
+
+
+@dataclass
+class _State:
+    """What the frame loop of :func:`analyse_frames` builds up (kept when a signal stops it)."""
+
+    opts: FrameOptions
+    how: str
+    clock_t: pd.Series | None
+    records: list[dict[str, Any]] = field(default_factory=list)
+    overlays: list[Path] = field(default_factory=list)
+    thresholds: list[float] = field(default_factory=list)
+    locked_pol: str | None = None
+    ref: ReferenceChoice = field(
+        default_factory=lambda: ReferenceChoice(None, "auto: not chosen (stopped)", found=False)
+    )
+    background_grey: float = math.nan
+    base_seen: bool = False
+    bar: Any = None
+
+
+def _read_summary(table: pd.DataFrame, stats: ReadStats, info: SourceInfo, how: str, decoder_lines: int,
+                  st: _State) -> dict[str, Any]:  # fmt: skip
+    """The summary.json keys of what reading found, and the warnings (one line each)."""
+    opts = st.opts
+    no_time = int(table["t_s"].isna().sum()) if not table.empty else 0
+    warnings: list[str] = []
+    if stats.incomplete:
+        warnings.append(
+            f"{info.kind} incomplete: its header announces {stats.announced} frames, it yields none after frame "
+            f"{stats.announced - stats.missing_at_end - 1} ({stats.missing_at_end} rows marked not read)"
+        )
+    if stats.dropped:
+        warnings.append(
+            f"{stats.dropped} frame(s) inside the video were dropped by the decoder (bad rows at their index)"
+        )
+    if st.ref.image is None and not table.empty:
+        warnings.append("no reference: no frame could be read to make one")
+    elif not st.ref.found and st.ref.message:
+        warnings.append(st.ref.message)
+    skipped = [fr.index for fr in st.ref.frames if fr.image is None]
+    if st.ref.image is not None and opts.reference is None and skipped and skipped[0] == 0:
+        warnings.append(
+            f"the first frame(s) could not be read ({len(skipped)} skipped while choosing the reference); the "
+            "reference is made of the next readable ones: if those show a contact, give --reference"
+        )
+    if no_time and len(table):
+        warnings.append(f"{no_time} of {len(table)} frames have no time (t_s empty; times from {how})")
+    if opts.base_frame is not None and not st.base_seen and len(table) > opts.base_frame:
+        warnings.append(f"base frame {opts.base_frame} could not be measured: changes are against the previous frame")
+    return {
+        "frames_announced": stats.announced,
+        "frames_read": stats.decoded,
+        "frames_dropped": stats.dropped,
+        "frames_missing_at_end": stats.missing_at_end,
+        "incomplete": stats.incomplete,
+        "time_source": how,
+        "frames_without_time": no_time,
+        "reference_frames_skipped": len(skipped),
+        "base_frame_used": st.base_seen if opts.base_frame is not None else None,
+        "decoder_messages": decoder_lines,
+        "warnings": warnings,
+    }
+
+
+def _measure(st: _State, frames: Any, changes_dir: str | Path | None, progress: bool, max_frames: int | None) -> None:
+    """The frame loop: choose the reference, then segment, measure and map every frame (see the
+    module docstring); records land in ``st`` one whole frame at a time."""
+    opts = st.opts
     if max_frames is not None:
         frames = itertools.takewhile(lambda fr: fr.index < max_frames, frames)
     ref_img, ref_desc = _read_reference(opts.reference)
@@ -262,14 +467,15 @@ def analyse_frames(
     if ref_img is None:
         # the frames before the first contact make the reference; the frames read to find them come first
         ref = choose_reference(frames, opts.reference_frames, seg_kw, contact_px=4 * opts.min_area_px)
+        st.ref = ref
         frames = itertools.chain(ref.frames, frames)
         ref_img = ref.image
     else:
-        ref = ReferenceChoice(ref_img, ref_desc, used=1)
+        ref = st.ref = ReferenceChoice(ref_img, ref_desc, used=1)
     segmenter = Segmenter(ref_img, **seg_kw) if ref_img is not None else None
     x, y, w, h = segmenter._roi if segmenter is not None else (0, 0, 0, 0)
-    background_grey = float(np.median(ref_img[y : y + h, x : x + w][::4, ::4])) if ref_img is not None else math.nan
-    thresholds: list[float] = []
+    st.background_grey = float(np.median(ref_img[y : y + h, x : x + w][::4, ::4])) if ref_img is not None else math.nan
+    thresholds = st.thresholds
     contrasts: list[float] = []
     contrast_hint: float | None = None
     if segmenter is not None and ref.contact and ref.frames[-1].image is not None:
@@ -282,20 +488,21 @@ def analyse_frames(
         if first is not None and first.area_px >= 10 * opts.min_area_px and first.quality == "good":
             contrast_hint = first.contrast
     locked_pol: str | None = None if opts.polarity == "auto" else opts.polarity
+    st.locked_pol = locked_pol
     prev_mask: np.ndarray | None = None
     prev_bbox: tuple[int, int, int, int] | None = None
     base_mask: np.ndarray | None = None
-    overlays: list[Path] = []
-    records: list[dict[str, Any]] = []
+    overlays = st.overlays
+    records = st.records
     n_ok_seen = 0
     bar = None
     if progress:
         from contactlab.progress import progress as _progress
 
-        bar = _progress(total=None, desc="frames")
+        bar = st.bar = _progress(total=None, desc="frames")
     chg = Path(changes_dir) if changes_dir is not None else None
     for fr in frames:
-        t = _frame_time(fr, opts.time_from, opts.interval, opts.t0, clock_t)
+        t = _frame_time(fr, st.how, opts.interval, opts.t0, st.clock_t)
         img = fr.image
         err = fr.error
         seg = None
@@ -315,7 +522,7 @@ def analyse_frames(
         if seg.area_px > 0:
             thresholds.append(seg.threshold)
         if locked_pol is None and seg.polarity is not None and seg.area_px >= 10 * opts.min_area_px:
-            locked_pol = seg.polarity
+            locked_pol = st.locked_pol = seg.polarity
         if seg.area_px >= 10 * opts.min_area_px and seg.quality == "good" and seg.polarity == locked_pol:
             # the contact's usual contrast: a speck of far more is dust even in a frame without contact
             contrasts.append(seg.contrast)
@@ -340,6 +547,7 @@ def analyse_frames(
             overlays.append(target)
         if opts.base_frame is not None and fr.index == opts.base_frame:
             base_mask = cur_full.copy()
+            st.base_seen = True
         # update the previous mask in place: clear the old box, write the new one
         if base_mask is None or opts.base_frame is None:
             if prev_bbox is not None:
@@ -352,13 +560,6 @@ def analyse_frames(
         records.append(_record(fr, t, seg, came, left, scale, err))
         if bar is not None:
             bar.update(1)
-    if bar is not None:
-        bar.close()
-    table = pd.DataFrame(records, columns=AREA_COLUMNS)
-    if not table.empty:
-        table["ok"] = table["ok"].astype(bool)
-    summary = _summary(source, opts, table, locked_pol, ref, len(overlays), thresholds, background_grey)
-    return FramesResult(table, summary, overlays)
 
 
 def _frame_time(fr: Frame, how: str, interval: float | None, t0: float, clock_t: pd.Series | None) -> float:

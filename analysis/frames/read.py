@@ -1,9 +1,27 @@
 """Reading experiment frames: image folders, globs, lists of paths and video files, streamed.
 
 Frames come in natural order (frame2 before frame10) as :class:`Frame` records, grey at their own
-bit depth (uint8 or uint16). An unreadable or truncated image, or a number missing from a numbered
-image sequence, comes as a Frame without an image and with the reason in ``error``, so a run can
-go on past it. :func:`threaded` moves the decoding into a reader thread feeding a bounded queue.
+bit depth (uint8 or uint16). Decoding is checked, not trusted: a frame that cannot be read, is
+truncated or decodes with errors comes as a Frame without an image and with the reason in
+``error``, so a run can go on past it and its row says why. The checks (:func:`decode_image`):
+
+- the file's structure: a JPEG must end with its end-of-image marker after the last scan, a PNG
+  with its IEND chunk after the last image data (libjpeg fills a truncated JPEG with grey and
+  only warns; these are the markers that say a file is whole);
+- what the decoder says: libjpeg reports damaged data ("Corrupt JPEG data", "Premature end of
+  JPEG file") on the C-level stderr only, so each decoding is watched
+  (:mod:`contactlab.native_stderr`); any libjpeg message, or a message of another decoder that
+  says "error", makes the frame bad.
+
+A video has as many rows as its container announces (``CAP_PROP_FRAME_COUNT``): each frame is
+placed by its own time stamp, so a frame the decoder drops or fails is a bad row at its own
+index, never a shift of the later frames; frames after the end of a video shorter than its
+header says are bad rows too, and :class:`ReadStats` says the video is incomplete. Motion-JPEG
+videos (MJPG AVI, the lab's usual format) are read packet by packet and each packet is decoded
+and checked like a JPEG file.
+
+A number missing from a numbered image sequence is a bad row too. :func:`threaded` moves the
+decoding into a reader thread feeding a bounded queue.
 """
 
 from __future__ import annotations
@@ -12,6 +30,7 @@ import glob as _glob
 import queue
 import re
 import threading
+import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,23 +38,32 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from contactlab import native_stderr
 from contactlab.errors import InputError
 
 __all__ = [
     "IMAGE_SUFFIXES",
     "VIDEO_SUFFIXES",
     "Frame",
+    "ReadStats",
+    "SourceInfo",
     "natural_key",
     "list_images",
     "read_image",
+    "decode_image",
     "to_grey",
     "iter_frames",
+    "probe",
     "threaded",
 ]
 
 IMAGE_SUFFIXES = (".png", ".tif", ".tiff", ".jpg", ".jpeg", ".bmp")
 VIDEO_SUFFIXES = (".avi", ".mp4", ".mov", ".mkv", ".m4v", ".wmv", ".mpg", ".mpeg")
 _NUM = re.compile(r"(\d+(?:\.\d+)?)")
+#: the codecs whose packets are JPEG images (decoded and checked one by one)
+_JPEG_FOURCCS = {"MJPG", "JPEG", "AVRN", "DMB1", "MJPA", "AVDJ"}
+#: failed reads in a row after which a video is taken to end there (each one a seek past a frame)
+_MAX_FAILED_READS = 8
 
 
 def natural_key(name: str) -> tuple:
@@ -60,16 +88,56 @@ def list_images(source: str | Path) -> list[Path]:
     return sorted(paths, key=lambda p: natural_key(p.name))
 
 
+def _structure_problem(data: bytes) -> str:
+    """Why the bytes are not a whole JPEG or PNG ("" when whole, or of another format)."""
+    if data[:2] == b"\xff\xd8":
+        eoi, sos = data.rfind(b"\xff\xd9"), data.rfind(b"\xff\xda")
+        if sos < 0:
+            return "truncated or damaged JPEG: no image data (start-of-scan marker)"
+        if eoi < sos:
+            return "truncated JPEG: no end-of-image marker after the image data"
+    elif data[:8] == b"\x89PNG\r\n\x1a\n" and data.rfind(b"IEND") < max(8, data.rfind(b"IDAT")):
+        return "truncated PNG: no IEND chunk after the image data"
+    return ""
+
+
+def decode_image(data: bytes | np.ndarray, name: str = "image") -> np.ndarray:
+    """Decode an encoded image (JPEG, PNG, TIFF, BMP) to grey at its own bit depth, checked.
+
+    Raises OSError naming ``name`` and the reason when the data are truncated, cannot be decoded
+    or the decoder reports errors (see the module docstring).
+    """
+    buf = np.frombuffer(data, dtype=np.uint8) if isinstance(data, bytes | bytearray | memoryview) else data
+    buf = buf.reshape(-1)
+    if buf.size == 0:
+        raise OSError(f"{name}: empty file")
+    problem = _structure_problem(data if isinstance(data, bytes) else buf.tobytes())
+    if problem:
+        raise OSError(f"{name}: {problem}")
+    with native_stderr.native_stderr_to(None) as chatter:
+        mark = chatter.mark()
+        img = cv2.imdecode(buf, cv2.IMREAD_UNCHANGED)
+        said = chatter.since(mark)
+    jpeg = buf[:2].tobytes() == b"\xff\xd8"
+    if img is None:
+        raise OSError(f"{name}: unreadable or truncated image" + (f" ({said[0]})" if said else ""))
+    bad = said if jpeg else [s for s in said if "error" in s.lower()]
+    if bad:
+        raise OSError(f"{name}: decoded with errors ({bad[0]})")
+    return to_grey(img)
+
+
 def read_image(path: str | Path) -> np.ndarray:
     """Read one grey-scale image at its own bit depth (uint8 or uint16); raises OSError if unreadable.
 
     Colour images are converted to grey; 16-bit images keep 16 bits (cv2.IMREAD_UNCHANGED).
-    A truncated or missing file raises OSError (cv2.imread returns None for it).
+    A missing, truncated or damaged file raises OSError with the reason (:func:`decode_image`).
     """
-    img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-    if img is None:
-        raise OSError(f"{path}: unreadable or truncated image")
-    return to_grey(img)
+    try:
+        data = Path(path).read_bytes()
+    except OSError as exc:
+        raise OSError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    return decode_image(data, str(path))
 
 
 def to_grey(img: np.ndarray) -> np.ndarray:
@@ -100,26 +168,129 @@ class Frame:
     error: str = ""
 
 
-def _iter_video(path: Path) -> Iterator[Frame]:
+@dataclass
+class ReadStats:
+    """What reading a source found (filled in while its frames stream; final once they end).
+
+    announced: the frames a video's container announces (None: images, or not announced);
+    decoded: frames decoded well; missing_at_end: announced frames after the video's last
+    readable one (the video is shorter than its header says); dropped: frames inside the video
+    that the decoder dropped or failed (bad rows at their own index).
+    """
+
+    announced: int | None = None
+    decoded: int = 0
+    missing_at_end: int = 0
+    dropped: int = 0
+
+    @property
+    def incomplete(self) -> bool:
+        return self.missing_at_end > 0
+
+
+@dataclass(frozen=True)
+class SourceInfo:
+    """What :func:`probe` learns of a source cheaply: kind ("video" or "images"), frames (the
+    rows a run will have; None when a video does not announce them), shape (rows, cols) of the
+    first readable frame (None if none could be read), names without a number (images)."""
+
+    kind: str
+    frames: int | None
+    shape: tuple[int, int] | None
+    unnumbered: tuple[str, ...] = ()
+
+
+def _fourcc(cap: cv2.VideoCapture) -> str:
+    code = int(cap.get(cv2.CAP_PROP_FOURCC))
+    return "".join(chr((code >> (8 * k)) & 0xFF) for k in range(4)).upper()
+
+
+def _open_video(path: Path) -> cv2.VideoCapture:
     cap = cv2.VideoCapture(str(path))
     if not cap.isOpened():
-        raise InputError(f"source {path}: cannot open the video (codec not supported?)")
-    fps = cap.get(cv2.CAP_PROP_FPS) or 0.0
-    i = 0
-    try:
-        while True:
-            ok, img = cap.read()
-            if not ok:
-                break
-            ms = cap.get(cv2.CAP_PROP_POS_MSEC)
-            t = ms / 1000.0 if ms and ms > 0 else (i / fps if fps > 0 else None)
-            yield Frame(i, f"{path.name}#{i}", float(i), t, to_grey(img))
-            i += 1
-    finally:
         cap.release()
+        raise InputError(f"source {path}: cannot open the video (truncated or damaged, or a codec OpenCV cannot read)")
+    return cap
 
 
-def _iter_images(paths: Sequence[Path]) -> Iterator[Frame]:
+def _iter_video(path: Path, stats: ReadStats) -> Iterator[Frame]:
+    with native_stderr.native_stderr_to(None) as chatter:
+        cap = _open_video(path)
+        try:
+            fps = cap.get(cv2.CAP_PROP_FPS) or 0.0
+            n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0)
+            stats.announced = n if n > 0 else None
+            size = (int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT)), int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)))
+            raw = _fourcc(cap) in _JPEG_FOURCCS and cap.set(cv2.CAP_PROP_FORMAT, -1)
+            yield from _video_frames(cap, path, stats, fps, raw, size, chatter)
+        finally:
+            cap.release()
+
+
+def _video_frames(cap, path: Path, stats: ReadStats, fps: float, raw: bool, size, chatter) -> Iterator[Frame]:
+    n = stats.announced
+    next_k = 0  # the first index not yet given a row
+    pos = 0  # where the reader is (a failed read seeks past pos)
+    fails = 0
+
+    def bad(k: int, why: str) -> Frame:
+        return Frame(k, f"{path.name}#{k}", float(k), k / fps if fps > 0 else None, None, why)
+
+    while True:
+        mark = chatter.mark()
+        ok = cap.grab()
+        k = -1
+        if ok:
+            ms = cap.get(cv2.CAP_PROP_POS_MSEC)
+            k = int(round(ms * fps / 1000.0)) if fps > 0 and ms >= 0 else next_k
+            ok, data = cap.retrieve()
+        if not ok or k < next_k:  # no frame, or one already given a row (a seek went back)
+            if n is None or next_k >= n:  # the end
+                break
+            fails += 1
+            if fails > _MAX_FAILED_READS:
+                break
+            pos = max(pos, next_k) + 1
+            cap.set(cv2.CAP_PROP_POS_FRAMES, pos)
+            continue
+        fails = 0
+        pos = k + 1
+        for j in range(next_k, k):  # dropped by the decoder: a bad row at its own index
+            stats.dropped += 1
+            yield bad(j, "not decoded: the decoder dropped or failed this frame")
+        t = ms / 1000.0 if fps > 0 else None
+        err = ""
+        img = None
+        try:
+            if raw:
+                img = decode_image(data, f"{path.name}#{k}")
+                if img.shape != size and size[0] > 0 and k == 0:
+                    raw = False  # packets that are not whole frames (e.g. interlaced fields): let ffmpeg decode
+                    cap.set(cv2.CAP_PROP_FORMAT, 0)
+                    cap.set(cv2.CAP_PROP_POS_FRAMES, 0)
+                    stats.decoded, next_k, pos = 0, 0, 0
+                    continue
+            else:
+                said = [s for s in chatter.since(mark) if "error" in s.lower() or "corrupt" in s.lower()]
+                if said:
+                    raise OSError(f"{path.name}#{k}: decoded with errors ({said[0]})")
+                img = to_grey(data)
+        except OSError as exc:
+            img, err = None, str(exc)
+        if img is not None:
+            stats.decoded += 1
+        yield Frame(k, f"{path.name}#{k}", float(k), t, img, err)
+        next_k = k + 1
+    if n is not None and next_k < n:
+        stats.missing_at_end = n - next_k
+        last = next_k - 1
+        why = f"not read: the video yields no frame after frame {last} (its header announces {n})"
+        for j in range(next_k, n):
+            yield bad(j, why)
+
+
+def _image_plan(paths: Sequence[Path]) -> list[tuple[str, float | None, Path | None]]:
+    """(name, number, path or None for a number missing from the sequence) of every row."""
     nums = [_name_number(p) for p in paths]
     ints = all(n is not None and float(n).is_integer() for n in nums) and len(set(nums)) == len(nums)
     step = None
@@ -131,79 +302,142 @@ def _iter_images(paths: Sequence[Path]) -> Iterator[Frame]:
         # are, e.g., times of irregular frames and nothing is missing)
         if step <= 0 or not np.allclose(np.mod(diffs, step), 0.0):
             step = None
-    i = 0
+    plan: list[tuple[str, float | None, Path | None]] = []
     prev = None
     for p, n in zip(paths, nums, strict=True):
         if step is not None and prev is not None:
             k = prev + step
             while k < n - 1e-9:  # a frame missing from the numbered sequence
-                yield Frame(i, f"(missing {int(k)})", k, None, None, "missing frame")
-                i += 1
+                plan.append((f"(missing {int(k)})", k, None))
                 k += step
-        try:
-            img = read_image(p)
-            err = ""
-        except OSError as exc:
-            img, err = None, str(exc)
-        yield Frame(i, p.name, n if n is not None else None, None, img, err)
-        i += 1
+        plan.append((p.name, n, p))
         prev = n
+    return plan
 
 
-def iter_frames(source: str | Path | Sequence[str | Path]) -> Iterator[Frame]:
-    """Stream the frames of a video file, an image folder, a glob, or a list of image paths.
+def _iter_images(paths: Sequence[Path], stats: ReadStats) -> Iterator[Frame]:
+    with native_stderr.native_stderr_to(None):
+        for i, (name, n, p) in enumerate(_image_plan(paths)):
+            if p is None:
+                yield Frame(i, name, n, None, None, "missing frame")
+                continue
+            try:
+                img, err = read_image(p), ""
+                stats.decoded += 1
+            except OSError as exc:
+                img, err = None, str(exc)
+            yield Frame(i, name, n, None, img, err)
 
-    Numbered image sequences with gaps yield ``Frame(image=None, error="missing frame")`` for the
-    missing numbers; unreadable images yield ``image=None`` with the reason in ``error``.
-    """
-    if isinstance(source, (list, tuple)):
-        return _iter_images([Path(p) for p in source])
+
+def _image_paths(source: str | Path | Sequence[str | Path]) -> list[Path] | None:
+    """The image files of a source, or None for a video; InputError when there are none."""
+    if isinstance(source, list | tuple):
+        return [Path(p) for p in source]
     s = str(source)
     p = Path(s)
     if p.is_file():
         if p.suffix.lower() in VIDEO_SUFFIXES:
-            return _iter_video(p)
+            return None
         if p.suffix.lower() in IMAGE_SUFFIXES:
-            return _iter_images([p])
+            return [p]
         raise InputError(f"source {p}: not a video ({', '.join(VIDEO_SUFFIXES)}) nor an image")
     if p.is_dir() or any(c in s for c in "*?["):
         paths = list_images(s)
         if not paths:
             raise InputError(f"source {s}: no images ({', '.join(IMAGE_SUFFIXES)}) found")
-        return _iter_images(paths)
+        return paths
     raise InputError(f"source {s}: no such file, folder or glob match")
 
 
+def iter_frames(source: str | Path | Sequence[str | Path], stats: ReadStats | None = None) -> Iterator[Frame]:
+    """Stream the frames of a video file, an image folder, a glob, or a list of image paths.
+
+    Numbered image sequences with gaps yield ``Frame(image=None, error="missing frame")`` for the
+    missing numbers; unreadable, truncated or damaged images and video frames yield
+    ``image=None`` with the reason in ``error`` (see the module docstring). ``stats``, if given,
+    is filled in as the frames stream (:class:`ReadStats`).
+    """
+    stats = stats if stats is not None else ReadStats()
+    paths = _image_paths(source)
+    if paths is None:
+        return _iter_video(Path(str(source)), stats)
+    return _iter_images(paths, stats)
+
+
+def probe(source: str | Path | Sequence[str | Path], need_shape: bool = True) -> SourceInfo:
+    """What a run of ``source`` will meet, learnt cheaply (no frame but the first readable one is
+    decoded): see :class:`SourceInfo`. Raises InputError for a source that does not exist or
+    holds no images, or a video that cannot be opened."""
+    paths = _image_paths(source)
+    if paths is None:
+        with native_stderr.native_stderr_to(None):
+            cap = _open_video(Path(str(source)))
+            try:
+                n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0)
+                shape = (int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT)), int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)))
+            finally:
+                cap.release()
+        return SourceInfo("video", n if n > 0 else None, shape if min(shape) > 0 else None)
+    plan = _image_plan(paths)
+    shape = None
+    if need_shape:
+        for _, _, p in plan[:64]:
+            if p is None:
+                continue
+            try:
+                shape = read_image(p).shape
+                break
+            except OSError:
+                continue
+    unnumbered = tuple(name for name, n, p in plan if p is not None and n is None)
+    return SourceInfo("images", len(plan), shape, unnumbered)  # type: ignore[arg-type]
+
+
 def threaded(it: Iterator[Frame], maxsize: int = 8) -> Iterator[Frame]:
-    """Run a frame iterator in a reader thread (decoding overlaps processing); bounded memory."""
+    """Run a frame iterator in a reader thread (decoding overlaps processing); bounded memory.
+
+    Closing the returned generator (or an exception in the consumer, e.g. a signal) stops the
+    reader: it is a daemon thread, waited for at most a second, so it never holds up an exit.
+    """
     q: queue.Queue = queue.Queue(maxsize=maxsize)
     stop = threading.Event()
     sentinel = object()
 
+    def put(item: object) -> bool:
+        while not stop.is_set():
+            try:
+                q.put(item, timeout=0.1)
+                return True
+            except queue.Full:
+                continue
+        return False
+
     def work() -> None:
         try:
             for fr in it:
-                while not stop.is_set():
-                    try:
-                        q.put(fr, timeout=0.1)
-                        break
-                    except queue.Full:
-                        continue
-                if stop.is_set():
+                if not put(fr):
                     return
         except BaseException as exc:  # re-raised in the consumer
-            q.put(exc)
+            put(exc)
         finally:
             close = getattr(it, "close", None)
             if close is not None:  # releases a video capture at once
-                close()
-            q.put(sentinel)
+                try:
+                    close()
+                except Exception:  # noqa: BLE001 - a failing close must not hide the frames read
+                    pass
+            put(sentinel)
 
     th = threading.Thread(target=work, name="contactlab-frame-reader", daemon=True)
     th.start()
     try:
         while True:
-            item = q.get()
+            try:
+                item = q.get(timeout=0.2)
+            except queue.Empty:
+                if not th.is_alive() and q.empty():
+                    break
+                continue
             if item is sentinel:
                 break
             if isinstance(item, BaseException):
@@ -211,7 +445,8 @@ def threaded(it: Iterator[Frame], maxsize: int = 8) -> Iterator[Frame]:
             yield item
     finally:
         stop.set()
-        while th.is_alive():
+        deadline = time.monotonic() + 1.0
+        while th.is_alive() and time.monotonic() < deadline:
             try:
                 q.get_nowait()
             except queue.Empty:
