@@ -10,19 +10,32 @@ The steps, one module each: reading and merging the logs (:mod:`analysis.logs`),
 reversals (:mod:`analysis.phases`), the landmarks (:mod:`analysis.landmarks`: tau0 of every
 sliding phase from its stationary plateau, the stiction spike, stick-slip, reversal times,
 pull-off, A against Hertz pi R d during indentation, and mu from the lattice seed's eq. (11) with
-tau0). This module is the driver: :func:`compute_curves` and :func:`analyse_curves`.
+tau0). This module is the driver: :func:`read_inputs` (the logs read and checked: bad cells
+counted, logs that do not overlap in time refused), :func:`check_parameters` (R, E, nu, d0),
+:func:`compute_curves`, :func:`curves_of` and :func:`analyse_curves` (all of them in turn).
+summary.json's ``input_quality`` says what was wrong in the logs (:func:`analysis.logs.quality`).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from analysis.landmarks import SLIDING, landmarks
-from analysis.logs import merge_forces_area, parse_columns, read_area, read_forces, read_lattice_run
+from analysis.logs import (
+    check_overlap,
+    merge_forces_area,
+    parse_columns,
+    quality,
+    read_area,
+    read_forces,
+    read_lattice_run,
+)
 from analysis.phases import detect_phases, noise_sigma, reversal_time
 from contactlab.errors import InputError
 
@@ -39,6 +52,10 @@ __all__ = [
     "landmarks",
     "compute_curves",
     "CurvesResult",
+    "CurvesInput",
+    "read_inputs",
+    "check_parameters",
+    "curves_of",
     "analyse_curves",
 ]
 
@@ -113,6 +130,86 @@ class CurvesResult:
         return [write_csv(out / "curves.csv", self.curves), write_json(out / "summary.json", self.summary)]
 
 
+def check_parameters(
+    radius: float | None, modulus: float | None, poisson: float, depth: float | None | list = None
+) -> None:
+    """Refuse impossible material and geometry (InputError naming the option): R > 0 (mm), E > 0
+    (MPa), 0 <= nu <= 0.5 (0.5: incompressible, the elastomer's default), d0 >= 0 (mm), all finite."""
+    depths = depth if isinstance(depth, list | tuple) else [depth]
+    checks = [("--radius", radius, "a finite number > 0 (mm)", lambda v: v > 0),
+              ("--modulus", modulus, "a finite number > 0 (MPa)", lambda v: v > 0),
+              ("--poisson", poisson, "a number in [0, 0.5]", lambda v: 0 <= v <= 0.5)]  # fmt: skip
+    checks += [("--depth", d, "a finite number >= 0 (mm)", lambda v: v >= 0) for d in depths]
+    for flag, value, allowed, ok in checks:
+        if value is not None and not (math.isfinite(value) and ok(value)):
+            raise InputError(f"{flag} {value:g}: must be {allowed}")
+
+
+@dataclass
+class CurvesInput:
+    """One run's inputs, read and checked: forces (``t_s, Fx_N, Fy_N, FN_N``), area (``t_s,
+    area_mm2``; None for a lattice run's forces that carry it), the phases a lattice run labelled,
+    facts (radius, depth from a lattice run's config), source (the files), label, quality
+    (``input_quality`` of summary.json), tolerance of the merge in time (s; None: from the sampling)."""
+
+    forces: pd.DataFrame
+    area: pd.DataFrame | None
+    phases: pd.Series | None = None
+    facts: dict = field(default_factory=dict)
+    source: dict = field(default_factory=dict)
+    label: str = ""
+    quality: dict = field(default_factory=dict)
+    tolerance: float | None = None
+    lattice: bool = False
+
+
+def read_inputs(
+    forces: str | Path | pd.DataFrame | None = None,
+    area: str | Path | pd.DataFrame | None = None,
+    run: str | Path | None = None,
+    columns: Mapping[str, str] | None = None,
+    fz_sign: float = 1.0,
+) -> CurvesInput:
+    """Read a force and an area log (files or DataFrames), or a lattice run directory, and check
+    them: bad cells counted (:func:`analysis.logs.quality`), logs that do not overlap refused."""
+    if run is not None:
+        fdf, adf, phases, facts = read_lattice_run(run)
+        return CurvesInput(fdf, adf, phases, facts, {"run": str(run)}, Path(run).name, tolerance=1e-9, lattice=True)
+    if forces is None:
+        raise InputError("curves: give --forces F.csv (with --area A.csv) or --run DIR")
+    if area is None:
+        raise InputError("curves: --area A.csv is required with --forces (the contact area log)")
+    fdf = read_forces(forces, columns, fz_sign=fz_sign)
+    adf = read_area(area, columns)
+    wf = f"--forces {forces}" if not isinstance(forces, pd.DataFrame) else "forces"
+    wa = f"--area {area}" if not isinstance(area, pd.DataFrame) else "area"
+    q = {"forces": quality(fdf), "area": quality(adf), "forces_without_area": check_overlap(fdf, adf, wf, wa)}
+    label = Path(str(forces)).stem if not isinstance(forces, pd.DataFrame) else ""
+    return CurvesInput(fdf, adf, source={"forces": str(forces), "area": str(area)}, label=label, quality=q)
+
+
+def curves_of(
+    inp: CurvesInput,
+    radius: float | None = None,
+    modulus: float | None = None,
+    poisson: float = 0.5,
+    depth: float | None = None,
+) -> CurvesResult:
+    """The curves and landmarks of one run's checked inputs (R and d0 from a lattice run unless given)."""
+    if inp.lattice:
+        radius = radius if radius is not None else inp.facts.get("radius")
+        depth = depth if depth is not None else inp.facts.get("depth")
+    curves, summary = compute_curves(
+        inp.forces, inp.area, radius=radius, modulus=modulus, poisson=poisson, depth=depth, phases=inp.phases,
+        tolerance=inp.tolerance,
+    )  # fmt: skip
+    summary["units"] = "lattice (a = k1 = m = 1): columns keep their SI names" if inp.lattice else "SI: s, N, mm^2, MPa"
+    summary["source"] = inp.source
+    if inp.quality:
+        summary["input_quality"] = inp.quality
+    return CurvesResult(curves, summary, label=inp.label)
+
+
 def analyse_curves(
     forces: str | Path | pd.DataFrame | None = None,
     area: str | Path | pd.DataFrame | None = None,
@@ -125,24 +222,6 @@ def analyse_curves(
     fz_sign: float = 1.0,
 ) -> CurvesResult:
     """Read the inputs (files or DataFrames, or a lattice run directory) and compute the curves."""
-    if run is not None:
-        fdf, adf, phases, facts = read_lattice_run(run)
-        radius = radius if radius is not None else facts.get("radius")
-        depth = depth if depth is not None else facts.get("depth")
-        curves, summary = compute_curves(
-            fdf, adf, radius=radius, modulus=modulus, poisson=poisson, depth=depth, phases=phases, tolerance=1e-9
-        )
-        summary["units"] = "lattice (a = k1 = m = 1): columns keep their SI names"
-        summary["source"] = {"run": str(run)}
-        return CurvesResult(curves, summary, label=Path(run).name)
-    if forces is None:
-        raise InputError("curves: give --forces F.csv (with --area A.csv) or --run DIR")
-    fdf = read_forces(forces, columns, fz_sign=fz_sign)
-    adf = read_area(area, columns) if area is not None else None
-    if adf is None:
-        raise InputError("curves: --area A.csv is required with --forces (the contact area log)")
-    curves, summary = compute_curves(fdf, adf, radius=radius, modulus=modulus, poisson=poisson, depth=depth)
-    summary["units"] = "SI: s, N, mm^2, MPa"
-    summary["source"] = {"forces": str(forces), "area": str(area)}
-    label = Path(str(forces)).stem if not isinstance(forces, pd.DataFrame) else ""
-    return CurvesResult(curves, summary, label=label)
+    check_parameters(radius, modulus, poisson, depth)
+    inp = read_inputs(forces, area, run=run, columns=columns, fz_sign=fz_sign)
+    return curves_of(inp, radius=radius, modulus=modulus, poisson=poisson, depth=depth)

@@ -4,6 +4,15 @@ Conventions (the force log of docs/outputs.md): ``t_s`` (s), ``Fx_N`` (> 0 resis
 +x, the first sliding direction), ``Fy_N``, ``Fz_N`` (> 0 compressive; F_N = Fz); the area log
 ``t_s, area_mm2`` (what ``contactlab frames`` writes). Missing or misnamed columns raise
 InputError (exit 2) listing the columns found.
+
+Bad cells: a cell that is not a number (text) or is infinite counts as missing, and is counted
+per column in the frame's ``attrs["quality"]`` (:func:`quality`; ``curves`` writes it into
+summary.json's ``input_quality`` and warns). A force row without a usable F_x or F_N is dropped
+before merging and phase finding, so that a block of bad rows is a gap in time that joins the
+samples on either side (a sliding phase stays one phase) instead of a run of zeros or NaN that
+splits it; an area row without a usable area is dropped likewise. A column with no number at all,
+or a time column with a bad cell, is refused (InputError). :func:`check_overlap` refuses force and
+area logs that do not overlap in time.
 """
 
 from __future__ import annotations
@@ -16,7 +25,16 @@ import pandas as pd
 
 from contactlab.errors import InputError
 
-__all__ = ["parse_columns", "read_forces", "read_area", "read_lattice_run", "merge_forces_area"]
+__all__ = [
+    "parse_columns",
+    "read_forces",
+    "read_area",
+    "read_lattice_run",
+    "merge_forces_area",
+    "quality",
+    "describe_quality",
+    "check_overlap",
+]
 
 
 def parse_columns(spec: str | None) -> dict[str, str]:
@@ -53,14 +71,63 @@ def _read_csv(path: str | Path, what: str) -> pd.DataFrame:
 
 
 def _time_seconds(col: pd.Series, name: str, where: str) -> np.ndarray:
-    """A time column as seconds: numbers as they are, timestamps as seconds since the first row."""
+    """A time column as seconds: numbers as they are, timestamps as seconds since the first row.
+    An empty, non-numeric or infinite time is refused (a row without a time has no place)."""
     if pd.api.types.is_numeric_dtype(col):
-        return col.to_numpy(dtype=float)
-    try:
-        ts = pd.to_datetime(col)
-    except (ValueError, TypeError) as exc:
-        raise InputError(f"{where}: time column {name!r} is neither numbers (s) nor timestamps") from exc
-    return (ts - ts.iloc[0]).dt.total_seconds().to_numpy(dtype=float)
+        t = col.to_numpy(dtype=float)
+    else:
+        try:
+            ts = pd.to_datetime(col)
+        except (ValueError, TypeError) as exc:
+            raise InputError(f"{where}: time column {name!r} is neither numbers (s) nor timestamps") from exc
+        t = (ts - ts.iloc[0]).dt.total_seconds().to_numpy(dtype=float)
+    bad = np.flatnonzero(~np.isfinite(t))
+    if bad.size:
+        raise InputError(
+            f"{where}: time column {name!r} has {bad.size} empty, non-numeric or infinite values "
+            f"(first in data row {int(bad[0]) + 1}); every row needs a time"
+        )
+    return t
+
+
+def _numbers(df: pd.DataFrame, name: str, where: str, counts: dict) -> np.ndarray:
+    """Column ``name`` as floats; text and infinite cells become NaN and are counted in ``counts``
+    (``non_numeric``, ``non_finite``, ``empty``: per column). A column without one number is refused."""
+    raw = df[name]
+    x = pd.to_numeric(raw, errors="coerce").to_numpy(float, copy=True)
+    empty = raw.isna().to_numpy()
+    text = np.isnan(x) & ~empty
+    inf = np.isinf(x)
+    if raw.size and not np.isfinite(x).any():
+        example = next((str(v) for v in raw if not pd.isna(v)), "")
+        what = f"e.g. {example!r}" if example else "all empty"
+        raise InputError(f"{where}: column {name!r} holds no finite number ({raw.size} cells, {what})")
+    for kind, mask in (("non_numeric", text), ("non_finite", inf), ("empty", empty)):
+        if mask.any():
+            counts.setdefault(kind, {})[name] = int(mask.sum())
+    x[inf] = np.nan
+    return x
+
+
+def quality(frame: pd.DataFrame) -> dict:
+    """What :func:`read_forces` or :func:`read_area` found wrong in a log: ``rows`` (read),
+    ``rows_dropped`` and per column ``non_numeric``, ``non_finite`` and ``empty`` cell counts."""
+    return dict(frame.attrs.get("quality", {"rows": len(frame), "rows_dropped": 0}))
+
+
+def describe_quality(q: dict) -> str:
+    """One line for a warning: the bad cells by kind and column, and the rows dropped ('' if none)."""
+    parts = []
+    for kind, label in (("non_numeric", "non-numeric"), ("non_finite", "infinite"), ("empty", "empty")):
+        cols = q.get(kind, {})
+        if cols:
+            n = sum(cols.values())
+            where = ", ".join(f"{c} {k}" for c, k in cols.items())
+            parts.append(f"{n} {label} cell{'s' if n != 1 else ''} ({where})")
+    if not parts and not q.get("rows_dropped"):
+        return ""
+    out = ", ".join(parts) or "no bad cells"
+    return out + f"; {q.get('rows_dropped', 0)} of {q.get('rows', 0)} rows dropped"
 
 
 def _need(df: pd.DataFrame, wanted: Mapping[str, str], where: str) -> None:
@@ -97,19 +164,24 @@ def read_forces(
         if k in cols:
             required[k] = cols[k]
     _need(df, required, where)
+    counts: dict = {}
     out = pd.DataFrame({"t_s": _time_seconds(df[cols["t"]], cols["t"], where)})
-    out["Fx_N"] = pd.to_numeric(df[cols["Fx"]], errors="coerce").to_numpy(float)
+    out["Fx_N"] = _numbers(df, cols["Fx"], where, counts)
     fy = cols.get("Fy", "Fy_N")
-    out["Fy_N"] = pd.to_numeric(df[fy], errors="coerce").to_numpy(float) if fy in df.columns else 0.0
+    out["Fy_N"] = _numbers(df, fy, where, counts) if fy in df.columns else 0.0
     fn = cols.get("FN", cols.get("Fz"))
-    out["FN_N"] = fz_sign * pd.to_numeric(df[fn], errors="coerce").to_numpy(float)
+    out["FN_N"] = fz_sign * _numbers(df, fn, where, counts)
     if "d" in cols:
-        out["d_mm"] = pd.to_numeric(df[cols["d"]], errors="coerce").to_numpy(float)
+        out["d_mm"] = _numbers(df, cols["d"], where, counts)
     if "frame" in cols:
         out["frame"] = df[cols["frame"]].to_numpy()
-    if out["t_s"].isna().any():
-        raise InputError(f"{where}: time column {cols['t']!r} has empty or non-numeric values")
-    return out.sort_values("t_s", kind="stable").reset_index(drop=True)
+    usable = np.isfinite(out["Fx_N"].to_numpy()) & np.isfinite(out["FN_N"].to_numpy())
+    rows = len(out)
+    out = out.loc[usable].sort_values("t_s", kind="stable").reset_index(drop=True)
+    if out.empty:
+        raise InputError(f"{where}: no row has both {cols['Fx']!r} and {fn!r} as numbers")
+    out.attrs["quality"] = {"rows": rows, "rows_dropped": int(rows - usable.sum()), **counts}
+    return out
 
 
 def read_area(source: str | Path | pd.DataFrame, columns: Mapping[str, str] | None = None) -> pd.DataFrame:
@@ -126,12 +198,15 @@ def read_area(source: str | Path | pd.DataFrame, columns: Mapping[str, str] | No
         if "t_area" in columns:
             cols["t"] = columns["t_area"]
     _need(df, cols, where)
-    out = pd.DataFrame(
-        {
-            "t_s": _time_seconds(df[cols["t"]], cols["t"], where),
-            "area_mm2": pd.to_numeric(df[cols["A"]], errors="coerce").to_numpy(float),
-        }
-    )
+    counts: dict = {}
+    t = _time_seconds(df[cols["t"]], cols["t"], where)
+    area = pd.to_numeric(df[cols["A"]], errors="coerce").to_numpy(float)
+    if len(df) and not np.isfinite(area).any():
+        raise InputError(
+            f"{where}: column {cols['A']!r} holds no finite number (did `frames` run without --px-per-mm?)"
+        )
+    out = pd.DataFrame({"t_s": t, "area_mm2": _numbers(df, cols["A"], where, counts)})
+    rows = len(out)
     if "ok" in df.columns:
         ok = df["ok"].astype(str).str.lower().isin(("true", "1", "1.0"))
         out = out.loc[ok.to_numpy()]
@@ -140,7 +215,10 @@ def read_area(source: str | Path | pd.DataFrame, columns: Mapping[str, str] | No
         raise InputError(
             f"{where}: no usable rows (every {cols['A']} NaN or ok = False; did `frames` run without --px-per-mm?)"
         )
-    return out.sort_values("t_s", kind="stable").reset_index(drop=True)
+    out = out.sort_values("t_s", kind="stable").reset_index(drop=True)
+    counts.pop("empty", None)  # frames writes an empty area for a frame it could not measure: expected
+    out.attrs["quality"] = {"rows": rows, "rows_dropped": rows - len(out), **counts}
+    return out
 
 
 def read_lattice_run(run_dir: str | Path) -> tuple[pd.DataFrame, pd.DataFrame, pd.Series, dict]:
@@ -179,6 +257,21 @@ def read_lattice_run(run_dir: str | Path) -> tuple[pd.DataFrame, pd.DataFrame, p
         except tomllib.TOMLDecodeError:
             pass
     return forces, area, phases, facts
+
+
+def check_overlap(forces: pd.DataFrame, area: pd.DataFrame, where_f: str, where_a: str) -> int:
+    """Refuse (InputError naming both logs and their time ranges) force and area logs that do not
+    overlap in time, or where no force sample lies within the merge tolerance of an area sample.
+    Returns how many force samples get no area (NaN A: p and tau are NaN there)."""
+    tf, ta = forces["t_s"].to_numpy(float), area["t_s"].to_numpy(float)
+    ranges = f"{where_f} (t = {tf.min():g} to {tf.max():g} s) and {where_a} (t = {ta.min():g} to {ta.max():g} s)"
+    if tf.max() < ta.min() or ta.max() < tf.min():
+        raise InputError(f"{ranges} do not overlap in time; do both logs use the same clock (--columns t=, t_area=)?")
+    merged = merge_forces_area(forces[["t_s"]], area)
+    missing = int(merged["A_mm2"].isna().sum())
+    if missing == len(merged):
+        raise InputError(f"{ranges}: no force sample lies near an area sample in time; nothing to divide")
+    return missing
 
 
 def merge_forces_area(forces: pd.DataFrame, area: pd.DataFrame | None, tolerance: float | None = None) -> pd.DataFrame:
