@@ -74,11 +74,12 @@ def _retarget_handlers(old: object, new: object) -> list[logging.StreamHandler]:
 
 
 @contextlib.contextmanager
-def native_stderr_to(log_file: str | Path | None) -> Iterator[NativeStderr]:
+def native_stderr_to(log_file: str | Path | None, replay: bool = True) -> Iterator[NativeStderr]:
     """Capture what C libraries write to descriptor 2 inside the block; see the module docstring.
 
     log_file: where the captured lines go at the end (appended, under a header line); None: back
-    onto stderr. Nested blocks share the outermost capture. Where descriptor 2 cannot be
+    onto stderr, unless not ``replay`` (then they are dropped: a probe whose findings the caller
+    reports itself). Nested blocks share the outermost capture. Where descriptor 2 cannot be
     redirected (no such descriptor), the block captures nothing.
     """
     global _active
@@ -127,6 +128,6 @@ def native_stderr_to(log_file: str | Path | None) -> Iterator[NativeStderr]:
                     f.write(f"--- {state.lines} line(s) the libraries wrote to stderr ---\n{text}")
                     if not text.endswith("\n"):
                         f.write("\n")
-            else:
+            elif replay:
                 old_stderr.write(text)
                 old_stderr.flush()

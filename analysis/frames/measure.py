@@ -533,6 +533,8 @@ def _measure(st: _State, frames: Any, changes_dir: str | Path | None, progress: 
         cur_bbox = seg.bbox if seg.area_px > 0 else None
         against = base_mask if base_mask is not None else prev_mask
         came, left = changed_pixels(seg, against, cur_bbox, prev_bbox if base_mask is None else None)
+        # the row first: a signal while its overlay is written keeps the row (no overlay lacks its row)
+        records.append(_record(fr, t, seg, came, left, scale, err))
         write_overlay = chg is not None and opts.changes_every > 0 and (n_ok_seen - 1) % opts.changes_every == 0
         cur_full = None
         if write_overlay or opts.base_frame is not None:
@@ -557,7 +559,6 @@ def _measure(st: _State, frames: Any, changes_dir: str | Path | None, progress: 
                 x0, y0, x1, y1 = seg.bbox
                 prev_mask[y0:y1, x0:x1] = seg.mask.astype(bool)
             prev_bbox = cur_bbox
-        records.append(_record(fr, t, seg, came, left, scale, err))
         if bar is not None:
             bar.update(1)
 

@@ -206,10 +206,15 @@ def _fourcc(cap: cv2.VideoCapture) -> str:
 
 
 def _open_video(path: Path) -> cv2.VideoCapture:
-    cap = cv2.VideoCapture(str(path))
+    """The opened video; InputError naming it (and what the demuxer said) when it cannot be opened."""
+    with native_stderr.native_stderr_to(None, replay=False) as chatter:
+        mark = chatter.mark()
+        cap = cv2.VideoCapture(str(path))
+        said = chatter.since(mark)
     if not cap.isOpened():
         cap.release()
-        raise InputError(f"source {path}: cannot open the video (truncated or damaged, or a codec OpenCV cannot read)")
+        why = said[-1].split("] ", 1)[-1] if said else "truncated or damaged, or a codec OpenCV cannot read"
+        raise InputError(f"source {path}: cannot open the video ({why})")
     return cap
 
 
@@ -370,7 +375,7 @@ def probe(source: str | Path | Sequence[str | Path], need_shape: bool = True) ->
     holds no images, or a video that cannot be opened."""
     paths = _image_paths(source)
     if paths is None:
-        with native_stderr.native_stderr_to(None):
+        with native_stderr.native_stderr_to(None, replay=False):
             cap = _open_video(Path(str(source)))
             try:
                 n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0)
@@ -381,16 +386,22 @@ def probe(source: str | Path | Sequence[str | Path], need_shape: bool = True) ->
     plan = _image_plan(paths)
     shape = None
     if need_shape:
-        for _, _, p in plan[:64]:
-            if p is None:
-                continue
-            try:
-                shape = read_image(p).shape
-                break
-            except OSError:
-                continue
+        with native_stderr.native_stderr_to(None, replay=False):
+            shape = _first_shape(plan)
     unnumbered = tuple(name for name, n, p in plan if p is not None and n is None)
-    return SourceInfo("images", len(plan), shape, unnumbered)  # type: ignore[arg-type]
+    return SourceInfo("images", len(plan), shape, unnumbered)
+
+
+def _first_shape(plan: list[tuple[str, float | None, Path | None]]) -> tuple[int, int] | None:
+    """The shape of the first readable image among the first 64 of a plan (None if none)."""
+    for _, _, p in plan[:64]:
+        if p is None:
+            continue
+        try:
+            return read_image(p).shape  # type: ignore[return-value]
+        except OSError:
+            continue
+    return None
 
 
 def threaded(it: Iterator[Frame], maxsize: int = 8) -> Iterator[Frame]:
