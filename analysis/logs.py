@@ -67,17 +67,24 @@ def _read_csv(path: str | Path, what: str) -> pd.DataFrame:
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         raise InputError(f"{what} {p}: not a readable CSV ({exc})") from exc
     df.columns = [str(c).strip() for c in df.columns]
+    if df.empty:
+        raise InputError(f"{what} {p}: a header ({', '.join(map(str, df.columns))}) but no rows")
     return df
 
 
 def _time_seconds(col: pd.Series, name: str, where: str) -> np.ndarray:
     """A time column as seconds: numbers as they are, timestamps as seconds since the first row.
     An empty, non-numeric or infinite time is refused (a row without a time has no place)."""
-    if pd.api.types.is_numeric_dtype(col):
-        t = col.to_numpy(dtype=float)
+    numbers = pd.to_numeric(col, errors="coerce")
+    if pd.api.types.is_numeric_dtype(col) or numbers.notna().mean() > 0.5:  # numbers, maybe a few bad cells
+        t = numbers.to_numpy(dtype=float)
     else:
+        import warnings
+
         try:
-            ts = pd.to_datetime(col)
+            with warnings.catch_warnings():  # pandas warns that it guesses the format of each cell
+                warnings.simplefilter("ignore")
+                ts = pd.to_datetime(col)
         except (ValueError, TypeError) as exc:
             raise InputError(f"{where}: time column {name!r} is neither numbers (s) nor timestamps") from exc
         t = (ts - ts.iloc[0]).dt.total_seconds().to_numpy(dtype=float)
