@@ -3,11 +3,29 @@ through the sweep engine: :mod:`sweep.studies`)."""
 
 from __future__ import annotations
 
+import signal
+
 from contactlab.commands import Command, Context
+from contactlab.errors import Interrupted
 from fem_indent.config import schema
 
 #: the names ``contactlab study`` takes (:data:`fem_indent.study.NAMES`, kept here for a light --help)
 STUDY_NAMES = ("layer-thickness", "layer-stiffness", "micro-slip", "friction", "all")
+
+
+def _signum(exc: KeyboardInterrupt) -> int:
+    return exc.signum if isinstance(exc, Interrupted) else int(signal.SIGINT)
+
+
+def _stopped_at(rows: list, done: list, cfg, out) -> str:
+    """Where an interrupted indent stopped (the last step end, the output times written) and how
+    to go on (an FE run has no checkpoint: the same command again, with --force)."""
+    t = rows[-1]["time_s"] if rows else 0.0
+    outs = ", ".join(f"{s.time:g}" for s in done) or "none"
+    return (
+        f"stopped after step {len(rows)} (t = {t:g} s of {cfg.time.end:g} s); output times written: {outs}; "
+        f"history.csv holds the step ends; run again with --out {out} --force to redo it"
+    )
 
 
 def _indent(ctx: Context) -> int:
@@ -38,6 +56,8 @@ def _indent(ctx: Context) -> int:
     try:
         with rd.stage("solve"):
             res = run_indent(cfg, on_output=on_output, progress=tick, on_step=rows.append)
+    except KeyboardInterrupt as exc:  # SIGINT or SIGTERM: say where it stopped and how to go on
+        raise Interrupted(_signum(exc), _stopped_at(rows, done, cfg, rd.path)) from None
     finally:
         bar.close()
         if rows:

@@ -288,6 +288,30 @@ def _check_geometry(cfg: Config) -> None:
         raise InputError('geometry.indenter = "cylinder": needs geometry.mode = "plane-strain" (use "sphere")')
 
 
+#: the largest ratio of the model's lengths the graded mesh can span (the default case spans 50:
+#: 500 mm of depth over a 10 mm layer); beyond it the element sizes' geometric series overflows
+MAX_LENGTH_RATIO = 1e5
+
+
+def _check_scales(cfg: Config) -> None:
+    g = cfg.geometry
+    lengths = {"geometry.half_width": g.half_width, "geometry.depth": g.depth}
+    if g.indenter == "flat":
+        lengths["geometry.indenter_half_width"] = g.indenter_half_width
+    else:
+        lengths["geometry.indenter_radius"] = g.indenter_radius
+    if g.layer_thickness > 0:
+        lengths["geometry.layer_thickness"] = g.layer_thickness
+    big = max(lengths, key=lengths.get)
+    small = min(lengths, key=lengths.get)
+    ratio = lengths[big] / lengths[small]
+    if not ratio <= MAX_LENGTH_RATIO:
+        raise InputError(
+            f"{big} = {lengths[big]:g} and {small} = {lengths[small]:g}: the model's lengths span a ratio of "
+            f"{ratio:.3g}; the mesh can span at most {MAX_LENGTH_RATIO:g}"
+        )
+
+
 def _check_load(cfg: Config) -> None:
     ld = cfg.load
     if ld.control == "penetration" and ld.penetration_final >= ld.penetration:
@@ -328,7 +352,7 @@ def _check_resources(cfg: Config) -> None:
 SCHEMA = Schema(
     name="indent",
     keys=KEYS,
-    checks=(_check_geometry, _check_load, _check_time, _check_resources),
+    checks=(_check_geometry, _check_scales, _check_load, _check_time, _check_resources),
     title="FE frictional indentation of an elastically layered viscoelastic solid (defaults: the FE seed's case)",
 )
 

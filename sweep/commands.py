@@ -8,7 +8,8 @@ import shutil
 from pathlib import Path
 
 from contactlab.commands import Command, Context
-from contactlab.errors import InputError
+from contactlab.config import Config
+from contactlab.errors import InputError, Interrupted
 
 DESCRIPTION = """\
 Runs a grid of ordinary runs of one command on dask.distributed: a LocalCluster of --workers
@@ -78,7 +79,10 @@ def _run(ctx: Context) -> int:
     spec = load_spec(a.spec, schemas) if a.spec else builtin_spec(a.builtin, schemas)
     out = Path(a.out)
     _prepare(out, spec.to_dict(), a.force)
-    outcome = run_sweep(spec, out, scheduler=a.scheduler, workers=a.workers, quiet=ctx.quiet)
+    try:
+        outcome = run_sweep(spec, out, scheduler=a.scheduler, workers=a.workers, quiet=ctx.quiet)
+    except Interrupted as exc:
+        raise Interrupted(exc.signum, f"{exc}; the same command again goes on from them") from None
     if a.builtin:
         BUILTINS[a.builtin].finish(spec, out)
     ok = sum(1 for r in outcome.rows.values() if r["status"] == "ok")
@@ -106,14 +110,30 @@ def _study(ctx: Context) -> int:
         raise InputError(f"--workers {a.workers}: must be at least 1")
     names = study_names(a.name)
     spec = study_spec(names, rd.path / "config.toml", ctx.config, sweepable(available_commands()))
+    rd.record(study=a.name)
     with rd.stage("study"):
         try:
             run_sweep(spec, rd.path, scheduler=a.scheduler, workers=a.workers, quiet=ctx.quiet)
+        except Interrupted as exc:
+            again = "the same command with --force goes on from them (complete runs are reused)"
+            raise Interrupted(exc.signum, f"{exc}; {again}") from None
         finally:  # a failed or interrupted study still tabulates the runs it finished
             files = write_study_outputs(spec, rd.path, names, ctx.config)
             rd.record(study=a.name, files=[f.name for f in files])
     print(f"study {a.name}: " + ", ".join(f.name for f in files) + f" -> {rd.path}")
     return 0
+
+
+def _study_continues(args: argparse.Namespace, config: Config | None) -> bool:
+    """True when --out holds a study of the same NAME and configuration (a rerun after a signal or
+    a failure): --force then keeps its complete runs, which the sweep engine reuses."""
+    out = Path(args.out)
+    try:
+        info = json.loads((out / "run.json").read_text())
+        saved = (out / "config.toml").read_text()
+    except (OSError, ValueError):
+        return False
+    return info.get("command") == "study" and info.get("study") == args.name and saved == config.to_toml()
 
 
 def _indent_schema():
@@ -137,6 +157,7 @@ COMMANDS = [
         _study,
         add_arguments=_study_args,
         schema=_indent_schema,
+        continues=_study_continues,
         description=(
             "Runs the seed's parameter values over a base case (optional CONFIG before NAME, and --set; "
             "defaults: the seed's case) through the sweep engine (runs/<id>/, results.csv, sweep.json; in "

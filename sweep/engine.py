@@ -12,6 +12,7 @@ import contextlib
 import logging
 import os
 import shutil
+import signal
 import sys
 import time
 from collections.abc import Iterator
@@ -19,7 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from contactlab.errors import InputError, RunFailure
+from contactlab.errors import InputError, Interrupted, RunFailure
 from contactlab.progress import progress
 from contactlab.rundir import write_json
 from sweep.results import collect_figures, is_complete, result_row, run_info, write_results
@@ -128,12 +129,10 @@ def run_sweep(
     """Run every point of ``spec`` not already complete under ``out_dir/runs/``.
 
     Writes ``results.csv`` after every result and ``sweep.json`` at the start and the end. Raises
-    RunFailure (exit 1) at the end when a run failed, naming them; the others are kept.
+    RunFailure (exit 1) at the end when a run failed, naming them; the others are kept. On SIGINT
+    or SIGTERM, sweep.json says ``interrupted`` and the signal, and the Interrupted raised says how
+    many runs are done (the same command again goes on from them).
     """
-    from distributed import as_completed
-
-    from sweep.task import run_point
-
     out = Path(out_dir)
     runs_dir = out / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
@@ -143,35 +142,19 @@ def run_sweep(
     results_csv = out / "results.csv"
     write_results(results_csv, spec, outcome.rows)
     _write_sweep_json(out, spec, outcome, pending=len(pending), status="running")
-    if pending:
-        with open_cluster(scheduler, workers) as (client, described):
-            outcome.cluster = described
-            if not quiet:
-                print(f"sweep: {len(pending)} runs on {described['address']}; dashboard {described.get('dashboard')}",
-                      file=sys.stderr)  # fmt: skip
-            threads = described.get("threads_per_worker")
-            base = str(spec.base) if spec.base else None
-            futures = {
-                client.submit(
-                    run_point, spec.command, base, p.overrides, str(runs_dir / p.id), threads,
-                    key=f"{spec.command}-{p.id}", pure=False,
-                ): p
-                for p in pending
-            }  # fmt: skip
-            bar = progress(total=len(futures), desc=f"sweep {spec.command}")
-            try:
-                for fut in as_completed(futures):
-                    point = futures[fut]
-                    try:
-                        result = fut.result()
-                    except Exception as exc:  # the task itself broke (e.g. the worker died too often)
-                        result = {"exit_code": 1, "message": f"{type(exc).__name__}: {exc}", "wall_s": float("nan")}
-                    figures = collect_figures(runs_dir / point.id, spec.collect) if result["exit_code"] == 0 else {}
-                    outcome.rows[point.id] = result_row(spec, point, result, figures)
-                    write_results(results_csv, spec, outcome.rows)
-                    bar.update(1)
-            finally:
-                bar.close()
+    try:
+        if pending:
+            _run_pending(spec, pending, runs_dir, results_csv, outcome, scheduler, workers, quiet)
+    except KeyboardInterrupt as exc:
+        signum = exc.signum if isinstance(exc, Interrupted) else int(signal.SIGINT)
+        outcome.wall_s = time.perf_counter() - t0
+        name = signal.Signals(signum).name
+        left = len(spec.points) - len(outcome.rows)
+        _write_sweep_json(out, spec, outcome, pending=left, status="interrupted", signal=name)
+        done = sum(1 for r in outcome.rows.values() if r["status"] == "ok")
+        raise Interrupted(
+            signum, f"{done} of {len(spec.points)} runs done ({outcome.reused} reused, {left} not), in {results_csv}"
+        ) from None
     outcome.failed = [pid for pid, row in outcome.rows.items() if row["status"] != "ok"]
     outcome.wall_s = time.perf_counter() - t0
     _write_sweep_json(out, spec, outcome, pending=0, status="failed" if outcome.failed else "ok")
@@ -181,13 +164,61 @@ def run_sweep(
     return outcome
 
 
-def _write_sweep_json(out: Path, spec: SweepSpec, outcome: SweepOutcome, pending: int, status: str) -> None:
+def _run_pending(
+    spec: SweepSpec,
+    pending: list,
+    runs_dir: Path,
+    results_csv: Path,
+    outcome: SweepOutcome,
+    scheduler: str | None,
+    workers: int | None,
+    quiet: bool,
+) -> None:
+    """Run the pending points on a cluster; each result goes into ``outcome`` and results.csv."""
+    from distributed import as_completed
+
+    from sweep.task import run_point
+
+    with open_cluster(scheduler, workers) as (client, described):
+        outcome.cluster = described
+        if not quiet:
+            print(f"sweep: {len(pending)} runs on {described['address']}; dashboard {described.get('dashboard')}",
+                  file=sys.stderr)  # fmt: skip
+        threads = described.get("threads_per_worker")
+        base = str(spec.base) if spec.base else None
+        futures = {
+            client.submit(
+                run_point, spec.command, base, p.overrides, str(runs_dir / p.id), threads,
+                key=f"{spec.command}-{p.id}", pure=False,
+            ): p
+            for p in pending
+        }  # fmt: skip
+        bar = progress(total=len(futures), desc=f"sweep {spec.command}")
+        try:
+            for fut in as_completed(futures):
+                point = futures[fut]
+                try:
+                    result = fut.result()
+                except Exception as exc:  # the task itself broke (e.g. the worker died too often)
+                    result = {"exit_code": 1, "message": f"{type(exc).__name__}: {exc}", "wall_s": float("nan")}
+                figures = collect_figures(runs_dir / point.id, spec.collect) if result["exit_code"] == 0 else {}
+                outcome.rows[point.id] = result_row(spec, point, result, figures)
+                write_results(results_csv, spec, outcome.rows)
+                bar.update(1)
+        finally:
+            bar.close()
+
+
+def _write_sweep_json(
+    out: Path, spec: SweepSpec, outcome: SweepOutcome, pending: int, status: str, signal: str | None = None
+) -> None:
     ok = sum(1 for r in outcome.rows.values() if r["status"] == "ok")
     write_json(
         out / "sweep.json",
         {
             **spec.to_dict(),
             "status": status,
+            **({"signal": signal} if signal else {}),
             "cluster": outcome.cluster,
             "totals": {
                 "runs": len(spec.points),
