@@ -13,7 +13,27 @@ From Python::
     run_sweep(spec, "runs/sweep", workers=2)
 """
 
-from sweep.engine import SweepOutcome, run_sweep
-from sweep.spec import Point, SweepSpec, load_spec, parse_spec, sweepable
+from __future__ import annotations
 
-__all__ = ["Point", "SweepOutcome", "SweepSpec", "load_spec", "parse_spec", "run_sweep", "sweepable"]
+from importlib import import_module
+from typing import Any
+
+#: where each public name lives; imported on first use, so that the command's parser (which
+#: lists the built-ins) does not import the engine, dask and pandas for every command
+_EXPORTS = {
+    "Point": "sweep.spec",
+    "SweepSpec": "sweep.spec",
+    "load_spec": "sweep.spec",
+    "parse_spec": "sweep.spec",
+    "sweepable": "sweep.spec",
+    "SweepOutcome": "sweep.engine",
+    "run_sweep": "sweep.engine",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'sweep' has no attribute {name!r}")
+    return getattr(import_module(_EXPORTS[name]), name)

@@ -23,7 +23,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pandas as pd
 
 from contactlab.rundir import save_figure, write_json
 from sweep.spec import SweepSpec, parse_spec
@@ -107,6 +106,7 @@ def mu_regimes(d: np.ndarray, mu: np.ndarray, fn: np.ndarray) -> dict[str, Any]:
 
 
 def _finish_mu(spec: SweepSpec, out: Path) -> list[Path]:
+    import pandas as pd
     from matplotlib.figure import Figure
 
     res = pd.read_csv(out / "results.csv")

@@ -2,7 +2,20 @@
 
 from __future__ import annotations
 
-from contactlab.commands import Registration
+from contactlab.commands import BenchTarget, Registration
 from sweep.commands import COMMANDS
 
-REGISTRATION = Registration(package="sweep", commands=COMMANDS)
+
+def _bench_sweep(quick: bool) -> dict[str, float]:
+    from sweep.bench import run_bench
+
+    return run_bench(quick=quick)
+
+
+REGISTRATION = Registration(
+    package="sweep",
+    commands=COMMANDS,
+    bench_targets=(
+        BenchTarget("sweep", "dask's cost per task and the mu-vs-depth built-in's runs per hour", _bench_sweep),
+    ),
+)

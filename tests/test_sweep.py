@@ -245,3 +245,11 @@ def test_fe_studies_share_the_base_case_once():
             "x",
             sweepable(available_commands()),
         )
+
+
+def test_bench_measures_dask_cost_per_task():
+    from sweep.bench import task_figures
+
+    figures = task_figures(workers=1, roundtrips=3, batch=10)
+    assert 0 < figures["task_overhead_ms"] < 1e3 and 0 < figures["task_roundtrip_ms"] < 1e3
+    assert figures["cluster_start_s"] > 0
