@@ -25,7 +25,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
 
 PHASES = ("approach", "hold", "slide", "return", "pull_off")
 
@@ -46,6 +45,8 @@ def well_depth(u0r: float, rr: float, ua: float, ra: float) -> tuple[float, floa
     """(-min U, h at the minimum) of the pair potential for h in [0, 5 ra]."""
     if ua <= 0:
         return 0.0, math.inf
+    from scipy.optimize import minimize_scalar  # here: scipy.optimize takes a second to import
+
     res = minimize_scalar(
         lambda x: float(pair_potential(x, u0r, rr, ua, ra)),
         bounds=(0.0, 5 * ra),
@@ -61,6 +62,8 @@ def adhesion_energy_for_w(w: float, u0r: float, rr: float, ra: float, a: float =
 
     def f(ua: float) -> float:
         return well_depth(u0r, rr, ua, ra)[0] - target
+
+    from scipy.optimize import brentq
 
     hi = max(target, 1e-6)
     while f(hi) < 0:

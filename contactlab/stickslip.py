@@ -11,7 +11,7 @@ drop), over and over at a regular period. :func:`detect` asks four things of a s
    noise a few per cent per line), with at least ``min_cycles`` cycles in the window (a slow
    drift puts its power in the lowest lines);
 2. cycles: at least ``min_cycles`` drops, found as peaks and troughs of the detrended signal smoothed over
-   about a twelfth of the period of that line (:func:`scipy.signal.find_peaks` on x and -x, each
+   about a twelfth of the period of that line (:func:`prominent_peaks` on x and -x, each
    with a prominence of at least half the smoothed signal's 5-95 % range);
 3. regularity: the intervals between drops vary by less than ``max_interval_cv`` (std / mean);
 4. asymmetry: the rise is slow and the drop fast, measured by :func:`time_asymmetry` (minus the
@@ -37,7 +37,6 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.signal import find_peaks
 
 __all__ = [
     "MIN_COHERENCE",
@@ -48,6 +47,7 @@ __all__ = [
     "StickSlip",
     "detect",
     "line_coherence",
+    "prominent_peaks",
     "time_asymmetry",
 ]
 
@@ -112,6 +112,37 @@ def line_coherence(x: np.ndarray, harmonics: int = 4) -> tuple[float, int]:
     return float(power[lines].sum() / total), line
 
 
+def prominent_peaks(x: np.ndarray, prominence: float) -> np.ndarray:
+    """Indices of the local maxima of x whose prominence is at least ``prominence``.
+
+    The same peaks as ``scipy.signal.find_peaks(x, prominence=prominence)[0]`` (a flat peak at the
+    middle of its plateau, rounded down; none at the ends; the prominence is the peak's height
+    above the higher of the lowest points on either side before a higher sample), checked
+    against it in the tests. Written here because importing scipy.signal costs about a second,
+    more than a small run's whole simulation.
+    """
+    x = np.asarray(x, dtype=float)
+    if x.size < 3:
+        return np.array([], dtype=int)
+    change = np.flatnonzero(np.diff(x) != 0.0)
+    starts = np.concatenate([[0], change + 1])  # runs of equal samples
+    ends = np.concatenate([change, [x.size - 1]])
+    level = x[starts]
+    inner = np.arange(1, level.size - 1)
+    top = inner[(level[inner - 1] < level[inner]) & (level[inner + 1] < level[inner])]
+    found = []
+    for r in top:
+        p = int((starts[r] + ends[r]) // 2)
+        h = x[p]
+        higher_left = np.flatnonzero(x[:p] > h)
+        left_min = x[(higher_left[-1] + 1 if higher_left.size else 0) : p + 1].min()
+        higher_right = np.flatnonzero(x[p:] > h)
+        right_min = x[p : p + higher_right[0] if higher_right.size else x.size].min()
+        if h - max(left_min, right_min) >= prominence:
+            found.append(p)
+    return np.asarray(found, dtype=int)
+
+
 def _running_mean(x: np.ndarray, w: int) -> np.ndarray:
     if w <= 1:
         return x
@@ -135,8 +166,8 @@ def _cycles(t: np.ndarray, x: np.ndarray, xs: np.ndarray, w: int) -> tuple[np.nd
     prominence = 0.5 * float(hi - lo)
     if not prominence > 0:
         return np.array([], dtype=int), []
-    peaks, _ = find_peaks(xs, prominence=prominence)
-    troughs, _ = find_peaks(-xs, prominence=prominence)
+    peaks = prominent_peaks(xs, prominence)
+    troughs = prominent_peaks(-xs, prominence)
     heights = []
     kept = []
     dt = float(np.median(np.diff(t)))

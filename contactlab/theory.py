@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import brentq
 
 __all__ = [
     "reduced_modulus",
@@ -180,6 +179,8 @@ def _md_m(A: float, lam: float) -> float:
         s = np.sqrt(m * m - 1.0)
         at = np.arctan(s)
         return 0.5 * lam * A * A * (s + (m * m - 2.0) * at) + 4.0 * lam * lam * A / 3.0 * (s * at - m + 1.0) - 1.0
+
+    from scipy.optimize import brentq  # here: scipy.optimize takes a second to import
 
     hi = 2.0
     while g(hi) < 0.0:

@@ -124,3 +124,26 @@ def test_thresholds_and_short_or_bad_input():
     bad[::50] = np.nan
     assert detect(T, bad).is_stick_slip, "non-finite samples are dropped"
     assert detect(T, x).as_dict()["is_stick_slip"] is True
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_prominent_peaks_are_scipys(seed):
+    """The detector's own peak finder picks exactly scipy.signal.find_peaks' peaks, plateaus and
+    rounded (quantized) signals included."""
+    from scipy.signal import find_peaks
+
+    from contactlab.stickslip import prominent_peaks
+
+    rng = np.random.default_rng(seed)
+    t = np.arange(3000)
+    signals = [
+        np.cumsum(rng.normal(size=t.size)),  # a random walk
+        (t % 97) / 97.0 + 0.2 * rng.normal(size=t.size),  # a sawtooth in noise
+        np.round(np.sin(t / 40.0) * 5 + rng.normal(size=t.size)),  # quantized: plateaus everywhere
+        np.repeat(rng.normal(size=t.size // 10), 10),  # steps of 10 equal samples
+    ]
+    for x in signals:
+        for prominence in (0.0, 0.5, 2.0, 0.5 * float(np.ptp(x))):
+            np.testing.assert_array_equal(prominent_peaks(x, prominence), find_peaks(x, prominence=prominence)[0])
+            np.testing.assert_array_equal(prominent_peaks(-x, prominence), find_peaks(-x, prominence=prominence)[0])
+    assert prominent_peaks(np.array([1.0, 2.0]), 0.0).size == 0
