@@ -40,7 +40,8 @@ class Model:
 
 @dataclass
 class SlideState:
-    """The state of a run at a step: lattice (U, V with ``cur``), ball (x, y, z, vx, vy, vz), glue."""
+    """The state of a run at a step: lattice (U, V with ``cur``), ball (x, y, z, vx, vy, vz), glue
+    (flags and offsets), the last force on the ball, and the diagnostic ``impulse``."""
 
     U: np.ndarray
     V: np.ndarray
@@ -51,6 +52,10 @@ class SlideState:
     step: int = 0
     done: bool = False
     fball: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    #: external impulses on ball + lattice that the kernel accumulates (a diagnostic, not in the
+    #: checkpoint): [0] the drive's on the ball (spring and damping), [1] the damping and noise
+    #: of the glued nodes the ball carries (:func:`adhesion.kernels.run_chunk`)
+    impulse: np.ndarray = field(default_factory=lambda: np.zeros((2, 3)))
 
     def present(self) -> tuple[np.ndarray, np.ndarray]:
         """(u, v) of the present state, each (3, N)."""

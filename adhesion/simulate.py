@@ -176,6 +176,7 @@ def advance(model: Model, state: SlideState, nsteps: int, phase: Phase, ball: bo
             ip,
             state.ball,
             state.fball,
+            state.impulse,
         )
     state.cur = int(cur)
     state.step += int(done)

@@ -6,9 +6,11 @@ from __future__ import annotations
 import math
 
 import numba as nb
+import numpy as np
 
 from adhesion.kernels.cpu import INNER
-from adhesion.kernels.integrator import baoab_step, drift, kick, ornstein_uhlenbeck, ornstein_uhlenbeck_about
+from adhesion.kernels.integrator import baoab_step, drift, kick, ornstein_uhlenbeck_about
+from adhesion.kernels.noise import gauss
 from adhesion.kernels.params import P_C1B, P_DT, P_KD, P_MB, P_VXD, P_VZD, P_XD0, P_YD0, P_ZD0
 from adhesion.kernels.springs import lattice_node_force, node_force
 
@@ -247,13 +249,116 @@ _update_glue_central_layer = _update_glue_kernel(True, False)
 _update_glue_central_block = _update_glue_kernel(True, True)
 
 
+@nb.njit(**INNER)
+def _carried(vx, vy, vz, glue, surf, therm, noise, mass, mirror_x, mirror_y):
+    """What the glued nodes add to the ball's equation of motion this step (decision 6: a glued
+    node is carried by the ball, so the ball takes its inertia, its damping and its noise).
+
+    Over the glued surface nodes of the box (surf, :class:`~adhesion.kernels.params.Surface`),
+    with (vx, vy, vz) the velocities at the start of the step (a node glued at the last check still
+    has its own): returns ``(mc, c1m, px, py, pz, qx, qy, qz)``: their mass ``mc = m N_glued``,
+    ``c1m = m sum c1_n`` (c1_n the node's O-step factor: noise.c1 where it is thermostatted, else
+    noise.c1i), their momentum ``p = m sum v_n`` and the momentum of their O-step noise
+    ``q = m sum c2 xi_n`` (the same xi as the node's Langevin source, :func:`_langevin_range`).
+    therm: the sorted flat indices of the thermostatted nodes (empty where every node has c1i and
+    no noise). With mirror planes the images count too: the mass doubles per plane, a momentum's
+    component across a plane cancels and the others double (as :func:`_ball_force`).
+    """
+    nx, ny, ksurf = surf.nx, surf.ny, surf.ksurf
+    nth = therm.size
+    count = 0.0
+    c1sum = 0.0
+    px = 0.0
+    py = 0.0
+    pz = 0.0
+    qx = 0.0
+    qy = 0.0
+    qz = 0.0
+    for j in range(surf.j0, surf.j1):
+        for i in range(surf.i0, surf.i1):
+            ns = j * nx + i
+            if glue[ns] == 0:
+                continue
+            n = (ksurf * ny + j) * nx + i
+            count += 1.0
+            px += vx[n]
+            py += vy[n]
+            pz += vz[n]
+            c1n = noise.c1i
+            if nth > 0:
+                q = np.searchsorted(therm, n)
+                if q < nth and therm[q] == n:
+                    c1n = noise.c1
+                    if noise.c2 != 0.0:
+                        cnt = (noise.step * noise.ntot + n) * 3
+                        qx += noise.c2 * gauss(noise.seed, cnt)
+                        qy += noise.c2 * gauss(noise.seed, cnt + 1)
+                        qz += noise.c2 * gauss(noise.seed, cnt + 2)
+            c1sum += c1n
+    images = 1.0
+    if mirror_x:
+        images *= 2.0
+        px = 0.0
+        py *= 2.0
+        pz *= 2.0
+        qx = 0.0
+        qy *= 2.0
+        qz *= 2.0
+    if mirror_y:
+        images *= 2.0
+        py = 0.0
+        px *= 2.0
+        pz *= 2.0
+        qy = 0.0
+        qx *= 2.0
+        qz *= 2.0
+    m = mass * images
+    return m * count, m * c1sum, mass * px, mass * py, mass * pz, mass * qx, mass * qy, mass * qz
+
+
+#: :func:`_carried` with nothing glued
+NOTHING_CARRIED = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
 @nb.njit(inline="always", cache=True)
-def _ball_update(xb, yb, zb, vx, vy, vz, gx, gy, gz, nstep, p):
-    """One step of the ball (position xb.., velocity vx..) under the substrate force g and eq. (5)'s
-    Prandtl-Tomlinson drive, ``nstep`` steps into the phase; damping relative to the drive.
-    Returns the new (x, y, z, vx, vy, vz)."""
-    dt = p[P_DT]
+def _ball_axis(x, v, g, fd, vd, c1b, mb, dt, mc, c1m, pv, q):
+    """One component of the ball's BAOAB step with what it carries (:func:`_carried`).
+
+    x, v: the ball's position and velocity; g: the substrate's force from the rows (the glued nodes'
+    spring forces and the free nodes' reaction to the ball); fd: the drive spring; vd: the drive's
+    velocity (the ball is damped by c1b relative to it). The ball and the nodes it carries (mass
+    mc, momentum pv) move as one body of mass M = mb + mc: B ``a = (mb v + pv + dt (g + fd)) / M``;
+    O, each part its own: ``M b = mb (vd + c1b (a - vd)) + c1m a + q``; A ``x + dt/2 (a + b)``. So
+    over the step the momentum of the ball and the nodes it carries changes by ``dt g + jd + jc``
+    exactly (to round-off), with the external impulses jd and jc returned.
+
+    Returns (new x, new v, f, jd, jc): f the force on the ball proper, the rows' g plus the carried
+    nodes' damping, noise and inertia, ``g + (jc - (mc b - pv))/dt``; jd = ``dt fd + mb (b_O - a)``
+    the drive's impulse (spring and damping); jc = ``(c1m - mc) a + q`` the carried nodes' damping
+    and noise. With nothing carried (mc = 0) it is the bare ball's step, bit for bit as before.
+    """
     h = 0.5 * dt
+    if mc == 0.0:
+        a = kick(v, g + fd, dt / mb)
+        b = ornstein_uhlenbeck_about(a, c1b, vd)
+        return drift(x, a, b, h), b, g, dt * fd + mb * (b - a), 0.0
+    M = mb + mc
+    a = (mb * v + pv + dt * (g + fd)) / M
+    bo = ornstein_uhlenbeck_about(a, c1b, vd)
+    b = (mb * bo + c1m * a + q) / M
+    jc = (c1m - mc) * a + q
+    return drift(x, a, b, h), b, g + (jc - (mc * b - pv)) / dt, dt * fd + mb * (bo - a), jc
+
+
+@nb.njit(inline="always", cache=True)
+def _ball_update(xb, yb, zb, vx, vy, vz, gx, gy, gz, nstep, p, carried):
+    """One step of the ball (position xb.., velocity vx..) under the substrate force g and eq. (5)'s
+    Prandtl-Tomlinson drive, ``nstep`` steps into the phase; damping relative to the drive;
+    carrying the glued nodes (``carried`` from :func:`_carried`, :data:`NOTHING_CARRIED` without).
+
+    Returns ((x, y, z, vx, vy, vz), (fx, fy, fz), (jdx, jdy, jdz), (jcx, jcy, jcz)): the new state,
+    the force on the ball, the drive's and the carried nodes' impulses (:func:`_ball_axis`)."""
+    dt = p[P_DT]
     mb = p[P_MB]
     kd = p[P_KD]
     c1b = p[P_C1B]
@@ -261,13 +366,9 @@ def _ball_update(xb, yb, zb, vx, vy, vz, gx, gy, gz, nstep, p):
     xd = p[P_XD0] + p[P_VXD] * tstep
     yd = p[P_YD0]
     zd = p[P_ZD0] + p[P_VZD] * tstep
-    vdx = p[P_VXD]
-    vdz = p[P_VZD]
-    dtm = dt / mb
-    ax = kick(vx, gx + kd * (xd - xb), dtm)
-    ay = kick(vy, gy + kd * (yd - yb), dtm)
-    az = kick(vz, gz + kd * (zd - zb), dtm)
-    bx = ornstein_uhlenbeck_about(ax, c1b, vdx)
-    by = ornstein_uhlenbeck(ay, c1b)  # the drive has no y velocity
-    bz = ornstein_uhlenbeck_about(az, c1b, vdz)
-    return drift(xb, ax, bx, h), drift(yb, ay, by, h), drift(zb, az, bz, h), bx, by, bz
+    mc, c1m, px, py, pz, qx, qy, qz = carried
+    # the drive has no y velocity
+    nx, bx, fx, dx, cx = _ball_axis(xb, vx, gx, kd * (xd - xb), p[P_VXD], c1b, mb, dt, mc, c1m, px, qx)
+    ny, by, fy, dy, cy = _ball_axis(yb, vy, gy, kd * (yd - yb), 0.0, c1b, mb, dt, mc, c1m, py, qy)
+    nz, bz, fz, dz, cz = _ball_axis(zb, vz, gz, kd * (zd - zb), p[P_VZD], c1b, mb, dt, mc, c1m, pz, qz)
+    return (nx, ny, nz, bx, by, bz), (fx, fy, fz), (dx, dy, dz), (cx, cy, cz)

@@ -14,7 +14,7 @@ import math
 import numba as nb
 import numpy as np
 
-from adhesion.kernels.ball import _ball_update, _move_glued, _update_glue
+from adhesion.kernels.ball import NOTHING_CARRIED, _ball_update, _carried, _move_glued, _update_glue
 from adhesion.kernels.cpu import INNER, _flush_subnormals, _restore_mxcsr
 from adhesion.kernels.halo import _mirror_halo, _periodic_halo
 from adhesion.kernels.integrator import _langevin
@@ -222,18 +222,22 @@ def _ball_force(fbrow, bj0, bj1, ball_on, mirror_x, mirror_y):
 
 
 @nb.njit(inline="always", cache=True)
-def _ball_step(ball, gx, gy, gz, nstep, p):
-    """The ball's update: one step under the substrate force g and the drive (:func:`_ball_update`),
-    written into ball (x, y, z, vx, vy, vz) if its new position is finite; returns whether it was."""
-    xb, yb, zb, bx, by, bz = _ball_update(ball[0], ball[1], ball[2], ball[3], ball[4], ball[5], gx, gy, gz, nstep, p)
-    if not (math.isfinite(xb) and math.isfinite(yb) and math.isfinite(zb)):
+def _ball_step(ball, gx, gy, gz, nstep, p, carried, fball, impulse):
+    """The ball's update: one step under the substrate force g and the drive, carrying the glued
+    nodes (:func:`_ball_update`, ``carried`` from :func:`_carried`), written into ball (x, y, z, vx,
+    vy, vz) if its new position is finite; returns whether it was. fball gets the force on the
+    ball (the rows' plus the carried nodes' damping, noise and inertia); impulse[0] and impulse[1]
+    accumulate the drive's and the carried nodes' external impulses (the diagnostic of
+    :func:`run_chunk`)."""
+    new, f, jd, jc = _ball_update(ball[0], ball[1], ball[2], ball[3], ball[4], ball[5], gx, gy, gz, nstep, p, carried)
+    if not (math.isfinite(new[0]) and math.isfinite(new[1]) and math.isfinite(new[2])):
         return False
-    ball[0] = xb
-    ball[1] = yb
-    ball[2] = zb
-    ball[3] = bx
-    ball[4] = by
-    ball[5] = bz
+    for q in range(6):
+        ball[q] = new[q]
+    for c in range(3):
+        fball[c] = f[c]
+        impulse[0, c] += jd[c]
+        impulse[1, c] += jc[c]
     return True
 
 
@@ -281,7 +285,7 @@ def _time_loop(central: bool, block: bool, pairs: bool = False):
     """
 
     @nb.njit(cache=True)
-    def run_chunk_of(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
+    def run_chunk_of(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball, impulse):
         nx = ip[I_NX]
         ny = ip[I_NY]
         nz = ip[I_NZ]
@@ -358,8 +362,23 @@ def _time_loop(central: bool, block: bool, pairs: bool = False):
             # block and central are constants: the other lattices compile without this branch
             if block and not central and pairs and two_steps and single == 0 and s + 2 <= nsteps:
                 # the ball is driven alone (no substrate force): its two steps first
-                b1 = _ball_update(ball[0], ball[1], ball[2], ball[3], ball[4], ball[5], 0.0, 0.0, 0.0, step - pstep0, p)
-                b2 = _ball_update(b1[0], b1[1], b1[2], b1[3], b1[4], b1[5], 0.0, 0.0, 0.0, step + 1 - pstep0, p)
+                b1, _, jd1, _ = _ball_update(
+                    ball[0],
+                    ball[1],
+                    ball[2],
+                    ball[3],
+                    ball[4],
+                    ball[5],
+                    0.0,
+                    0.0,
+                    0.0,
+                    step - pstep0,
+                    p,
+                    NOTHING_CARRIED,
+                )
+                b2, _, jd2, _ = _ball_update(
+                    b1[0], b1[1], b1[2], b1[3], b1[4], b1[5], 0.0, 0.0, 0.0, step + 1 - pstep0, p, NOTHING_CARRIED
+                )
                 noise = Noise(step, ntot, seed, c1, c2, c1i, h)
                 _pair_sweep(U, V, cur, ring, diag, therm, bad, dims, sides, coef, noise)
                 ok = math.isfinite(b1[0] + b1[1] + b1[2]) and math.isfinite(b2[0] + b2[1] + b2[2])
@@ -368,9 +387,9 @@ def _time_loop(central: bool, block: bool, pairs: bool = False):
                 if ok:
                     for q in range(6):
                         ball[q] = b2[q]
-                    fball[0] = 0.0
-                    fball[1] = 0.0
-                    fball[2] = 0.0
+                    for c in range(3):
+                        fball[c] = 0.0
+                        impulse[0, c] += jd1[c] + jd2[c]
                     if periodic:
                         _periodic_halo(U[nxt, 0], U[nxt, 1], U[nxt, 2], nx, ny, nz)
                     if mirror_x or mirror_y:
@@ -415,10 +434,22 @@ def _time_loop(central: bool, block: bool, pairs: bool = False):
                     return s, bad[r], cur
             # the ball: substrate force + Prandtl-Tomlinson drive, damping relative to the drive
             gx, gy, gz = _ball_force(fbrow, bj0, bj1, ball_on, mirror_x, mirror_y)
-            fball[0] = gx
-            fball[1] = gy
-            fball[2] = gz
-            if not _ball_step(ball, gx, gy, gz, step - pstep0, p):
+            # the glued nodes it carries: their mass, momentum, damping and noise
+            carried = NOTHING_CARRIED
+            if gluing:
+                carried = _carried(
+                    fields[3],
+                    fields[4],
+                    fields[5],
+                    glue,
+                    surf,
+                    therm,
+                    Noise(step, ntot, seed, c1, c2, c1i, h),
+                    m,
+                    mirror_x,
+                    mirror_y,
+                )
+            if not _ball_step(ball, gx, gy, gz, step - pstep0, p, carried, fball, impulse):
                 return s, -2, cur
             _glue_and_halo(
                 new,
@@ -453,7 +484,7 @@ _ENTRIES = {
 }
 
 
-def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball):
+def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball, impulse):
     """Advance the lattice and the ball ``ip[I_NSTEPS]`` steps; the time loop is compiled.
 
     The entry compiled for the lattice's spring model and geometry (``ip[I_CENTRAL]``,
@@ -471,7 +502,11 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
     flags of the surface nodes and gs (3, NY*NX) their offsets from the ball centre; fbrow (NY, 3)
     and bad (rows,) scratch; p, ip the parameters (:class:`~adhesion.kernels.params.FloatParams`,
     :class:`~adhesion.kernels.params.IntParams`, indexed by P_*, I_*); ball (6,) position and velocity
-    of the ball (updated); fball (3,) last substrate force on the ball. Only surface nodes with
+    of the ball (updated); fball (3,) last substrate force on the ball (with the glued nodes'
+    damping, noise and inertia: the ball carries them, :func:`adhesion.kernels.ball._carried`);
+    impulse (2, 3) float64, accumulated: [0] the drive's impulse on the ball (spring and damping),
+    [1] the damping and noise of the nodes it carries, the external impulses on ball + lattice
+    besides the lattice's own (foundation, fixed nodes, the free nodes' damping and noise). Only surface nodes with
     i in [BI0, BI1) and j in [BJ0, BJ1) interact with the ball; the other nodes run through one
     branch-free loop per spring model and geometry (_row_*). With mirror planes (``ip[I_MIRROR]``)
     the ball feels the whole lattice: the force across a plane cancels, the others double.
@@ -487,4 +522,4 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
     central = bool(ip[I_CENTRAL] != 0)
     block = bool(ip[I_BLOCK] != 0)
     entry = _ENTRIES[(central, block, block and not central and bool(ip[I_PAIRS] != 0))]
-    return entry(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball)
+    return entry(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball, impulse)
