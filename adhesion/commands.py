@@ -43,6 +43,7 @@ def write_outputs(res: Any, out: Path, figures: bool | None = None, movie: bool 
     """timeseries.csv, snapshots.npz, waves.npz (the line probe), summary.json, figures (waves.png
     among them) and (optionally) movie.mp4 into ``out``."""
     from adhesion import render, simulate
+    from contactlab.forked import run_all
     from contactlab.rundir import write_bytes, write_csv, write_json
 
     cfg = res.config
@@ -65,29 +66,34 @@ def write_outputs(res: Any, out: Path, figures: bool | None = None, movie: bool 
     by_step = {int(s): (x, y) for s, x, y in zip(ts["step"], ts["X"], ts["Y"], strict=True)}
     snaps = res.snapshots
     pos = [by_step.get(int(s["step"]), (float(ts["X"].iloc[-1]), float(ts["Y"].iloc[-1]))) for s in snaps]
+    jobs = []  # (name, draw): each figure drawn once, in its own forked child where possible
     if figures:
         title = (
             f"{cfg.lattice.geometry} {cfg.lattice.nx}x{cfg.lattice.ny}, {cfg.lattice.springs}, "
             f"d = {cfg.protocol.indentation}, R = {cfg.ball.radius}"
         )
-        pngs.append(render.plot_timeseries(ts, out / "timeseries.png", title=title))
+        jobs.append(("timeseries.png", lambda: render.plot_timeseries(ts, out / "timeseries.png", title=title)))
         if probe and len(probe["t"]) >= 8:
-            pngs.append(render.plot_waves(probe, cfg, out / "waves.png", timeseries=ts))
+            jobs.append(("waves.png", lambda: render.plot_waves(probe, cfg, out / "waves.png", timeseries=ts)))
         if snaps:
             sl = [i for i, s in enumerate(snaps) if s["phase"] == "slide"]
             k = sl[len(sl) * 3 // 4] if sl else len(snaps) - 1
-            pngs.append(
-                render.plot_maps(
-                    snaps[k], *pos[k], half, out / "maps.png", title=f"t = {snaps[k]['t']:.1f} ({snaps[k]['phase']})"
-                )
-            )
+            at = f"t = {snaps[k]['t']:.1f} ({snaps[k]['phase']})"
+            jobs.append(("maps.png", lambda: render.plot_maps(snaps[k], *pos[k], half, out / "maps.png", title=at)))
             seq = [i for i, s in enumerate(snaps) if s["phase"] in ("hold", "slide")] or list(range(len(snaps)))
             pick = sorted({seq[int(round(x))] for x in _linspace(0, len(seq) - 1, min(8, len(seq)))})
-            pngs.append(
-                render.plot_sequence([snaps[i] for i in pick], [pos[i] for i in pick], half, out / "sequence.png")
+            jobs.append(
+                (
+                    "sequence.png",
+                    lambda: render.plot_sequence(
+                        [snaps[i] for i in pick], [pos[i] for i in pick], half, out / "sequence.png"
+                    ),
+                )
             )
     if movie and snaps:
-        render.write_movie(snaps, pos, half, out / "movie.mp4")
+        jobs.append(("movie.mp4", lambda: render.write_movie(snaps, pos, half, out / "movie.mp4")))
+    run_all(jobs)
+    pngs = [out / name for name, _ in jobs if name.endswith(".png")]
     return pngs
 
 

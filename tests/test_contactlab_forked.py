@@ -1,0 +1,45 @@
+"""contactlab.forked: a run's independent jobs (its figures) in forked children."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+from contactlab import forked
+from contactlab.errors import RunFailure
+
+
+def _writer(path, text):
+    return lambda: path.write_text(text + str(os.getpid()))
+
+
+@pytest.mark.parametrize("fork", ["1", "0"])
+def test_every_job_runs_to_its_end(tmp_path, monkeypatch, fork):
+    monkeypatch.setenv("CONTACTLAB_FORK", fork)
+    jobs = [(f"f{i}", _writer(tmp_path / f"f{i}.txt", f"job {i} in ")) for i in range(5)]
+    forked.run_all(jobs, workers=2)
+    pids = {int((tmp_path / f"f{i}.txt").read_text().split(" in ")[1]) for i in range(5)}
+    if fork == "1" and forked.can_fork():
+        assert os.getpid() not in pids and len(pids) == 5, "each job in its own child"
+    else:
+        assert pids == {os.getpid()}
+
+
+def test_a_failing_job_is_named_and_the_others_finish(tmp_path):
+    def broken():
+        raise ValueError("no data to draw")
+
+    jobs = [("a.png", _writer(tmp_path / "a", "")), ("b.png", broken), ("c.png", _writer(tmp_path / "c", ""))]
+    with pytest.raises(RunFailure, match=r"b\.png \(ValueError: no data to draw\)"):
+        forked.run_all(jobs, workers=2)
+    assert (tmp_path / "a").is_file() and (tmp_path / "c").is_file()
+
+
+def test_a_child_that_dies_is_reported(tmp_path):
+    if not forked.can_fork():
+        pytest.skip("no fork on this platform: jobs run in the calling process")
+    jobs = [("dies", lambda: os._exit(3)), ("ok", _writer(tmp_path / "ok", ""))]
+    with pytest.raises(RunFailure, match="dies"):
+        forked.run_all(jobs, workers=2)
+    assert (tmp_path / "ok").is_file()
