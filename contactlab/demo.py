@@ -1,8 +1,9 @@
 """``contactlab demo``: the main job on the bundled defaults, one stage per registered package.
 
-Each package registers its stage (:class:`~contactlab.commands.DemoStage`); they run in their
-order, each into its own subdirectory. A stage that fails is recorded in ``report.html`` and
-``run.json`` while the others still run, and the command then exits 1.
+Each package registers its stage (:class:`~contactlab.commands.DemoStage`); they run side by
+side, each into its own subdirectory, and the report lists them in their order. A stage that
+fails is recorded in ``report.html`` and ``run.json`` while the others still run, and the
+command then exits 1.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import sys
 import time
 import traceback
 from pathlib import Path
@@ -34,16 +36,12 @@ def _headline(path: Path) -> dict:
     return {f"{col} (last row)": frame[col].iloc[-1] for col in frame.columns[:8]}
 
 
-def run_demo(out_dir: Path, quiet: bool = False, only: tuple[str, ...] = ()) -> list[StageReport]:
-    """Run every available stage into ``out_dir`` and write ``report.html``."""
-    reports: list[StageReport] = []
-    for stage in demo_stages():
-        if only and stage.name not in only:
-            continue
+def _stage_job(stage, stage_dir: Path, quiet: bool):
+    """The stage as a job of :func:`contactlab.forked.run_each`: its report, never an exception."""
+
+    def job() -> StageReport:
         rep = StageReport(stage.name, stage.title)
-        stage_dir = out_dir / stage.name
         stage_dir.mkdir(parents=True, exist_ok=True)
-        log.info("demo: %s", stage.title)
         t = time.perf_counter()
         try:
             figures = stage.run(stage_dir, quiet)
@@ -53,8 +51,38 @@ def run_demo(out_dir: Path, quiet: bool = False, only: tuple[str, ...] = ()) -> 
             rep.status, rep.message = "failed", f"{type(exc).__name__}: {exc}"
             log.error("demo stage %s failed:\n%s", stage.name, traceback.format_exc())
         rep.seconds = time.perf_counter() - t
-        reports.append(rep)
+        return rep
+
+    return job
+
+
+def run_demo(out_dir: Path, quiet: bool = False, only: tuple[str, ...] = ()) -> list[StageReport]:
+    """Run every available stage into ``out_dir`` and write ``report.html``.
+
+    The stages are independent, so they run side by side, one per core, each in a forked child
+    (:mod:`contactlab.forked`; one after the other where fork is not available): on two cores
+    the first run's compiling and the stages' work take about half the time. Side by side their
+    progress bars would overwrite each other, so each stage then runs quietly and one line says
+    when it is done.
+    """
+    from contactlab.forked import can_fork, run_each
+
+    stages = [s for s in demo_stages() if not only or s.name in only]
+    side_by_side = can_fork(parallel_kernels=True) and len(stages) > 1
+    jobs = [(s.name, _stage_job(s, out_dir / s.name, quiet or side_by_side)) for s in stages]
+    if side_by_side and not quiet:
+        print(f"demo: {len(stages)} stages side by side: {', '.join(s.name for s in stages)}", file=sys.stderr)
+    done: dict[str, StageReport] = {}
+    for name, rep, error in run_each(jobs, parallel_kernels=True):
+        if rep is None:  # the child itself died (the stage's own failures come back as reports)
+            stage = next(s for s in stages if s.name == name)
+            rep = StageReport(stage.name, stage.title, status="failed", message=(error or "").splitlines()[0])
+        done[name] = rep
+        if side_by_side and not quiet:
+            print(f"demo: {name} {rep.status} in {rep.seconds:.1f} s", file=sys.stderr)
+        reports = [done[s.name] for s in stages if s.name in done]
         write_report(out_dir, reports)
+    reports = [done[s.name] for s in stages]
     write_report(out_dir, reports)
     return reports
 

@@ -7,26 +7,50 @@ core at a time. Where fork is not available (Windows, or ``CONTACTLAB_FORK=0``),
 single job, the jobs run one after the other in the calling process.
 
 A job must only write its own files: what it returns or changes in memory is lost with the
-child. A job that raises makes :func:`run_all` raise RunFailure naming it, after the others have
-finished.
+child, except the value it returns, which :func:`run_each` hands back (pickled). A job that
+raises makes :func:`run_all` raise RunFailure naming it, after the others have finished.
 """
 
 from __future__ import annotations
 
 import multiprocessing
+import multiprocessing.connection as mp_connection
 import os
 import signal
+import sys
 import traceback
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any, TypeVar
 
 from contactlab.errors import RunFailure
 
-__all__ = ["can_fork", "run_all"]
+__all__ = ["can_fork", "run_all", "run_each"]
+
+T = TypeVar("T")
 
 
-def can_fork() -> bool:
-    """True where jobs can run in forked children (POSIX, unless CONTACTLAB_FORK=0)."""
-    return os.environ.get("CONTACTLAB_FORK", "1") != "0" and "fork" in multiprocessing.get_all_start_methods()
+def can_fork(parallel_kernels: bool = False) -> bool:
+    """True where jobs can run in forked children (POSIX, unless CONTACTLAB_FORK=0).
+
+    parallel_kernels: the jobs run numba's parallel kernels, which a child cannot once this
+    process has started numba's GNU OpenMP pool (:func:`_numba_pool_forbids_fork`).
+    """
+    if os.environ.get("CONTACTLAB_FORK", "1") == "0" or "fork" not in multiprocessing.get_all_start_methods():
+        return False
+    return not (parallel_kernels and _numba_pool_forbids_fork())
+
+
+def _numba_pool_forbids_fork() -> bool:
+    """True when this process has started numba's GNU OpenMP thread pool: a forked child that
+    runs a parallel kernel then kills itself ("fork() called from a process already using GNU
+    OpenMP"). A pool not started yet, or the workqueue and TBB pools, fork safely."""
+    nb = sys.modules.get("numba")
+    if nb is None:
+        return False
+    try:
+        return nb.threading_layer() == "omp"
+    except ValueError:  # no parallel kernel has run, nor a thread count been asked for
+        return False
 
 
 def _cores() -> int:
@@ -41,49 +65,68 @@ def _child(job: Callable[[], object], conn) -> None:
     signal.signal(signal.SIGINT, signal.SIG_DFL)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     try:
-        job()
-        conn.send(None)
+        result = job()
+        try:
+            conn.send((result, None))
+        except Exception:  # a result that cannot be pickled: the job's files are what counts
+            conn.send((None, None))
     except BaseException as exc:  # reported by the parent, which names the job
-        conn.send(f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}")
+        conn.send((None, f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}"))
     finally:
         conn.close()
 
 
-def run_all(jobs: Sequence[tuple[str, Callable[[], object]]], workers: int | None = None) -> None:
-    """Run every (name, job) to its end, in forked children where possible (module docstring).
+def run_each(
+    jobs: Sequence[tuple[str, Callable[[], T]]], workers: int | None = None, parallel_kernels: bool = False
+) -> Iterator[tuple[str, T | None, str | None]]:
+    """Run every (name, job); yield (name, result, error) as each ends, in the order they end.
 
-    workers: most children at a time (default: the cores this process may use).
+    result: what the job returned (pickled back from the child; None when it failed); error:
+    None, or the exception's type and message followed by its traceback. workers: most children
+    at a time (default: the cores this process may use). parallel_kernels: the jobs run numba's
+    parallel kernels (see :func:`can_fork`; where they cannot fork, they run here one after the
+    other). Closing the generator early (or a
+    signal in the parent) stops the children still running.
     """
     workers = max(1, workers or _cores())
-    if len(jobs) <= 1 or workers == 1 or not can_fork():
-        for _, job in jobs:
-            job()
+    if len(jobs) <= 1 or workers == 1 or not can_fork(parallel_kernels):
+        for name, job in jobs:
+            try:
+                yield name, job(), None
+            except Exception as exc:
+                yield name, None, f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}"
         return
     ctx = multiprocessing.get_context("fork")
     waiting = list(jobs)
-    running: list[tuple[str, object, object]] = []
-    failed: list[str] = []
+    running: dict[Any, tuple[str, Any]] = {}  # receiving end -> (name, process)
     try:
         while waiting or running:
             while waiting and len(running) < workers:
                 name, job = waiting.pop(0)
                 recv, send = ctx.Pipe(duplex=False)
-                proc = ctx.Process(target=_child, args=(job, send), name=f"contactlab-{name}", daemon=True)
+                proc = ctx.Process(target=_child, args=(job, send), name=f"contactlab-{name}")
                 proc.start()
                 send.close()
-                running.append((name, proc, recv))
-            name, proc, recv = running.pop(0)
-            try:
-                error = recv.recv()
-            except EOFError:  # the child died without a word (killed, out of memory)
-                error = "ended without reporting"
-            proc.join()
-            recv.close()
-            if error is not None or proc.exitcode != 0:
-                failed.append(f"{name} ({(error or f'exit code {proc.exitcode}').splitlines()[0]})")
+                running[recv] = (name, proc)
+            for recv in mp_connection.wait(list(running)):
+                name, proc = running.pop(recv)
+                try:
+                    result, error = recv.recv()
+                except EOFError:  # the child died without a word (killed, out of memory)
+                    result, error = None, "ended without reporting"
+                proc.join()
+                recv.close()
+                if error is None and proc.exitcode != 0:
+                    error = f"exit code {proc.exitcode}"
+                yield name, result, error
     finally:
-        for _, proc, _ in running:  # interrupted: stop what is still drawing
+        for _, proc in running.values():  # interrupted: stop what is still running
             proc.terminate()
             proc.join()
+
+
+def run_all(jobs: Sequence[tuple[str, Callable[[], object]]], workers: int | None = None) -> None:
+    """Run every (name, job) to its end (:func:`run_each`); RunFailure naming those that failed."""
+    failed = [f"{name} ({error.splitlines()[0]})" for name, _, error in run_each(jobs, workers) if error]
     if failed:
         raise RunFailure("could not write " + "; ".join(failed))

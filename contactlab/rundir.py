@@ -178,7 +178,9 @@ def environment() -> dict[str, Any]:
     try:
         import numba
 
-        info["cores_used"] = numba.get_num_threads()
+        # the configured count: numba.get_num_threads() would start numba's thread pool here,
+        # and a process whose GNU OpenMP pool has started cannot fork workers that use it
+        info["cores_used"] = numba.config.NUMBA_NUM_THREADS
     except ImportError:  # pragma: no cover
         info["cores_used"] = 1
     return info

@@ -43,3 +43,41 @@ def test_a_child_that_dies_is_reported(tmp_path):
     with pytest.raises(RunFailure, match="dies"):
         forked.run_all(jobs, workers=2)
     assert (tmp_path / "ok").is_file()
+
+
+@pytest.mark.parametrize("fork", ["1", "0"])
+def test_each_job_hands_back_its_result_as_it_ends(monkeypatch, fork):
+    import time
+
+    monkeypatch.setenv("CONTACTLAB_FORK", fork)
+
+    def slow():
+        time.sleep(0.5)
+        return ["slow.png"]
+
+    done = list(forked.run_each([("slow", slow), ("fast", lambda: {"n": 2})], workers=2))
+    assert sorted(done, key=lambda d: d[0]) == [("fast", {"n": 2}, None), ("slow", ["slow.png"], None)]
+    if fork == "1" and forked.can_fork():
+        assert [name for name, _, _ in done] == ["fast", "slow"], "in the order they end"
+
+
+def test_parallel_kernels_do_not_fork_once_numbas_openmp_pool_runs(tmp_path):
+    """A child of a process whose GNU OpenMP pool started kills itself at its first parallel
+    kernel; such jobs then run in the calling process (checked in a fresh process)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import numba, os\n"
+        "from contactlab import forked\n"
+        "before = forked.can_fork(parallel_kernels=True)\n"
+        "numba.get_num_threads()\n"
+        "layer = numba.threading_layer()\n"
+        "after = forked.can_fork(parallel_kernels=True)\n"
+        "print(before, layer, after, forked.can_fork())\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    if not forked.can_fork():
+        pytest.skip("no fork on this platform")
+    assert out[0] == "True" and out[3] == "True"
+    assert out[2] == ("False" if out[1] == "omp" else "True")
