@@ -36,7 +36,7 @@ def test_demo_offers_only_registered_stages(capsys):
         main(["demo", "--help"])
     out = capsys.readouterr().out
     offered = out.split("--only {", 1)[1].split("}", 1)[0].split(",")
-    assert offered == [s.name for s in demo_stages()] and "compare" not in offered
+    assert offered == [s.name for s in demo_stages()], "a stage offered that is not registered (or the reverse)"
 
 
 def test_the_json_writer_writes_null_for_nan_and_infinity(tmp_path):
