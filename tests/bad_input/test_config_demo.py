@@ -16,9 +16,9 @@ from contactlab.rundir import write_json
 
 @pytest.mark.parametrize(
     "argv",
-    [["config", "frames"], ["config", "nonsense"], ["demo", "--only", "compare", "--out", "x"],
+    [["config", "frames"], ["config", "nonsense"], ["demo", "--only", "no-such-stage", "--out", "x"],
      ["demo", "--only", "", "--out", "x"]],
-    ids=["config-frames", "config-nonsense", "demo-compare", "demo-empty"],
+    ids=["config-frames", "config-nonsense", "demo-unregistered", "demo-empty"],
 )  # fmt: skip
 def test_unknown_names_are_refused_in_one_line(tmp_path, capsys, argv):
     argv = [str(tmp_path / a) if a == "x" else a for a in argv]
