@@ -12,7 +12,7 @@ import pytest
 from contactlab import registry
 from contactlab.commands import BenchTarget, Command, DemoStage, Registration
 
-PACKAGES = {"adhesion", "analysis", "fem_indent", "sweep"}
+PACKAGES = {"adhesion", "analysis", "compare", "fem_indent", "sweep"}
 
 
 def test_each_package_registers_its_commands_stages_and_bench():
@@ -22,14 +22,16 @@ def test_each_package_registers_its_commands_stages_and_bench():
     assert {c.name for c in regs["adhesion"].commands} == {"slide"}
     assert {c.name for c in regs["fem_indent"].commands} == {"indent"}
     assert {c.name for c in regs["sweep"].commands} == {"sweep", "study"}  # the FE studies run as sweeps
-    assert [s.name for s in registry.demo_stages()] == ["experiment", "slide", "indent"]
+    assert {c.name for c in regs["compare"].commands} == {"compare"}
+    assert [s.name for s in registry.demo_stages()] == ["experiment", "slide", "indent", "compare"]
     assert set(registry.bench_targets()) == {"lattice", "fem", "frames"}
 
 
 def test_the_core_imports_no_package_until_it_loads_the_registrations():
     code = (
         "import sys, contactlab.cli, contactlab.demo, contactlab.bench, contactlab.report;"
-        "print(sorted({m.split('.')[0] for m in sys.modules} & {'adhesion', 'analysis', 'fem_indent', 'sweep'}))"
+        "print(sorted({m.split('.')[0] for m in sys.modules}"
+        " & {'adhesion', 'analysis', 'compare', 'fem_indent', 'sweep'}))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
