@@ -225,6 +225,14 @@ def _curves_args(p: argparse.ArgumentParser) -> None:
         metavar="DIR",
         help="a `contactlab slide` run directory (timeseries.csv, lattice units); repeatable",
     )
+    p.add_argument(
+        "--length-scale",
+        type=float,
+        default=None,
+        metavar="MM_PER_A",
+        help="map --run's lattice onto mm, N, s, MPa: mm per lattice spacing, with --modulus the Young's "
+        "modulus its own maps onto (without them, curves.csv and summary.json name the lattice units)",
+    )
     p.add_argument("--label", action="append", default=[], help="legend label per run (default: file names)")
     p.add_argument(
         "--columns",
@@ -241,7 +249,9 @@ def _curves_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--radius", type=float, default=None, metavar="MM", help="indenter radius R")
     p.add_argument("--modulus", type=float, default=None, metavar="MPA", help="Young's modulus E of the elastomer")
-    p.add_argument("--poisson", type=float, default=0.5, metavar="NU", help="Poisson ratio (default 0.5)")
+    p.add_argument(
+        "--poisson", type=float, default=None, metavar="NU", help="Poisson ratio (default 0.5; a mapped lattice's own)"
+    )
     p.add_argument(
         "--depth",
         action="append",
@@ -306,11 +316,13 @@ def _prepare_curves(a: argparse.Namespace, config: Any) -> dict[str, Any]:
     n_runs = len(a.forces) + len(a.run)
     if len(a.depth) not in (0, 1, n_runs):
         raise InputError(f"--depth: give one value or one per run ({n_runs}), not {len(a.depth)}")
-    check_parameters(a.radius, a.modulus, a.poisson, list(a.depth))
+    check_parameters(a.radius, a.modulus, a.poisson, list(a.depth), a.length_scale)
+    if a.length_scale is not None and not a.run:
+        raise InputError("--length-scale maps a lattice run: give --run DIR")
     depths = a.depth * n_runs if len(a.depth) == 1 else (a.depth or [None] * n_runs)
     cols = parse_columns(a.columns)
     inputs = [read_inputs(f, ar, columns=cols, fz_sign=a.fz_sign) for f, ar in zip(a.forces, a.area, strict=True)]
-    inputs += [read_inputs(run=run) for run in a.run]
+    inputs += [read_inputs(run=run, length_scale=a.length_scale, modulus=a.modulus) for run in a.run]
     _check_zoom(a.zoom, inputs[0].forces["t_s"])
     if a.changes and not (Path(a.changes) / "area.csv").is_file():
         raise InputError(f"--changes {a.changes}: no area.csv (is it a `contactlab frames` output directory?)")
@@ -322,6 +334,7 @@ def _run_curves(ctx: Context) -> int:
 
     from analysis.curves import curves_of
     from analysis.figures import default_zoom, figure2, figure3
+    from analysis.lattice_run import lattice_named
     from analysis.logs import describe_quality
 
     a = ctx.args
@@ -350,9 +363,10 @@ def _run_curves(ctx: Context) -> int:
         curves = pd.concat([r.curves.assign(run=r.label or str(i)) for i, r in enumerate(results)], ignore_index=True)
         summary = dict(results[0].summary)
         summary["runs"] = [{"label": r.label, **r.summary} for r in results]
-    rd.write_csv("curves.csv", curves)
-    rd.write_json("summary.json", summary)
-    lattice = all("lattice" in r.summary.get("units", "") for r in results)
+    lattice = all(inp.lattice and inp.units is None for inp in inputs)
+    # the files name the units their numbers are in; the figures read the frames' own names
+    rd.write_csv("curves.csv", lattice_named(curves) if lattice else curves)
+    rd.write_json("summary.json", lattice_named(summary) if lattice else summary)
     with rd.stage("figures"):
         figure2([(r.label, r.curves, r.summary) for r in results], rd.path / "curves.png", time_unit=a.time_unit,
                 lattice_units=lattice)  # fmt: skip
@@ -365,8 +379,9 @@ def _run_curves(ctx: Context) -> int:
         s = results[0].summary
         tau = ", ".join(f"{p['phase']} {p['tau0_MPa']:.4g}" for p in s["phases"]) or "no sliding phase"
         mu = s.get("mu_eq11", math.nan)
+        units = " (lattice units)" if lattice else ""
         print(f"tau0: {tau}; stiction {s['stiction_peak_N']:.4g} at t = {s['stiction_time_s']:.4g} s; "
-              f"reversals {s['reversal_times_s']}; mu(eq. 11) = {mu:.4g}; outputs in {rd.path}")  # fmt: skip
+              f"reversals {s['reversal_times_s']}; mu(eq. 11) = {mu:.4g}{units}; outputs in {rd.path}")  # fmt: skip
     return 0
 
 

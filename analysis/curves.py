@@ -3,8 +3,9 @@
 Input conventions (the force log of docs/outputs.md): ``t_s`` (s), ``Fx_N`` (> 0 resists sliding
 in +x, the first sliding direction), ``Fy_N``, ``Fz_N`` (> 0 compressive; F_N = Fz); the area log
 ``t_s, area_mm2`` (what ``contactlab frames`` writes). Output ``curves.csv``: ``t_s, Fx_N, Fy_N,
-FN_N, A_mm2, p_MPa = FN/A, tau_MPa = Fx/A, mu = |Fx|/FN, phase`` (N/mm^2 = MPa). On a lattice run
-the same names carry lattice units (a = k1 = 1).
+FN_N, A_mm2, p_MPa = FN/A, tau_MPa = Fx/A, mu = |Fx|/FN, phase`` (N/mm^2 = MPa). A lattice run is
+mapped onto these units by a length scale and a modulus, or its files name the lattice units
+(:mod:`analysis.lattice_run`).
 
 The steps, one module each: reading and merging the logs (:mod:`analysis.logs`), the phases and
 reversals (:mod:`analysis.phases`), the landmarks (:mod:`analysis.landmarks`: tau0 of every
@@ -22,11 +23,13 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from analysis.landmarks import SLIDING, landmarks
+from analysis.lattice_run import LATTICE_UNITS_NOTE, lattice_units_for, map_to_physical
 from analysis.logs import (
     check_overlap,
     merge_forces_area,
@@ -131,14 +134,20 @@ class CurvesResult:
 
 
 def check_parameters(
-    radius: float | None, modulus: float | None, poisson: float, depth: float | None | list = None
+    radius: float | None,
+    modulus: float | None,
+    poisson: float | None,
+    depth: float | None | list = None,
+    length_scale: float | None = None,
 ) -> None:
     """Refuse impossible material and geometry (InputError naming the option): R > 0 (mm), E > 0
-    (MPa), 0 <= nu <= 0.5 (0.5: incompressible, the elastomer's default), d0 >= 0 (mm), all finite."""
+    (MPa), 0 <= nu <= 0.5 (0.5: incompressible, the elastomer's default), d0 >= 0 (mm), a length
+    scale > 0 (mm per a), all finite."""
     depths = depth if isinstance(depth, list | tuple) else [depth]
     checks = [("--radius", radius, "a finite number > 0 (mm)", lambda v: v > 0),
               ("--modulus", modulus, "a finite number > 0 (MPa)", lambda v: v > 0),
-              ("--poisson", poisson, "a number in [0, 0.5]", lambda v: 0 <= v <= 0.5)]  # fmt: skip
+              ("--poisson", poisson, "a number in [0, 0.5]", lambda v: 0 <= v <= 0.5),
+              ("--length-scale", length_scale, "a finite number > 0 (mm per a)", lambda v: v > 0)]  # fmt: skip
     checks += [("--depth", d, "a finite number >= 0 (mm)", lambda v: v >= 0) for d in depths]
     for flag, value, allowed, ok in checks:
         if value is not None and not (math.isfinite(value) and ok(value)):
@@ -161,6 +170,7 @@ class CurvesInput:
     quality: dict = field(default_factory=dict)
     tolerance: float | None = None
     lattice: bool = False
+    units: Any = None
 
 
 def read_inputs(
@@ -169,12 +179,22 @@ def read_inputs(
     run: str | Path | None = None,
     columns: Mapping[str, str] | None = None,
     fz_sign: float = 1.0,
+    length_scale: float | None = None,
+    modulus: float | None = None,
 ) -> CurvesInput:
     """Read a force and an area log (files or DataFrames), or a lattice run directory, and check
-    them: bad cells counted (:func:`analysis.logs.quality`), logs that do not overlap refused."""
+    them: bad cells counted (:func:`analysis.logs.quality`), logs that do not overlap refused.
+
+    A lattice run is in lattice units, or, given ``length_scale`` (mm per a) and ``modulus`` (MPa),
+    mapped onto s, N, mm^2 (:mod:`analysis.lattice_run`)."""
     if run is not None:
         fdf, adf, phases, facts = read_lattice_run(run)
-        return CurvesInput(fdf, adf, phases, facts, {"run": str(run)}, Path(run).name, tolerance=1e-9, lattice=True)
+        inp = CurvesInput(fdf, adf, phases, facts, {"run": str(run)}, Path(run).name, tolerance=1e-9, lattice=True)
+        if length_scale is None:
+            return inp
+        if modulus is None:
+            raise InputError("--length-scale: give --modulus too (the Young's modulus, MPa, the lattice maps onto)")
+        return map_to_physical(inp, lattice_units_for(run, length_scale, modulus))
     if forces is None:
         raise InputError("curves: give --forces F.csv (with --area A.csv) or --run DIR")
     if area is None:
@@ -192,10 +212,13 @@ def curves_of(
     inp: CurvesInput,
     radius: float | None = None,
     modulus: float | None = None,
-    poisson: float = 0.5,
+    poisson: float | None = None,
     depth: float | None = None,
 ) -> CurvesResult:
-    """The curves and landmarks of one run's checked inputs (R and d0 from a lattice run unless given)."""
+    """The curves and landmarks of one run's checked inputs (R and d0 from a lattice run unless
+    given; nu: 0.5, or a mapped lattice run's own)."""
+    if poisson is None:
+        poisson = inp.units.nu if inp.units is not None else 0.5
     if inp.lattice:
         radius = radius if radius is not None else inp.facts.get("radius")
         depth = depth if depth is not None else inp.facts.get("depth")
@@ -203,7 +226,14 @@ def curves_of(
         inp.forces, inp.area, radius=radius, modulus=modulus, poisson=poisson, depth=depth, phases=inp.phases,
         tolerance=inp.tolerance,
     )  # fmt: skip
-    summary["units"] = "lattice (a = k1 = m = 1): columns keep their SI names" if inp.lattice else "SI: s, N, mm^2, MPa"
+    if inp.units is not None:
+        u = inp.units
+        summary["units"] = (
+            f"SI: s, N, mm^2, MPa (a lattice run mapped: {u.length_mm:g} mm per a, E = {u.modulus_MPa:g} MPa)"
+        )
+        summary["lattice_units"] = u.to_dict()
+    else:
+        summary["units"] = LATTICE_UNITS_NOTE if inp.lattice else "SI: s, N, mm^2, MPa"
     summary["source"] = inp.source
     if inp.quality:
         summary["input_quality"] = inp.quality
@@ -217,11 +247,16 @@ def analyse_curves(
     columns: Mapping[str, str] | None = None,
     radius: float | None = None,
     modulus: float | None = None,
-    poisson: float = 0.5,
+    poisson: float | None = None,
     depth: float | None = None,
     fz_sign: float = 1.0,
+    length_scale: float | None = None,
 ) -> CurvesResult:
-    """Read the inputs (files or DataFrames, or a lattice run directory) and compute the curves."""
-    check_parameters(radius, modulus, poisson, depth)
-    inp = read_inputs(forces, area, run=run, columns=columns, fz_sign=fz_sign)
+    """Read the inputs (files or DataFrames, or a lattice run directory) and compute the curves.
+
+    A lattice run with ``length_scale`` (mm per a) maps onto ``modulus`` (MPa); see :func:`read_inputs`."""
+    check_parameters(radius, modulus, poisson, depth, length_scale)
+    inp = read_inputs(
+        forces, area, run=run, columns=columns, fz_sign=fz_sign, length_scale=length_scale, modulus=modulus
+    )
     return curves_of(inp, radius=radius, modulus=modulus, poisson=poisson, depth=depth)

@@ -1,6 +1,7 @@
 """compare: the FE solver and the lattice on the same contact problems (``contactlab compare``).
 
-- :mod:`compare.units`: the mapping of lattice units onto the FE run's (mm, MPa, N, s).
+- the mapping of lattice units onto the FE run's (mm, MPa, N, s) is :mod:`adhesion.units`
+  (``contactlab curves --run`` uses it too).
 - :mod:`compare.field`: the lattice's surface pressure from a snapshot, and binning about the
   indenter's axis.
 - :mod:`compare.runs`: an FE run directory and a lattice run directory read into common curves

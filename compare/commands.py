@@ -75,7 +75,7 @@ def compare_pair(fe_run: Any, lat_run: Any, length_mm: float | None = None, modu
     """The explicit comparison of two checked runs: (rows, summary, panel)."""
     from compare.discrepancy import bonded_layer_hertz, compare_curves
     from compare.runs import fe_curves, fe_modulus, lattice_curves
-    from compare.units import is_isotropic, units_for
+    from adhesion.units import is_isotropic, units_for
 
     fcfg, lcfg = fe_run.config, lat_run.config
     E_fe, nu_fe = fe_modulus(fcfg)

@@ -180,7 +180,7 @@ def _merge(curves: list[Curves]) -> Curves:
 def run_block_case(case: Case, work: Path, quiet: bool, L: float = BLOCK_LENGTH_MM, E: float = BLOCK_MODULUS_MPA):
     """Lattice runs of one case (one per depth), their FE twin, and the comparison:
     (rows, summary, fe curves, lattice curves, reference)."""
-    from compare.units import units_for
+    from adhesion.units import units_for
 
     lat_curves, lat_wall = [], 0.0
     for d in case.depths:

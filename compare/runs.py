@@ -10,7 +10,7 @@ different problems (another indenter, a lattice that slides, a layer lattice, a 
 surface profiles p(r), u_z(r) at some depths. The FE's curves come from ``history.csv`` (every
 increment of the loading branch) and ``surface.csv`` (each output time); the lattice's from its
 last snapshot of the approach or hold (:mod:`compare.field`), the relaxed state of an
-indentation, mapped to physical units by :class:`compare.units.Units`.
+indentation, mapped to physical units by :class:`adhesion.units.Units`.
 """
 
 from __future__ import annotations

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -106,6 +108,46 @@ def test_lattice_run_directory(tmp_path):
     assert np.isfinite(s["mu_eq11"]) and "lattice" in s["units"]
     with pytest.raises(InputError, match="timeseries.csv"):
         analyse_curves(run=tmp_path)
+
+
+def test_a_lattice_run_names_its_units_or_maps_onto_physical_ones(tmp_path, capsys):
+    """curves --run: without a mapping the files name the lattice units; with --length-scale L and
+    --modulus E every figure is the lattice's times its scale (adhesion.units.Units)."""
+    from adhesion.config import schema
+    from adhesion.units import units_for
+    from contactlab.cli import main
+
+    log, area, truth = synthetic_experiment(PROTO, tau0=0.05, seed=5)
+    ph = np.where(np.asarray(truth["phase"], dtype=object) == "indentation", "approach", truth["phase"])
+    ts = pd.DataFrame({"t": log["t_s"], "phase": ph, "Fx": log["Fx_N"], "FN": log["Fz_N"], "A": area["area_mm2"]})
+    run = tmp_path / "run"
+    run.mkdir()
+    ts.to_csv(run / "timeseries.csv", index=False)
+    lattice = '[lattice]\ngeometry = "block"\nsprings = "central"\nnz = 20\nk2 = 1.0\n'
+    (run / "config.toml").write_text("[ball]\nradius = 10.0\n" + lattice)
+    assert main(["curves", "--run", str(run), "--out", str(tmp_path / "lat"), "--quiet"]) == 0
+    lat = pd.read_csv(tmp_path / "lat" / "curves.csv")
+    assert list(lat.columns[:7]) == ["t", "Fx_k1a", "Fy_k1a", "FN_k1a", "A_a2", "p_k1_per_a", "tau_k1_per_a"]
+    s_lat = json.loads((tmp_path / "lat" / "summary.json").read_text())
+    assert "tau0_k1_per_a" in s_lat and "tau0_MPa" not in s_lat and "k1 a" in s_lat["units"]
+    assert "tau0_k1_per_a" in s_lat["phases"][0] and "t_start_t" in s_lat["phases"][0]
+
+    args = ["curves", "--run", str(run), "--length-scale", "0.1", "--modulus", "0.324", "--quiet"]
+    assert main([*args, "--out", str(tmp_path / "si")]) == 0
+    si = pd.read_csv(tmp_path / "si" / "curves.csv")
+    s_si = json.loads((tmp_path / "si" / "summary.json").read_text())
+    u = units_for(schema().load(run / "config.toml"), 0.1, 0.324)
+    assert u.E_lattice == pytest.approx(2.5) and u.nu == pytest.approx(0.25)  # the isotropic central block
+    np.testing.assert_allclose(si["t_s"], lat["t"] * u.time_s)
+    np.testing.assert_allclose(si["Fx_N"], lat["Fx_k1a"] * u.force_N)
+    np.testing.assert_allclose(si["A_mm2"], lat["A_a2"] * 0.01)
+    np.testing.assert_allclose(s_si["tau0_MPa"], np.asarray(s_lat["tau0_k1_per_a"]) * u.stress_MPa, rtol=1e-9)
+    assert s_si["inputs"]["radius_mm"] == pytest.approx(1.0)
+    assert s_si["lattice_units"]["length_mm"] == 0.1 and "0.1 mm per a" in s_si["units"]
+
+    capsys.readouterr()
+    assert main(["curves", "--run", str(run), "--length-scale", "0.1", "--out", str(tmp_path / "x")]) == 2
+    assert "--modulus" in capsys.readouterr().err
 
 
 def test_compute_curves_needs_a_normal_force():

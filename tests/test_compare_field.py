@@ -9,7 +9,7 @@ import pytest
 
 from compare.problems import Case, _lattice_run, block_indentation_config
 from compare.runs import lattice_curves, read_lattice_run
-from compare.units import units_for
+from adhesion.units import units_for
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""compare.units and compare.field: the lattice -> physical mapping, the pressure field and binning."""
+"""adhesion.units and compare.field: the lattice -> physical mapping, the pressure field and binning."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from compare.field import SurfaceField, binned, contact_radius
-from compare.units import Units, is_isotropic, lattice_moduli
+from adhesion.units import Units, is_isotropic, lattice_moduli
 
 
 def test_the_isotropic_block_has_E_5_2_and_nu_1_4() -> None:

@@ -1,4 +1,5 @@
-"""Lattice units onto physical ones (mm, MPa, N, s).
+"""Lattice units onto physical ones (mm, MPa, N, s): used by ``contactlab compare`` and by
+``contactlab curves --run DIR --length-scale MM_PER_A --modulus MPA``.
 
 A lattice run is in units of its spacing a, its nearest-neighbour stiffness k1 and its node
 mass m. Three choices fix the physical scale:
