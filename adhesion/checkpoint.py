@@ -14,7 +14,23 @@ from contactlab.config import Config
 from contactlab.errors import InputError
 
 COLUMNS = ("t", "phase", "X", "Y", "Z", "Fx", "Fy", "FN", "A", "A_adh", "tau", "mu", "Xd", "Zd", "step")
-SNAP_FIELDS = ("ux", "uy", "uz", "vx", "vy", "vz", "glued", "contact", "mu_local", "fx_local", "fz_local")
+SNAP_FIELDS = (
+    "ux",
+    "uy",
+    "uz",
+    "vx",
+    "vy",
+    "vz",
+    "glued",
+    "contact",
+    "mu_local",
+    "fx_local",
+    "fz_local",
+    "pz",
+    "ball_xyz",
+)
+#: snapshot fields a checkpoint written before they existed lacks, and how to make them up
+_LATER_SNAP_FIELDS = ("pz", "ball_xyz")
 PROBE_FIELDS = ("vx", "vz")
 
 
@@ -180,7 +196,11 @@ def _read(path: Path) -> tuple[Config, dict, list[dict], list[dict], list[dict]]
         for i, meta in enumerate(z["snap_meta"]):
             s = {"t": float(meta[0]), "step": int(meta[1]), "phase": PHASES[int(meta[2])]}
             for f in SNAP_FIELDS:
-                s[f] = z[f"snap_{f}"][i]
+                if f"snap_{f}" in z.files or f not in _LATER_SNAP_FIELDS:
+                    s[f] = z[f"snap_{f}"][i]
+            # written before pz and ball_xyz: pz is fz_local over a^2 (a = 1); the centre is unknown
+            s.setdefault("pz", s["fz_local"])
+            s.setdefault("ball_xyz", np.full(3, np.nan))
             snaps.append(s)
         nrows, nx = len(rows), cfg.lattice.nx
         arr = {f: z[f"probe_{f}"] for f in PROBE_FIELDS if f"probe_{f}" in z.files}

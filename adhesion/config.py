@@ -154,7 +154,18 @@ def _keys() -> list[Key]:
             "fields, noise included, are mirror-symmetric",
             choices=("none", "y", "xy"),
         ),
-        Key(B, "radius", "float", 80.0, "R of the rigid sphere", "a", low=0.0, low_open=True),
+        Key(B, "radius", "float", 80.0, "R of the rigid sphere (or cylinder)", "a", low=0.0, low_open=True),
+        Key(
+            B,
+            "shape",
+            "str",
+            "sphere",
+            "the rigid indenter: 'sphere', or 'cylinder' of radius R with its axis along y through the ball's "
+            "centre (eqs. 6-7 with the distance to the axis); with lattice.sides = 'periodic' the block is then "
+            "in plane strain. Forces and areas stay those of the whole lattice: the force per unit length is "
+            "FN / ny (a mirror plane y = -1/2 counts twice, 2 ny)",
+            choices=("sphere", "cylinder"),
+        ),
         Key(B, "mass", "float", 1000.0, "M of the ball", "m", low=0.0, low_open=True),
         Key(
             B,
@@ -247,8 +258,11 @@ def _keys() -> list[Key]:
             "force",
             "what f_crit is compared with: 'displacement': eq. (8), k1 |r - r0| (glue while <= f_crit, "
             "release above); 'force': the force holding the node on the ball (the substrate's pull, "
-            "tangential plus tensile normal)",
-            choices=("displacement", "force"),
+            "tangential plus tensile normal); 'never': full stick, every node that touches (comes within "
+            "contact_distance of the ball, as A counts it) glues and is never released (f_crit, "
+            "attach_fraction and attach_distance unused; the frictionless, non-adhesive contact is instead "
+            "adhesion_energy = 0 and detach_force = 0)",
+            choices=("displacement", "force", "never"),
         ),
         Key(
             B,
@@ -367,7 +381,8 @@ def _keys() -> list[Key]:
 
 
 def footprint_radius(cfg: Config) -> float:
-    """Radius of the sphere's footprint at the interaction height: where the ball acts, a."""
+    """Radius of the sphere's footprint at the interaction height: where the ball acts, a (for the
+    cylinder, ``ball.shape = 'cylinder'``, the half-width of its strip along y)."""
     b, pr = cfg.ball, cfg.protocol
     from adhesion.ball import interaction_cutoff
 
@@ -430,7 +445,16 @@ def _check_geometry(cfg: Config) -> None:
     # the whole lattice the model stands for: a mirrored side counts twice
     nx_all, ny_all = lat.nx * (2 if mx else 1), lat.ny * (2 if my else 1)
     rho = footprint_radius(cfg)
-    if 2 * rho + 2 > min(nx_all, ny_all):
+    # the cylinder's footprint is a strip along y across the whole lattice: only its width must fit
+    if b.shape == "cylinder" and 2 * rho + 2 > nx_all:
+        whole = " (mirrored whole)" if lat.symmetry != "none" else ""
+        span = math.ceil(2 * rho + 2)
+        raise InputError(
+            f"ball.radius = {b.radius!r}: the cylinder's footprint (a strip {2 * rho:.1f} a wide at the "
+            f"interaction height) is wider than the lattice{whole} along x ({nx_all}); must be smaller, or "
+            f"lattice.nx >= {math.ceil(span / 2) if mx else span}"
+        )
+    if b.shape == "sphere" and 2 * rho + 2 > min(nx_all, ny_all):
         whole = " (mirrored whole)" if lat.symmetry != "none" else ""
         span = math.ceil(2 * rho + 2)
         raise InputError(

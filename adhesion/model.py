@@ -85,6 +85,12 @@ def build_model(cfg: Config) -> Model:
         else b.adhesion_energy
     )
     cutoff = interaction_cutoff(b.repulsion_energy, b.repulsion_length, ua, ra)
+    # full stick (ball.release = 'never'): eq. (8) with no threshold, every node that touches (within
+    # contact_distance, the nodes A counts: the repulsion alone holds a pressed node about 0.35 a
+    # off the ball, outside the default attach shell) glues (its load <= inf) and none is released
+    # (load > inf never); gluing is on (f_crit > 0) and the load is the cheap k1 |u| (release 0),
+    # so the kernels need no rule of their own
+    full_stick = b.release == "never"
     dt = r.dt
     gamma = lat.damping
     c1 = math.exp(-gamma * dt / lat.mass)
@@ -108,15 +114,15 @@ def build_model(cfg: Config) -> Model:
         repulsion_length=b.repulsion_length,
         adhesion_energy=ua,
         adhesion_range=ra,
-        attach_distance=b.attach_distance,
-        detach_force=b.detach_force,
+        attach_distance=b.contact_distance if full_stick else b.attach_distance,
+        detach_force=math.inf if full_stick else b.detach_force,
         cutoff=cutoff,
         drive_x0=0.0,
         drive_y0=0.0,
         drive_z0=0.0,
         drive_vx=0.0,
         drive_vz=0.0,
-        attach_force=b.attach_fraction * b.detach_force,
+        attach_force=math.inf if full_stick else b.attach_fraction * b.detach_force,
     )
     pairs = lat.geometry == "block" and lat.springs == "componentwise" and pairs_pay(grid, dtype)
     ip = K.int_params(
@@ -139,6 +145,7 @@ def build_model(cfg: Config) -> Model:
         mirror=int(mirror_x) + 2 * int(mirror_y),
         glue_every=glue_steps(cfg),
         pairs=int(pairs),
+        shape=int(b.shape == "cylinder"),
     )
     x_start, y_start = start_position(cfg)
     phases = protocol(cfg, x_start, y_start, dt)

@@ -120,6 +120,8 @@ def interaction_box(model: Model, state: SlideState, nsteps: int) -> tuple[int, 
         rho += travel
         i0, i1 = int(math.floor(X - rho)) + 1, int(math.ceil(X + rho)) + 2
         j0, j1 = int(math.floor(Y - rho)) + 1, int(math.ceil(Y + rho)) + 2
+        if model.cfg.ball.shape == "cylinder":
+            j0, j1 = 1, NY - 1  # a cylinder along y reaches every row
     else:
         i0, i1, j0, j1 = NX, 0, NY, 0
     g = np.flatnonzero(state.glue)
@@ -214,6 +216,7 @@ def _ball_contact(model: Model, state: SlideState, u: np.ndarray, box: tuple, fm
         j0,
         j1,
         fmap,
+        b.shape == "cylinder",
     )
     return int(nc), int(ng)
 
@@ -255,7 +258,8 @@ def observe(model: Model, state: SlideState, phase_name: str) -> dict[str, Any]:
 
 
 def snapshot(model: Model, state: SlideState) -> dict[str, np.ndarray]:
-    """Surface fields (ny, nx) at the present step: displacement, velocity, glue, contact, local mu.
+    """Surface fields (ny, nx) at the present step: displacement, velocity, glue, contact, local mu,
+    the pressure pz, and the ball's centre ``ball_xyz`` (3,).
 
     Local forces are those of each surface node on the ball (x, z; for glued nodes the spring
     reaction they pass on); mu_local = -f_x/f_z... reported like Fx/FN: (-f_x)/f_z, NaN off
@@ -279,7 +283,8 @@ def snapshot(model: Model, state: SlideState) -> dict[str, np.ndarray]:
             (yr.ravel() + u[1]).reshape(grid.shape)[k],
             (zr.ravel() + u[2]).reshape(grid.shape)[k],
         ]
-        dist = np.sqrt((pos[0] - X) ** 2 + (pos[1] - Y) ** 2 + (pos[2] - Z) ** 2) - b.radius
+        dy2 = 0.0 if b.shape == "cylinder" else (pos[1] - Y) ** 2  # a cylinder: the distance to its axis
+        dist = np.sqrt((pos[0] - X) ** 2 + dy2 + (pos[2] - Z) ** 2) - b.radius
         contact = (dist < b.contact_distance).ravel() | (state.glue != 0)
     g = state.glue != 0
     if g.any():
@@ -317,6 +322,11 @@ def snapshot(model: Model, state: SlideState) -> dict[str, np.ndarray]:
         "mu_local": plane(mu).astype(np.float32),
         "fx_local": plane(fx).astype(np.float32),
         "fz_local": plane(fz).astype(np.float32),
+        # the surface pressure: each node's normal force on the ball over its a^2 (k1/a; a = 1),
+        # compressive > 0; sum(pz) a^2 over the modelled surface is FN / the mirror images
+        # (adhesion.pressure bins it)
+        "pz": plane(fz).astype(np.float32),
+        "ball_xyz": np.array([X, Y, Z], dtype=np.float64),
     }
 
 

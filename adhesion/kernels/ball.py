@@ -59,10 +59,24 @@ def holding_force(ux, uy, uz, w, n, rx, ry, rz, strides, k1, k2, kf, central, bl
 
 
 @nb.njit(inline="always", cache=True)
-def _ball_row(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere, central, block):
-    """The rows under the ball compiled for the lattice (:func:`_ball_row_kernel`): central and block
-    are the caller's constants, so the variants of the other lattices are neither typed nor
-    compiled."""
+def _ball_row(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere, central, block, cylinder):
+    """The rows under the ball compiled for the lattice and the indenter (:func:`_ball_row_kernel`):
+    central, block and cylinder are the caller's constants, so the variants of the other lattices
+    and of the other shape are neither typed nor compiled."""
+    if cylinder:
+        if central:
+            if block:
+                return _ball_row_central_block_cylinder(
+                    fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere
+                )
+            return _ball_row_central_layer_cylinder(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere)
+        if block:
+            return _ball_row_componentwise_block_cylinder(
+                fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere
+            )
+        return _ball_row_componentwise_layer_cylinder(
+            fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere
+        )
     if central:
         if block:
             return _ball_row_central_block(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere)
@@ -72,9 +86,10 @@ def _ball_row(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere
     return _ball_row_componentwise_layer(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere)
 
 
-def _ball_row_kernel(central: bool, block: bool):
-    """The compiled :func:`_ball_row` of one spring model and geometry (the flags are constants of
-    the closure: numba types and compiles only that lattice's stencil)."""
+def _ball_row_kernel(central: bool, block: bool, cylinder: bool = False):
+    """The compiled :func:`_ball_row` of one spring model and geometry and one indenter shape (the
+    flags are constants of the closure: numba types and compiles only that lattice's stencil, and
+    the sphere's variant has no trace of the cylinder's)."""
 
     @nb.njit(**INNER)
     def ball_row(fields, w, glue, fbrow, base, j, z0, i0, i1, strides, coef, sphere):
@@ -85,9 +100,10 @@ def _ball_row_kernel(central: bool, block: bool):
         glued one keeps its state here (it is moved with the ball after the ball's update) and its
         spring force goes to the ball. fbrow[j] gets the row's force on the ball. z0: the rest z of
         the row; sphere (:class:`~adhesion.kernels.params.Sphere`): the ball's centre at the start of the
-        step and the parameters of :func:`ball_node_force`. Compiled once per lattice, as a function of
-        its own (:func:`_ball_row_central_block` ...; not inlined into the sweeps: the unrolled stencil
-        inlined there made the first compilation minutes long).
+        step and the parameters of :func:`ball_node_force` (for the cylinder, ``ball.shape =
+        'cylinder'``, of the distance to its axis along y through the centre). Compiled once per
+        lattice, as a function of its own (:func:`_ball_row_central_block` ...; not inlined into the
+        sweeps: the unrolled stencil inlined there made the first compilation minutes long).
         """
         ux, uy, uz, vx, vy, vz, tx, ty, tz, wx, wy, wz = fields
         sx, sy, sz = strides
@@ -120,9 +136,14 @@ def _ball_row_kernel(central: bool, block: bool):
                 wy[n] = vy[n]
                 wz[n] = vz[n]
                 continue
-            gx, gy, gz = ball_node_force(
-                (i - 1) + ux[n] - xb, (j - 1) + uy[n] - yb, z0 + uz[n] - zb, R, u0r, rr, ua, ra, cut
-            )
+            if cylinder:
+                # the cylinder's axis is the line through the centre along y: the distance to it
+                # has no y part, and its force none either
+                gx, gy, gz = ball_node_force((i - 1) + ux[n] - xb, 0.0, z0 + uz[n] - zb, R, u0r, rr, ua, ra, cut)
+            else:
+                gx, gy, gz = ball_node_force(
+                    (i - 1) + ux[n] - xb, (j - 1) + uy[n] - yb, z0 + uz[n] - zb, R, u0r, rr, ua, ra, cut
+                )
             fx += gx
             fy += gy
             fz += gz
@@ -153,6 +174,10 @@ _ball_row_componentwise_layer = _ball_row_kernel(False, False)
 _ball_row_componentwise_block = _ball_row_kernel(False, True)
 _ball_row_central_layer = _ball_row_kernel(True, False)
 _ball_row_central_block = _ball_row_kernel(True, True)
+_ball_row_componentwise_layer_cylinder = _ball_row_kernel(False, False, True)
+_ball_row_componentwise_block_cylinder = _ball_row_kernel(False, True, True)
+_ball_row_central_layer_cylinder = _ball_row_kernel(True, False, True)
+_ball_row_central_block_cylinder = _ball_row_kernel(True, True, True)
 
 
 @nb.njit(**INNER)
@@ -176,9 +201,25 @@ def _move_glued(tx, ty, tz, wx, wy, wz, glue, gs, surf, ball):
 
 
 @nb.njit(inline="always", cache=True)
-def _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block):
-    """Gluing compiled for the lattice (:func:`_update_glue_kernel`); central, block: the caller's
-    constants, as in :func:`_ball_row`."""
+def _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block, cylinder):
+    """Gluing compiled for the lattice and the indenter (:func:`_update_glue_kernel`); central,
+    block, cylinder: the caller's constants, as in :func:`_ball_row`."""
+    if cylinder:
+        if central:
+            if block:
+                return _update_glue_central_block_cylinder(
+                    tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force
+                )
+            return _update_glue_central_layer_cylinder(
+                tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force
+            )
+        if block:
+            return _update_glue_componentwise_block_cylinder(
+                tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force
+            )
+        return _update_glue_componentwise_layer_cylinder(
+            tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force
+        )
     if central:
         if block:
             return _update_glue_central_block(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force)
@@ -188,8 +229,9 @@ def _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, 
     return _update_glue_componentwise_layer(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force)
 
 
-def _update_glue_kernel(central: bool, block: bool):
-    """The compiled :func:`_update_glue` of one spring model and geometry (as :func:`_ball_row_kernel`)."""
+def _update_glue_kernel(central: bool, block: bool, cylinder: bool = False):
+    """The compiled :func:`_update_glue` of one spring model, geometry and indenter shape (as
+    :func:`_ball_row_kernel`)."""
 
     @nb.njit(**INNER)
     def update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force):
@@ -199,6 +241,8 @@ def _update_glue_kernel(central: bool, block: bool):
         (:class:`~adhesion.kernels.params.GlueRule`): R, dR_crit, f_crit, f_attach: a glued node
         whose load (see I_RELEASE) exceeds f_crit is released; a free node within dR_crit of the
         sphere glues, at its present offset from the ball's centre, if its load is at most f_attach.
+        For the cylinder the distance, and the normal of the holding load, are those from its axis
+        (the offset's y part left out); the offset kept is the whole one.
         """
         nx, ny, ksurf, z0 = surf.nx, surf.ny, surf.ksurf, surf.z0
         bi0, bi1, bj0, bj1 = surf.i0, surf.i1, surf.j0, surf.j1
@@ -220,7 +264,10 @@ def _update_glue_kernel(central: bool, block: bool):
                     rx = float(i - 1) + tx[n] - xb
                     ry = float(j - 1) + ty[n] - yb
                     rz = float(z0) + tz[n] - zb
-                    if abs(math.sqrt(rx * rx + ry * ry + rz * rz) - R) >= drc:
+                    if cylinder:
+                        if abs(math.sqrt(rx * rx + rz * rz) - R) >= drc:
+                            continue
+                    elif abs(math.sqrt(rx * rx + ry * ry + rz * rz) - R) >= drc:
                         continue
                 # the load eq. (8) compares with f_crit: the holding force (ball.release = 'force') or
                 # k1 |r - r0|
@@ -228,7 +275,10 @@ def _update_glue_kernel(central: bool, block: bool):
                     fx, fy, fz = lattice_node_force(
                         tx, ty, tz, w, n, strides[0], strides[1], strides[2], k1, k2, kf, central, block
                     )
-                    load = _holding_load(fx, fy, fz, rx, ry, rz)
+                    if cylinder:
+                        load = _holding_load(fx, fy, fz, rx, 0.0, rz)
+                    else:
+                        load = _holding_load(fx, fy, fz, rx, ry, rz)
                 else:
                     load = k1 * math.sqrt(tx[n] ** 2 + ty[n] ** 2 + tz[n] ** 2)
                 if glued:
@@ -247,6 +297,10 @@ _update_glue_componentwise_layer = _update_glue_kernel(False, False)
 _update_glue_componentwise_block = _update_glue_kernel(False, True)
 _update_glue_central_layer = _update_glue_kernel(True, False)
 _update_glue_central_block = _update_glue_kernel(True, True)
+_update_glue_componentwise_layer_cylinder = _update_glue_kernel(False, False, True)
+_update_glue_componentwise_block_cylinder = _update_glue_kernel(False, True, True)
+_update_glue_central_layer_cylinder = _update_glue_kernel(True, False, True)
+_update_glue_central_block_cylinder = _update_glue_kernel(True, True, True)
 
 
 @nb.njit(**INNER)

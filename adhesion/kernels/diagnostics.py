@@ -136,12 +136,15 @@ def surface_max_uz(uz, nx, ny, ksurf):
 
 
 @nb.njit(cache=True)
-def ball_contact(ux, uy, uz, glue, nx, ny, ksurf, xb, yb, zb, R, u0r, rr, ua, ra, cut, dcontact, i0, i1, j0, j1, fmap):
+def ball_contact(
+    ux, uy, uz, glue, nx, ny, ksurf, xb, yb, zb, R, u0r, rr, ua, ra, cut, dcontact, i0, i1, j0, j1, fmap, cylinder=False
+):
     """Contact observables over the box: (contact count, glued count); per-node ball forces.
 
     fmap (3, NY*NX) receives the force of each surface node on the ball (for glued nodes, not
     known here: left 0; the caller adds their spring reactions). A node is in contact when its
-    distance to the sphere is below ``dcontact`` or it is glued.
+    distance to the sphere is below ``dcontact`` or it is glued. cylinder: the ball is a cylinder
+    along y (``ball.shape``), the distance is that to its axis (a serial diagnostic: a run-time flag).
     """
     nc = 0
     ng = 0
@@ -150,7 +153,7 @@ def ball_contact(ux, uy, uz, glue, nx, ny, ksurf, xb, yb, zb, R, u0r, rr, ua, ra
             ns = j * nx + i
             n = (ksurf * ny + j) * nx + i
             rx = (i - 1) + ux[n] - xb
-            ry = (j - 1) + uy[n] - yb
+            ry = 0.0 if cylinder else (j - 1) + uy[n] - yb
             rz = uz[n] - zb
             if glue[ns] != 0:
                 ng += 1

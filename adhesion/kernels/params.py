@@ -72,6 +72,7 @@ class IntParams(NamedTuple):
     mirror: int  # bit 0: mirror plane x = -1/2, bit 1: y = -1/2 (:func:`_mirror_halo`)
     glue_every: int  # eq. (8) is checked on the steps that are multiples of this
     pairs: int  # 1: the componentwise block without the ball steps two at a time (adhesion.machine.pairs_pay)
+    shape: int  # 0: the ball is a sphere; 1: a cylinder along y (distance to its axis), ball.shape
 
 
 def float_params(**values: float) -> np.ndarray:
@@ -130,6 +131,7 @@ I_RELEASE = IntParams._fields.index("release")
 I_MIRROR = IntParams._fields.index("mirror")
 I_GLUE_EVERY = IntParams._fields.index("glue_every")
 I_PAIRS = IntParams._fields.index("pairs")
+I_SHAPE = IntParams._fields.index("shape")
 N_IP = len(IntParams._fields)
 
 

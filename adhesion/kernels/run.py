@@ -38,6 +38,7 @@ from adhesion.kernels.params import (
     I_PSTEP0,
     I_RELEASE,
     I_SEED,
+    I_SHAPE,
     I_STEP0,
     P_C1,
     P_C1I,
@@ -87,7 +88,9 @@ def _pair_sweep(U, V, cur, ring, diag, therm, bad, dims, sides, coef, noise):
 
 
 @nb.njit(inline="always", cache=True)
-def _node_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box, central, block):
+def _node_sweep(
+    fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box, central, block, cylinder
+):
     """The step of the nodes: force and BAOAB update (damping only) of every mobile node, in
     parallel tasks; the surface nodes under the ball also get its force, and fbrow[j] their force
     on it (:func:`_plane_rows`). bad[r] gets task r's first non-finite node or -1.
@@ -95,10 +98,28 @@ def _node_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, stride
     layout = (kmin, ksurf, nzm, ny): the first mobile plane, the surface plane, the mobile planes
     and the padded rows. The central block runs in bands of rows (:func:`_central_block_sweep`);
     the other lattices in tasks of 32 rows of a plane (a block) or of one row (a layer)
-    (:func:`_row_sweep`). central and block are the caller's constants: only the sweep of the
-    lattice is typed and compiled.
+    (:func:`_row_sweep`). central, block and cylinder (the indenter shape) are the caller's
+    constants: only the sweep of the lattice and the shape is typed and compiled.
     """
-    if central:
+    if cylinder:
+        if central:
+            if block:
+                _central_block_sweep_cylinder(
+                    fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box
+                )
+            else:
+                _central_layer_sweep_cylinder(
+                    fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box
+                )
+        elif block:
+            _componentwise_block_sweep_cylinder(
+                fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box
+            )
+        else:
+            _componentwise_layer_sweep_cylinder(
+                fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box
+            )
+    elif central:
         if block:
             _central_block_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box)
         else:
@@ -109,67 +130,78 @@ def _node_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, stride
         _componentwise_layer_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box)
 
 
-@nb.njit(**INNER, parallel=True)
-def _central_block_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box):
-    """:func:`_node_sweep` of the central block, in bands of rows (one task each, its tension
-    tiles tension[r])."""
-    kmin, ksurf, nzm, ny = layout
-    nx = strides[1]
-    sx, sy, sz = strides
-    k1, k2 = coef.k1, coef.k2
-    ntot = flat[0].size // 3
-    # cache-blocked: each task takes its rows up through the planes and computes the
-    # tensions of a plane's rows (and of the row on either side, where backward springs
-    # start) into a tile just before their forces need them; the tile of the plane below
-    # is the previous plane's. Two threads that both compute a border row write it in
-    # their own tiles.
-    ntask_c = tension.shape[0]
-    rows_c = tension.shape[3] // nx - 2
-    for r in nb.prange(ntask_c):
-        mxcsr = _flush_subnormals()
-        j0 = r * rows_c + 1
-        j1 = min(j0 + rows_c, ny - 1)
-        ta = tension[r, 0]
-        tb = tension[r, 1]
-        t0 = (j0 - 1) * nx  # plane 0, the fixed bottom: its springs into plane 1
-        _spring_row(flat[0], ntot, w, ta, t0, (j1 + 1) * nx, t0, sx, sy, sz, k1, k2)
-        badi = -1
-        for k in range(kmin, ksurf + 1):
-            odd = (k - kmin) % 2 == 1
-            sc = ta if odd else tb
-            sp = tb if odd else ta
-            t0 = (k * ny + j0 - 1) * nx
-            # rows j0-1 .. j1; the top plane's row j1 has no plane above that needs it
-            last = j1 + 1 if k < ksurf else j1
-            _spring_row(flat[0], ntot, w, sc, t0, (k * ny + last) * nx, t0, sx, sy, sz, k1, k2)
-            b = _plane_rows(
-                fields,
-                w,
-                diag,
-                (sc, sp, t0),
-                glue,
-                fbrow,
-                k,
-                j0,
-                j1,
-                strides,
-                coef,
-                flat,
-                sphere,
-                box,
-                True,
-                True,
-            )
-            if badi < 0:
-                badi = b
-        bad[r] = badi
-        _restore_mxcsr(mxcsr)
+def _central_block_sweep_kernel(cylinder: bool):
+    """The compiled :func:`_node_sweep` of the central block for one indenter shape (a constant
+    of the closure, see :func:`_time_loop`)."""
+
+    @nb.njit(**INNER, parallel=True)
+    def central_block_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box):
+        """:func:`_node_sweep` of the central block, in bands of rows (one task each, its tension
+        tiles tension[r])."""
+        kmin, ksurf, nzm, ny = layout
+        nx = strides[1]
+        sx, sy, sz = strides
+        k1, k2 = coef.k1, coef.k2
+        ntot = flat[0].size // 3
+        # cache-blocked: each task takes its rows up through the planes and computes the
+        # tensions of a plane's rows (and of the row on either side, where backward springs
+        # start) into a tile just before their forces need them; the tile of the plane below
+        # is the previous plane's. Two threads that both compute a border row write it in
+        # their own tiles.
+        ntask_c = tension.shape[0]
+        rows_c = tension.shape[3] // nx - 2
+        for r in nb.prange(ntask_c):
+            mxcsr = _flush_subnormals()
+            j0 = r * rows_c + 1
+            j1 = min(j0 + rows_c, ny - 1)
+            ta = tension[r, 0]
+            tb = tension[r, 1]
+            t0 = (j0 - 1) * nx  # plane 0, the fixed bottom: its springs into plane 1
+            _spring_row(flat[0], ntot, w, ta, t0, (j1 + 1) * nx, t0, sx, sy, sz, k1, k2)
+            badi = -1
+            for k in range(kmin, ksurf + 1):
+                odd = (k - kmin) % 2 == 1
+                sc = ta if odd else tb
+                sp = tb if odd else ta
+                t0 = (k * ny + j0 - 1) * nx
+                # rows j0-1 .. j1; the top plane's row j1 has no plane above that needs it
+                last = j1 + 1 if k < ksurf else j1
+                _spring_row(flat[0], ntot, w, sc, t0, (k * ny + last) * nx, t0, sx, sy, sz, k1, k2)
+                b = _plane_rows(
+                    fields,
+                    w,
+                    diag,
+                    (sc, sp, t0),
+                    glue,
+                    fbrow,
+                    k,
+                    j0,
+                    j1,
+                    strides,
+                    coef,
+                    flat,
+                    sphere,
+                    box,
+                    True,
+                    True,
+                    cylinder,
+                )
+                if badi < 0:
+                    badi = b
+            bad[r] = badi
+            _restore_mxcsr(mxcsr)
+
+    return central_block_sweep
 
 
-def _row_sweep(central: bool, block: bool):
+_central_block_sweep = _central_block_sweep_kernel(False)
+_central_block_sweep_cylinder = _central_block_sweep_kernel(True)
+
+
+def _row_sweep(central: bool, block: bool, cylinder: bool = False):
     """The compiled :func:`_node_sweep` of a layer or of the componentwise block: parallel tasks
-    of 32 rows of a plane (block) or of one row (layer); central and block are constants of the
-    closure (see :func:`_time_loop`)."""
+    of 32 rows of a plane (block) or of one row (layer); central, block and the indenter shape
+    (cylinder) are constants of the closure (see :func:`_time_loop`)."""
 
     @nb.njit(**INNER, parallel=True)
     def row_sweep(fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box):
@@ -186,7 +218,23 @@ def _row_sweep(central: bool, block: bool):
             j0 = (r % nblk) * rows_per_task + 1
             j1 = min(j0 + rows_per_task, ny - 1)
             bad[r] = _plane_rows(
-                fields, w, diag, no_tiles, glue, fbrow, k, j0, j1, strides, coef, flat, sphere, box, central, block
+                fields,
+                w,
+                diag,
+                no_tiles,
+                glue,
+                fbrow,
+                k,
+                j0,
+                j1,
+                strides,
+                coef,
+                flat,
+                sphere,
+                box,
+                central,
+                block,
+                cylinder,
             )
             _restore_mxcsr(mxcsr)
 
@@ -196,6 +244,9 @@ def _row_sweep(central: bool, block: bool):
 _componentwise_layer_sweep = _row_sweep(False, False)
 _componentwise_block_sweep = _row_sweep(False, True)
 _central_layer_sweep = _row_sweep(True, False)
+_componentwise_layer_sweep_cylinder = _row_sweep(False, False, True)
+_componentwise_block_sweep_cylinder = _row_sweep(False, True, True)
+_central_layer_sweep_cylinder = _row_sweep(True, False, True)
 
 
 @nb.njit(inline="always", cache=True)
@@ -243,7 +294,7 @@ def _ball_step(ball, gx, gy, gz, nstep, p, carried, fball, impulse):
 
 @nb.njit(inline="always", cache=True)
 def _glue_and_halo(
-    new, w, glue, gs, surf, nz, ball, glue_p, strides, springs, gluing, check, sides, by_force, central, block
+    new, w, glue, gs, surf, nz, ball, glue_p, strides, springs, gluing, check, sides, by_force, central, block, cylinder
 ):
     """Gluing, eqs. (8)-(9), over the nodes under the ball, and the side halo of the new state.
 
@@ -254,8 +305,9 @@ def _glue_and_halo(
     mirror-symmetric contact stays symmetric). A node is released above f_crit but glues only at
     or below fa: with fa = f_crit a released node glues again at the next check, still loaded
     near f_crit, and the friction becomes a per-check flicker set by the check interval.
-    sides = (periodic, mirror_x, mirror_y); by_force: the release rule (I_RELEASE); central, block:
-    the spring model and geometry, the caller's constants (see :func:`_time_loop`).
+    sides = (periodic, mirror_x, mirror_y); by_force: the release rule (I_RELEASE); central, block,
+    cylinder: the spring model, geometry and indenter shape, the caller's constants (see
+    :func:`_time_loop`).
     """
     tx, ty, tz, wx, wy, wz = new
     nx, ny = surf.nx, surf.ny
@@ -267,16 +319,17 @@ def _glue_and_halo(
     if mirror_x or mirror_y:
         _mirror_halo(tx, ty, tz, nx, ny, nz, mirror_x, mirror_y)
     if gluing and check:
-        _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block)
+        _update_glue(tx, ty, tz, w, glue, gs, surf, ball, glue_p, strides, springs, by_force, central, block, cylinder)
 
 
-def _time_loop(central: bool, block: bool, pairs: bool = False):
+def _time_loop(central: bool, block: bool, pairs: bool = False, cylinder: bool = False):
     """The compiled time loop of :func:`run_chunk` for one spring model and geometry, and for the
     componentwise block with or without the two-step sweep (``pairs``, from ``ip[I_PAIRS]``: only
     a block well over the last-level cache has it, and the sweep compiled for twice as long as the
-    rest of the block's kernels together).
+    rest of the block's kernels together), and for the indenter shape (``cylinder``, from
+    ``ip[I_SHAPE]``: a rigid cylinder along y instead of the sphere).
 
-    central, block and pairs are constants of the closure: numba prunes the branches of the other
+    central, block, pairs and cylinder are constants of the closure: numba prunes the branches of the other
     lattices before it types them (a branch on a constant; one on an argument, even a literal one,
     is typed whole), so their sweeps, row kernels and stencils are neither typed nor compiled. The
     kernels it calls get the constants on through functions inlined in turn (:func:`_node_sweep`,
@@ -424,7 +477,22 @@ def _time_loop(central: bool, block: bool, pairs: bool = False):
             new = fields[6:]
             sphere = Sphere(ball[0], ball[1], ball[2], R, u0r, rr, ua, ra, cut)
             _node_sweep(
-                fields, flat, w, diag, tension, glue, fbrow, bad, layout, strides, coef, sphere, box, central, block
+                fields,
+                flat,
+                w,
+                diag,
+                tension,
+                glue,
+                fbrow,
+                bad,
+                layout,
+                strides,
+                coef,
+                sphere,
+                box,
+                central,
+                block,
+                cylinder,
             )
             # Langevin sources (O step of the thermostatted nodes): replace c1i a by c1 a + c2 xi
             if nth > 0:
@@ -468,6 +536,7 @@ def _time_loop(central: bool, block: bool, pairs: bool = False):
                 by_force,
                 central,
                 block,
+                cylinder,
             )
             cur = nxt
             s += 1
@@ -477,10 +546,15 @@ def _time_loop(central: bool, block: bool, pairs: bool = False):
     return run_chunk_of
 
 
-#: the compiled time loops by (central, block, pairs), each compiled at its first call
+#: the compiled time loops by (central, block, pairs, cylinder), each compiled at its first call
 _ENTRIES = {
-    **{(central, block, False): _time_loop(central, block) for central in (False, True) for block in (False, True)},
-    (False, True, True): _time_loop(False, True, True),
+    **{
+        (central, block, False, cyl): _time_loop(central, block, False, cyl)
+        for central in (False, True)
+        for block in (False, True)
+        for cyl in (False, True)
+    },
+    **{(False, True, True, cyl): _time_loop(False, True, True, cyl) for cyl in (False, True)},
 }
 
 
@@ -488,8 +562,8 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
     """Advance the lattice and the ball ``ip[I_NSTEPS]`` steps; the time loop is compiled.
 
     The entry compiled for the lattice's spring model and geometry (``ip[I_CENTRAL]``,
-    ``ip[I_BLOCK]``; see :func:`_time_loop`) runs the steps, so a first run compiles only its own
-    lattice's kernels.
+    ``ip[I_BLOCK]``) and the indenter shape (``ip[I_SHAPE]``: 1 the cylinder along y; see
+    :func:`_time_loop`) runs the steps, so a first run compiles only its own lattice's kernels.
 
     U, V: (2, 3, N) ping-pong buffers, ``cur`` the present one; w: (N,) see the module doc; diag
     (N,): the componentwise block's diagonal stiffness (:func:`adhesion.lattice.diagonal_stiffness`);
@@ -521,5 +595,6 @@ def run_chunk(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p,
     """
     central = bool(ip[I_CENTRAL] != 0)
     block = bool(ip[I_BLOCK] != 0)
-    entry = _ENTRIES[(central, block, block and not central and bool(ip[I_PAIRS] != 0))]
+    cylinder = bool(ip[I_SHAPE] != 0)
+    entry = _ENTRIES[(central, block, block and not central and bool(ip[I_PAIRS] != 0), cylinder)]
     return entry(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball, impulse)

@@ -213,11 +213,14 @@ def _plain_row(fields, w, diag, tension, base, i0, i1, strides, coef, flat, cent
 
 
 @nb.njit(inline="always", cache=True)
-def _plane_rows(fields, w, diag, tension, glue, fbrow, k, j0, j1, strides, coef, flat, sphere, box, central, block):
+def _plane_rows(
+    fields, w, diag, tension, glue, fbrow, k, j0, j1, strides, coef, flat, sphere, box, central, block, cylinder
+):
     """Step rows j0 .. j1-1 of plane k; returns the first non-finite node or -1.
 
     box (:class:`~adhesion.kernels.params.Box`): the surface nodes that interact with the ball
-    (:func:`_ball_row`); tension as in :func:`_row`. A block's rows away from the ball run as one
+    (:func:`_ball_row`, for the indenter shape ``cylinder``, a constant as central and block);
+    tension as in :func:`_row`. A block's rows away from the ball run as one
     range (fewer loop set-ups; the side halo between them is masked), the others row by row
     around the ball's nodes. (The prange bodies of :func:`adhesion.kernels.run._node_sweep` pass
     these one by one: a tuple holding the fields tuple did not pass into numba's parallel loop.)
@@ -247,7 +250,7 @@ def _plane_rows(fields, w, diag, tension, glue, fbrow, k, j0, j1, strides, coef,
             b1 = b2
         if with_ball:
             # the nodes under the ball: ball forces, glued nodes
-            bb = _ball_row(fields, w, glue, fbrow, base, j, z0, lo, hi, strides, coef, sphere, central, block)
+            bb = _ball_row(fields, w, glue, fbrow, base, j, z0, lo, hi, strides, coef, sphere, central, block, cylinder)
             if b1 < 0:
                 b1 = bb
         if badi < 0:
