@@ -22,4 +22,4 @@ def test_cold_compiles_from_scratch_and_warm_loads_from_the_cache(monkeypatch):
 def test_every_package_registers_a_probe():
     from contactlab.registry import compile_probes
 
-    assert {p.name for p in compile_probes()} == {"slide", "indent", "frames"}
+    assert {p.name for p in compile_probes()} == {"slide", "central_block", "indent", "frames"}
