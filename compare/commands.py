@@ -26,7 +26,7 @@ def _args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--problems",
         metavar="NAME,...",
-        help="built-in problems to run (default: all available): sphere-block, lab-sphere",
+        help="built-in problems to run (default: all available): sphere-block, cylinder-block, lab-sphere",
     )
     p.add_argument("--length-scale", type=float, metavar="MM_PER_A", help="mm per lattice spacing")
     p.add_argument("--modulus", type=float, metavar="MPA", help="Young's modulus the lattice maps onto")
@@ -73,9 +73,9 @@ def _prepare(a: argparse.Namespace, config: Any = None) -> dict[str, Any]:
 
 def compare_pair(fe_run: Any, lat_run: Any, length_mm: float | None = None, modulus: float | None = None):
     """The explicit comparison of two checked runs: (rows, summary, panel)."""
+    from adhesion.units import is_isotropic, units_for
     from compare.discrepancy import bonded_layer_hertz, compare_curves
     from compare.runs import fe_curves, fe_modulus, lattice_curves
-    from adhesion.units import is_isotropic, units_for
 
     fcfg, lcfg = fe_run.config, lat_run.config
     E_fe, nu_fe = fe_modulus(fcfg)
@@ -158,8 +158,9 @@ COMMANDS = [
         run=_run,
         add_arguments=_args,
         prepare=_prepare,
-        description="With no runs: the built-in problems (sphere-block, lab-sphere; --problems to choose), each "
-        "run both ways and against its closed form. With FE_RUN LATTICE_RUN: an indent run beside a slide "
-        "indentation of the same indenter, in the FE run's units. Writes compare.csv, summary.json, compare.png.",
+        description="With no runs: the built-in problems (sphere-block, cylinder-block, lab-sphere; --problems to "
+        "choose), each run both ways and against its closed form where there is one. With FE_RUN LATTICE_RUN: "
+        "an indent run beside a slide indentation of the same indenter (sphere or cylinder), in the FE run's "
+        "units. Writes compare.csv, summary.json, compare.png.",
     )
 ]

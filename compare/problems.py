@@ -14,8 +14,9 @@ read back through :mod:`compare.runs` like any pair a user gives) and returns a
 - ``lab-sphere``: the lab's steel sphere into its rubber layer (FE, B-bar), beside Hertz and the
   sample experiment's loading branch (no lattice: the central lattice's nu is 1/4, the rubber's
   0.48).
-- ``cylinder-block`` (not yet available): a cylinder along y on the block, periodic in y,
-  against the plane-strain FE, frictionless and full stick.
+- ``cylinder-block`` (:mod:`compare.cylinder`): a cylinder along y on the same block, periodic
+  in y (plane strain), against the plane-strain FE of the lattice's E and nu, frictionless and in
+  full stick, at two sizes (the contact's half-width in spacings doubled at the same a/h).
 """
 
 from __future__ import annotations
@@ -409,6 +410,13 @@ def _lab_row(problem: str, quantity: str, x: float, fe: float, reference: float,
     }
 
 
+def _cylinder_block(work: Path, quiet: bool) -> ProblemResult:
+    """The ``cylinder-block`` problem (:mod:`compare.cylinder`, which builds on this module)."""
+    from compare.cylinder import cylinder_block
+
+    return cylinder_block(work, quiet)
+
+
 PROBLEMS: dict[str, Problem] = {
     p.name: p
     for p in (
@@ -420,9 +428,7 @@ PROBLEMS: dict[str, Problem] = {
         Problem(
             "cylinder-block",
             "Cylinder on the block, periodic in y: lattice and plane-strain FE, frictionless and full stick",
-            None,
-            available=False,
-            waits_for='the lattice\'s cylinder indenter (ball.shape = "cylinder") and its full-stick contact',
+            _cylinder_block,
         ),
         Problem(
             "lab-sphere",

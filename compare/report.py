@@ -97,7 +97,8 @@ def plot(path: Path, panels: Sequence[dict[str, Any]]) -> Path:
                     ax.plot(lp.r_mm[lp.r_mm <= top], y[lp.r_mm <= top], ".", color=c, label="lattice")
                 if which == "p" and ref is not None and ref.pressure is not None:
                     ax.plot(fp.r_mm[sel], ref.pressure(fp.r_mm[sel], fp.depth_mm), "--", color=c, lw=0.8)
-            ax.set(xlabel="r [mm]", ylabel="p [MPa]" if which == "p" else "u_z [mm]")
+            coord = "x" if fe.indenter == "cylinder" else "r"
+            ax.set(xlabel=f"{coord} [mm]", ylabel="p [MPa]" if which == "p" else "u_z [mm]")
             ax.legend(fontsize=7)
     fig.tight_layout()
     out = save_figure(fig, path)
