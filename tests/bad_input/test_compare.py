@@ -207,5 +207,10 @@ def test_an_unknown_problem(capsys, tmp_path: Path) -> None:
     _refused(capsys, tmp_path, ["--problems", "lab-sphere,nope"], "--problems nope", "no such problem", "lab-sphere")
 
 
-def test_the_cylinder_block_is_not_available_yet(capsys, tmp_path: Path) -> None:
+def test_a_problem_that_is_not_available_yet(capsys, tmp_path: Path, monkeypatch) -> None:
+    """A built-in listed without its runner (every one runs now: cylinder-block is made one here)."""
+    from compare import problems
+
+    waiting = problems.Problem("cylinder-block", "t", None, available=False, waits_for="the lattice's cylinder")
+    monkeypatch.setitem(problems.PROBLEMS, "cylinder-block", waiting)
     _refused(capsys, tmp_path, ["--problems", "cylinder-block"], "cylinder-block", "not available yet", "cylinder")
