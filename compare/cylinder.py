@@ -10,19 +10,21 @@ ny), ``ball.shape = "cylinder"``, pressed to a depth and held. Two contacts: fri
 non-adhesive, and full stick (``ball.release = "never"``: a node glues where it comes within
 ``ball.contact_distance``, 0.5 a, of the cylinder and is carried with it). A glued node sits at
 that offset from the cylinder for good, so the bonded lattice is indented by a cylinder of R +
-0.5 (0.6 % of R = 80); its depth is measured the same way as the frictionless one's, R - Z plus
+0.5 (0.16 % of the built-in's R = 320); its depth is measured the same way as the frictionless one's, R - Z plus
 the central node's gap.
 
 The FE twin (:func:`cylinder_fe_config`): ``geometry.mode = "plane-strain"``, ``geometry.indenter
 = "cylinder"``, the lattice's E and nu, the same thickness, a half width of FE_WIDTH_THICKNESSES
-thicknesses (the lattice's periodic width of CYLINDER_WIDTH_THICKNESSES moved F/L by 4e-5 against
-8), B-bar, a penetration ramp; ``contact.mu = 0`` for frictionless and ``contact.mu =
+thicknesses (the lattice's periodic width is CYLINDER_WIDTH_THICKNESSES; 8 moved F/L by 4e-5),
+B-bar, a penetration ramp; ``contact.mu = 0`` for frictionless and ``contact.mu =
 STICK_MU`` with ``contact.eps = 0`` (classical Coulomb: a node that touches sticks at its u_x at
 contact and never slips) for full stick.
 
 Compared: force per unit length (N/mm: the lattice's FN / ny in S L N/mm per k1), the contact's
 half-width, p(x) for |x| <= 0.8 a (a the FE's half-width) and u_z(x). The discreteness: the
-same problem at two sizes, the contact about twice as many spacings wide at the same a/h.
+same problem at two sizes, the contact about twice as many spacings wide at the same a/h and a/R
+(the surface strain p0/E* ~ a/R, which the built-in keeps at 0.06: at 0.12 the lattice's central
+pressure is 5 % below the FE's at either size, docs/compare.md).
 """
 
 from __future__ import annotations
