@@ -22,6 +22,23 @@ _quiet = False
 T = TypeVar("T")
 
 
+class _StderrHandler(logging.StreamHandler):
+    """Writes to ``sys.stderr`` as it is when a record is emitted, not as it was when the handler
+    was made: a caller (a test, a notebook, :mod:`contactlab.native_stderr`) that swaps stderr
+    between two commands in one process must not leave the log writing to a closed stream."""
+
+    def __init__(self) -> None:
+        super().__init__(sys.stderr)
+
+    @property  # type: ignore[override]
+    def stream(self):  # noqa: D401 - the current stderr
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value) -> None:  # StreamHandler.__init__ and setStream assign it
+        pass
+
+
 def configure(quiet: bool = False, verbose: int = 0) -> None:
     """Set up logging to stderr and whether progress bars may show."""
     global _quiet
@@ -30,7 +47,7 @@ def configure(quiet: bool = False, verbose: int = 0) -> None:
     root = logging.getLogger("contactlab")
     root.setLevel(level)
     if not root.handlers:
-        handler = logging.StreamHandler(sys.stderr)
+        handler = _StderrHandler()
         handler.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
         root.addHandler(handler)
     for h in root.handlers:
