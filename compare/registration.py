@@ -6,13 +6,19 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from compare.commands import COMMANDS
-from contactlab.commands import DemoStage, Registration
+from contactlab.commands import BenchTarget, DemoStage, Registration
 
 
 def _compare_stage(out_dir: Path, quiet: bool) -> Sequence[Path]:
     from compare.demo import demo
 
     return demo(out_dir, quiet)
+
+
+def _bench_compare(quick: bool) -> dict[str, float]:
+    from compare.bench import run_bench
+
+    return run_bench(quick=quick)
 
 
 REGISTRATION = Registration(
@@ -27,4 +33,5 @@ REGISTRATION = Registration(
             order=40,
         ),
     ),
+    bench_targets=(BenchTarget("compare", "wall and CPU time of each built-in compare problem", _bench_compare),),
 )

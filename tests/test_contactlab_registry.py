@@ -24,7 +24,7 @@ def test_each_package_registers_its_commands_stages_and_bench():
     assert {c.name for c in regs["sweep"].commands} == {"sweep", "study"}  # the FE studies run as sweeps
     assert {c.name for c in regs["compare"].commands} == {"compare"}
     assert [s.name for s in registry.demo_stages()] == ["experiment", "slide", "indent", "compare"]
-    assert set(registry.bench_targets()) == {"lattice", "fem", "frames", "sweep"}
+    assert set(registry.bench_targets()) == {"lattice", "fem", "frames", "sweep", "compare"}
 
 
 def test_the_core_imports_no_package_until_it_loads_the_registrations():
