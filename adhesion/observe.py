@@ -127,6 +127,53 @@ def row_sawtooth(
     return float(math.sqrt(sum(a * a for a in amps)) / abs(y.mean()))
 
 
+#: the series whose fluctuations the seed's Fig. 10 shows varying together
+FLUCTUATING = ("Fx", "FN", "A", "A_adh")
+
+
+def fluctuation_correlations(
+    ts: pd.DataFrame,
+    columns: tuple[str, ...] = FLUCTUATING,
+    phase: str = "slide",
+    fraction: float = 0.5,
+    max_lag: float = 20.0,
+) -> dict[str, dict[str, float]]:
+    """How the fluctuations of the stationary slide's series vary together (the seed's Fig. 10).
+
+    Each column over :func:`stationary_window` less its linear trend. For every pair ``"X~Y"`` of
+    ``columns`` (in that order): ``r``, the Pearson coefficient of the two at the same time;
+    ``lag`` (1/gamma), the shift of the largest |cross-correlation| within +-``max_lag``, positive
+    when Y follows X (the coefficient of X(t) with Y(t + lag)); ``r_lag``, the coefficient there
+    (signed). NaN where a window has fewer than 16 finite rows or a series is constant.
+    """
+    series = {c: _detrended(ts, c, phase, fraction) for c in columns}
+    out: dict[str, dict[str, float]] = {}
+    for i, a in enumerate(columns):
+        for b in columns[i + 1 :]:
+            key = f"{a}~{b}"
+            wa, wb = series[a], series[b]
+            nan = {"r": math.nan, "lag": math.nan, "r_lag": math.nan}
+            if wa is None or wb is None:
+                out[key] = nan
+                continue
+            t, x, y = wa[1], wa[3], wb[3]
+            sx, sy = float(np.sqrt(np.mean(x * x))), float(np.sqrt(np.mean(y * y)))
+            # a constant series (to round-off of its trend fit) has no fluctuation
+            if sx <= 1e-12 * np.abs(wa[2]).max() or sy <= 1e-12 * np.abs(wb[2]).max():
+                out[key] = nan
+                continue
+            dt = float(np.median(np.diff(t)))
+            k = min(int(max_lag / dt), x.size // 4) if dt > 0 else 0
+            # c(l) = <x(t) y(t + l)> over the overlap, normalized by the whole series' rms
+            lags = np.arange(-k, k + 1)
+            cc = np.array(
+                [np.mean(x[: x.size - l] * y[l:]) if l >= 0 else np.mean(x[-l:] * y[: y.size + l]) for l in lags]
+            ) / (sx * sy)
+            best = int(np.argmax(np.abs(cc)))
+            out[key] = {"r": float(cc[k]), "lag": float(lags[best] * dt), "r_lag": float(cc[best])}
+    return out
+
+
 def summary(ts: pd.DataFrame, steps: int, node_steps_per_s: float, extra: dict[str, Any] | None = None) -> dict:
     """summary.json: stationary tau and mu, stiction peak, A_max, pull-off force, speed.
 
@@ -136,7 +183,8 @@ def summary(ts: pd.DataFrame, steps: int, node_steps_per_s: float, extra: dict[s
     ``A_adh_stationary``: the glued area in the stationary window (a^2);
     ``stick_slip``, ``stick_slip_period``, ``stick_slip_coherence``: :func:`stick_slip` of Fx;
     ``glue_fluctuation``: std(A_adh)/mean(A) in the stationary window; ``row_sawtooth``:
-    :func:`row_sawtooth` of Fx.
+    :func:`row_sawtooth` of Fx; ``corr_<X>_<Y>``: the Pearson coefficient of the stationary
+    fluctuations of X and Y, for X, Y in Fx, FN, A, A_adh (:func:`fluctuation_correlations`).
     """
     w = stationary_window(ts)
     slide = ts[ts["phase"] == "slide"]
@@ -164,6 +212,7 @@ def summary(ts: pd.DataFrame, steps: int, node_steps_per_s: float, extra: dict[s
         "stick_slip_coherence": ss["coherence"],
         "row_sawtooth": row_sawtooth(ts),
         "glue_fluctuation": float(w["A_adh"].std() / w["A"].mean()) if not w.empty and w["A"].mean() > 0 else math.nan,
+        **{f"corr_{pair.replace('~', '_')}": c["r"] for pair, c in fluctuation_correlations(ts, max_lag=0.0).items()},
         "steps": int(steps),
         "node_steps_per_s": float(node_steps_per_s),
     }
