@@ -131,8 +131,7 @@ def demo_config() -> Any:
     """The demo's short run: the default layer, smaller and shorter, a ball of half the default
     radius on 70 x 56 nodes sliding 12 a. It keeps the seed's phenomena: the shear stress tau of
     the stationary slide is the default ball's within a few per cent (tau0 is a property of the
-    interface, not of the load or the contact's size), Fx peaks above it as the slide starts
-    (stiction) and mu = Fx/FN is positive."""
+    interface, not of the load or the contact's size) and mu = Fx/FN is positive."""
     return default_config().replace(
         {
             "lattice.nx": 70,

@@ -26,26 +26,29 @@ in contact can glue and the sliding contact carries a shear stress set by f_crit
 
 Why attach below f_crit: with attach_fraction = 1 (eq. 8 as written) a node released above f_crit
 glues again at the next check, still loaded near f_crit, and is released again: the nodes
-flicker, a node spends about f_crit dt/V of each flicker cycle glued, and Fx = f_crit A_adh
-follows the check interval (checked every step, tau0 = 0.069 and 0.040 at dt = 0.05 and 0.025;
-zero in the continuum limit). Gluing at <= alpha f_crit and letting go above f_crit spreads the
-glued nodes' loads between the two, Fx = (1 + alpha)/2 f_crit A_adh (measured 0.70-0.73 against
-0.75), converged in dt (tau0 0.1349, 0.1341 at dt = 0.05, 0.0125). The seed's own reading of the
-experiment has that hysteresis: new areas enter the contact without tangential stress, and the
-trailing edge lets go only above the critical stress.
+flicker. Before the ball carried its glued nodes whole (their inertia included) the capture was
+free and Fx followed the check interval (checked every step, tau0 = 0.069 and 0.040 at dt = 0.05
+and 0.025; zero in the continuum limit); now every capture costs the ball the node's momentum and
+tau0 converges in dt too (0.3585, 0.3589 at d = 1). Gluing at <= alpha f_crit and letting go above f_crit spreads the
+glued nodes' loads between the two: their holding load is (1 + alpha)/2 f_crit A_adh (measured
+0.70-0.73 against 0.75), converged in dt. The ball carries its glued nodes whole (their damping,
+noise and inertia act on it), so Fx is about twice that holding load (1.39-1.46 f_crit A_adh; the
+rest mostly the catching of released nodes as they spring back), also converged in dt. The seed's
+own reading of the experiment has that hysteresis: new areas enter the contact without
+tangential stress, and the trailing edge lets go only above the critical stress.
 
 Why K = 1000: with K = 100 the whole contact glued and let go in cycles at d = 4 (the ball's
 stick-slip on its drive, at large indentation, against the seed).
 
 The seed's experimental findings that follow (200 x 200 layer, measured): tau = Fx/A in steady
-sliding is 0.127-0.145 from d = 0 to d = 4 while A grows 3.8x (the experiment's tau0 independent of
-d; at V = 0.05: it falls with V, 0.228 at V = 0.005 and 0.049 at V = 0.2 for d = 0, see the README),
-the same with the opposite sign on the return; a stiction spike of 1.4-1.5 times the
-stationary Fx; and the sign change of mu(t -> inf) = <Fx>/<FN>: FN = -3.9 at d = 0.8 and +3.2 at
-d = 1.0, d_c ~ 0.91 (seed 0.79). Not found: stick-slip at small indentation (no d is stick-slip).
-The literal eq. (8) with the same hysteresis and drive (release = 'displacement', f_crit = 1)
-sticks and slips at d <= 1.2 with the ball at the drive's speed, and not at d = 4, but its tau0
-falls with d (0.036 at d = 0, 0.024 at d = 4): see the README.
+sliding is 0.254-0.290 from d = 0 to d = 4 while A grows 3.8x (the experiment's tau0 independent
+of d), the same with the opposite sign on the return; and the sign change of mu(t -> inf) =
+<Fx>/<FN>: FN = -6.0 at d = 0.8 and +0.65 at d = 1.0, d_c = 0.98 (seed 0.79). Not found: the
+stiction spike (the glued area peaks at the start of the slide, Fx does not: the reaction of the
+nodes caught again grows as the steady release sets in) and stick-slip at small indentation (no
+d is stick-slip). The literal eq. (8) with the same hysteresis and drive (release =
+'displacement', f_crit = 1) sticks and slips at d = 0 with the ball at the drive's speed, but its
+tau0 falls with d: data_samples/slide_stick_slip.toml, docs/adhesion.md.
 """
 
 from __future__ import annotations
