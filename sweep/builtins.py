@@ -27,7 +27,7 @@ import numpy as np
 from contactlab.rundir import save_figure, write_json
 from sweep.spec import SweepSpec, parse_spec
 
-#: the depths of mu-vs-depth (lattice units a): dense around the default's d_c (about 0.9)
+#: the depths of mu-vs-depth (lattice units a): dense around the default's d_c (0.98)
 MU_DEPTHS = (0.0, 0.2, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.6, 2.0, 2.4, 3.2, 4.0)
 
 #: |mu| above this multiple of the strong regime's |mu| marks the intermediate regime around d_c

@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from adhesion.units import units_for
 from compare.problems import Case, _lattice_run, block_indentation_config
 from compare.runs import lattice_curves, read_lattice_run
-from adhesion.units import units_for
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from compare.field import SurfaceField, binned, contact_radius
 from adhesion.units import Units, is_isotropic, lattice_moduli
+from compare.field import SurfaceField, binned, contact_radius
 
 
 def test_the_isotropic_block_has_E_5_2_and_nu_1_4() -> None:
