@@ -43,9 +43,16 @@ def _phases(ax, ts: pd.DataFrame) -> None:
             start = i
 
 
-def _save(fig: Figure, path: Path) -> Path:
+#: plot_waves' margins: one row of panels with colour bars, titles above
+WAVES_MARGINS = {"left": 0.05, "right": 0.98, "top": 0.9, "bottom": 0.11}
+
+
+def _save(fig: Figure, path: Path, **margins: float) -> Path:
+    """Save with fixed margins (fractions of the figure, matplotlib's subplots_adjust): a figure
+    is drawn once, where ``bbox_inches="tight"`` or a layout engine would draw it about twice."""
     FigureCanvasAgg(fig)
-    return save_figure(fig, path, bbox_inches="tight")
+    fig.subplots_adjust(**margins)
+    return save_figure(fig, path)
 
 
 def plot_timeseries(ts: pd.DataFrame, path: Path, title: str = "") -> Path:
@@ -78,7 +85,7 @@ def plot_timeseries(ts: pd.DataFrame, path: Path, title: str = "") -> Path:
     axes[-1].set_xlabel("t [1/gamma]")
     if title:
         axes[0].set_title(title)
-    return _save(fig, path)
+    return _save(fig, path, left=0.1, right=0.97, top=0.96, bottom=0.05, hspace=0.12)
 
 
 def _window(snap: dict, X: float, Y: float, half: int) -> tuple[slice, slice, np.ndarray, np.ndarray]:
@@ -139,7 +146,7 @@ def draw_maps(fig: Figure, snap: dict, X: float, Y: float, half: int, title: str
 def plot_maps(snap: dict, X: float, Y: float, half: int, path: Path, title: str = "") -> Path:
     fig = Figure(figsize=(10, 11))
     draw_maps(fig, snap, X, Y, half, title)
-    return _save(fig, path)
+    return _save(fig, path, left=0.07, right=0.97, top=0.93, bottom=0.04, hspace=0.3, wspace=0.25)
 
 
 def plot_sequence(snaps: list[dict], positions: list[tuple[float, float]], half: int, path: Path) -> Path:
@@ -166,7 +173,7 @@ def plot_sequence(snaps: list[dict], positions: list[tuple[float, float]], half:
     for ax in axs[n:]:
         ax.axis("off")
     fig.suptitle("contact region: height z (colour), contact (black), glued (white)", fontsize=9)
-    return _save(fig, path)
+    return _save(fig, path, left=0.06, right=0.98, top=1 - 0.55 / fig.get_figheight(), bottom=0.05, hspace=0.35)
 
 
 def write_movie(snaps: list[dict], positions: list[tuple[float, float]], half: int, path: Path, fps: int = 8) -> Path:
@@ -244,7 +251,7 @@ def plot_waves(
         k, om, P = W.space_time_spectrum(t, x, v, window=(t0, t1))
     except ValueError as exc:
         ax2.text(0.5, 0.5, f"no spectrum: {exc}", ha="center", va="center", fontsize=8, transform=ax2.transAxes)
-        return _save(fig, path)
+        return _save(fig, path, **WAVES_MARGINS)
     logp = np.log10(P.T + P.max() * 1e-12)
     ax2.imshow(
         logp,
@@ -274,7 +281,7 @@ def plot_waves(
         f"log10 P(k, omega), t = {t0:.0f}..{t1:.0f}; white: omega0(k) at ky = 0, dashed: band top, dotted: kV",
         fontsize=8,
     )
-    return _save(fig, path)
+    return _save(fig, path, **WAVES_MARGINS)
 
 
 def _plot_contact_waves(ax, probe: dict, timeseries: pd.DataFrame, component: str, phase: str, span: float = 12.0):
@@ -317,7 +324,7 @@ def _plot_contact_waves(ax, probe: dict, timeseries: pd.DataFrame, component: st
         )
     else:
         ax.set_title(
-            f"no coherent slip waves resolved with the probe every {a['probe_interval']:.2g} "
+            f"no coherent slip waves resolved with the probe every {a['probe_interval']:.2g}\n"
             "(the defaults' need run.sample_every <= 4)",
             fontsize=8,
         )
