@@ -11,13 +11,14 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import signal
 import sys
 import time
 import traceback
 from pathlib import Path
 
 from contactlab.commands import Command, Context
-from contactlab.errors import RunFailure
+from contactlab.errors import Interrupted, RunFailure
 from contactlab.registry import demo_stages
 from contactlab.report import StageReport, write_report
 
@@ -73,18 +74,32 @@ def run_demo(out_dir: Path, quiet: bool = False, only: tuple[str, ...] = ()) -> 
     if side_by_side and not quiet:
         print(f"demo: {len(stages)} stages side by side: {', '.join(s.name for s in stages)}", file=sys.stderr)
     done: dict[str, StageReport] = {}
-    for name, rep, error in run_each(jobs, parallel_kernels=True):
+    try:
+        _collect(run_each(jobs, parallel_kernels=True), stages, done, out_dir, side_by_side and not quiet)
+    except KeyboardInterrupt as exc:  # the report keeps the stages done; the message says what is left
+        signum = getattr(exc, "signum", signal.SIGINT)
+        left = [s.name for s in stages if s.name not in done]
+        again = " ".join(f"--only {n}" for n in left)
+        where = (
+            f"stages done: {', '.join(done) or 'none'}; not done: {', '.join(left)} "
+            f"(rerun with --force{', or ' + again + ' into another --out' if done else ''})"
+        )
+        raise Interrupted(signum, where) from None
+    reports = [done[s.name] for s in stages]
+    write_report(out_dir, reports)
+    return reports
+
+
+def _collect(results, stages, done: dict, out_dir: Path, say: bool) -> None:
+    """Take each stage's report as it ends (run_each's results) and rewrite report.html."""
+    for name, rep, error in results:
         if rep is None:  # the child itself died (the stage's own failures come back as reports)
             stage = next(s for s in stages if s.name == name)
             rep = StageReport(stage.name, stage.title, status="failed", message=(error or "").splitlines()[0])
         done[name] = rep
-        if side_by_side and not quiet:
+        if say:
             print(f"demo: {name} {rep.status} in {rep.seconds:.1f} s", file=sys.stderr)
-        reports = [done[s.name] for s in stages if s.name in done]
-        write_report(out_dir, reports)
-    reports = [done[s.name] for s in stages]
-    write_report(out_dir, reports)
-    return reports
+        write_report(out_dir, [done[s.name] for s in stages if s.name in done])
 
 
 def _demo_args(p: argparse.ArgumentParser) -> None:

@@ -48,3 +48,30 @@ def test_landmarks_match_the_truth(experiment: Path):
     assert abs(summary["stiction_time_s"] - truth["stiction_time_s"]) <= 5
     assert abs(summary["reversal_times_s"][0] - truth["reversal_times_s"][0]) <= 5
     assert all(summary["stick_slip"]), "the sample has a stick-slip sawtooth in both sliding phases"
+
+
+def test_a_signal_keeps_the_stages_done_and_says_what_is_left(tmp_path, monkeypatch):
+    """SIGINT/SIGTERM during the demo: report.html keeps the stages done, and the message names
+    the stages not done and how to run them (here one after the other: CONTACTLAB_FORK=0)."""
+    import signal
+
+    from contactlab import demo as D
+    from contactlab.commands import DemoStage
+    from contactlab.errors import Interrupted
+
+    def ok(out_dir, quiet):
+        return []
+
+    def stopped(out_dir, quiet):
+        raise Interrupted(signal.SIGTERM)
+
+    stages = [DemoStage("one", "first", ok, "s.json", 1), DemoStage("two", "second", stopped, "s.json", 2),
+              DemoStage("three", "third", ok, "s.json", 3)]  # fmt: skip
+    monkeypatch.setattr(D, "demo_stages", lambda: stages)
+    monkeypatch.setenv("CONTACTLAB_FORK", "0")
+    with pytest.raises(Interrupted) as caught:
+        D.run_demo(tmp_path, quiet=True)
+    assert caught.value.signum == signal.SIGTERM
+    assert "stages done: one; not done: two, three" in str(caught.value)
+    assert "--only two --only three" in str(caught.value)
+    assert "first" in (tmp_path / "report.html").read_text()
