@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from compare.discrepancy import compare_curves
-from compare.problems import BLOCK_LENGTH_MM, BLOCK_MODULUS_MPA, FE_INCREMENTS, FE_WIDTH_THICKNESSES, ProblemResult
+from compare.problems import BLOCK_LENGTH_MM, BLOCK_MODULUS_MPA, FE_WIDTH_THICKNESSES, ProblemResult, fe_twin_config
 
 log = logging.getLogger("contactlab.compare")
 
@@ -100,35 +100,9 @@ def cylinder_indentation_config(case: CylinderCase, d: float, contact: str) -> A
 
 
 def cylinder_fe_config(case: CylinderCase, E: float, nu: float, L: float, depths_mm: list[float], contact: str) -> Any:
-    """The plane-strain FE twin (module docstring): a penetration ramp to 1.05 of the deepest
-    lattice depth (mm) in FE_INCREMENTS increments, with output times at the lattice's depths."""
-    from fem_indent import default_config
-
-    dmax = 1.05 * max(depths_mm)
-    rate = 1.0  # mm/s: the solid is elastic, the time only orders the increments
-    return default_config().replace(
-        {
-            "geometry.mode": "plane-strain",
-            "geometry.indenter": "cylinder",
-            "geometry.indenter_radius": case.radius * L,
-            "geometry.layer_thickness": 0.0,
-            "geometry.depth": case.nz * L,
-            "geometry.half_width": FE_WIDTH_THICKNESSES * case.nz * L,
-            "substrate.C_inf": E,
-            "substrate.nu": nu,
-            "substrate.prony": [],
-            "mesh.integration": "bbar",
-            "contact.mu": STICK_MU if contact == "stick" else 0.0,
-            "contact.eps": 0.0,
-            "load.control": "penetration",
-            "load.penetration_history": "ramp",
-            "load.penetration": dmax,
-            "load.penetration_rate": rate,
-            "time.end": dmax / rate,
-            "time.dt": dmax / rate / FE_INCREMENTS,
-            "time.output_times": [0.0, *sorted(d / rate for d in depths_mm)],
-        }
-    )
+    """The plane-strain FE twin (module docstring; :func:`compare.problems.fe_twin_config`)."""
+    mu = STICK_MU if contact == "stick" else 0.0
+    return fe_twin_config("plane-strain", "cylinder", case.radius * L, case.nz * L, E, nu, depths_mm, mu)
 
 
 def run_cylinder_case(

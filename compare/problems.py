@@ -132,27 +132,39 @@ def block_indentation_config(case: Case, d: float) -> Any:
     return default_config().replace(ov)
 
 
-def block_fe_config(case: Case, E: float, nu: float, L: float, depths_mm: list[float]) -> Any:
-    """The FE twin of a block: axisymmetric, the lattice's E and nu, thickness nz L, radius
-    FE_WIDTH_THICKNESSES thicknesses, frictionless, B-bar; a penetration ramp to 1.05 of the
-    deepest lattice depth in FE_INCREMENTS increments, with output times at the lattice's depths."""
+def fe_twin_config(
+    mode: str,
+    indenter: str,
+    radius_mm: float,
+    depth_mm: float,
+    E: float,
+    nu: float,
+    depths_mm: list[float],
+    mu: float = 0.0,
+) -> Any:
+    """The FE twin of a lattice block: ``mode`` (axisymmetric or plane-strain) under a rigid
+    ``indenter`` (sphere or cylinder) of ``radius_mm``, the lattice's E and nu, thickness
+    ``depth_mm``, FE_WIDTH_THICKNESSES thicknesses wide, B-bar; friction ``mu`` with eps = 0
+    (0: frictionless; large: full stick); a penetration ramp to 1.05 of the deepest lattice depth
+    (mm) in FE_INCREMENTS increments, with output times at the lattice's depths."""
     from fem_indent import default_config
 
     dmax = 1.05 * max(depths_mm)
     rate = 1.0  # mm/s: the solid is elastic, the time only orders the increments
     return default_config().replace(
         {
-            "geometry.mode": "axisymmetric",
-            "geometry.indenter": "sphere",
-            "geometry.indenter_radius": case.radius * L,
+            "geometry.mode": mode,
+            "geometry.indenter": indenter,
+            "geometry.indenter_radius": radius_mm,
             "geometry.layer_thickness": 0.0,
-            "geometry.depth": case.nz * L,
-            "geometry.half_width": FE_WIDTH_THICKNESSES * case.nz * L,
+            "geometry.depth": depth_mm,
+            "geometry.half_width": FE_WIDTH_THICKNESSES * depth_mm,
             "substrate.C_inf": E,
             "substrate.nu": nu,
             "substrate.prony": [],
             "mesh.integration": "bbar",
-            "contact.mu": 0.0,
+            "contact.mu": mu,
+            "contact.eps": 0.0,
             "load.control": "penetration",
             "load.penetration_history": "ramp",
             "load.penetration": dmax,
@@ -162,6 +174,11 @@ def block_fe_config(case: Case, E: float, nu: float, L: float, depths_mm: list[f
             "time.output_times": [0.0, *sorted(d / rate for d in depths_mm)],
         }
     )
+
+
+def block_fe_config(case: Case, E: float, nu: float, L: float, depths_mm: list[float]) -> Any:
+    """The axisymmetric, frictionless FE twin of a sphere on a block (:func:`fe_twin_config`)."""
+    return fe_twin_config("axisymmetric", "sphere", case.radius * L, case.nz * L, E, nu, depths_mm)
 
 
 def _merge(curves: list[Curves]) -> Curves:
