@@ -42,23 +42,28 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
 def write_outputs(res: Any, out: Path, figures: bool | None = None, movie: bool | None = None) -> list[Path]:
     """timeseries.csv, snapshots.npz, waves.npz (the line probe), summary.json, figures (waves.png
     among them) and (optionally) movie.mp4 into ``out``."""
-    from adhesion import render, simulate
+    from adhesion import simulate
     from contactlab.forked import run_all
     from contactlab.rundir import write_bytes, write_csv, write_json
 
     cfg = res.config
     out.mkdir(parents=True, exist_ok=True)
-    write_csv(out / "timeseries.csv", res.timeseries)
-    write_bytes(out / "snapshots.npz", simulate.snapshots_npz_bytes(res.snapshots))
     probe = getattr(res, "probe", None)
-    if probe:
-        write_bytes(out / "waves.npz", simulate.probe_npz_bytes(probe))
-    write_json(out / "summary.json", res.summary)
+
+    def write_data() -> None:
+        write_csv(out / "timeseries.csv", res.timeseries)
+        write_bytes(out / "snapshots.npz", simulate.snapshots_npz_bytes(res.snapshots))
+        if probe:
+            write_bytes(out / "waves.npz", simulate.probe_npz_bytes(probe))
+        write_json(out / "summary.json", res.summary)
+
     figures = cfg.run.figures if figures is None else figures
     movie = cfg.run.movie if movie is None else movie
-    pngs: list[Path] = []
     if not figures and not movie:
-        return pngs
+        write_data()
+        return []
+    from adhesion import render  # matplotlib: only when something is drawn
+
     ts = res.timeseries
     from adhesion.config import footprint_radius
 
@@ -92,9 +97,8 @@ def write_outputs(res: Any, out: Path, figures: bool | None = None, movie: bool 
             )
     if movie and snaps:
         jobs.append(("movie.mp4", lambda: render.write_movie(snaps, pos, half, out / "movie.mp4")))
-    run_all(jobs)
-    pngs = [out / name for name, _ in jobs if name.endswith(".png")]
-    return pngs
+    run_all(jobs, meanwhile=write_data)  # the data files are written while the children draw
+    return [out / name for name, _ in jobs if name.endswith(".png")]
 
 
 def _linspace(a: float, b: float, n: int) -> list[float]:

@@ -77,7 +77,10 @@ def _child(job: Callable[[], object], conn) -> None:
 
 
 def run_each(
-    jobs: Sequence[tuple[str, Callable[[], T]]], workers: int | None = None, parallel_kernels: bool = False
+    jobs: Sequence[tuple[str, Callable[[], T]]],
+    workers: int | None = None,
+    parallel_kernels: bool = False,
+    meanwhile: Callable[[], object] | None = None,
 ) -> Iterator[tuple[str, T | None, str | None]]:
     """Run every (name, job); yield (name, result, error) as each ends, in the order they end.
 
@@ -85,11 +88,15 @@ def run_each(
     None, or the exception's type and message followed by its traceback. workers: most children
     at a time (default: the cores this process may use). parallel_kernels: the jobs run numba's
     parallel kernels (see :func:`can_fork`; where they cannot fork, they run here one after the
-    other). Closing the generator early (or a
-    signal in the parent) stops the children still running.
+    other). meanwhile: work of this process that the jobs do not need, done here once the first
+    children have started (first of all where the jobs run here); what it raises stops the
+    children and propagates. Closing the generator early (or a signal in the parent) stops the
+    children still running.
     """
     workers = max(1, workers or _cores())
     if len(jobs) <= 1 or workers == 1 or not can_fork(parallel_kernels):
+        if meanwhile is not None:
+            meanwhile()
         for name, job in jobs:
             try:
                 yield name, job(), None
@@ -108,6 +115,9 @@ def run_each(
                 proc.start()
                 send.close()
                 running[recv] = (name, proc)
+            if meanwhile is not None:
+                meanwhile, work = None, meanwhile
+                work()
             for recv in mp_connection.wait(list(running)):
                 name, proc = running.pop(recv)
                 try:
@@ -125,8 +135,14 @@ def run_each(
             proc.join()
 
 
-def run_all(jobs: Sequence[tuple[str, Callable[[], object]]], workers: int | None = None) -> None:
-    """Run every (name, job) to its end (:func:`run_each`); RunFailure naming those that failed."""
-    failed = [f"{name} ({error.splitlines()[0]})" for name, _, error in run_each(jobs, workers) if error]
+def run_all(
+    jobs: Sequence[tuple[str, Callable[[], object]]],
+    workers: int | None = None,
+    meanwhile: Callable[[], object] | None = None,
+) -> None:
+    """Run every (name, job) to its end (:func:`run_each`, with its ``meanwhile``); RunFailure
+    naming those that failed."""
+    done = run_each(jobs, workers, meanwhile=meanwhile)
+    failed = [f"{name} ({error.splitlines()[0]})" for name, _, error in done if error]
     if failed:
         raise RunFailure("could not write " + "; ".join(failed))

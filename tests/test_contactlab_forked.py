@@ -81,3 +81,18 @@ def test_parallel_kernels_do_not_fork_once_numbas_openmp_pool_runs(tmp_path):
         pytest.skip("no fork on this platform")
     assert out[0] == "True" and out[3] == "True"
     assert out[2] == ("False" if out[1] == "omp" else "True")
+
+
+@pytest.mark.parametrize("fork", ["1", "0"])
+def test_meanwhile_runs_once_here_beside_the_jobs(tmp_path, monkeypatch, fork):
+    monkeypatch.setenv("CONTACTLAB_FORK", fork)
+    calls = []
+    jobs = [(f"f{i}", _writer(tmp_path / f"f{i}.txt", "")) for i in range(3)]
+    forked.run_all(jobs, workers=2, meanwhile=lambda: calls.append(os.getpid()))
+    assert calls == [os.getpid()] and all((tmp_path / f"f{i}.txt").is_file() for i in range(3))
+
+    def broken():
+        raise OSError("disk full")
+
+    with pytest.raises(OSError, match="disk full"):
+        forked.run_all(jobs, workers=2, meanwhile=broken)
