@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import importlib
 import math
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -114,6 +116,9 @@ def _run(ctx: Context) -> int:
     rd = ctx.run_dir
     resume = Path(ctx.args.resume) if ctx.args.resume else None
     cfg = ctx.config
+    if cfg.run.figures or cfg.run.movie:
+        # matplotlib takes a third of a second to import: beside the time loop, which holds no GIL
+        threading.Thread(target=importlib.import_module, args=("adhesion.render",), daemon=True).start()
     try:
         with rd.stage("simulate"):
             res = run_slide(cfg, out_dir=rd.path, resume=resume, quiet=ctx.quiet)
