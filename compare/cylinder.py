@@ -30,14 +30,20 @@ pressure is 5 % below the FE's at either size, docs/compare.md).
 from __future__ import annotations
 
 import logging
-import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from compare.discrepancy import compare_curves
-from compare.problems import BLOCK_LENGTH_MM, BLOCK_MODULUS_MPA, FE_WIDTH_THICKNESSES, ProblemResult, fe_twin_config
+from compare.problems import (
+    BLOCK_LENGTH_MM,
+    BLOCK_MODULUS_MPA,
+    FE_WIDTH_THICKNESSES,
+    ProblemResult,
+    fe_twin_config,
+    relaxed_indentation_config,
+)
 
 log = logging.getLogger("contactlab.compare")
 
@@ -71,7 +77,6 @@ class CylinderCase:
 def cylinder_indentation_config(case: CylinderCase, d: float, contact: str) -> Any:
     """The relaxed indentation of the periodic block by the cylinder to drive depth d (module
     docstring), with one snapshot at the end of the hold; contact: 'frictionless' or 'stick'."""
-    from adhesion import default_config
     from adhesion.hertz import RELAX_DT, indentation_overrides
 
     if contact not in CONTACTS:
@@ -91,12 +96,7 @@ def cylinder_indentation_config(case: CylinderCase, d: float, contact: str) -> A
         ov["ball.release"] = "never"
         ov["protocol.start_gap"] = STICK_START_GAP
         ov["protocol.approach_time"] = (STICK_START_GAP + d) / STICK_APPROACH_STEP * RELAX_DT
-    steps = max(round(ov["protocol.approach_time"] / RELAX_DT), 1) + round(ov["protocol.hold_time"] / RELAX_DT)
-    ov["run.snapshot_every"] = steps
-    ov["run.sample_every"] = math.gcd(steps, 20)
-    ov["run.checkpoint_every"] = 0
-    ov["protocol.return"] = False
-    return default_config().replace(ov)
+    return relaxed_indentation_config(ov)
 
 
 def cylinder_fe_config(case: CylinderCase, E: float, nu: float, L: float, depths_mm: list[float], contact: str) -> Any:

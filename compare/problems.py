@@ -119,16 +119,22 @@ def block_indentation_config(case: Case, d: float) -> Any:
     (:func:`adhesion.hertz.indentation_overrides`: the quarter under the ball, the slowest
     thickness mode damped critically, a hold of 3.75 of its decay times) with one snapshot, at
     the end of the hold."""
-    from adhesion import default_config
-    from adhesion.hertz import RELAX_DT, indentation_overrides
+    from adhesion.hertz import indentation_overrides
 
     ov = indentation_overrides(case.nx, case.nz, d)
     ov["ball.radius"] = case.radius
+    return relaxed_indentation_config(ov)
+
+
+def relaxed_indentation_config(ov: dict[str, Any]) -> Any:
+    """The slide configuration of the overrides ``ov`` (an approach and a hold, no slide) with
+    one snapshot, at the end of the hold, no checkpoints and no return."""
+    from adhesion import default_config
+    from adhesion.hertz import RELAX_DT
+
     steps = max(round(ov["protocol.approach_time"] / RELAX_DT), 1) + round(ov["protocol.hold_time"] / RELAX_DT)
-    ov["run.snapshot_every"] = steps
-    ov["run.sample_every"] = math.gcd(steps, 20)
-    ov["run.checkpoint_every"] = 0
-    ov["protocol.return"] = False
+    ov = {**ov, "run.snapshot_every": steps, "run.sample_every": math.gcd(steps, 20), "run.checkpoint_every": 0,
+          "protocol.return": False}  # fmt: skip
     return default_config().replace(ov)
 
 
