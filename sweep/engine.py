@@ -86,7 +86,10 @@ def open_cluster(scheduler: str | None, workers: int | None) -> Iterator[tuple[A
             processes=True,
             env=env,
             dashboard_address=":0",
-            silence_logs=logging.ERROR,
+            # A task's own error comes back through its future and lands in results.csv; what
+            # the workers log at ERROR is the shutdown race of a heartbeat sent to a scheduler
+            # that has just closed (after a signal), a traceback that says nothing to the user.
+            silence_logs=logging.CRITICAL,
         ) as cluster,
         Client(cluster) as client,
     ):
