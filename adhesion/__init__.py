@@ -22,7 +22,7 @@ from typing import Any
 from adhesion.config import defaults as default_config
 from adhesion.config import schema
 
-__all__ = ["SlideResult", "default_config", "demo", "mu_infinity", "run_slide", "schema"]
+__all__ = ["SlideResult", "default_config", "demo", "mu_infinity", "run_slide", "schema", "slide_result"]
 
 
 @dataclass
@@ -66,7 +66,7 @@ def run_slide(
     an interruption would, after this many steps (the checkpoint lets a later call resume).
     Raises contactlab.RunFailure on a non-finite state (series and last good state kept).
     """
-    from adhesion import observe, simulate
+    from adhesion import simulate
 
     out = simulate.run(
         cfg,
@@ -75,22 +75,27 @@ def run_slide(
         quiet=quiet,
         stop_after_steps=stop_after_steps,
     )
-    model = out["model"]
+    return slide_result(out)
+
+
+def slide_result(out: dict[str, Any]) -> SlideResult:
+    """The :class:`SlideResult` of a finished :func:`adhesion.simulate.run`: the time series as a
+    DataFrame and the summary (mu, stick-slip, slip waves, ...). ``out`` without its ``model`` and
+    ``state`` (which only go into ``raw``) is enough: what ``contactlab slide`` hands to the child
+    that writes a run's files."""
+    from adhesion import observe
+
     ts = observe.timeseries_frame(out["rows"])
     extra = {
         "complete": out["complete"],
         "wall_s": out["wall_s"],
         "compile_s": out["compile_s"],
-        "mobile_nodes": model.grid.mobile_nodes,
-        "adhesion_energy_used": model.ua,
-        "adhesion_length_used": model.ra,
-        "interaction_cutoff": model.cutoff,
-        "glue_interval_used": simulate.glue_steps(model.cfg) * model.cfg.run.dt,
+        **out["facts"],
         "t_end": float(ts["t"].iloc[-1]) if len(ts) else 0.0,
     }
     extra.update(_slip_wave_summary(out["probe"], ts))
-    summ = observe.summary(ts, out["state"].step, out["node_steps_per_s"], extra)
-    return SlideResult(model.cfg, ts, out["snapshots"], summ, out["complete"], out, out["probe"])
+    summ = observe.summary(ts, out["steps"], out["node_steps_per_s"], extra)
+    return SlideResult(out["config"], ts, out["snapshots"], summ, out["complete"], out, out["probe"])
 
 
 def _slip_wave_summary(probe: dict, ts: Any) -> dict[str, Any]:

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import importlib
 import math
-import threading
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -41,47 +40,71 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
-def write_outputs(res: Any, out: Path, figures: bool | None = None, movie: bool | None = None) -> list[Path]:
+def write_outputs(
+    res: Any, out: Path, figures: bool | None = None, movie: bool | None = None, arrays: bool = True
+) -> list[Path]:
     """timeseries.csv, snapshots.npz, waves.npz (the line probe), summary.json, figures (waves.png
-    among them) and (optionally) movie.mp4 into ``out``."""
-    from adhesion import simulate
-    from contactlab.forked import run_all
-    from contactlab.rundir import write_bytes, write_csv, write_json
+    among them) and (optionally) movie.mp4 into ``out``; the data files are written while forked
+    children draw the figures. arrays=False: not the two .npz files (:func:`write_arrays`, which
+    ``contactlab slide`` writes in its own process meanwhile)."""
+    from contactlab.rundir import write_csv, write_json
 
     cfg = res.config
     out.mkdir(parents=True, exist_ok=True)
-    probe = getattr(res, "probe", None)
+    figures = cfg.run.figures if figures is None else figures
+    movie = cfg.run.movie if movie is None else movie
 
     def write_data() -> None:
         write_csv(out / "timeseries.csv", res.timeseries)
-        write_bytes(out / "snapshots.npz", simulate.snapshots_npz_bytes(res.snapshots))
-        if probe:
-            write_bytes(out / "waves.npz", simulate.probe_npz_bytes(probe))
+        if arrays:
+            write_arrays(res.snapshots, res.probe, out)
         write_json(out / "summary.json", res.summary)
 
-    figures = cfg.run.figures if figures is None else figures
-    movie = cfg.run.movie if movie is None else movie
     if not figures and not movie:
         write_data()
         return []
-    from adhesion import render  # matplotlib: only when something is drawn
+    return [out / name for name in draw_figures(res, out, figures, movie, meanwhile=write_data)]
 
-    ts = res.timeseries
+
+def write_arrays(snapshots: list[dict], probe: dict | None, out: Path) -> None:
+    """snapshots.npz and (with a line probe) waves.npz into ``out``: numpy only."""
+    from adhesion import simulate
+    from contactlab.rundir import write_bytes
+
+    write_bytes(out / "snapshots.npz", simulate.snapshots_npz_bytes(snapshots))
+    if probe:
+        write_bytes(out / "waves.npz", simulate.probe_npz_bytes(probe))
+
+
+_DRAW_ORDER = ("movie.mp4", "maps.png", "waves.png", "timeseries.png", "sequence.png")
+
+
+def draw_figures(
+    res: Any, out: Path, figures: bool, movie: bool, meanwhile: Callable[[], object] | None = None
+) -> list[str]:
+    """timeseries.png, waves.png, maps.png, sequence.png (``figures``) and movie.mp4 (``movie``)
+    into ``out``, each drawn once, in its own forked child where possible (``meanwhile`` runs
+    here beside them); returns the PNG names."""
+    from adhesion import render
     from adhesion.config import footprint_radius
+    from contactlab.forked import run_all
 
+    cfg = res.config
+    probe = res.probe
+    ts = res.timeseries
     half = int(math.ceil(footprint_radius(cfg))) + 4
     by_step = {int(s): (x, y) for s, x, y in zip(ts["step"], ts["X"], ts["Y"], strict=True)}
     snaps = res.snapshots
     pos = [by_step.get(int(s["step"]), (float(ts["X"].iloc[-1]), float(ts["Y"].iloc[-1]))) for s in snaps]
-    jobs = []  # (name, draw): each figure drawn once, in its own forked child where possible
+    jobs = []  # (name, draw)
     if figures:
         title = (
             f"{cfg.lattice.geometry} {cfg.lattice.nx}x{cfg.lattice.ny}, {cfg.lattice.springs}, "
             f"d = {cfg.protocol.indentation}, R = {cfg.ball.radius}"
         )
-        jobs.append(("timeseries.png", lambda: render.plot_timeseries(ts, out / "timeseries.png", title=title)))
         if probe and len(probe["t"]) >= 8:
             jobs.append(("waves.png", lambda: render.plot_waves(probe, cfg, out / "waves.png", timeseries=ts)))
+        jobs.append(("timeseries.png", lambda: render.plot_timeseries(ts, out / "timeseries.png", title=title)))
         if snaps:
             sl = [i for i, s in enumerate(snaps) if s["phase"] == "slide"]
             k = sl[len(sl) * 3 // 4] if sl else len(snaps) - 1
@@ -99,8 +122,11 @@ def write_outputs(res: Any, out: Path, figures: bool | None = None, movie: bool 
             )
     if movie and snaps:
         jobs.append(("movie.mp4", lambda: render.write_movie(snaps, pos, half, out / "movie.mp4")))
-    run_all(jobs, meanwhile=write_data)  # the data files are written while the children draw
-    return [out / name for name, _ in jobs if name.endswith(".png")]
+    # the longest first, so the cores finish together (40 x 40: maps 0.55 s, waves 0.37 s,
+    # timeseries 0.33 s, sequence 0.19 s)
+    jobs.sort(key=lambda job: _DRAW_ORDER.index(job[0]))
+    run_all(jobs, meanwhile=meanwhile)
+    return [name for name, _ in jobs if name.endswith(".png")]
 
 
 def _linspace(a: float, b: float, n: int) -> list[float]:
@@ -110,35 +136,45 @@ def _linspace(a: float, b: float, n: int) -> list[float]:
 
 
 def _run(ctx: Context) -> int:
-    from adhesion import run_slide
+    from adhesion import simulate
     from contactlab.errors import RunFailure
+    from contactlab.forked import Standby
 
     rd = ctx.run_dir
     resume = Path(ctx.args.resume) if ctx.args.resume else None
     cfg = ctx.config
-    if cfg.run.figures or cfg.run.movie:
-        # matplotlib takes a third of a second to import: beside the time loop, which holds no GIL
-        threading.Thread(target=importlib.import_module, args=("adhesion.render",), daemon=True).start()
-    try:
-        with rd.stage("simulate"):
-            res = run_slide(cfg, out_dir=rd.path, resume=resume, quiet=ctx.quiet)
-    except RunFailure:
-        _partial(rd)
-        raise
-    except KeyboardInterrupt:
-        _partial(rd)
-        raise
-    if resume is not None:
-        rd.write_text("config.toml", res.config.to_toml())
-    rd.record(
-        steps=res.summary["steps"],
-        node_steps_per_s=res.summary["node_steps_per_s"],
-        numba_compile_s=res.summary["compile_s"],
-        resumed_from=str(resume) if resume else None,
-    )
-    with rd.stage("outputs"):
-        write_outputs(res, rd.path)
+    # pandas and matplotlib take 0.6 s to import: a child forked now does it on the idle core
+    # during the run, then turns the run into its files
+    drawn = ("adhesion.render",) if cfg.run.figures or cfg.run.movie else ()
+    with Standby(("adhesion.observe", *drawn)) as writer:
+        try:
+            with rd.stage("simulate"):
+                out = simulate.run(cfg, out_dir=rd.path, resume=resume, quiet=ctx.quiet)
+        except (RunFailure, KeyboardInterrupt):
+            _partial(rd)
+            raise
+        if resume is not None:
+            rd.write_text("config.toml", out["config"].to_toml())
+        rd.record(
+            steps=out["steps"],
+            node_steps_per_s=out["node_steps_per_s"],
+            numba_compile_s=out["compile_s"],
+            resumed_from=str(resume) if resume else None,
+        )
+        with rd.stage("outputs"):
+            light = {k: v for k, v in out.items() if k not in ("model", "state")}  # not pickled
+            writer.submit(_write_run, light, rd.path)
+            write_arrays(out["snapshots"], out["probe"], rd.path)  # meanwhile: numpy only
+            writer.result()
     return 0
+
+
+def _write_run(out: dict[str, Any], path: Path) -> list[Path]:
+    """The run's files from :func:`adhesion.simulate.run`'s ``out`` but the two .npz: the result
+    and its summary, then :func:`write_outputs`."""
+    from adhesion import slide_result
+
+    return write_outputs(slide_result(out), path, arrays=False)
 
 
 def _partial(rd) -> None:

@@ -501,6 +501,15 @@ def _pack(model, state, rows, snaps, probes, steps_run, wall, compile_s, complet
     return {
         "model": model,
         "state": state,
+        "config": model.cfg,
+        "steps": state.step,
+        "facts": {  # summary.json's facts of the model
+            "mobile_nodes": model.grid.mobile_nodes,
+            "adhesion_energy_used": model.ua,
+            "adhesion_length_used": model.ra,
+            "interaction_cutoff": model.cutoff,
+            "glue_interval_used": glue_steps(model.cfg) * model.cfg.run.dt,
+        },
         "rows": rows,
         "snapshots": snaps,
         "probe": probe_arrays(rows, probes, model.grid.nx),

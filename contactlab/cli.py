@@ -10,8 +10,10 @@ unless ``--force``), ``CONFIG`` and ``--set section.key=value`` for commands wit
 from __future__ import annotations
 
 import argparse
+import atexit
 import contextlib
 import logging
+import os
 import signal
 import sys
 import threading
@@ -204,4 +206,15 @@ def execute(command: Command, args: argparse.Namespace, argv: list[str]) -> int:
 
 
 def entry_point() -> None:
-    sys.exit(main())
+    """The console script: :func:`main`, then the end of the process without the interpreter's
+    teardown, which frees every module's objects one by one (numba's and LLVM's compiled code,
+    matplotlib, pandas: 0.25 s a user waits for after a small run). Everything is written by
+    then; the exit handlers (temporary files, child processes) still run and the streams are
+    flushed."""
+    code = main()
+    logging.shutdown()
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    os._exit(code)

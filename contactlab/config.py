@@ -172,6 +172,9 @@ class Section:
     def __repr__(self) -> str:
         return f"Section({self._name!r}, {self._values!r})"
 
+    def __reduce__(self) -> tuple:  # pickled by its values (__getattr__ would loop in an empty one)
+        return Section, (self._name, self._values)
+
 
 class Config:
     """A resolved configuration: ``cfg.section.key``; immutable, comparable, serialisable."""

@@ -6,6 +6,9 @@ are not copied until written, nor pickled), so each job runs in its own child, a
 core at a time. Where fork is not available (Windows, or ``CONTACTLAB_FORK=0``), or for a
 single job, the jobs run one after the other in the calling process.
 
+:class:`Standby` forks its child before the run instead: the child imports what the job will need
+(matplotlib: 0.4 s) on the idle core while the run computes, then receives the job.
+
 A job must only write its own files: what it returns or changes in memory is lost with the
 child, except the value it returns, which :func:`run_each` hands back (pickled). A job that
 raises makes :func:`run_all` raise RunFailure naming it, after the others have finished.
@@ -13,29 +16,35 @@ raises makes :func:`run_all` raise RunFailure naming it, after the others have f
 
 from __future__ import annotations
 
+import importlib
 import multiprocessing
 import multiprocessing.connection as mp_connection
 import os
+import pickle
 import signal
 import sys
+import threading
 import traceback
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
 
 from contactlab.errors import RunFailure
 
-__all__ = ["can_fork", "run_all", "run_each"]
+__all__ = ["Standby", "can_fork", "run_all", "run_each"]
 
 T = TypeVar("T")
 
 
 def can_fork(parallel_kernels: bool = False) -> bool:
-    """True where jobs can run in forked children (POSIX, unless CONTACTLAB_FORK=0).
+    """True where jobs can run in forked children (POSIX, unless CONTACTLAB_FORK=0 or this is a
+    daemonic process, such as a sweep's dask worker).
 
     parallel_kernels: the jobs run numba's parallel kernels, which a child cannot once this
     process has started numba's GNU OpenMP pool (:func:`_numba_pool_forbids_fork`).
     """
     if os.environ.get("CONTACTLAB_FORK", "1") == "0" or "fork" not in multiprocessing.get_all_start_methods():
+        return False
+    if multiprocessing.current_process().daemon:  # a dask worker's process may not have children
         return False
     return not (parallel_kernels and _numba_pool_forbids_fork())
 
@@ -146,3 +155,123 @@ def run_all(
     failed = [f"{name} ({error.splitlines()[0]})" for name, _, error in done if error]
     if failed:
         raise RunFailure("could not write " + "; ".join(failed))
+
+
+def _exit_on_sigterm(signum: int, frame: object) -> None:
+    sys.exit(128 + signum)  # unwinds run_each, which stops the children it forked
+
+
+def _standby(modules: Sequence[str], jobs, results, parents_ends: tuple) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, _exit_on_sigterm)
+    for end in parents_ends:  # else the pipe of jobs never reads as closed here
+        end.close()
+    for name in modules:
+        try:
+            importlib.import_module(name)
+        except Exception:  # the job itself will raise it, with its traceback
+            pass
+    try:
+        try:
+            func, args = jobs.recv()
+        except EOFError:  # the parent closed without a job (the run failed or was interrupted)
+            return
+        value = func(*args)
+        results.send((value, None))
+    except Exception as exc:
+        results.send((None, f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}"))
+    finally:
+        results.close()
+
+
+class Standby:
+    """One child forked now, importing ``modules`` while this process goes on, that later runs one
+    call: ``submit(func, *args)`` (a module-level function; it and its arguments are pickled to
+    the child), ``result()`` waits for its value.
+
+    For a run's figures on 2 cores: matplotlib is imported on the idle core during the run
+    instead of after it (or in a thread, where it takes the GIL from the run's Python side).
+    Where fork is not available, or the child is gone (killed), the call runs here in
+    ``result()``. Use as a context manager: leaving it ends a child still waiting.
+    """
+
+    def __init__(self, modules: Sequence[str]) -> None:
+        self._call: tuple[Callable[..., Any], tuple] | None = None
+        self._sender: threading.Thread | None = None
+        self._proc = None
+        if can_fork():
+            ctx = multiprocessing.get_context("fork")
+            jobs_recv, self._jobs = ctx.Pipe(duplex=False)
+            self._results, results_send = ctx.Pipe(duplex=False)
+            # not a daemon: the child forks children of its own (run_all) for the figures
+            self._proc = ctx.Process(
+                target=_standby,
+                args=(modules, jobs_recv, results_send, (self._jobs, self._results)),
+                name="contactlab-standby",
+            )
+            self._proc.start()
+            jobs_recv.close()
+            results_send.close()
+
+    def submit(self, func: Callable[..., T], *args: Any) -> None:
+        """Hand ``func(*args)`` to the child; returns at once (the bytes go over in a thread)."""
+        self._call = (func, args)
+        if self._proc is None:
+            return
+        blob = pickle.dumps((func, args), protocol=pickle.HIGHEST_PROTOCOL)
+
+        def send() -> None:
+            try:
+                self._jobs.send_bytes(blob)
+            except OSError:  # the child is gone: result() runs the call here
+                pass
+
+        self._sender = threading.Thread(target=send, daemon=True)
+        self._sender.start()
+
+    def result(self) -> Any:
+        """The submitted call's value; RunFailure when it raised (in the child or here)."""
+        if self._call is None:
+            raise RuntimeError("Standby.result() before submit()")
+        func, args = self._call
+        if self._proc is not None:
+            self._sender.join()
+            try:
+                value, error = self._results.recv()
+            except EOFError:  # the child died (killed, out of memory): do it here
+                value, error = None, None
+                self._proc.join()
+                self._proc = None
+            else:
+                if error is not None:
+                    first = error.splitlines()[0]
+                    if first.startswith("RunFailure: "):  # already says what failed
+                        raise RunFailure(first.removeprefix("RunFailure: "))
+                    raise RunFailure(f"{getattr(func, '__name__', func)} failed: {first}")
+                return value
+        try:
+            return func(*args)
+        except Exception as exc:
+            raise RunFailure(f"{getattr(func, '__name__', func)} failed: {type(exc).__name__}: {exc}") from exc
+
+    def close(self, wait: bool = True) -> None:
+        """End the child: at once if it still waits for a call or ``wait`` is False (an error or
+        a signal here), after the call otherwise."""
+        if self._proc is None:
+            return
+        if wait and self._sender is not None:
+            self._sender.join()
+        self._jobs.close()  # a child still waiting reads EOF and ends
+        if wait:
+            self._proc.join(timeout=60)
+        if self._proc.exitcode is None:
+            self._proc.terminate()
+            self._proc.join()
+        self._results.close()
+        self._proc = None
+
+    def __enter__(self) -> Standby:
+        return self
+
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        self.close(wait=exc_type is None)

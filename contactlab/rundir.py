@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import importlib.metadata
 import json
 import math
 import os
@@ -167,14 +168,11 @@ def environment() -> dict[str, Any]:
         "platform": platform.platform(),
         "cores_available": os.cpu_count(),
     }
-    for mod in ("numpy", "numba", "scipy", "pandas"):
-        m = sys.modules.get(mod)
-        if m is None:
-            try:
-                m = __import__(mod)
-            except ImportError:
-                continue
-        info[f"{mod}_version"] = getattr(m, "__version__", None)
+    for dist in ("numpy", "numba", "scipy", "pandas"):
+        try:  # from the installed metadata: importing scipy and pandas to ask would take 0.3 s
+            info[f"{dist}_version"] = importlib.metadata.version(dist)
+        except importlib.metadata.PackageNotFoundError:
+            continue
     try:
         import numba
 

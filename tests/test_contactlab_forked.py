@@ -96,3 +96,60 @@ def test_meanwhile_runs_once_here_beside_the_jobs(tmp_path, monkeypatch, fork):
 
     with pytest.raises(OSError, match="disk full"):
         forked.run_all(jobs, workers=2, meanwhile=broken)
+
+
+def _pid_and_modules(name: str) -> tuple[int, bool]:
+    import sys
+
+    return os.getpid(), name in sys.modules
+
+
+def _fails() -> None:
+    raise ValueError("no data to draw")
+
+
+def _dies_in_a_child(parent: int) -> str:
+    if os.getpid() != parent:
+        os._exit(3)
+    return "drawn here"
+
+
+@pytest.mark.parametrize("fork", ["1", "0"])
+def test_standby_runs_the_call_in_its_child_with_the_modules_imported(monkeypatch, fork):
+    monkeypatch.setenv("CONTACTLAB_FORK", fork)
+    with forked.Standby(("xml.dom.minidom",)) as standby:
+        standby.submit(_pid_and_modules, "xml.dom.minidom")
+        pid, imported = standby.result()
+    if fork == "1" and forked.can_fork():
+        assert pid != os.getpid() and imported, "in the child, which imported the module while waiting"
+    else:
+        assert pid == os.getpid()
+
+
+def test_standby_names_a_failing_call():
+    with forked.Standby(()) as standby:
+        standby.submit(_fails)
+        with pytest.raises(RunFailure, match=r"_fails failed: ValueError: no data to draw"):
+            standby.result()
+
+
+def test_standby_runs_the_call_here_when_its_child_is_gone():
+    if not forked.can_fork():
+        pytest.skip("no fork on this platform")
+    with forked.Standby(()) as standby:
+        standby.submit(_dies_in_a_child, os.getpid())  # killed, out of memory: the call is made here
+        assert standby.result() == "drawn here"
+
+
+def test_standby_left_without_a_call_ends_its_child():
+    if not forked.can_fork():
+        pytest.skip("no fork on this platform")
+    standby = forked.Standby(())
+    proc = standby._proc
+    with standby:
+        pass
+    assert proc.exitcode == 0, "the child read the end of its pipe and ended"
+    with pytest.raises(ValueError):  # interrupted: leaving with an exception does not wait
+        with forked.Standby(()) as other:
+            raise ValueError("a signal in the run")
+    assert other._proc is None

@@ -337,8 +337,7 @@ def _time_loop(central: bool, block: bool, pairs: bool = False, cylinder: bool =
     closure under its constants.
     """
 
-    # nogil: the time loop touches no Python object, so another thread (the run's figures'
-    # imports, adhesion.commands) goes on beside it
+    # nogil: the time loop touches no Python object, so a caller's other threads go on beside it
     @nb.njit(cache=True, nogil=True)
     def run_chunk_of(U, V, cur, w, diag, tension, ring, therm, glue, gs, fbrow, bad, p, ip, ball, fball, impulse):
         nx = ip[I_NX]
