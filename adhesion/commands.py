@@ -102,9 +102,9 @@ def draw_figures(
             f"{cfg.lattice.geometry} {cfg.lattice.nx}x{cfg.lattice.ny}, {cfg.lattice.springs}, "
             f"d = {cfg.protocol.indentation}, R = {cfg.ball.radius}"
         )
+        jobs.append(("timeseries.png", lambda: render.plot_timeseries(ts, out / "timeseries.png", title=title)))
         if probe and len(probe["t"]) >= 8:
             jobs.append(("waves.png", lambda: render.plot_waves(probe, cfg, out / "waves.png", timeseries=ts)))
-        jobs.append(("timeseries.png", lambda: render.plot_timeseries(ts, out / "timeseries.png", title=title)))
         if snaps:
             sl = [i for i, s in enumerate(snaps) if s["phase"] == "slide"]
             k = sl[len(sl) * 3 // 4] if sl else len(snaps) - 1
@@ -122,11 +122,12 @@ def draw_figures(
             )
     if movie and snaps:
         jobs.append(("movie.mp4", lambda: render.write_movie(snaps, pos, half, out / "movie.mp4")))
+    names = [name for name, _ in jobs if name.endswith(".png")]
     # the longest first, so the cores finish together (40 x 40: maps 0.55 s, waves 0.37 s,
     # timeseries 0.33 s, sequence 0.19 s)
     jobs.sort(key=lambda job: _DRAW_ORDER.index(job[0]))
     run_all(jobs, meanwhile=meanwhile)
-    return [name for name, _ in jobs if name.endswith(".png")]
+    return names
 
 
 def _linspace(a: float, b: float, n: int) -> list[float]:

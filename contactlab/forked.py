@@ -7,7 +7,7 @@ core at a time. Where fork is not available (Windows, or ``CONTACTLAB_FORK=0``),
 single job, the jobs run one after the other in the calling process.
 
 :class:`Standby` forks its child before the run instead: the child imports what the job will need
-(matplotlib: 0.4 s) on the idle core while the run computes, then receives the job.
+(pandas and matplotlib: 0.6 s) on the idle core while the run computes, then receives the job.
 
 A job must only write its own files: what it returns or changes in memory is lost with the
 child, except the value it returns, which :func:`run_each` hands back (pickled). A job that
@@ -189,8 +189,8 @@ class Standby:
     call: ``submit(func, *args)`` (a module-level function; it and its arguments are pickled to
     the child), ``result()`` waits for its value.
 
-    For a run's figures on 2 cores: matplotlib is imported on the idle core during the run
-    instead of after it (or in a thread, where it takes the GIL from the run's Python side).
+    For a run's files on 2 cores: pandas and matplotlib are imported on the idle core during the
+    run instead of after it (or in a thread, where they take the GIL from the run's Python side).
     Where fork is not available, or the child is gone (killed), the call runs here in
     ``result()``. Use as a context manager: leaving it ends a child still waiting.
     """
@@ -239,9 +239,7 @@ class Standby:
             try:
                 value, error = self._results.recv()
             except EOFError:  # the child died (killed, out of memory): do it here
-                value, error = None, None
-                self._proc.join()
-                self._proc = None
+                self.close(wait=False)
             else:
                 if error is not None:
                     first = error.splitlines()[0]
@@ -251,6 +249,8 @@ class Standby:
                 return value
         try:
             return func(*args)
+        except RunFailure:
+            raise
         except Exception as exc:
             raise RunFailure(f"{getattr(func, '__name__', func)} failed: {type(exc).__name__}: {exc}") from exc
 

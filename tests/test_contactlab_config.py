@@ -159,3 +159,16 @@ def test_finite_means_finite(value):
     key = "a.xs" if value.startswith("[") else "a.x"
     with pytest.raises(InputError, match=key.replace(".", r"\.")):
         schema.load(None, [f"{key}={value}"])
+
+
+def test_a_config_pickles_with_its_sections():
+    """The slide command hands its configuration to a forked child (contactlab.forked.Standby)."""
+    import pickle
+
+    from adhesion import default_config
+
+    cfg = default_config().replace({"lattice.nx": 300})
+    back = pickle.loads(pickle.dumps(cfg))
+    assert back.to_dict() == cfg.to_dict() and back.lattice.nx == 300
+    with pytest.raises(AttributeError, match="no key"):
+        _ = back.lattice.no_such_key
