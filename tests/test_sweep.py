@@ -253,3 +253,19 @@ def test_bench_measures_dask_cost_per_task():
     figures = task_figures(workers=1, roundtrips=3, batch=10)
     assert 0 < figures["task_overhead_ms"] < 1e3 and 0 < figures["task_roundtrip_ms"] < 1e3
     assert figures["cluster_start_s"] > 0
+
+
+def test_slide_runs_draw_their_figures_in_the_workers(tmp_path):
+    """A dask worker's process is daemonic and may not fork: the figures are drawn in it."""
+    spec = tmp_path / "slide.toml"
+    spec.write_text(
+        'command = "slide"\n[set]\n"lattice.nx" = 30\n"lattice.ny" = 30\n"ball.radius" = 6\n'
+        '"protocol.slide_distance" = 3\n"protocol.pull_off" = false\n[grid]\n"protocol.indentation" = [0.5, 1.0]\n'
+    )
+    out = tmp_path / "sw"
+    res = _sweep(spec, "--out", out, "--workers", 2)
+    assert res.returncode == 0, res.stderr
+    table = pd.read_csv(out / "results.csv")
+    assert (table["status"] == "ok").all(), table["error"].tolist()
+    for run_id in table["id"]:
+        assert {"timeseries.png", "maps.png", "summary.json"} <= {p.name for p in (out / "runs" / run_id).iterdir()}
