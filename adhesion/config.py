@@ -513,8 +513,11 @@ def _check_drive(cfg: Config) -> None:
 NODE_BYTES = {"float64": 160, "float32": 96}
 #: planned bytes per time-series row (a dict of 13 floats while the run lasts, then a DataFrame row)
 ROW_BYTES = 1200
-#: planned bytes per surface node of one field snapshot (about ten float32 fields)
+#: planned bytes per surface node of one field snapshot (34: eight float32 fields, two uint8)
 SNAPSHOT_NODE_BYTES = 40
+#: copies of the snapshots at the outputs' peak: the run's own, the one pickled to the child that
+#: writes the run's files (adhesion.commands) and its unpickled copy there, the .npz's stacked arrays
+SNAPSHOT_COPIES = 4
 
 
 def protocol_time(cfg: Config) -> float:
@@ -538,7 +541,7 @@ def _check_resources(cfg: Config) -> None:
     need = (
         nodes * NODE_BYTES[run.precision]
         + rows * (ROW_BYTES + 8 * lat.nx)
-        + snaps * SNAPSHOT_NODE_BYTES * lat.nx * lat.ny
+        + snaps * SNAPSHOT_COPIES * SNAPSHOT_NODE_BYTES * lat.nx * lat.ny
     )
     size = f"{lat.nx} x {lat.ny}" + (f" x {lat.nz}" if lat.geometry == "block" else "")
     check_memory(
