@@ -21,6 +21,7 @@ import time
 import traceback
 from collections.abc import Iterator, Sequence
 from pathlib import Path
+from typing import NoReturn
 
 import contactlab
 from contactlab.commands import Command, Context
@@ -46,8 +47,16 @@ def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more messages (debug)")
 
 
+class _OneLineParser(argparse.ArgumentParser):
+    """argparse, but a wrong argument is refused in one line (exit 2), like every other bad input;
+    the usage is what ``--help`` is for."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} ({self.prog} --help lists the arguments)\n")
+
+
 def build_parser(commands: Sequence[Command]) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _OneLineParser(
         prog="contactlab",
         description="Adhesive and frictional contact: experiment analysis, lattice and FE simulators.",
     )

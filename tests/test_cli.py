@@ -103,6 +103,19 @@ def test_bench_without_target_is_a_usage_error(cli):
     assert res.returncode == 2
 
 
+def test_a_wrong_argument_is_refused_in_one_line_naming_it(cli, tmp_path: Path):
+    for args, needle in [
+        (("sweep", "--builtin", "mu-vs-depth", "--out", tmp_path / "s", "--workers", "abc"), "--workers"),
+        (("slide", "--quiet"), "--out"),
+        (("slide", "--out", tmp_path / "o", "--bogus"), "--bogus"),
+        (("nosuch",), "nosuch"),
+    ]:
+        res = cli(*args)
+        assert res.returncode == 2, res.stderr
+        assert needle in res.stderr and len(res.stderr.strip().splitlines()) == 1, res.stderr
+    assert not (tmp_path / "o").exists() and not (tmp_path / "s").exists()
+
+
 def test_a_run_repeats_from_its_saved_config_alone(cli, tmp_path: Path):
     first = tmp_path / "first"
     res = cli("indent", "--set", "time.end=5", "--set", "time.output_times=[0, 5]", "--set", "contact.mu=0.5",
