@@ -448,18 +448,16 @@ def _check_geometry(cfg: Config) -> None:
     # the whole lattice the model stands for: a mirrored side counts twice
     nx_all, ny_all = lat.nx * (2 if mx else 1), lat.ny * (2 if my else 1)
     rho = footprint_radius(cfg)
+    whole = " (mirrored whole)" if lat.symmetry != "none" else ""
+    span = math.ceil(2 * rho + 2)
     # the cylinder's footprint is a strip along y across the whole lattice: only its width must fit
     if b.shape == "cylinder" and 2 * rho + 2 > nx_all:
-        whole = " (mirrored whole)" if lat.symmetry != "none" else ""
-        span = math.ceil(2 * rho + 2)
         raise InputError(
             f"ball.radius = {b.radius!r}: the cylinder's footprint (a strip {2 * rho:.1f} a wide at the "
             f"interaction height) is wider than the lattice{whole} along x ({nx_all}); must be smaller, or "
             f"lattice.nx >= {math.ceil(span / 2) if mx else span}"
         )
     if b.shape == "sphere" and 2 * rho + 2 > min(nx_all, ny_all):
-        whole = " (mirrored whole)" if lat.symmetry != "none" else ""
-        span = math.ceil(2 * rho + 2)
         raise InputError(
             f"ball.radius = {b.radius!r}: its footprint (diameter {2 * rho:.1f} a at the interaction height) is "
             f"larger than the lattice{whole} ({nx_all} x {ny_all}); must be smaller, or lattice.nx >= "
