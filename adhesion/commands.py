@@ -198,6 +198,7 @@ COMMANDS = [
         sweepable=True,
         resumed_config=_resumed_config,
         continues=_continues,
+        inputs=(("resume", "--resume"),),
         description=(
             "Approach, hold, slide, return and pull-off of an adhesive rigid ball on a mass-spring lattice "
             "(lattice seed, section 2.2). Writes timeseries.csv, snapshots.npz, waves.npz, summary.json, figures, "

@@ -167,7 +167,7 @@ def _prepare_frames(a: argparse.Namespace, config: Any = None) -> Any:
 
 def _run_frames(ctx: Context) -> int:
     from analysis.figures import area_figure
-    from analysis.frames import FramesInterrupted, OptionError, analyse_frames
+    from analysis.frames import FramesInterrupted, FramesWriteFailed, OptionError, analyse_frames
     from contactlab.errors import Interrupted
 
     a = ctx.args
@@ -177,6 +177,10 @@ def _run_frames(ctx: Context) -> int:
         with rd.stage("frames"), flag_errors(OptionError):
             res = analyse_frames(a.source, opts, changes_dir=rd.path / "changes", progress=not ctx.quiet,
                                  log_file=rd.path / "log.txt")  # fmt: skip
+    except FramesWriteFailed as exc:
+        exc.result.save(rd.path)
+        rd.record(frames=len(exc.result.table), stopped_at_frame=exc.result.summary["stopped_at_frame"])
+        raise RunFailure(f"{exc}; area.csv and summary.json hold the frames measured before it") from None
     except FramesInterrupted as exc:
         res = exc.result
         res.save(rd.path)
@@ -392,6 +396,7 @@ COMMANDS = [
         run=_run_frames,
         add_arguments=_frames_args,
         prepare=_prepare_frames,
+        inputs=(("source", "SOURCE"), ("reference", "--reference"), ("clock", "--clock")),
         description="Contact area per frame (flat-field, robust threshold, clean-up), change maps (red: came "
         "into contact, blue: left) and their areas. Writes area.csv, summary.json, changes/*.png, area.png. "
         "Unreadable, truncated or damaged frames get ok = False, NaN area and the reason; the run goes on. "
@@ -403,6 +408,7 @@ COMMANDS = [
         run=_run_curves,
         add_arguments=_curves_args,
         prepare=_prepare_curves,
+        inputs=(("forces", "--forces"), ("area", "--area"), ("run", "--run"), ("changes", "--changes")),
         description="Merges forces and area on time, computes p = FN/A, tau = Fx/A, mu = |Fx|/FN, finds the "
         "phases, tau0 per sliding phase, the stiction spike, stick-slip, reversals, A against Hertz and mu "
         "from eq. (11). Writes curves.csv, summary.json, curves.png (Fig. 2 panels), zoom.png (Fig. 3).",

@@ -158,6 +158,7 @@ COMMANDS = [
         run=_run,
         add_arguments=_args,
         prepare=_prepare,
+        inputs=(("runs", "RUN"),),
         description="With no runs: the built-in problems (sphere-block, cylinder-block, lab-sphere; --problems to "
         "choose), each run both ways and against its closed form where there is one. With FE_RUN LATTICE_RUN: "
         "an indent run beside a slide indentation of the same indenter (sphere or cylinder), in the FE run's "

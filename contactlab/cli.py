@@ -27,9 +27,10 @@ import contactlab
 from contactlab.commands import Command, Context
 from contactlab.config import Config
 from contactlab.errors import InputError, Interrupted, RunFailure
+from contactlab.outdir import OutLock, lock_out_dir, prepare_out_dir, refuse_inputs_inside
 from contactlab.progress import configure, library_warnings_to, numba_compile_time
 from contactlab.registry import registered_commands
-from contactlab.rundir import RunDir, prepare_out_dir
+from contactlab.rundir import RunDir
 
 log = logging.getLogger("contactlab")
 
@@ -148,6 +149,51 @@ def _load_config(command: Command, args: argparse.Namespace) -> Config | None:
     return command.schema().load(args.config, args.set)
 
 
+#: the files every run directory has (besides run.json)
+ALWAYS_WRITTEN = ("config.toml", "log.txt")
+
+
+def command_inputs(command: Command, args: argparse.Namespace) -> list[tuple[str, str]]:
+    """The input paths of this invocation, each with the name the user gave it by: CONFIG and the
+    command's declared inputs (a repeatable option gives each of its paths)."""
+    found: list[tuple[str, str]] = []
+    if getattr(args, "config", None):
+        found.append(("CONFIG", args.config))
+    for dest, label in command.inputs:
+        value = getattr(args, dest, None)
+        for v in value if isinstance(value, list | tuple) else [value]:
+            if v:
+                found.append((label, str(v)))
+    return found
+
+
+def _check_out_against_inputs(command: Command, args: argparse.Namespace, config: Config | None) -> None:
+    """Refuse an --out that equals, contains or lies inside an input (but a run that goes on in its
+    own directory, ``slide --resume DIR --out DIR``)."""
+    continues = command.continues is not None and command.continues(args, config)
+    refuse_inputs_inside(args.out, command_inputs(command, args), allow=[Path(args.out)] if continues else [])
+
+
+def _open_out_dir(command: Command, args: argparse.Namespace, config: Config | None) -> OutLock:
+    """Lock --out and clear what an earlier run there owned (--force); nothing is touched when any
+    of it is refused."""
+    continues = command.continues is not None and command.continues(args, config)
+    lock = lock_out_dir(args.out)
+    try:
+        prepare_out_dir(args.out, force=args.force, continues=continues)
+        if not continues:  # left after clearing an earlier run's files: the user's, never replaced
+            for name in ALWAYS_WRITTEN:
+                if (Path(args.out) / name).exists():
+                    raise InputError(
+                        f"--out {args.out}: holds a {name} that contactlab did not write, and every run writes "
+                        f"one; move it or choose another directory"
+                    )
+    except InputError:
+        lock.release(drop_if_created=True)
+        raise
+    return lock
+
+
 def execute(command: Command, args: argparse.Namespace, argv: list[str]) -> int:
     """Load the config, prepare the run directory, run, record the outcome, map exit codes.
 
@@ -158,15 +204,17 @@ def execute(command: Command, args: argparse.Namespace, argv: list[str]) -> int:
     error prints one line, and its traceback with -v.
     """
     run_dir: RunDir | None = None
+    lock: OutLock | None = None
     verbose = getattr(args, "verbose", 0)
     try:
         config = _load_config(command, args)
+        if command.writes:
+            _check_out_against_inputs(command, args, config)
         t_prepare = time.perf_counter()
         prepared = command.prepare(args, config) if command.prepare is not None else None
         t_prepare = time.perf_counter() - t_prepare
         if command.writes:
-            continues = command.continues is not None and command.continues(args, config)
-            prepare_out_dir(args.out, force=args.force, continues=continues)
+            lock = _open_out_dir(command, args, config)
             run_dir = RunDir(args.out, command=command.name, argv=argv)
             if command.prepare is not None:
                 run_dir.info["stages"]["inputs"] = t_prepare
@@ -210,7 +258,13 @@ def execute(command: Command, args: argparse.Namespace, argv: list[str]) -> int:
             traceback.print_exc()
         print(f"contactlab {command.name}: run failed: {message} (internal error; -v shows where)", file=sys.stderr)
     if run_dir is not None:
-        run_dir.finish(code, message)
+        try:
+            run_dir.finish(code, message)
+        except RunFailure as exc:  # run.json itself could not be written (a full disk)
+            print(f"contactlab {command.name}: {exc}", file=sys.stderr)
+            code = code or 1
+    if lock is not None:
+        lock.release()
     return code
 
 

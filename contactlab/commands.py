@@ -62,6 +62,9 @@ class Command:
     continues(args, config): True when the run already in ``--out`` is the one this run goes on
       with (``slide --resume DIR --out DIR``; a study rerun with the same configuration): then
       ``--force`` keeps its files instead of clearing the directory.
+    inputs: the (argument's dest, the name the user knows it by) pairs of the command's input
+      paths (``("forces", "--forces")``); ``--out`` may not equal, contain or lie inside any of
+      them, nor CONFIG (``contactlab.outdir.refuse_inputs_inside``). A list value is each path.
     """
 
     name: str
@@ -75,6 +78,7 @@ class Command:
     prepare: Callable[[argparse.Namespace, Config | None], Any] | None = None
     resumed_config: Callable[[Path], Config] | None = None
     continues: Callable[[argparse.Namespace, Config | None], bool] | None = None
+    inputs: Sequence[tuple[str, str]] = ()
 
 
 @dataclass(frozen=True)

@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import errno
 import importlib.metadata
 import json
 import math
 import os
 import platform
-import shutil
+import resource
 import subprocess
 import sys
 import tempfile
@@ -24,33 +25,8 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from contactlab.errors import InputError
-
-
-def prepare_out_dir(path: str | Path, force: bool = False, continues: bool = False) -> Path:
-    """Create ``path``, writable; refuse a non-empty directory unless ``force`` (InputError, exit 2).
-
-    A run directory describes one run: with ``force``, a directory that holds an earlier run
-    (its ``run.json``) is emptied first, so none of that run's files stay beside the new one's,
-    unless the new run ``continues`` the one there (``slide --resume DIR --out DIR``). A
-    non-empty directory that is not a run directory is written into and nothing in it is deleted.
-    """
-    out = Path(path)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"--out {out}: exists and is not a directory")
-    if out.is_dir() and any(out.iterdir()):
-        if not force:
-            raise InputError(f"--out {out}: directory is not empty; pass --force to write into it")
-        if (out / "run.json").is_file() and not continues:
-            for child in out.iterdir():
-                shutil.rmtree(child) if child.is_dir() and not child.is_symlink() else child.unlink()
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=out):
-            pass
-    except OSError as exc:
-        raise InputError(f"--out {out}: cannot write there ({exc.strerror or exc})") from None
-    return out
+from contactlab.errors import RunFailure
+from contactlab.outdir import MANIFEST_KEY, Ownership, guard_foreign, note_written
 
 
 def _current_umask() -> int:
@@ -70,17 +46,93 @@ def atomic_path(target: str | Path) -> Iterator[Path]:
     temporary name keeps the suffix so that writers choosing a format by extension still work.
     """
     target = Path(target)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=f".part{target.suffix}", dir=target.parent)
+    guard_foreign(target)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=f".part{target.suffix}", dir=target.parent)
+    except OSError as exc:
+        raise WriteFailure(target, exc) from None
     os.close(fd)
     tmp_path = Path(tmp)
+    note_written(tmp_path, target)
     try:
-        yield tmp_path
-        os.chmod(tmp_path, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file the user's usual mode
-        os.replace(tmp_path, target)
+        try:
+            yield tmp_path
+        except OSError as exc:
+            raise WriteFailure(target, exc) from None
+        except Exception as exc:  # a library that wraps the OSError (matplotlib, meshio)
+            cause = _os_error_in(exc)
+            if cause is None:
+                raise
+            raise WriteFailure(target, cause) from None
+        if not tmp_path.is_file():  # a writer that failed without saying so removed its file
+            raise WriteFailure(target, OSError(errno.EIO, "the writer left no file"))
+        try:
+            os.chmod(tmp_path, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file the user's usual mode
+            os.replace(tmp_path, target)
+        except OSError as exc:
+            raise WriteFailure(target, exc) from None
     finally:
-        if tmp_path.exists():
+        with contextlib.suppress(OSError):
             tmp_path.unlink()
+
+
+_WHY = {
+    errno.ENOSPC: "the disk is full",
+    errno.EFBIG: "the file would exceed the size limit of this process (ulimit -f) or the file system",
+    errno.EDQUOT: "the disk quota is exceeded",
+    errno.EACCES: "permission denied",
+    errno.EPERM: "permission denied",
+    errno.EROFS: "the file system is read-only",
+    errno.ENOENT: "its folder has gone",
+}
+
+
+class WriteFailure(RunFailure):
+    """A file of the run could not be written (exit 1): the message names the file and why (the
+    disk is full, the size limit, permissions); what was written before it is kept."""
+
+    def __init__(self, target: Path, cause: OSError) -> None:
+        why = _WHY.get(cause.errno or 0, cause.strerror or str(cause))
+        super().__init__(f"cannot write {target}: {why}")
+        self.target = target
+        self.errno = cause.errno
+
+
+def _os_error_in(exc: BaseException) -> OSError | None:
+    """The OSError an exception was raised from, if any (followed through __cause__/__context__)."""
+    seen: set[int] = set()
+    cur: BaseException | None = exc
+    while cur is not None and id(cur) not in seen:
+        if isinstance(cur, OSError):
+            return cur
+        seen.add(id(cur))
+        cur = cur.__cause__ or cur.__context__
+    return None
+
+
+def check_written(ok: bool, target: str | Path) -> None:
+    """Raise an OSError (WriteFailure inside :func:`atomic_path`) when a writer that reports failure
+    only by its return value (``cv2.imwrite``) returned False, with the likely cause: a full disk,
+    the process's file-size limit, or a folder that cannot be written."""
+    if ok:
+        return
+    folder = Path(target).parent
+    if _free_bytes(folder) < 1 << 20:
+        raise OSError(errno.ENOSPC, "no space left")
+    if resource.getrlimit(resource.RLIMIT_FSIZE)[0] != resource.RLIM_INFINITY:
+        raise OSError(errno.EFBIG, "file too large")
+    if not os.access(folder, os.W_OK):
+        raise OSError(errno.EACCES, "permission denied")
+    raise OSError(errno.EIO, "the image writer failed")
+
+
+def _free_bytes(folder: Path) -> int:
+    try:
+        st = os.statvfs(folder)
+    except OSError:
+        return 1 << 62
+    return st.f_bavail * st.f_frsize
 
 
 def write_text(target: str | Path, text: str) -> Path:
@@ -194,6 +246,7 @@ class RunDir:
     def __init__(self, path: str | Path, command: str = "", argv: list[str] | None = None) -> None:
         self.path = Path(path)
         self.path.mkdir(parents=True, exist_ok=True)
+        self.ownership = Ownership(self.path)
         self._t0 = time.perf_counter()
         self.info: dict[str, Any] = {
             "command": command,
@@ -246,8 +299,12 @@ class RunDir:
         self.info["status"] = {0: "ok", 1: "failed", 2: "bad input"}.get(exit_code, "interrupted")
         self.info["message"] = message
         self._flush()
+        self.ownership.release(recorded=True)
 
     def _flush(self) -> None:
+        """Rewrite run.json, with the list of the files this run wrote so far (``owned_files``:
+        what a later ``--force`` may remove)."""
+        self.info[MANIFEST_KEY] = self.ownership.owned()
         write_json(self.path / "run.json", self.info)
 
 

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import shutil
 from pathlib import Path
 
 from contactlab.commands import Command, Context
 from contactlab.config import Config
 from contactlab.errors import InputError, Interrupted
+from contactlab.outdir import LOCK_NAME, clear_owned, lock_out_dir, read_manifest, record_owned, refuse_inputs_inside
 
 DESCRIPTION = """\
 Runs a grid of ordinary runs of one command on dask.distributed: a LocalCluster of --workers
@@ -45,8 +45,10 @@ def _args(p: argparse.ArgumentParser) -> None:
 
 
 def _prepare(out: Path, spec_dict: dict, force: bool) -> None:
-    """Refuse a DIR that holds something else than this sweep, unless --force (then it is cleared)."""
-    if not out.exists() or not any(out.iterdir()):
+    """Refuse a DIR that holds something else than this sweep, unless --force: then the files the
+    sweep there wrote (sweep.json's record) are removed, and nothing else; a folder that is not a
+    sweep's, or a sweep's without that record, is never cleared."""
+    if not out.exists() or not any(p.name != LOCK_NAME for p in out.iterdir()):
         return
     old = out / "sweep.json"
     same = False
@@ -61,7 +63,16 @@ def _prepare(out: Path, spec_dict: dict, force: bool) -> None:
     if not force:
         what = "a different sweep" if old.is_file() else "files that are not a sweep"
         raise InputError(f"--out {out}: holds {what}; choose another directory or add --force to replace it")
-    shutil.rmtree(out)
+    if read_manifest(old) is None:
+        what = (
+            "a sweep without a record of its files (an older contactlab's)"
+            if old.is_file()
+            else "files that are not a sweep"
+        )
+        raise InputError(
+            f"--out {out}: holds {what}; --force clears only a sweep's own files; choose another directory"
+        )
+    clear_owned(out, "sweep.json")
 
 
 def _run(ctx: Context) -> int:
@@ -78,13 +89,24 @@ def _run(ctx: Context) -> int:
     schemas = sweepable(available_commands())
     spec = load_spec(a.spec, schemas) if a.spec else builtin_spec(a.builtin, schemas)
     out = Path(a.out)
-    _prepare(out, spec.to_dict(), a.force)
+    inputs = [("SPEC", a.spec), ("the SPEC's base", spec.base)]
+    refuse_inputs_inside(out, [(flag, path) for flag, path in inputs if path])
+    lock = lock_out_dir(out)
     try:
-        outcome = run_sweep(spec, out, scheduler=a.scheduler, workers=a.workers, quiet=ctx.quiet)
-    except Interrupted as exc:
-        raise Interrupted(exc.signum, f"{exc}; the same command again goes on from them") from None
-    if a.builtin:
-        BUILTINS[a.builtin].finish(spec, out)
+        try:
+            _prepare(out, spec.to_dict(), a.force)
+        except InputError:
+            lock.release(drop_if_created=True)
+            raise
+        try:
+            outcome = run_sweep(spec, out, scheduler=a.scheduler, workers=a.workers, quiet=ctx.quiet)
+        except Interrupted as exc:
+            raise Interrupted(exc.signum, f"{exc}; the same command again goes on from them") from None
+        if a.builtin:
+            BUILTINS[a.builtin].finish(spec, out)
+            record_owned(out / "sweep.json", outcome.ownership)
+    finally:
+        lock.release()
     ok = sum(1 for r in outcome.rows.values() if r["status"] == "ok")
     print(f"sweep: {ok} of {len(spec.points)} runs ok ({outcome.reused} reused) in {outcome.wall_s:.1f} s -> {out}")
     return 0

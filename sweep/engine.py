@@ -11,7 +11,6 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
-import shutil
 import signal
 import sys
 import time
@@ -21,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from contactlab.errors import InputError, Interrupted, RunFailure
+from contactlab.outdir import MANIFEST_KEY, Ownership, remove_run_dir
 from contactlab.progress import progress
 from contactlab.rundir import write_json
 from sweep.results import collect_figures, is_complete, result_row, run_info, write_results
@@ -41,6 +41,7 @@ class SweepOutcome:
     failed: list[str] = field(default_factory=list)
     cluster: dict[str, Any] = field(default_factory=dict)
     wall_s: float = 0.0
+    ownership: Ownership | None = None
 
 
 def default_workers() -> int:
@@ -116,8 +117,9 @@ def _existing(spec: SweepSpec, runs_dir: Path, outcome: SweepOutcome) -> list:
             outcome.rows[point.id] = result_row(spec, point, done, collect_figures(rd, spec.collect))
             outcome.reused += 1
         else:
-            if rd.exists():
-                shutil.rmtree(rd)
+            if not remove_run_dir(rd):
+                left = ", ".join(sorted(p.name for p in rd.iterdir())[:5])
+                raise InputError(f"{rd}: an incomplete run holds files contactlab did not write ({left}); move them")
             pending.append(point)
     return pending
 
@@ -138,33 +140,37 @@ def run_sweep(
     """
     out = Path(out_dir)
     runs_dir = out / "runs"
-    runs_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    outcome = SweepOutcome()
-    pending = _existing(spec, runs_dir, outcome)
-    results_csv = out / "results.csv"
-    write_results(results_csv, spec, outcome.rows)
-    _write_sweep_json(out, spec, outcome, pending=len(pending), status="running")
+    outcome = SweepOutcome(ownership=Ownership(out, manifest="sweep.json"))
     try:
-        if pending:
-            _run_pending(spec, pending, runs_dir, results_csv, outcome, scheduler, workers, quiet)
-    except KeyboardInterrupt as exc:
-        signum = exc.signum if isinstance(exc, Interrupted) else int(signal.SIGINT)
+        runs_dir.mkdir(parents=True, exist_ok=True)
+        pending = _existing(spec, runs_dir, outcome)
+        results_csv = out / "results.csv"
+        write_results(results_csv, spec, outcome.rows)
+        _write_sweep_json(out, spec, outcome, pending=len(pending), status="running")
+        try:
+            if pending:
+                _run_pending(spec, pending, runs_dir, results_csv, outcome, scheduler, workers, quiet)
+        except KeyboardInterrupt as exc:
+            signum = exc.signum if isinstance(exc, Interrupted) else int(signal.SIGINT)
+            outcome.wall_s = time.perf_counter() - t0
+            name = signal.Signals(signum).name
+            left = len(spec.points) - len(outcome.rows)
+            _write_sweep_json(out, spec, outcome, pending=left, status="interrupted", signal=name)
+            done = sum(1 for r in outcome.rows.values() if r["status"] == "ok")
+            raise Interrupted(
+                signum,
+                f"{done} of {len(spec.points)} runs done ({outcome.reused} reused, {left} not), in {results_csv}",
+            ) from None
+        outcome.failed = [pid for pid, row in outcome.rows.items() if row["status"] != "ok"]
         outcome.wall_s = time.perf_counter() - t0
-        name = signal.Signals(signum).name
-        left = len(spec.points) - len(outcome.rows)
-        _write_sweep_json(out, spec, outcome, pending=left, status="interrupted", signal=name)
-        done = sum(1 for r in outcome.rows.values() if r["status"] == "ok")
-        raise Interrupted(
-            signum, f"{done} of {len(spec.points)} runs done ({outcome.reused} reused, {left} not), in {results_csv}"
-        ) from None
-    outcome.failed = [pid for pid, row in outcome.rows.items() if row["status"] != "ok"]
-    outcome.wall_s = time.perf_counter() - t0
-    _write_sweep_json(out, spec, outcome, pending=0, status="failed" if outcome.failed else "ok")
-    if outcome.failed:
-        lines = [f"{pid} ({outcome.rows[pid]['error']})" for pid in outcome.failed]
-        raise RunFailure(f"{len(lines)} of {len(spec.points)} runs failed: " + "; ".join(lines))
-    return outcome
+        _write_sweep_json(out, spec, outcome, pending=0, status="failed" if outcome.failed else "ok")
+        if outcome.failed:
+            lines = [f"{pid} ({outcome.rows[pid]['error']})" for pid in outcome.failed]
+            raise RunFailure(f"{len(lines)} of {len(spec.points)} runs failed: " + "; ".join(lines))
+        return outcome
+    finally:
+        outcome.ownership.release()  # its record is written; the user's files need no guard now
 
 
 def _run_pending(
@@ -223,6 +229,7 @@ def _write_sweep_json(
             "status": status,
             **({"signal": signal} if signal else {}),
             "cluster": outcome.cluster,
+            MANIFEST_KEY: outcome.ownership.owned() if outcome.ownership is not None else [],
             "totals": {
                 "runs": len(spec.points),
                 "ok": ok,

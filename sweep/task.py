@@ -10,7 +10,6 @@ from __future__ import annotations
 import contextlib
 import io
 import json
-import shutil
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -34,14 +33,14 @@ def run_point(
     a failed run: the outcome is in the returned dict and in the run's ``run.json``.
     """
     from contactlab.cli import main
+    from contactlab.outdir import remove_run_dir
 
     if threads:
         import numba
 
         numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
     out = Path(run_dir)
-    if out.exists():
-        shutil.rmtree(out)
+    remove_run_dir(out)
     t = time.perf_counter()
     try:
         with contextlib.redirect_stdout(io.StringIO()):  # the run's own report line: run.json has the outcome

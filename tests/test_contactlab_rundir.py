@@ -10,7 +10,8 @@ import pandas as pd
 import pytest
 
 from contactlab.errors import InputError
-from contactlab.rundir import RunDir, atomic_path, prepare_out_dir, write_text
+from contactlab.outdir import prepare_out_dir
+from contactlab.rundir import RunDir, atomic_path, write_text
 
 
 def test_atomic_path_leaves_nothing_on_failure(tmp_path: Path):

@@ -35,13 +35,14 @@ from analysis.frames.read import Frame, ReadStats, SourceInfo, iter_frames, prob
 from analysis.frames.read import threaded as threaded_frames
 from analysis.frames.reference import ReferenceChoice, choose_reference
 from analysis.frames.segmentation import Segmentation, Segmenter
-from contactlab.errors import Interrupted
+from contactlab.errors import Interrupted, RunFailure
 from contactlab.native_stderr import native_stderr_to
 
 __all__ = [
     "AREA_COLUMNS",
     "FramesResult",
     "FramesInterrupted",
+    "FramesWriteFailed",
     "analyse_frames",
     "measure_frames",
     "check_options",
@@ -316,6 +317,15 @@ def _time_source(opts: FrameOptions, info: SourceInfo, clock_t: pd.Series | None
     return "name" if not info.unnumbered else "index"
 
 
+class FramesWriteFailed(RunFailure):
+    """A file (a change overlay) could not be written during :func:`analyse_frames` (a full disk,
+    the size limit): ``result`` holds the frames measured up to it (``stopped_at_frame``)."""
+
+    def __init__(self, message: str, result: FramesResult) -> None:
+        super().__init__(message)
+        self.result = result
+
+
 class FramesInterrupted(Interrupted):
     """SIGINT or SIGTERM (or Ctrl-C) arrived during :func:`analyse_frames`: ``result`` holds the
     frames measured before it (its summary says ``interrupted`` and ``stopped_at_frame``)."""
@@ -365,10 +375,13 @@ def analyse_frames(
             reader = threaded_frames(reader)
         st = _State(opts, how, clock_t)
         stopped: KeyboardInterrupt | None = None
+        unwritten: RunFailure | None = None
         try:
             _measure(st, reader, changes_dir, progress, max_frames)
         except KeyboardInterrupt as exc:
             stopped = exc
+        except RunFailure as exc:  # an overlay could not be written: keep what was measured
+            unwritten = exc
         finally:
             close = getattr(reader, "close", None)
             if close is not None:
@@ -381,6 +394,11 @@ def analyse_frames(
         table["ok"] = table["ok"].astype(bool)
     summary = _summary(source, opts, table, st.locked_pol, st.ref, len(st.overlays), st.thresholds, st.background_grey)
     summary.update(_read_summary(table, stats, info, how, decoder_lines, st))
+    if unwritten is not None:
+        at = int(table["frame"].iloc[-1]) + 1 if len(table) else 0
+        summary.update(stopped_at_frame=at, write_error=str(unwritten))
+        res = FramesResult(table, summary, st.overlays)
+        raise FramesWriteFailed(f"{unwritten}; stopped at frame {at}", res) from None
     if stopped is not None:
         signum = stopped.signum if isinstance(stopped, Interrupted) else signal.SIGINT
         name = signal.Signals(signum).name
@@ -540,12 +558,12 @@ def _measure(st: _State, frames: Any, changes_dir: str | Path | None, progress: 
         if write_overlay or opts.base_frame is not None:
             cur_full = seg.full_mask(shape)
         if write_overlay and cur_full is not None:
-            from contactlab.rundir import atomic_path
+            from contactlab.rundir import atomic_path, check_written
 
             pic = change_overlay(img if img.shape == shape else segmenter.check(img), cur_full, against)
             target = chg / f"change_{fr.index:06d}.png"
             with atomic_path(target) as tmp:
-                cv2.imwrite(str(tmp), pic)
+                check_written(cv2.imwrite(str(tmp), pic), target)
             overlays.append(target)
         if opts.base_frame is not None and fr.index == opts.base_frame:
             base_mask = cur_full.copy()

@@ -40,6 +40,8 @@ def fake_run_dir(path: Path, command: str) -> dict[str, str]:
     """A finished-looking run directory (run.json and one result), so that a refused rerun with
     --force can be checked to leave it as it was; returns its fingerprint."""
     path.mkdir(parents=True, exist_ok=True)
-    (path / "run.json").write_text(f'{{"command": "{command}", "status": "ok", "exit_code": 0}}\n')
+    (path / "run.json").write_text(
+        f'{{"command": "{command}", "status": "ok", "exit_code": 0, "owned_files": ["result.csv", "run.json"]}}\n'
+    )
     (path / "result.csv").write_text("a,b\n1,2\n")
     return fingerprint(path)
