@@ -17,10 +17,11 @@ Coordinates: x to the right, y down, in pixels from the top-left pixel centre, o
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import signal
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -267,7 +268,8 @@ def check_options(
 ) -> SourceInfo:
     """Refuse options that cannot work on this source, before any frame is measured.
 
-    Checks --time-from name (every file name needs a number; a video has none), --base-frame
+    Checks --time-from name (every file name needs a number, one that increases along the
+    sequence; a video has none), --base-frame
     (inside the frames), --roi (inside the frame: the reference's, else the first readable
     frame's), --reference (readable, of the frames' size) and the clock (:func:`load_clock`).
     Raises :class:`OptionError`; returns what :func:`~analysis.frames.read.probe` learnt.
@@ -276,6 +278,8 @@ def check_options(
     if opts.time_from == "name":
         if info.kind == "video":
             raise OptionError("time_from", "name", "a video's frames have no file names; use video, interval or clock")
+        if info.time_note and not info.unnumbered:
+            raise OptionError("time_from", "name", f"the file names give no time: {info.time_note}")
         if info.unnumbered:
             more = f" (and {len(info.unnumbered) - 1} more)" if len(info.unnumbered) > 1 else ""
             raise OptionError(
@@ -314,7 +318,7 @@ def _time_source(opts: FrameOptions, info: SourceInfo, clock_t: pd.Series | None
         return "clock"
     if info.kind == "video":
         return "video"
-    return "name" if not info.unnumbered else "index"
+    return "name" if not info.unnumbered and not info.time_note else "index"
 
 
 class FramesWriteFailed(RunFailure):
@@ -427,6 +431,35 @@ class _State:
     background_grey: float = math.nan
     base_seen: bool = False
     bar: Any = None
+    #: frames decoded, and the names of those without any contrast (bad rows, :func:`_contrasted`)
+    images_seen: int = 0
+    uniform: list[str] = field(default_factory=list)
+
+
+#: a frame whose grey levels all lie within this many of each other has no contrast (black or blank)
+UNIFORM_LEVELS = 2
+
+
+def _contrasted(frames: Any, st: _State) -> Iterator[Frame]:
+    """The frames, each one without any contrast (every pixel within ``UNIFORM_LEVELS`` grey
+    levels of its own bit depth: a black or blank frame, nothing to measure) made a bad row
+    saying so; counted in ``st``."""
+    for fr in frames:
+        if fr.image is not None:
+            st.images_seen += 1
+            lo, hi, _, _ = cv2.minMaxLoc(fr.image)
+            if hi - lo <= UNIFORM_LEVELS:
+                st.uniform.append(fr.name)
+                level = f"grey level {lo:g}" if hi == lo else f"grey levels {lo:g} to {hi:g}"
+                why = f"{fr.name}: no contrast: every pixel is at {level} (a black or blank frame)"
+                fr = dataclasses.replace(fr, image=None, error=why)
+        yield fr
+
+
+def _names(names: Sequence[str], n: int = 3) -> str:
+    """The first n names, and how many more."""
+    more = f" and {len(names) - n} more" if len(names) > n else ""
+    return ", ".join(names[:n]) + more
 
 
 def _read_summary(table: pd.DataFrame, stats: ReadStats, info: SourceInfo, how: str, decoder_lines: int,
@@ -444,7 +477,10 @@ def _read_summary(table: pd.DataFrame, stats: ReadStats, info: SourceInfo, how: 
         warnings.append(
             f"{stats.dropped} frame(s) inside the video were dropped by the decoder (bad rows at their index)"
         )
-    if st.ref.image is None and not table.empty:
+    warnings += _sequence_warnings(table, stats, info, how, st)
+    if st.uniform and len(st.uniform) == st.images_seen:
+        pass  # no frame to make a reference of: said once, above
+    elif st.ref.image is None and not table.empty:
         warnings.append("no reference: no frame could be read to make one")
     elif not st.ref.found and st.ref.message:
         warnings.append(st.ref.message)
@@ -469,8 +505,57 @@ def _read_summary(table: pd.DataFrame, stats: ReadStats, info: SourceInfo, how: 
         "reference_frames_skipped": len(skipped),
         "base_frame_used": st.base_seen if opts.base_frame is not None else None,
         "decoder_messages": decoder_lines,
+        "name_pattern": info.pattern or None,
+        "files_left_out": len(info.left_out),
+        "left_out": [{"name": n, "why": w} for n, w in info.left_out][:1000],
+        "time_note": info.time_note or None,
+        "frame_size": list(stats.shape) if stats.shape is not None else (list(info.shape) if info.shape else None),
+        "frames_wrong_size": len(stats.wrong_size),
+        "frames_broken_links": len(stats.broken_links),
+        "frames_without_contrast": len(st.uniform),
         "warnings": warnings,
     }
+
+
+def _sequence_warnings(table: pd.DataFrame, stats: ReadStats, info: SourceInfo, how: str, st: _State) -> list[str]:
+    """The warnings (one line each) of what the reading left out or could not use: files left
+    out of an image sequence, frames timed by their index for want of a time in their names,
+    frames of another size, broken links, frames without contrast."""
+    out: list[str] = []
+    hidden = [n for n, why in info.left_out if "not a frame" in why]
+    outside = [n for n, why in info.left_out if "not a frame" not in why]
+    if outside:
+        out.append(
+            f"left out {len(outside)} file(s) outside the sequence's pattern {info.pattern}: {_names(outside)} "
+            "(listed in summary.json, left_out)"
+        )
+    if hidden:
+        out.append(f"left out {len(hidden)} hidden file(s), macOS ._ metadata or dot-files: {_names(hidden)}")
+    if info.kind == "images" and how == "index" and st.opts.time_from == "auto" and len(table) > 1:
+        out.append(
+            f"frames timed by their index (t_s = 0, 1, 2, ... s): {info.time_note or 'no time in the file names'}; "
+            "give --interval SECONDS or --clock for their real times (--time-from index keeps the index)"
+        )
+    if stats.wrong_size and stats.shape is not None:
+        rows, cols = stats.shape
+        out.append(
+            f"{len(stats.wrong_size)} frame(s) of another size than the sequence's common {cols}x{rows} are bad "
+            f"rows: {_names(stats.wrong_size)}"
+        )
+    if stats.broken_links:
+        links = _names(stats.broken_links)
+        out.append(f"{len(stats.broken_links)} frame file(s) are broken symbolic links (bad rows): {links}")
+    if st.uniform and len(st.uniform) == st.images_seen:
+        out.append(
+            f"no frame has any contrast: all {st.images_seen} frames read are uniform (every pixel within "
+            f"{UNIFORM_LEVELS} grey levels): a black or blank recording? nothing could be measured"
+        )
+    elif st.uniform:
+        out.append(
+            f"{len(st.uniform)} of {st.images_seen} frames read have no contrast (uniform: black or blank; bad "
+            f"rows): {_names(st.uniform)}"
+        )
+    return out
 
 
 def _measure(st: _State, frames: Any, changes_dir: str | Path | None, progress: bool, max_frames: int | None) -> None:
@@ -479,6 +564,7 @@ def _measure(st: _State, frames: Any, changes_dir: str | Path | None, progress: 
     opts = st.opts
     if max_frames is not None:
         frames = itertools.takewhile(lambda fr: fr.index < max_frames, frames)
+    frames = _contrasted(frames, st)
     ref_img, ref_desc = _read_reference(opts.reference)
     scale = 1.0 / opts.px_per_mm if opts.px_per_mm else math.nan
     seg_kw = opts.segmenter_options()

@@ -96,7 +96,8 @@ class FrameOptions:
     without contact (None: the mean of the first ``reference_frames`` frames before the first
     contact); polarity: "auto", "dark" or "bright" contact; interval: s between frames; t0: s
     added to every time; time_from: "auto" (interval, else clock, else the video's clock, else
-    the file-name numbers), "interval", "name" (the last number in the file name, in s),
+    the file-name numbers, else the index), "interval", "name" (the number in the file names
+    that increases along the sequence, in s: see :func:`analysis.frames.read.image_sequence`),
     "video", "clock" (``clock``: a force log, file or table, with columns frame, t_s giving each
     frame number's time), "index"; roi: (x, y, w, h) px; base_frame: compare every frame with this
     frame (index) instead of the previous ok frame; numbers must be finite and in range (see

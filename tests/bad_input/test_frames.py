@@ -22,6 +22,7 @@ import cv2
 import numpy as np
 import pandas as pd
 import pytest
+from refusals import fingerprint
 
 from analysis.synthetic import draw_frame
 from contactlab.cli import main
@@ -388,3 +389,234 @@ def test_chatter_of_the_decoders_goes_to_the_log(data, tmp_path):
         assert "20 frames (1 bad)" in res.stdout or "20 frames (3 bad)" in res.stdout, "the user's line stays"
         assert "Corrupt JPEG data" in (o / "log.txt").read_text()
         assert _summary(o)["decoder_messages"] >= 1
+
+
+# ------------------------------------------------------------------ sequences of the user's own folders (issue 30)
+# The classes, by test-name prefix: sequence (what belongs to a folder's sequence and how its
+# frames are timed: names outside its pattern, the number that is a time, hidden files, broken
+# links, frames of another size) and contrast (frames without any: black or blank).
+@pytest.fixture(scope="module")
+def clean(tmp_path_factory) -> pd.DataFrame:
+    """area.csv of the N frames as a clean PNG folder (the answer the odd folders must give)."""
+    d = tmp_path_factory.mktemp("clean")
+    _folder(d / "src", _frames())
+    assert main(["frames", str(d / "src"), "--out", str(d / "o"), "--quiet"]) == 0
+    return _area(d / "o")
+
+
+def _run_frames(capsys, source: Path, out: Path, *extra: str) -> tuple[int, list[str]]:
+    """``contactlab frames SOURCE --out OUT --quiet EXTRA``, checked to leave the source's files
+    byte-for-byte as they were; returns (exit code, stderr lines)."""
+    before = fingerprint(source)
+    capsys.readouterr()
+    code = main(["frames", str(source), "--out", str(out), "--quiet", *extra])
+    err = _err_lines(capsys.readouterr().err)
+    assert fingerprint(source) == before, "the user's files are left as they were"
+    assert not any("Traceback" in ln or "internal error" in ln for ln in err), err
+    return code, err
+
+
+def _times(n: int = N) -> list[float]:
+    """Irregular times (s) of n frames, some with decimals that sort wrongly as text (1.25 < 1.5)."""
+    return [round(10800.0 + 1.25 * i + (0.25 if i % 3 == 0 else 0.0) + (0.5 if i >= 10 else 0.0), 2) for i in range(n)]
+
+
+ODD_NAMES = ["preview.jpg", "thumb.jpg", "Preview 2.jpg", "t_0_overview.jpg", "calibration_1mm.jpg", "t_.jpg"]
+
+
+@pytest.mark.parametrize("odd", ODD_NAMES)
+def test_sequence_a_name_outside_the_pattern_is_left_out_and_listed(odd, tmp_path, capsys, clean):
+    times = [10800 + 137 * i for i in range(N)]
+    src = _folder(tmp_path / "src", _frames(), names=[f"t_{t}.jpg" for t in times])
+    cv2.imwrite(str(src / odd), _frames()[12])  # a frame with contact, outside the sequence
+    code, err = _run_frames(capsys, src, tmp_path / "o")
+    assert code == 0, err
+    tab, s = _area(tmp_path / "o"), _summary(tmp_path / "o")
+    assert len(tab) == N and odd not in set(tab["name"])
+    assert list(tab["t_s"]) == [float(t) for t in times], "the others are timed by their names"
+    assert s["time_source"] == "name" and s["files_left_out"] == 1 and s["left_out"][0]["name"] == odd
+    assert "pattern t_<n>.jpg" in s["left_out"][0]["why"]
+    assert any(odd in w and "left out" in w for w in s["warnings"])
+    assert any(odd in ln and "left out" in ln for ln in err), "said on stderr too"
+    assert np.allclose(tab["area_px"], clean["area_px"], rtol=0.05, atol=8)
+
+
+@pytest.mark.parametrize(
+    "names",
+    [
+        ["preview.jpg", "notes.jpg", "t_99999_small.jpg"],  # several, of several kinds
+        ["IMG_0001.jpg", "IMG_0002.jpg"],  # a second, smaller sequence
+    ],
+    ids=["three-odd", "second-sequence"],
+)
+def test_sequence_several_names_outside_the_pattern(names, tmp_path, capsys):
+    times = _times()
+    src = _folder(tmp_path / "src", _frames(), names=[f"t_{t}.jpg" for t in times])
+    for n in names:
+        cv2.imwrite(str(src / n), _frames()[0])
+    code, err = _run_frames(capsys, src, tmp_path / "o")
+    assert code == 0, err
+    tab, s = _area(tmp_path / "o"), _summary(tmp_path / "o")
+    assert np.allclose(tab["t_s"], times) and s["time_source"] == "name"
+    assert sorted(d["name"] for d in s["left_out"]) == sorted(names)
+
+
+TIMED_NAMES = [
+    # (name of frame i, the time or number the names give it, the interval's number)
+    ("img{i:03d}_exp0.5ms.png", lambda i, t: float(i)),  # the exposure, last, is constant
+    ("exp0.5ms_img{i:03d}.png", lambda i, t: float(i)),
+    ("cam2_{i:04d}_gain1.5_x3.png", lambda i, t: float(i)),
+    ("run7-t{t}-z2.png", lambda i, t: t),  # irregular times with decimals
+    ("f{i:04d}_t{t}.png", lambda i, t: t),  # a counter and a time: the time (last)
+]
+
+
+@pytest.mark.parametrize(("pattern", "number"), TIMED_NAMES, ids=[p for p, _ in TIMED_NAMES])
+def test_sequence_the_time_is_the_number_that_varies(pattern, number, tmp_path, capsys):
+    times = _times()
+    names = [pattern.format(i=i, t=t) for i, t in enumerate(times)]
+    src = _folder(tmp_path / "src", _frames(), names=names)
+    want = [number(i, t) for i, t in enumerate(times)]
+    code, err = _run_frames(capsys, src, tmp_path / "o")
+    assert code == 0, err
+    tab, s = _area(tmp_path / "o"), _summary(tmp_path / "o")
+    assert list(tab["name"]) == names, "the frames in the order of their numbers"
+    assert np.allclose(tab["t_s"], want) and s["time_source"] == "name" and s["frames_without_time"] == 0
+    code, err = _run_frames(capsys, src, tmp_path / "i", "--interval", "0.5")
+    assert code == 0 and np.allclose(_area(tmp_path / "i")["t_s"], 0.5 * np.asarray(want)), "interval x number"
+
+
+NO_TIME = [
+    # (names, what the refusal says)
+    ([f"run{r}_f{f}.png" for r in (1, 2) for f in range(10)], "increases"),  # a number that restarts
+    ([f"cam_12-{10 + i // 7}-{(50 + 3 * i) % 60:02d}.png" for i in range(N)], "increases"),  # hh-mm-ss
+    ([f"shot_{c}_exp5.png" for c in "abcdefghijklmnopqrst"], "no common pattern"),  # one constant number
+    ([f"shot_{c}.png" for c in "abcdefghijklmnopqrst"], "no number"),
+]
+
+
+@pytest.mark.parametrize(("names", "says"), NO_TIME, ids=["restarts", "clock-time", "constant", "no-number"])
+def test_sequence_names_without_an_increasing_time(names, says, tmp_path, capsys):
+    src = _folder(tmp_path / "src", _frames(), names=names)
+    out = tmp_path / "o"
+    code, err = _run_frames(capsys, src, out, "--time-from", "name")
+    assert code == 2 and len(err) == 1 and "--time-from name" in err[0] and says in err[0], err
+    assert not out.exists(), "refused before the output directory is made"
+    code, err = _run_frames(capsys, src, out)  # auto: the documented fallback, said loudly
+    assert code == 0, err
+    tab, s = _area(out), _summary(out)
+    assert np.allclose(tab["t_s"], np.arange(N)) and s["time_source"] == "index"
+    assert says in s["time_note"]
+    said = [w for w in s["warnings"] if "timed by their index" in w]
+    assert len(said) == 1 and "--interval" in said[0] and any("timed by their index" in ln for ln in err)
+    code, _ = _run_frames(capsys, src, tmp_path / "i", "--interval", "0.25")
+    assert code == 0 and np.allclose(_area(tmp_path / "i")["t_s"], 0.25 * np.arange(N))
+    assert not any("timed by their index" in w for w in _summary(tmp_path / "i")["warnings"])
+
+
+@pytest.mark.parametrize("odd", [[0], [7], [N - 1], [0, 1, 13]], ids=["first", "middle", "last", "three"])
+@pytest.mark.parametrize("size", [(60, 80), (128, 128)], ids=["80x60", "128x128"])
+def test_sequence_the_common_size_wins(odd, size, tmp_path, capsys, clean):
+    frames = _frames()
+    for k in odd:
+        frames[k] = cv2.resize(frames[k], (size[1], size[0]))
+    src = _folder(tmp_path / "src", frames)
+    code, err = _run_frames(capsys, src, tmp_path / "o")
+    assert code == 0, err
+    tab, s = _area(tmp_path / "o"), _summary(tmp_path / "o")
+    assert len(tab) == N and list(tab.loc[~tab["ok"], "frame"]) == odd
+    for k in odd:
+        e = tab.loc[k, "error"]
+        assert f"size {size[1]}x{size[0]} differs" in e and "64x64" in e and f"frame_{k:03d}.png" in e, e
+    keep = tab["ok"]
+    assert np.allclose(tab.loc[keep, "area_px"], clean.loc[keep, "area_px"], rtol=0.05, atol=8)
+    assert s["frame_size"] == [64, 64] and s["frames_wrong_size"] == len(odd) and s["frames_bad"] == len(odd)
+    assert any("another size" in w and "64x64" in w for w in s["warnings"])
+
+
+def test_sequence_hidden_files_are_left_out_and_listed(tmp_path, capsys, clean):
+    src = _folder(tmp_path / "src", _frames())
+    for i in range(N):  # a folder copied from a Mac: an AppleDouble twin of every frame
+        (src / f"._frame_{i:03d}.png").write_bytes(b"\x00\x05\x16\x07\x00\x02\x00\x00Mac OS X        " + bytes(40))
+    cv2.imwrite(str(src / ".frame_999.png"), _frames()[0])  # a readable image, but a hidden one
+    (src / ".DS_Store").write_bytes(b"\x00\x00\x00\x01Bud1")
+    code, err = _run_frames(capsys, src, tmp_path / "o")
+    assert code == 0, err
+    assert main(["frames", f"{src}/*.png", "--out", str(tmp_path / "g"), "--quiet"]) == 0  # a glob alike
+    for out in (tmp_path / "o", tmp_path / "g"):
+        tab, s = _area(out), _summary(out)
+        assert len(tab) == N and not tab["name"].str.startswith(".").any() and tab["ok"].all()
+        assert np.allclose(tab["t_s"], np.arange(N)) and s["time_source"] == "name"
+        assert np.allclose(tab["area_px"], clean["area_px"], rtol=0.05, atol=8)
+    s = _summary(tmp_path / "o")
+    assert s["files_left_out"] == N + 1 and {d["name"] for d in s["left_out"]} >= {"._frame_000.png", ".frame_999.png"}
+    assert any("AppleDouble" in d["why"] for d in s["left_out"])
+    assert any("hidden" in w and "._frame_000.png" in w for w in s["warnings"])
+
+
+def test_sequence_a_folder_of_hidden_files_only_is_refused(tmp_path, capsys):
+    src = tmp_path / "src"
+    src.mkdir()
+    for i in range(3):
+        (src / f"._f{i}.jpg").write_bytes(b"\x00\x05\x16\x07")
+    code, err = _run_frames(capsys, src, tmp_path / "o")
+    assert code == 2 and len(err) == 1 and "no images" in err[0] and "._f0.jpg" in err[0], err
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("where", [0, 6, N - 1], ids=["first", "middle", "last"])
+def test_sequence_a_broken_link_is_a_bad_row_saying_so(where, tmp_path, capsys, clean):
+    src = _folder(tmp_path / "src", _frames())
+    link = src / f"frame_{where:03d}.png"
+    link.unlink()
+    link.symlink_to(tmp_path / "elsewhere" / "frame.png")  # e.g. a copy that lost the linked files
+    code, err = _run_frames(capsys, src, tmp_path / "o")
+    assert code == 0, err
+    tab, s = _area(tmp_path / "o"), _summary(tmp_path / "o")
+    assert len(tab) == N and list(tab.loc[~tab["ok"], "frame"]) == [where]
+    e = tab.loc[where, "error"]
+    assert "broken symbolic link" in e and "elsewhere" in e and link.name in e, e
+    assert s["frames_broken_links"] == 1 and any("broken symbolic link" in w and link.name in w for w in s["warnings"])
+    assert any("broken symbolic link" in ln for ln in err), "said on stderr"
+    keep = tab["ok"]
+    assert np.allclose(tab.loc[keep, "area_px"], clean.loc[keep, "area_px"], rtol=0.05, atol=8)
+
+
+def _uniform(level: int, n: int = 10, dtype=np.uint8) -> list[np.ndarray]:
+    return [np.full(SHAPE, level, dtype) for _ in range(n)]
+
+
+@pytest.mark.parametrize("kind", ["black-png", "grey-png", "white-jpg", "black-16bit-tif", "black-avi", "grey-mp4"])
+def test_contrast_none_in_any_frame_is_said_loudly(kind, tmp_path, capsys):
+    level = {"black": 0, "grey": 128, "white": 255}[kind.split("-")[0]]
+    dtype = np.uint16 if "16bit" in kind else np.uint8
+    frames = _uniform(level * (257 if dtype == np.uint16 else 1), dtype=dtype)
+    ext = "." + kind.split("-")[-1]
+    if ext in (".avi", ".mp4"):
+        src = _video(tmp_path / f"v{ext}", frames, "MJPG" if ext == ".avi" else "mp4v")
+    else:
+        src = _folder(tmp_path / "src", frames, ext)
+    out = tmp_path / "o"
+    code, err = _run_frames(capsys, src, out)
+    assert code == 1, err  # nothing could be measured: the run fails, keeping its rows
+    said = [ln for ln in err if "no frame has any contrast" in ln]
+    assert len(said) == 1 and "10 frames" in said[0], err
+    tab, s = _area(out), _summary(out)
+    assert len(tab) == 10 and not tab["ok"].any() and tab["error"].str.contains("no contrast").all()
+    assert s["frames_without_contrast"] == 10 and any("no frame has any contrast" in w for w in s["warnings"])
+
+
+def test_contrast_blank_frames_among_good_ones_are_bad_rows(tmp_path, capsys, clean):
+    frames = _frames()
+    blank = [0, 9, 15]
+    for k, level in zip(blank, (0, 255, 160), strict=True):
+        frames[k] = np.full(SHAPE, level, np.uint8)  # the lamp off, a flash, a dropped frame
+    src = _folder(tmp_path / "src", frames)
+    code, err = _run_frames(capsys, src, tmp_path / "o")
+    assert code == 0, err
+    tab, s = _area(tmp_path / "o"), _summary(tmp_path / "o")
+    assert list(tab.loc[~tab["ok"], "frame"]) == blank and s["frames_without_contrast"] == 3
+    assert tab.loc[blank, "error"].str.contains("no contrast").all()
+    assert any("3 of 20 frames" in w and "no contrast" in w for w in s["warnings"])
+    keep = tab["ok"]
+    assert np.allclose(tab.loc[keep, "area_px"], clean.loc[keep, "area_px"], rtol=0.05, atol=8)
