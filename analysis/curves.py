@@ -31,7 +31,9 @@ import pandas as pd
 from analysis.landmarks import SLIDING, landmarks
 from analysis.lattice_run import LATTICE_UNITS_NOTE, lattice_units_for, map_to_physical
 from analysis.logs import (
+    align_clocks,
     check_overlap,
+    check_sign,
     merge_forces_area,
     parse_columns,
     quality,
@@ -183,7 +185,9 @@ def read_inputs(
     modulus: float | None = None,
 ) -> CurvesInput:
     """Read a force and an area log (files or DataFrames), or a lattice run directory, and check
-    them: bad cells counted (:func:`analysis.logs.quality`), logs that do not overlap refused.
+    them: bad cells counted (:func:`analysis.logs.quality`), logs that do not overlap (or barely:
+    ms beside s) refused, two logs of time stamps put on one clock (:func:`analysis.logs.align_clocks`),
+    compression logged as negative refused unless ``fz_sign`` = -1 (:func:`analysis.logs.check_sign`).
 
     A lattice run is in lattice units, or, given ``length_scale`` (mm per a) and ``modulus`` (MPa),
     mapped onto s, N, mm^2 (:mod:`analysis.lattice_run`)."""
@@ -200,10 +204,11 @@ def read_inputs(
     if area is None:
         raise InputError("curves: --area A.csv is required with --forces (the contact area log)")
     fdf = read_forces(forces, columns, fz_sign=fz_sign)
-    adf = read_area(area, columns)
+    adf = align_clocks(fdf, read_area(area, columns))  # two logs of time stamps: one clock
     wf = f"--forces {forces}" if not isinstance(forces, pd.DataFrame) else "forces"
     wa = f"--area {area}" if not isinstance(area, pd.DataFrame) else "area"
     q = {"forces": quality(fdf), "area": quality(adf), "forces_without_area": check_overlap(fdf, adf, wf, wa)}
+    check_sign(fdf, adf, wf, fz_sign)  # compression logged as negative without --fz-sign -1
     label = Path(str(forces)).stem if not isinstance(forces, pd.DataFrame) else ""
     return CurvesInput(fdf, adf, source={"forces": str(forces), "area": str(area)}, label=label, quality=q)
 

@@ -1,5 +1,5 @@
 """``contactlab indent``: a thin layer over :mod:`fem_indent` (``contactlab study`` runs its studies
-through the sweep engine: :mod:`sweep.studies`)."""
+through the sweep engine: :mod:`contactlab.sweep.studies`)."""
 
 from __future__ import annotations
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from adhesion.units import units_for
-from compare.problems import Case, _lattice_run, block_indentation_config
-from compare.runs import lattice_curves, read_lattice_run
+from contactlab.compare.problems import Case, _lattice_run, block_indentation_config
+from contactlab.compare.runs import lattice_curves, read_lattice_run
 
 
 @pytest.fixture(scope="module")
@@ -19,7 +19,7 @@ def small_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_pressure_from_positions_is_the_kernels_node_force(small_run: Path) -> None:
-    from compare.field import surface_field
+    from contactlab.compare.field import surface_field
 
     run = read_lattice_run(small_run)
     ts = run.timeseries

@@ -1,4 +1,4 @@
-"""adhesion.units and compare.field: the lattice -> physical mapping, the pressure field and binning."""
+"""adhesion.units and contactlab.compare.field: the lattice -> physical mapping, the pressure field and binning."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from adhesion.units import Units, is_isotropic, lattice_moduli
-from compare.field import SurfaceField, binned, contact_radius
+from contactlab.compare.field import SurfaceField, binned, contact_radius
 
 
 def test_the_isotropic_block_has_E_5_2_and_nu_1_4() -> None:

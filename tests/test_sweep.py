@@ -19,8 +19,8 @@ from contactlab.cli import main
 from contactlab.commands import Command, Registration
 from contactlab.config import Key, Schema
 from contactlab.errors import RunFailure
-from sweep.builtins import mu_regimes, sign_change
-from sweep.spec import parse_spec
+from contactlab.sweep.builtins import mu_regimes, sign_change
+from contactlab.sweep.spec import parse_spec
 
 #: a short FE run: the seed's case over 2 s
 SHORT = {"time.end": 2.0, "time.output_times": [0.0, 2.0]}
@@ -233,8 +233,8 @@ def test_d_c_is_the_sign_change_of_fn_and_the_regimes_bracket_it():
 
 def test_fe_studies_share_the_base_case_once():
     from contactlab.cli import available_commands
-    from sweep.builtins import builtin_spec
-    from sweep.spec import sweepable
+    from contactlab.sweep.builtins import builtin_spec
+    from contactlab.sweep.spec import sweepable
 
     spec = builtin_spec("fe-studies", sweepable(available_commands()))
     # 5 + 7 + 7 + 9 values; the seed's case appears in all four studies (h/H 0.02, Cl/Cs 3, eps 0.75, mu 0.3)
@@ -248,7 +248,7 @@ def test_fe_studies_share_the_base_case_once():
 
 
 def test_bench_measures_dask_cost_per_task():
-    from sweep.bench import task_figures
+    from contactlab.sweep.bench import task_figures
 
     figures = task_figures(workers=1, roundtrips=3, batch=10)
     assert 0 < figures["task_overhead_ms"] < 1e3 and 0 < figures["task_roundtrip_ms"] < 1e3

@@ -209,7 +209,7 @@ def test_an_unknown_problem(capsys, tmp_path: Path) -> None:
 
 def test_a_problem_that_is_not_available_yet(capsys, tmp_path: Path, monkeypatch) -> None:
     """A built-in listed without its runner (every one runs now: cylinder-block is made one here)."""
-    from compare import problems
+    from contactlab.compare import problems
 
     waiting = problems.Problem("cylinder-block", "t", None, available=False, waits_for="the lattice's cylinder")
     monkeypatch.setitem(problems.PROBLEMS, "cylinder-block", waiting)

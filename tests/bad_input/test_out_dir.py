@@ -109,7 +109,7 @@ def test_config_file_inside_out_is_refused(tmp_path, capsys):
 
 def test_sweep_out_holding_its_spec_is_refused(tmp_path, capsys):
     spec = tmp_path / "spec.toml"
-    spec.write_text('command = "indent"\n[set]\n"time.end" = 0.5\n"time.output_times" = [0.5]\n[grid]\n"contact.mu" = [0.1, 0.3]\n')
+    _spec(spec, [0.1, 0.3])
     before = fingerprint(tmp_path)
     code, err = run(capsys, "sweep", spec, "--out", tmp_path, "--force", "--quiet")
     assert_refused(code, err, "SPEC", "contains the input")
@@ -173,6 +173,12 @@ def test_a_refused_run_leaves_no_directory_behind(tmp_path, capsys):
     code, err = run(capsys, "indent", "--set", "time.end=-1", "--out", tmp_path / "new", "--quiet")
     assert code == 2, err
     assert not (tmp_path / "new").exists()
+
+
+def _spec(path: Path, mus: list[float]) -> None:
+    """A SPEC of short indent runs over contact.mu."""
+    path.write_text('command = "indent"\n[set]\n"time.end" = 0.5\n"time.output_times" = [0.5]\n'
+                    f'[grid]\n"contact.mu" = {mus}\n')  # fmt: skip
 
 
 def _contactlab(*args: object) -> subprocess.Popen:
@@ -265,12 +271,12 @@ def test_an_unwritable_folder_is_named(exp, tmp_path, capsys):
 
 def test_a_sweep_with_force_removes_only_its_own_files(tmp_path, capsys):
     spec = tmp_path / "spec.toml"
-    spec.write_text('command = "indent"\n[set]\n"time.end" = 0.5\n"time.output_times" = [0.5]\n[grid]\n"contact.mu" = [0.1, 0.3]\n')
+    _spec(spec, [0.1, 0.3])
     out = tmp_path / "sw"
     code, err = run(capsys, "sweep", spec, "--out", out, "--workers", 1, "--quiet")
     assert code == 0, err
     (out / "my_plot.py").write_text("print(1)\n")
-    spec.write_text('command = "indent"\n[set]\n"time.end" = 0.5\n"time.output_times" = [0.5]\n[grid]\n"contact.mu" = [0.2]\n')
+    _spec(spec, [0.2])
     t = time.time()
     code, err = run(capsys, "sweep", spec, "--out", out, "--workers", 1, "--quiet", "--force")
     assert code == 0, (err, time.time() - t)
@@ -280,7 +286,7 @@ def test_a_sweep_with_force_removes_only_its_own_files(tmp_path, capsys):
 
 def test_a_sweep_with_force_never_clears_a_folder_that_is_not_a_sweep(tmp_path, capsys):
     spec = tmp_path / "spec.toml"
-    spec.write_text('command = "indent"\n[set]\n"time.end" = 0.5\n"time.output_times" = [0.5]\n[grid]\n"contact.mu" = [0.1]\n')
+    _spec(spec, [0.1])
     out = tmp_path / "mine"
     out.mkdir()
     (out / "results.csv").write_text("the user's results\n")

@@ -2,7 +2,7 @@
 (docs/compare.md): force per unit length within 3 %, p(x) for |x| <= 0.8 a within 5 %, for the
 frictionless and the full-stick contact.
 
-One run of :func:`compare.cylinder.cylinder_block`: a cylinder R = 320 a on the periodic block
+One run of :func:`contactlab.compare.cylinder.cylinder_block`: a cylinder R = 320 a on the periodic block
 384 x 4 x 64 pressed to d = 1, and R = 160 on 192 x 4 x 32 to d = 0.5 (the same a/h and a/R, the
 contact half as many spacings wide), each frictionless and in full stick; about 60 s here, so slow.
 """
@@ -14,9 +14,9 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from compare.commands import compare_pair
-from compare.cylinder import CONTACTS, cylinder_block
-from compare.runs import check_same_problem, read_fe_run, read_lattice_run
+from contactlab.compare.commands import compare_pair
+from contactlab.compare.cylinder import CONTACTS, cylinder_block
+from contactlab.compare.runs import check_same_problem, read_fe_run, read_lattice_run
 
 pytestmark = pytest.mark.slow
 

@@ -11,7 +11,7 @@ seed's four parametric studies), each a SPEC plus what it writes from the result
 - ``fe-studies``: the ``indent`` runs of the four studies of :mod:`fem_indent.study` (runs
   shared between studies, such as the base case, run once); ``study.csv`` and
   ``study_<name>.csv`` / ``study_<name>.png`` as ``contactlab study all`` writes them
-  (:mod:`sweep.studies`).
+  (:mod:`contactlab.sweep.studies`).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from contactlab.rundir import save_figure, write_json
-from sweep.spec import SweepSpec, parse_spec
+from contactlab.sweep.spec import SweepSpec, parse_spec
 
 #: the depths of mu-vs-depth (lattice units a): dense around the default's d_c (0.98)
 MU_DEPTHS = (0.0, 0.2, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.6, 2.0, 2.4, 3.2, 4.0)
@@ -142,15 +142,15 @@ def _finish_mu(spec: SweepSpec, out: Path) -> list[Path]:
 
 
 def _fe_studies_spec(schemas: Mapping[str, Any]) -> SweepSpec:
+    from contactlab.sweep.studies import study_names, study_spec
     from fem_indent.config import default_config
-    from sweep.studies import study_names, study_spec
 
     return study_spec(study_names("all"), None, default_config(), schemas)
 
 
 def _finish_fe(spec: SweepSpec, out: Path) -> list[Path]:
+    from contactlab.sweep.studies import study_names, write_study_outputs
     from fem_indent.config import default_config
-    from sweep.studies import study_names, write_study_outputs
 
     return write_study_outputs(spec, out, study_names("all"), default_config())
 

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 from contactlab.commands import BenchTarget, Registration
-from sweep.commands import COMMANDS
+from contactlab.sweep.commands import COMMANDS
 
 
 def _bench_sweep(quick: bool) -> dict[str, float]:
-    from sweep.bench import run_bench
+    from contactlab.sweep.bench import run_bench
 
     return run_bench(quick=quick)
 

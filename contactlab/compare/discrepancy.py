@@ -1,4 +1,4 @@
-"""FE against lattice, and both against a reference, on the common curves of :mod:`compare.runs`.
+"""FE against lattice, and both against a reference, on the common curves of :mod:`contactlab.compare.runs`.
 
 At every lattice state (depth d): the FE's force interpolated at d on its loading branch, the
 FE's contact radius at its profile nearest d (or interpolated from its history), and the
@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from compare.runs import Curves, fe_profile_radius
+from contactlab.compare.runs import Curves, fe_profile_radius
 
 #: the pressure is compared for r <= R_CHECK a (the edge samples a square-root fall)
 R_CHECK = 0.8

@@ -31,7 +31,7 @@ def _noop(i: int) -> int:
 
 def task_figures(workers: int = 2, roundtrips: int = ROUNDTRIPS, batch: int = BATCH) -> dict[str, float]:
     """Dask's own cost per task on a LocalCluster of ``workers`` processes (see the module docstring)."""
-    from sweep.engine import open_cluster
+    from contactlab.sweep.engine import open_cluster
 
     t0 = time.perf_counter()
     with open_cluster(None, workers) as (client, _):
@@ -57,9 +57,9 @@ def task_figures(workers: int = 2, roundtrips: int = ROUNDTRIPS, batch: int = BA
 def builtin_figures(name: str = "mu-vs-depth", workers: tuple[int, ...] = (1, 2)) -> dict[str, float]:
     """Runs per hour of a built-in sweep with each worker count, and its overhead per run."""
     from contactlab.cli import available_commands
-    from sweep.builtins import builtin_spec
-    from sweep.engine import run_sweep
-    from sweep.spec import sweepable
+    from contactlab.sweep.builtins import builtin_spec
+    from contactlab.sweep.engine import run_sweep
+    from contactlab.sweep.spec import sweepable
 
     key = name.replace("-", "_")
     spec = builtin_spec(name, sweepable(available_commands()))

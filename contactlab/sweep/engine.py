@@ -1,7 +1,7 @@
 """Run a sweep's points on dask.distributed: a LocalCluster here, or any cluster by address.
 
 The driver skips every run whose directory is complete, submits the rest as tasks
-(:func:`sweep.task.run_point`), and rewrites ``results.csv`` atomically as each result arrives,
+(:func:`contactlab.sweep.task.run_point`), and rewrites ``results.csv`` atomically as each result arrives,
 so a sweep killed at any moment resumes from what it has. A worker that dies mid-run loses
 only that run: the scheduler gives the task to another worker.
 """
@@ -23,8 +23,8 @@ from contactlab.errors import InputError, Interrupted, RunFailure
 from contactlab.outdir import MANIFEST_KEY, Ownership, remove_run_dir
 from contactlab.progress import progress
 from contactlab.rundir import write_json
-from sweep.results import collect_figures, is_complete, result_row, run_info, write_results
-from sweep.spec import SweepSpec
+from contactlab.sweep.results import collect_figures, is_complete, result_row, run_info, write_results
+from contactlab.sweep.spec import SweepSpec
 
 log = logging.getLogger("contactlab.sweep")
 
@@ -186,7 +186,7 @@ def _run_pending(
     """Run the pending points on a cluster; each result goes into ``outcome`` and results.csv."""
     from distributed import as_completed
 
-    from sweep.task import run_point
+    from contactlab.sweep.task import run_point
 
     with open_cluster(scheduler, workers) as (client, described):
         outcome.cluster = described

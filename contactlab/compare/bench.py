@@ -13,7 +13,7 @@ from pathlib import Path
 
 def run_bench(quick: bool = False) -> dict[str, float]:
     """Run the built-in problems one after the other, each timed (see the module docstring)."""
-    from compare.problems import PROBLEMS, available
+    from contactlab.compare.problems import PROBLEMS, available
 
     names = ["lab-sphere"] if quick else available()
     figures: dict[str, float] = {}

@@ -35,8 +35,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from compare.discrepancy import compare_curves
-from compare.problems import (
+from contactlab.compare.discrepancy import compare_curves
+from contactlab.compare.problems import (
     BLOCK_LENGTH_MM,
     BLOCK_MODULUS_MPA,
     FE_WIDTH_THICKNESSES,
@@ -100,7 +100,7 @@ def cylinder_indentation_config(case: CylinderCase, d: float, contact: str) -> A
 
 
 def cylinder_fe_config(case: CylinderCase, E: float, nu: float, L: float, depths_mm: list[float], contact: str) -> Any:
-    """The plane-strain FE twin (module docstring; :func:`compare.problems.fe_twin_config`)."""
+    """The plane-strain FE twin (module docstring; :func:`contactlab.compare.problems.fe_twin_config`)."""
     mu = STICK_MU if contact == "stick" else 0.0
     return fe_twin_config("plane-strain", "cylinder", case.radius * L, case.nz * L, E, nu, depths_mm, mu)
 
@@ -111,8 +111,8 @@ def run_cylinder_case(
     """Lattice runs of one case and contact (one per depth), their FE twin, and the comparison:
     (rows, summary, fe curves, lattice curves)."""
     from adhesion.units import units_for
-    from compare.problems import _fe_run, _lattice_run, _merge
-    from compare.runs import fe_curves, lattice_curves, read_fe_run, read_lattice_run
+    from contactlab.compare.problems import _fe_run, _lattice_run, _merge
+    from contactlab.compare.runs import fe_curves, lattice_curves, read_fe_run, read_lattice_run
 
     lat_curves, lat_wall = [], 0.0
     tag = f"R{case.radius:g}_h{case.nz}_{contact}"

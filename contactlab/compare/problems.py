@@ -2,7 +2,7 @@
 
 Every problem is a :class:`Problem` in :data:`PROBLEMS`: its ``run(work_dir, quiet)`` makes the
 run directories it needs under ``work_dir`` (ordinary ``indent`` and ``slide`` run directories,
-read back through :mod:`compare.runs` like any pair a user gives) and returns a
+read back through :mod:`contactlab.compare.runs` like any pair a user gives) and returns a
 :class:`ProblemResult`. A problem whose lattice side does not exist yet is listed with
 ``available = False`` and what it waits for; ``--problems`` refuses it naming that.
 
@@ -14,7 +14,7 @@ read back through :mod:`compare.runs` like any pair a user gives) and returns a
 - ``lab-sphere``: the lab's steel sphere into its rubber layer (FE, B-bar), beside Hertz and the
   sample experiment's loading branch (no lattice: the central lattice's nu is 1/4, the rubber's
   0.48).
-- ``cylinder-block`` (:mod:`compare.cylinder`): a cylinder along y on the same block, periodic
+- ``cylinder-block`` (:mod:`contactlab.compare.cylinder`): a cylinder along y on the same block, periodic
   in y (plane strain), against the plane-strain FE of the lattice's E and nu, frictionless and in
   full stick, at two sizes (the contact's half-width in spacings doubled at the same a/h).
 """
@@ -32,8 +32,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from compare.discrepancy import bonded_layer_hertz, compare_curves, hertz
-from compare.runs import Curves, fe_curves, fe_profile_radius, lattice_curves, read_fe_run, read_lattice_run
+from contactlab.compare.discrepancy import bonded_layer_hertz, compare_curves, hertz
+from contactlab.compare.runs import Curves, fe_curves, fe_profile_radius, lattice_curves, read_fe_run, read_lattice_run
 
 log = logging.getLogger("contactlab.compare")
 
@@ -434,8 +434,8 @@ def _lab_row(problem: str, quantity: str, x: float, fe: float, reference: float,
 
 
 def _cylinder_block(work: Path, quiet: bool) -> ProblemResult:
-    """The ``cylinder-block`` problem (:mod:`compare.cylinder`, which builds on this module)."""
-    from compare.cylinder import cylinder_block
+    """The ``cylinder-block`` problem (:mod:`contactlab.compare.cylinder`, which builds on this module)."""
+    from contactlab.compare.cylinder import cylinder_block
 
     return cylinder_block(work, quiet)
 

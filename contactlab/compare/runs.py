@@ -9,7 +9,7 @@ different problems (another indenter, a lattice that slides, a layer lattice, a 
 :func:`fe_curves` and :func:`lattice_curves` give :class:`Curves`: F(d) and a(d), and the
 surface profiles p(r), u_z(r) at some depths. The FE's curves come from ``history.csv`` (every
 increment of the loading branch) and ``surface.csv`` (each output time); the lattice's from its
-last snapshot of the approach or hold (:mod:`compare.field`), the relaxed state of an
+last snapshot of the approach or hold (:mod:`contactlab.compare.field`), the relaxed state of an
 indentation, mapped to physical units by :class:`adhesion.units.Units`.
 """
 
@@ -61,7 +61,7 @@ class LatticeRun:
 
     @property
     def indenter(self) -> str:
-        from compare.field import ball_shape
+        from contactlab.compare.field import ball_shape
 
         return ball_shape(self.config)
 
@@ -274,9 +274,9 @@ def lattice_curves(run: LatticeRun, units: Any) -> Curves:
     d is the ball's penetration below the undeformed surface, R - Z plus the gap of the node
     nearest the axis (the repulsive wall keeps the nodes that far from the sphere); F the sum of
     the nodes' normal forces (the whole lattice's); a from the loaded nodes
-    (:func:`compare.field.contact_radius`); p(r), u_z(r) binned one spacing wide about the axis.
+    (:func:`contactlab.compare.field.contact_radius`); p(r), u_z(r) binned one spacing wide about the axis.
     """
-    from compare.field import binned, contact_radius, surface_field
+    from contactlab.compare.field import binned, contact_radius, surface_field
 
     ts = run.timeseries
     step = int(run.snapshot["step"])

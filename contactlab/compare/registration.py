@@ -5,18 +5,18 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from compare.commands import COMMANDS
 from contactlab.commands import BenchTarget, DemoStage, Registration
+from contactlab.compare.commands import COMMANDS
 
 
 def _compare_stage(out_dir: Path, quiet: bool) -> Sequence[Path]:
-    from compare.demo import demo
+    from contactlab.compare.demo import demo
 
     return demo(out_dir, quiet)
 
 
 def _bench_compare(quick: bool) -> dict[str, float]:
-    from compare.bench import run_bench
+    from contactlab.compare.bench import run_bench
 
     return run_bench(quick=quick)
 

@@ -34,7 +34,7 @@ Built-ins (--builtin): mu-vs-depth (mu against d, d_c, mu_vs_depth.png), fe-stud
 
 
 def _args(p: argparse.ArgumentParser) -> None:
-    from sweep.builtins import BUILTINS
+    from contactlab.sweep.builtins import BUILTINS
 
     p.add_argument("spec", nargs="?", metavar="SPEC", help="the sweep's SPEC file (TOML)")
     p.add_argument("--builtin", choices=sorted(BUILTINS), help="a built-in sweep instead of a SPEC")
@@ -77,9 +77,9 @@ def _prepare(out: Path, spec_dict: dict, force: bool) -> None:
 
 def _run(ctx: Context) -> int:
     from contactlab.cli import available_commands
-    from sweep.builtins import BUILTINS, builtin_spec
-    from sweep.engine import run_sweep
-    from sweep.spec import load_spec, sweepable
+    from contactlab.sweep.builtins import BUILTINS, builtin_spec
+    from contactlab.sweep.engine import run_sweep
+    from contactlab.sweep.spec import load_spec, sweepable
 
     a = ctx.args
     if (a.spec is None) == (a.builtin is None):
@@ -122,9 +122,9 @@ def _study_args(p: argparse.ArgumentParser) -> None:
 
 def _study(ctx: Context) -> int:
     from contactlab.cli import available_commands
-    from sweep.engine import run_sweep
-    from sweep.spec import sweepable
-    from sweep.studies import study_names, study_spec, write_study_outputs
+    from contactlab.sweep.engine import run_sweep
+    from contactlab.sweep.spec import sweepable
+    from contactlab.sweep.studies import study_names, study_spec, write_study_outputs
 
     assert ctx.run_dir is not None and ctx.config is not None
     a, rd = ctx.args, ctx.run_dir

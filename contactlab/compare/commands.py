@@ -1,7 +1,7 @@
 """``contactlab compare``: FE and lattice side by side.
 
 - ``contactlab compare --out DIR [--problems NAME,...]``: the built-in problems
-  (:mod:`compare.problems`); their run directories go to ``DIR/runs/<problem>/``.
+  (:mod:`contactlab.compare.problems`); their run directories go to ``DIR/runs/<problem>/``.
 - ``contactlab compare FE_RUN LATTICE_RUN --out DIR [--length-scale MM_PER_A] [--modulus MPA]``:
   an ``indent`` run beside a ``slide`` indentation of the same indenter, in the FE run's units.
   Without --length-scale the lattice's thickness is the FE's (L = FE depth / lattice nz); without
@@ -39,7 +39,7 @@ def _positive(name: str, v: float | None) -> None:
 
 def _prepare(a: argparse.Namespace, config: Any = None) -> dict[str, Any]:
     """Every input checked before the output directory is touched."""
-    from compare.problems import PROBLEMS, available
+    from contactlab.compare.problems import PROBLEMS, available
 
     _positive("--length-scale", a.length_scale)
     _positive("--modulus", a.modulus)
@@ -50,7 +50,7 @@ def _prepare(a: argparse.Namespace, config: Any = None) -> dict[str, Any]:
             )
         if a.problems:
             raise InputError("--problems chooses built-in problems; it does not go with FE_RUN LATTICE_RUN")
-        from compare.runs import check_same_problem, read_fe_run, read_lattice_run
+        from contactlab.compare.runs import check_same_problem, read_fe_run, read_lattice_run
 
         fe = read_fe_run(a.runs[0])
         lat = read_lattice_run(a.runs[1])
@@ -74,8 +74,8 @@ def _prepare(a: argparse.Namespace, config: Any = None) -> dict[str, Any]:
 def compare_pair(fe_run: Any, lat_run: Any, length_mm: float | None = None, modulus: float | None = None):
     """The explicit comparison of two checked runs: (rows, summary, panel)."""
     from adhesion.units import is_isotropic, units_for
-    from compare.discrepancy import bonded_layer_hertz, compare_curves
-    from compare.runs import fe_curves, fe_modulus, lattice_curves
+    from contactlab.compare.discrepancy import bonded_layer_hertz, compare_curves
+    from contactlab.compare.runs import fe_curves, fe_modulus, lattice_curves
 
     fcfg, lcfg = fe_run.config, lat_run.config
     E_fe, nu_fe = fe_modulus(fcfg)
@@ -114,8 +114,8 @@ def compare_pair(fe_run: Any, lat_run: Any, length_mm: float | None = None, modu
 def _run(ctx: Context) -> int:
     import logging
 
-    from compare import report
-    from compare.problems import PROBLEMS
+    from contactlab.compare import report
+    from contactlab.compare.problems import PROBLEMS
 
     rd = ctx.run_dir
     assert rd is not None

@@ -16,7 +16,7 @@ import pandas as pd
 
 from contactlab.config import toml_value
 from contactlab.rundir import write_csv
-from sweep.spec import Point, SweepSpec
+from contactlab.sweep.spec import Point, SweepSpec
 
 #: the fixed columns of results.csv before the parameters and after them
 ID_COLUMNS = ["id"]

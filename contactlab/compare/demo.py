@@ -10,8 +10,8 @@ from contactlab.rundir import write_json
 
 
 def demo(out_dir: Path, quiet: bool = True) -> list[Path]:
-    from compare import report
-    from compare.problems import lab_sphere
+    from contactlab.compare import report
+    from contactlab.compare.problems import lab_sphere
 
     res = lab_sphere(out_dir / "runs" / "lab-sphere", quiet, coarse=True)
     report.write_csv(out_dir / "compare.csv", res.rows)

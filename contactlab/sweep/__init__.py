@@ -2,12 +2,12 @@
 
 - :func:`load_spec` (SPEC file, schemas) -> :class:`SweepSpec`; :func:`parse_spec` for a mapping;
 - :func:`run_sweep` (spec, out_dir, scheduler=None, workers=None) -> :class:`SweepOutcome`;
-- :data:`sweep.builtins.BUILTINS`: ``mu-vs-depth`` and ``fe-studies``.
+- :data:`contactlab.sweep.builtins.BUILTINS`: ``mu-vs-depth`` and ``fe-studies``.
 
 From Python::
 
     from contactlab.cli import available_commands
-    from sweep import load_spec, run_sweep, sweepable
+    from contactlab.sweep import load_spec, run_sweep, sweepable
 
     spec = load_spec("data_samples/sweep_indent.toml", sweepable(available_commands()))
     run_sweep(spec, "runs/sweep", workers=2)
@@ -21,13 +21,13 @@ from typing import Any
 #: where each public name lives; imported on first use, so that the command's parser (which
 #: lists the built-ins) does not import the engine, dask and pandas for every command
 _EXPORTS = {
-    "Point": "sweep.spec",
-    "SweepSpec": "sweep.spec",
-    "load_spec": "sweep.spec",
-    "parse_spec": "sweep.spec",
-    "sweepable": "sweep.spec",
-    "SweepOutcome": "sweep.engine",
-    "run_sweep": "sweep.engine",
+    "Point": "contactlab.sweep.spec",
+    "SweepSpec": "contactlab.sweep.spec",
+    "load_spec": "contactlab.sweep.spec",
+    "parse_spec": "contactlab.sweep.spec",
+    "sweepable": "contactlab.sweep.spec",
+    "SweepOutcome": "contactlab.sweep.engine",
+    "run_sweep": "contactlab.sweep.engine",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -19,7 +19,7 @@ import pandas as pd
 
 from contactlab.config import Config
 from contactlab.rundir import write_csv
-from sweep.spec import SweepSpec, parse_spec, point_id
+from contactlab.sweep.spec import SweepSpec, parse_spec, point_id
 
 
 def study_names(name: str) -> list[str]:
