@@ -14,23 +14,21 @@ import atexit
 import contextlib
 import logging
 import os
-import signal
 import sys
-import threading
 import time
 import traceback
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import NoReturn
 
 import contactlab
 from contactlab.commands import Command, Context
 from contactlab.config import Config
-from contactlab.errors import InputError, Interrupted, RunFailure
-from contactlab.outdir import OutLock, lock_out_dir, prepare_out_dir, refuse_inputs_inside
+from contactlab.errors import InputError, NothingToDo, RunFailure
 from contactlab.progress import configure, library_warnings_to, numba_compile_time
 from contactlab.registry import registered_commands
 from contactlab.rundir import RunDir
+from contactlab.session import RunSession, outcome, terminate_like_interrupt
 
 log = logging.getLogger("contactlab")
 
@@ -113,25 +111,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     return execute(command, args, argv)
 
 
-@contextlib.contextmanager
-def _terminate_like_interrupt() -> Iterator[None]:
-    """SIGTERM unwinds the run as Ctrl-C does (raising Interrupted), so every command keeps its
-    results on either signal. Only the main thread can take signals; elsewhere nothing changes."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def handler(signum: int, frame: object) -> None:
-        raise Interrupted(signum)
-
-    old = {s: signal.signal(s, handler) for s in (signal.SIGTERM, signal.SIGINT)}
-    try:
-        yield
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)
-
-
 def _load_config(command: Command, args: argparse.Namespace) -> Config | None:
     """The run's configuration: CONFIG and --set over the defaults, or with ``--resume DIR`` the
     saved run's own (CONFIG and --set refused there: the saved run decides every key)."""
@@ -149,10 +128,6 @@ def _load_config(command: Command, args: argparse.Namespace) -> Config | None:
     return command.schema().load(args.config, args.set)
 
 
-#: the files every run directory has (besides run.json)
-ALWAYS_WRITTEN = ("config.toml", "log.txt")
-
-
 def command_inputs(command: Command, args: argparse.Namespace) -> list[tuple[str, str]]:
     """The input paths of this invocation, each with the name the user gave it by: CONFIG and the
     command's declared inputs (a repeatable option gives each of its paths)."""
@@ -167,104 +142,62 @@ def command_inputs(command: Command, args: argparse.Namespace) -> list[tuple[str
     return found
 
 
-def _check_out_against_inputs(command: Command, args: argparse.Namespace, config: Config | None) -> None:
-    """Refuse an --out that equals, contains or lies inside an input (but a run that goes on in its
-    own directory, ``slide --resume DIR --out DIR``)."""
-    continues = command.continues is not None and command.continues(args, config)
-    refuse_inputs_inside(args.out, command_inputs(command, args), allow=[Path(args.out)] if continues else [])
-
-
-def _open_out_dir(command: Command, args: argparse.Namespace, config: Config | None) -> OutLock:
-    """Lock --out and clear what an earlier run there owned (--force); nothing is touched when any
-    of it is refused."""
-    continues = command.continues is not None and command.continues(args, config)
-    lock = lock_out_dir(args.out)
-    try:
-        prepare_out_dir(args.out, force=args.force, continues=continues)
-        if not continues:  # left after clearing an earlier run's files: the user's, never replaced
-            for name in ALWAYS_WRITTEN:
-                if (Path(args.out) / name).exists():
-                    raise InputError(
-                        f"--out {args.out}: holds a {name} that contactlab did not write, and every run writes "
-                        f"one; move it or choose another directory"
-                    )
-    except InputError:
-        lock.release(drop_if_created=True)
-        raise
-    return lock
-
-
 def execute(command: Command, args: argparse.Namespace, argv: list[str]) -> int:
-    """Load the config, prepare the run directory, run, record the outcome, map exit codes.
+    """Load the config, check the inputs, run the command in its :class:`RunSession`, map the
+    outcome to an exit code and one line on stderr.
 
-    Bad input (InputError) is refused before the run directory is touched: the configuration, then
-    the command's ``prepare`` (its inputs), then the directory. A failure during the
-    run keeps what was computed; SIGINT and SIGTERM alike record the signal in run.json and say
-    where the run stopped. No traceback reaches the user for a failure they caused; an internal
-    error prints one line, and its traceback with -v.
+    Bad input (InputError) is refused before the run directory is touched: the configuration,
+    --out against the inputs, the command's ``prepare`` (its inputs), then the directory. A
+    failure during the run keeps what was computed; SIGINT and SIGTERM alike record the signal
+    in run.json and say where the run stopped. No traceback reaches the user for a failure they
+    caused; an internal error prints one line, and its traceback with -v.
     """
-    run_dir: RunDir | None = None
-    lock: OutLock | None = None
-    verbose = getattr(args, "verbose", 0)
+    session: RunSession | None = None
     try:
         config = _load_config(command, args)
         if command.writes:
-            _check_out_against_inputs(command, args, config)
+            continues = command.continues is not None and command.continues(args, config)
+            session = RunSession(
+                command.name, args.out, config=config, argv=argv, force=args.force, continues=continues,
+                inputs=command_inputs(command, args),
+            )  # fmt: skip
         t_prepare = time.perf_counter()
         prepared = command.prepare(args, config) if command.prepare is not None else None
-        t_prepare = time.perf_counter() - t_prepare
-        if command.writes:
-            lock = _open_out_dir(command, args, config)
-            run_dir = RunDir(args.out, command=command.name, argv=argv)
-            if command.prepare is not None:
-                run_dir.info["stages"]["inputs"] = t_prepare
-            if config is not None:
-                run_dir.write_text("config.toml", config.to_toml())
-        log_file = run_dir.path / "log.txt" if run_dir is not None else None
-        with (
-            _terminate_like_interrupt(),
-            library_warnings_to(log_file) as warned,
-            numba_compile_time() as compiled,
-        ):
+        if session is None:
+            with terminate_like_interrupt(), library_warnings_to(None), numba_compile_time():
+                ctx = Context(args=args, config=config, run_dir=None, quiet=args.quiet, prepared=prepared)
+                code = command.run(ctx) or 0
+            return code
+        if command.prepare is not None:
+            session.stages["inputs"] = time.perf_counter() - t_prepare
+        with session as run_dir:
             ctx = Context(args=args, config=config, run_dir=run_dir, quiet=args.quiet, prepared=prepared)
-            code = command.run(ctx) or 0
-        if run_dir is not None:
-            run_dir.record(
-                numba_compile_s=compiled.seconds, numba_functions_compiled=compiled.functions, warnings=warned.count
-            )
-            if warned.count:
-                log.warning("%d warnings from the libraries, in %s", warned.count, log_file)
-        message = "ok" if code == 0 else f"exit code {code}"
-    except InputError as exc:
-        code, message = 2, str(exc)
-        print(f"contactlab {command.name}: error: {message}", file=sys.stderr)
-    except RunFailure as exc:
-        code, message = 1, str(exc)
-        print(f"contactlab {command.name}: run failed: {message}", file=sys.stderr)
-        if run_dir is not None:
-            print(f"contactlab {command.name}: results so far are in {run_dir.path}", file=sys.stderr)
-    except KeyboardInterrupt as exc:
-        signum = exc.signum if isinstance(exc, Interrupted) else signal.SIGINT
-        name = signal.Signals(signum).name
-        detail = str(exc) if str(exc) and str(exc) != name else ""
-        code, message = 128 + int(signum), f"interrupted ({name})" + (f": {detail}" if detail else "")
-        print(f"contactlab {command.name}: {message}", file=sys.stderr)
-        if run_dir is not None:
-            run_dir.record(signal=name)
-            print(f"contactlab {command.name}: results so far are in {run_dir.path}", file=sys.stderr)
-    except Exception as exc:  # an unexpected failure is still recorded in run.json
-        code, message = 1, f"{type(exc).__name__}: {exc}"
+            session.code = command.run(ctx) or 0
+        return session.code
+    except NothingToDo as exc:
+        print(f"contactlab {command.name}: {exc}")
+        return 0
+    except BaseException as exc:
+        if isinstance(exc, SystemExit | GeneratorExit):
+            raise
+        return _report(command, exc, session.rundir if session is not None else None, getattr(args, "verbose", 0))
+
+
+def _report(command: Command, exc: BaseException, run_dir: RunDir | None, verbose: int) -> int:
+    """One line on stderr for a run that ended with ``exc`` (and where its results are); its exit code."""
+    code, message = outcome(exc)
+    name = command.name
+    if isinstance(exc, InputError):
+        print(f"contactlab {name}: error: {message}", file=sys.stderr)
+        return code
+    if isinstance(exc, RunFailure | KeyboardInterrupt):
+        print(f"contactlab {name}: " + (message if code > 2 else f"run failed: {message}"), file=sys.stderr)
+    else:
         if verbose:
-            traceback.print_exc()
-        print(f"contactlab {command.name}: run failed: {message} (internal error; -v shows where)", file=sys.stderr)
+            traceback.print_exception(exc)
+        print(f"contactlab {name}: run failed: {message} (internal error; -v shows where)", file=sys.stderr)
     if run_dir is not None:
-        try:
-            run_dir.finish(code, message)
-        except RunFailure as exc:  # run.json itself could not be written (a full disk)
-            print(f"contactlab {command.name}: {exc}", file=sys.stderr)
-            code = code or 1
-    if lock is not None:
-        lock.release()
+        print(f"contactlab {name}: results so far are in {run_dir.path}", file=sys.stderr)
     return code
 
 

@@ -31,3 +31,8 @@ class Interrupted(KeyboardInterrupt):
         self.signum = signum
         self.signal_name = signal.Signals(signum).name
         super().__init__(where or self.signal_name)
+
+
+class NothingToDo(Exception):
+    """The run asked for is already done (``slide --resume`` of a complete run): the command says
+    so and exits 0, leaving every file as it is."""
