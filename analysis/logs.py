@@ -218,7 +218,9 @@ def _decode(p: Path, what: str) -> str:
     return raw.decode("latin-1")
 
 
-def read_table(path: str | Path, what: str, wanted: set[str] | None = None) -> tuple[pd.DataFrame, np.ndarray, dict]:
+def read_table(
+    path: str | Path, what: str, wanted: set[str] | None = None, example: str = "t_s,Fx_N,Fy_N,Fz_N"
+) -> tuple[pd.DataFrame, np.ndarray, dict]:
     """A log as lab software writes it -> (table, the file's line number of each row, its format).
 
     Sniffed, not assumed: the delimiter (, ; tab | or whitespace) and the decimal mark (. or ,)
@@ -226,7 +228,8 @@ def read_table(path: str | Path, what: str, wanted: set[str] | None = None) -> t
     header (of the lines just above the first rows of data, the one that names the most columns
     in ``wanted``, else the nearest one that is not a row of units, or a ``#`` line); a units row
     under it; a delimiter at the end of the data rows or of the header only; footer lines after
-    the data; blank and ``#`` lines among the rows. The format: ``format`` (what differs from a
+    the data; blank and ``#`` lines among the rows (``example``: a header the refusal of a file
+    without one suggests). The format: ``format`` (what differs from a
     plain CSV: delimiter, decimal, header_line, units_line, trailing_delimiter, footer_lines,
     comment_lines), ``units`` (column -> the units row's cell), ``decimal``. Refused (InputError,
     one line naming the file, the line and the delimiter and decimal found): no rows of numbers,
@@ -289,7 +292,7 @@ def read_table(path: str | Path, what: str, wanted: set[str] | None = None) -> t
     if not cands:
         raise InputError(
             f"{what} {p}: no header line (the column names) above the first row of data (line {i0 + 1}; {found})"
-            f"; add one, e.g. {', '.join(sorted(wanted or {'t_s'}))}"
+            f"; add one, e.g. {example}"
         )
     low = {w.lower() for w in wanted or ()}
     score = {i: sum(f.lower() in low for f in names_of(i)) for i in cands}
@@ -644,14 +647,14 @@ def _default_time(df: pd.DataFrame) -> str:
     return next((c for c in _TIME_NAMES if c in df.columns), next((low[c] for c in _TIME_NAMES if c in low), "t_s"))
 
 
-def _load(source: str | Path | pd.DataFrame, what: str, wanted: set[str]) -> tuple[pd.DataFrame, dict]:
+def _load(source: str | Path | pd.DataFrame, what: str, wanted: set[str], example: str) -> tuple[pd.DataFrame, dict]:
     """Read a log (a file: :func:`read_table`; a DataFrame as it is); info: rows (data row
     numbers), lines (the file's lines; None), format, units, decimal, read (rows), dup (the exact
     duplicates of an earlier row: dropped by :func:`_time`)."""
     if isinstance(source, pd.DataFrame):
         df, lines, info = source.copy().reset_index(drop=True), None, {"format": {}, "units": {}, "decimal": "."}
     else:
-        df, lines, info = read_table(source, what, wanted)
+        df, lines, info = read_table(source, what, wanted, example)
     info["dup"] = df.duplicated().to_numpy()
     info["read"], info["duplicates"] = len(df), int(info["dup"].sum())
     info["rows"] = np.arange(1, len(df) + 1)
@@ -725,7 +728,7 @@ def read_forces(
     where = f"--forces {source}" if not isinstance(source, pd.DataFrame) else "forces"
     cols = dict(columns or {})
     wanted = {*_TIME_NAMES, "Fx_N", "Fy_N", "Fz_N", "FN_N"} | {v for k, v in cols.items() if k not in ("A", "t_area")}
-    df, info = _load(source, "--forces", wanted)
+    df, info = _load(source, "--forces", wanted, "t_s,Fx_N,Fy_N,Fz_N")
     if "t" not in cols:
         cols["t"] = _default_time(df)
     cols.setdefault("Fx", "Fx_N")
@@ -770,7 +773,7 @@ def read_area(source: str | Path | pd.DataFrame, columns: Mapping[str, str] | No
     where = f"--area {source}" if not isinstance(source, pd.DataFrame) else "area"
     columns = columns or {}
     wanted = {*_TIME_NAMES, "area_mm2", "frame", "ok"} | {columns[k] for k in ("A", "t_area") if k in columns}
-    df, info = _load(source, "--area", wanted)
+    df, info = _load(source, "--area", wanted, "t_s,area_mm2")
     cols = {"t": columns.get("t_area", _default_time(df)), "A": columns.get("A", "area_mm2")}
     _need(df, cols, where)
     counts: dict = {}
