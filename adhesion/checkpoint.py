@@ -1,15 +1,24 @@
 """The run's files of arrays: checkpoint.npz (the state, the series so far, the configuration),
-snapshots.npz and waves.npz (the line probe); see docs/outputs.md for their fields."""
+snapshots.npz and waves.npz (the line probe); see docs/outputs.md for their fields.
+
+A checkpoint is checked, not trusted, before a run goes on from it (:func:`check_checkpoint`):
+every field present, of its shape and dtype, in range and consistent with the run's
+configuration (the one saved in it, and the run directory's config.toml) and with the other
+fields (the step with the series and the snapshots, ``state_done`` with where the run stopped).
+A hand-edited or damaged one raises InputError naming the file and the field, in one line.
+"""
 
 from __future__ import annotations
 
 import io
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
-from adhesion.ball import PHASES
-from adhesion.model import Model, SlideState, initial_state
+from adhesion.ball import PHASES, protocol
+from adhesion.lattice import Grid
+from adhesion.model import Model, SlideState, initial_state, start_position
 from contactlab.config import Config
 from contactlab.errors import InputError
 
@@ -140,25 +149,265 @@ def _config_of(z, path: Path) -> Config:
     from adhesion.config import schema
 
     data = tomllib.loads(str(z["config_toml"]))
+    _fill_defaults(data)
+    return schema().from_dict(data, where=str(path))
+
+
+def _fill_defaults(data: dict) -> None:
+    """The keys a configuration saved before they existed lacks, as the run ran without them."""
+    from adhesion.config import schema
+
     # written before ball.release existed, when eq. (8) glued by displacement: continue so
     data.setdefault("ball", {}).setdefault("release", "displacement")
     data["ball"].setdefault("glue_interval", data.get("run", {}).get("dt", schema().defaults().run.dt))
     data["ball"].setdefault("attach_fraction", 1.0)
-    return schema().from_dict(data, where=str(path))
 
 
-def read_checkpoint_config(path: Path) -> Config:
-    """Only the configuration of checkpoint.npz (InputError naming the file when it is missing,
-    empty, truncated or not a checkpoint)."""
+class _Bad(Exception):
+    """A field of a checkpoint at fault: ``field`` and what is wrong (the InputError's text)."""
+
+    def __init__(self, field: str, why: str) -> None:
+        super().__init__(f"{field} {why}")
+        self.field = field
+
+
+def _headers(z: np.lib.npyio.NpzFile) -> dict[str, tuple[tuple[int, ...], np.dtype]]:
+    """(shape, dtype) of every array of an open .npz, read from the .npy headers (no data read)."""
+    out: dict[str, tuple[tuple[int, ...], np.dtype]] = {}
+    for name in z.files:
+        with z.zip.open(name + ".npy") as fh:
+            version = np.lib.format.read_magic(fh)
+            if version == (1, 0):
+                shape, _, dtype = np.lib.format.read_array_header_1_0(fh)
+            elif version == (2, 0):
+                shape, _, dtype = np.lib.format.read_array_header_2_0(fh)
+            else:  # a later format: read it
+                a = z[name]
+                shape, dtype = a.shape, a.dtype
+        out[name] = (tuple(int(n) for n in shape), np.dtype(dtype))
+    return out
+
+
+_KINDS = {
+    "f": ("f", "floating-point numbers"),
+    "i": ("iu", "whole numbers (an integer dtype)"),
+    "b": ("b", "a boolean"),
+    "flag": ("iub", "0 or 1 flags (an integer or boolean dtype)"),
+    "U": ("U", "a string"),
+}
+
+
+class _Fields:
+    """The checks of the fields of one open checkpoint (headers read once, arrays on demand)."""
+
+    def __init__(self, z: np.lib.npyio.NpzFile) -> None:
+        self.z = z
+        self.heads = _headers(z)
+
+    def has(self, name: str) -> bool:
+        return name in self.heads
+
+    def check(self, name: str, shape: tuple[int, ...], kind: str, what: str = "") -> None:
+        """Raise _Bad unless ``name`` is present, of ``shape`` (-1: any length) and of dtype ``kind``."""
+        if name not in self.heads:
+            raise _Bad(name, "is missing")
+        got, dtype = self.heads[name]
+        ok = len(got) == len(shape) and all(e in (-1, g) for g, e in zip(got, shape, strict=True))
+        if not ok:
+            want = "(" + ", ".join("n" if e == -1 else str(e) for e in shape) + ("," if len(shape) == 1 else "") + ")"
+            raise _Bad(name, f"has shape {got}, not {want}" + (f" ({what})" if what else ""))
+        kinds, words = _KINDS[kind]
+        if dtype.kind not in kinds:
+            raise _Bad(name, f"is of dtype {dtype}, not {words}")
+
+    def get(self, name: str) -> np.ndarray:
+        return self.z[name]
+
+    def finite(self, name: str) -> np.ndarray:
+        a = self.z[name]
+        bad = ~np.isfinite(a)
+        if bad.any():
+            at = tuple(int(i) for i in np.argwhere(bad)[0])
+            raise _Bad(name, f"holds a non-finite value ({a[at]} at index {at if len(at) != 1 else at[0]})")
+        return a
+
+
+def _scalar(f: _Fields, name: str, kind: str) -> int | bool:
+    f.check(name, (), kind)
+    v = f.get(name)
+    return bool(v) if kind == "b" else int(v)
+
+
+def _check_state(f: _Fields, cfg: Config, finite: bool) -> tuple[int, bool, np.ndarray]:
+    """The state_* fields against the lattice of ``cfg``; returns (step, done, ball)."""
+    lat = cfg.lattice
+    grid = Grid(lat.geometry, lat.nx, lat.ny, lat.nz if lat.geometry == "block" else 1)
+    nodes = grid.size
+    nz, ny, nx = grid.shape
+    plane = ny * nx
+    size = f"the {lat.nx} x {lat.ny}" + (f" x {lat.nz}" if lat.geometry == "block" else "") + " lattice with its halo"
+    values: Callable[[str], np.ndarray] = f.finite if finite else f.get
+    for name in ("state_u", "state_v"):
+        f.check(name, (3, nodes), "f", f"3 x the {nodes} nodes of {size}")
+        values(name)
+    f.check("state_ball", (6,), "f", "the ball's x, y, z, vx, vy, vz")
+    ball = values("state_ball")
+    f.check("state_glue", (plane,), "flag", f"the {ny} x {nx} surface nodes of {size}")
+    glue = f.get("state_glue")
+    if glue.size and not np.isin(glue, (0, 1)).all():
+        raise _Bad("state_glue", f"holds {glue[~np.isin(glue, (0, 1))][0]}: a node is glued (1) or not (0)")
+    f.check("state_gs", (3, plane), "f", f"3 x the {ny} x {nx} surface nodes of {size}")
+    values("state_gs")
+    f.check("state_fball", (3,), "f", "the force on the ball, x, y, z")
+    values("state_fball")
+    return _scalar(f, "state_step", "i"), bool(_scalar(f, "state_done", "b")), ball
+
+
+def _check_series(f: _Fields, cfg: Config, step: int, done: bool, ball: np.ndarray) -> None:
+    """The series (rows, row_phase), the snapshots and the line probe against the run's steps."""
+    r = cfg.run
+    phases = protocol(cfg, *start_position(cfg), r.dt)
+    total = phases[-1].end
+    se, sn = r.sample_every, r.snapshot_every
+    if not 0 <= step <= total:
+        raise _Bad("state_step", f"= {step} is out of range: the run has steps 0 to {total}")
+
+    def phase_of(s: int) -> int:  # the phase a row or snapshot at step s is labelled with
+        k = max(s - 1, 0)
+        ph = next((p for p in phases if p.start <= k < p.end), phases[-1])
+        return PHASES.index(ph.name)
+
+    f.check("rows", (-1, len(COLUMNS) - 1), "f", f"one row per sample, the columns {', '.join(COLUMNS)} but phase")
+    rows = f.get("rows")
+    n = rows.shape[0]
+    f.check("row_phase", (n,), "i", f"the phase of each of the {n} rows")
+    ph = f.get("row_phase")
+    if n == 0:
+        raise _Bad("rows", "is empty: a checkpoint's series starts with the row of step 0")
+    steps = rows[:, COLUMNS.index("step") - 1]
+    want = np.arange(n, dtype=float) * se
+    want[-1] = min(want[-1], total)  # the last row may be at the run's end, between two samples
+    if n > 1 and want[-2] >= total:
+        raise _Bad("rows", f"has {n} rows: more than the run's {total} steps hold (a row every {se})")
+    bad = np.flatnonzero(~(steps == want))
+    if bad.size:
+        i = int(bad[0])
+        raise _Bad("rows", f"row {i} is at step {steps[i]:g}, not {want[i]:g} (a row every run.sample_every = {se})")
+    last = int(steps[-1])
+    if not last <= step < last + se:
+        raise _Bad("state_step", f"= {step} does not follow the series in rows, whose last row is at step {last}")
+    t = rows[:, COLUMNS.index("t")]
+    if not np.allclose(t, steps * r.dt, rtol=1e-9, atol=0.0):
+        i = int(np.flatnonzero(~np.isclose(t, steps * r.dt, rtol=1e-9, atol=0.0))[0])
+        raise _Bad("rows", f"row {i}: t = {t[i]:g} is not its step {steps[i]:g} x run.dt = {r.dt:g}")
+    want_ph = np.array([phase_of(int(s)) for s in steps])
+    bad = np.flatnonzero(ph != want_ph)
+    if bad.size:
+        i = int(bad[0])
+        got = PHASES[int(ph[i])] if 0 <= int(ph[i]) < len(PHASES) else int(ph[i])
+        raise _Bad("row_phase", f"row {i} (step {steps[i]:g}) is labelled {got}, not {PHASES[want_ph[i]]}")
+    if done and step != total:
+        if step != last:
+            raise _Bad("state_done", f"is true at step {step} of {total}: the run neither ended nor was pulled off")
+        row = dict(zip([c for c in COLUMNS if c != "phase"], rows[-1], strict=True))
+        pulled = (
+            PHASES[int(ph[-1])] == "pull_off"
+            and row["A"] == 0
+            and row["A_adh"] == 0
+            and ball[2] > cfg.ball.radius - cfg.protocol.indentation + 0.5
+        )
+        if not pulled:
+            raise _Bad("state_done", f"is true at step {step} of {total}: the run neither ended nor was pulled off")
+    m = step // sn + 1 if sn > 0 else 0
+    f.check("snap_meta", (m, 3), "f", f"t, step, phase of the {m} snapshots up to step {step}")
+    meta = f.get("snap_meta")
+    want = np.arange(m, dtype=float) * sn
+    if m and not (np.array_equal(meta[:, 1], want) and np.allclose(meta[:, 0], want * r.dt, rtol=1e-9, atol=0.0)):
+        i = int(np.flatnonzero(~((meta[:, 1] == want) & np.isclose(meta[:, 0], want * r.dt, rtol=1e-9)))[0])
+        raise _Bad("snap_meta", f"snapshot {i} is at step {meta[i, 1]:g}, t = {meta[i, 0]:g}, not {want[i]:g}")
+    if m and not np.array_equal(meta[:, 2], [phase_of(int(s)) for s in want]):
+        i = int(np.flatnonzero(meta[:, 2] != [phase_of(int(s)) for s in want])[0])
+        raise _Bad("snap_meta", f"snapshot {i} (step {want[i]:g}) has the wrong phase {meta[i, 2]:g}")
+    lat = cfg.lattice
+    for fld in SNAP_FIELDS:
+        name = f"snap_{fld}"
+        if not f.has(name) and (m == 0 or fld in _LATER_SNAP_FIELDS):
+            continue  # no snapshot yet (none written), or written before the field existed
+        shape = (m, 3) if fld == "ball_xyz" else (m, lat.ny, lat.nx)
+        what = f"the {m} snapshots" + ("" if fld == "ball_xyz" else f" of the {lat.ny} x {lat.nx} surface")
+        f.check(name, shape, "flag" if fld in ("glued", "contact") else "f", what)
+    have = [name for name in (f"probe_{p}" for p in PROBE_FIELDS) if f.has(name)]
+    for name in (f"probe_{p}" for p in PROBE_FIELDS):
+        if have:  # written before the probe existed: none (NaN rows); else both, one row per series row
+            f.check(name, (n, lat.nx), "f", f"one row per series row ({n}) of the {lat.nx} surface nodes")
+
+
+def _check_config_file(path: Path, cfg: Config) -> None:
+    """The run directory's config.toml, when there is one, must be the checkpoint's configuration."""
+    toml = path.parent / "config.toml"
+    if not toml.is_file():
+        return
+    import tomllib
+
+    from adhesion.config import schema
+
+    where = f"--resume {path.parent}: config.toml"
+    try:
+        data = tomllib.loads(toml.read_text())
+        _fill_defaults(data)
+        saved = schema().from_dict(data, where=str(toml))
+    except InputError as exc:
+        raise InputError(f"{where} is not the run's configuration ({exc}); restore it from {path.name}") from None
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise InputError(f"{where} cannot be read ({exc}); restore it or remove it") from None
+    a, b = saved.to_dict(), cfg.to_dict()
+    if a == b:
+        return
+    sec, name = next(((s, k) for s in b for k in b[s] if a.get(s, {}).get(k) != b[s][k]), ("", ""))
+    what = f" ({sec}.{name} = {a[sec][name]!r} there, {b[sec][name]!r} in {path.name})" if sec else ""
+    raise InputError(
+        f"{where} differs from the configuration saved in {path.name}{what}; a resumed run goes on with the "
+        "saved one: restore config.toml, or start a new run"
+    )
+
+
+def check_checkpoint(path: Path, finite: bool = True) -> Config:
+    """Check every field of checkpoint.npz (present, shape, dtype, range, consistent with its
+    configuration, the run directory's config.toml and each other; see the module docstring) and
+    return its configuration. finite: also refuse a non-finite value in the state (False leaves
+    it to the run, which stops at its first step naming the node).
+
+    Raises InputError naming the run directory, the file and the field, in one line.
+    """
     if not path.exists():
         raise InputError(f"--resume {path.parent}: no checkpoint.npz there (the run wrote none)")
     try:
         with np.load(path, allow_pickle=False) as z:
-            return _config_of(z, path)
+            f = _Fields(z)
+            f.check("config_toml", (), "U", "the run's configuration as TOML")
+            try:
+                cfg = _config_of(z, path)
+            except InputError as exc:
+                raise _Bad("config_toml", f"is not a valid configuration ({exc})") from None
+            except ValueError as exc:  # tomllib.TOMLDecodeError
+                raise _Bad("config_toml", f"is not TOML ({exc})") from None
+            step, done, ball = _check_state(f, cfg, finite)
+            _check_series(f, cfg, step, done, ball)
+    except _Bad as exc:
+        raise InputError(f"--resume {path.parent}: {path.name}: field {exc}") from None
     except InputError:
         raise
     except Exception as exc:  # zip, npy and TOML errors of a damaged file alike
         raise _bad_checkpoint(path, exc) from None
+    _check_config_file(path, cfg)
+    return cfg
+
+
+def read_checkpoint_config(path: Path) -> Config:
+    """The configuration of checkpoint.npz, the whole checkpoint checked first
+    (:func:`check_checkpoint`: InputError naming the file, and the field at fault, when it is
+    missing, empty, truncated, not a checkpoint or hand-edited)."""
+    return check_checkpoint(path)
 
 
 def read_checkpoint(path: Path) -> tuple[Config, dict, list[dict], list[dict], list[dict]]:
@@ -168,11 +417,12 @@ def read_checkpoint(path: Path) -> tuple[Config, dict, list[dict], list[dict], l
     before the probe existed), so it stays aligned with the series. A checkpoint without
     ``ball.release`` predates the key and resumes with ``"displacement"``, the rule it ran with;
     one without ``ball.glue_interval`` checked eq. (8) every step and goes on doing so; one without
-    ``ball.attach_fraction`` glued up to f_crit (1.0) and goes on doing so. A missing, empty,
-    truncated or foreign file raises InputError naming it.
+    ``ball.attach_fraction`` glued up to f_crit (1.0) and goes on doing so. Every field is checked
+    first (:func:`check_checkpoint`, a non-finite state left to the run: it stops at its first
+    step naming the node); a missing, empty, truncated, foreign or hand-edited file raises
+    InputError naming it and the field.
     """
-    if not path.exists():
-        raise InputError(f"--resume {path.parent}: no checkpoint.npz there (the run wrote none)")
+    check_checkpoint(path, finite=False)
     try:
         return _read(path)
     except InputError:

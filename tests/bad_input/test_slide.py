@@ -4,11 +4,14 @@ touched; SIGINT and SIGTERM keep the series, name the signal and the step, and s
 from __future__ import annotations
 
 import json
+import shutil
 import signal
 import subprocess
 import sys
 import time
 
+import numpy as np
+import pandas as pd
 import pytest
 from refusals import assert_refused, fake_run_dir, fingerprint, run
 
@@ -110,3 +113,231 @@ def test_a_signal_keeps_the_series_and_says_how_to_go_on(tmp_path, sig):
     assert info["signal"] == name and info["status"] == "interrupted" and info["exit_code"] == 128 + sig
     assert (out / "timeseries.csv").is_file() and (out / "checkpoint.npz").is_file()
     assert "nx = 48" in (out / "config.toml").read_text()
+
+
+# ------------------------------------------------------------------ hand-edited checkpoints (issue 30)
+#: every field write_checkpoint writes (a test below checks that a real checkpoint has exactly these)
+CHECKPOINT_FIELDS = [
+    *(f"state_{k}" for k in ("u", "v", "ball", "glue", "gs", "fball", "step", "done")),
+    "config_toml",
+    "rows",
+    "row_phase",
+    "snap_meta",
+    *(f"snap_{f}" for f in ("ux", "uy", "uz", "vx", "vy", "vz", "glued", "contact", "mu_local", "fx_local",
+                            "fz_local", "pz", "ball_xyz")),
+    "probe_vx",
+    "probe_vz",
+]  # fmt: skip
+#: fields a checkpoint written before they existed lacks (documented: made up, or NaN probe rows)
+OPTIONAL = {"snap_pz", "snap_ball_xyz"}
+STOP = 1200  # the step the saved run stopped at (run.sample_every = 20, run.snapshot_every = 400)
+
+
+@pytest.fixture(scope="module")
+def saved_run(tmp_path_factory):
+    """A run directory as an interrupted `contactlab slide` leaves it: checkpoint.npz at step
+    STOP, config.toml and run.json."""
+    from adhesion import run_slide
+    from adhesion.config import schema
+
+    d = tmp_path_factory.mktemp("saved") / "run"
+    cfg = schema().load(None, SMALL)
+    run_slide(cfg, out_dir=d, stop_after_steps=STOP)
+    (d / "config.toml").write_text(cfg.to_toml())
+    (d / "run.json").write_text('{"command": "slide", "status": "interrupted"}\n')
+    return d
+
+
+def _arrays(run_dir) -> dict:
+    with np.load(run_dir / "checkpoint.npz", allow_pickle=False) as z:
+        return {k: z[k] for k in z.files}
+
+
+def _edited(tmp_path, saved_run, edit) -> object:
+    """A copy of the saved run whose checkpoint ``edit(arrays)`` changed (in place, or returned)."""
+    d = tmp_path / "old"
+    shutil.copytree(saved_run, d)
+    arrs = _arrays(d)
+    arrs = edit(arrs) or arrs
+    with open(d / "checkpoint.npz", "wb") as fh:
+        np.savez(fh, **arrs)
+    return d
+
+
+def _assert_resume_refused(capsys, tmp_path, d, *needles: str) -> None:
+    """--resume d into a new directory and in place: refused in one line naming checkpoint.npz
+    (or config.toml) and the needles, nothing written anywhere."""
+    before = fingerprint(d)
+    new = tmp_path / "new"
+    code, err = run(capsys, "slide", "--resume", d, "--out", new, "--quiet")
+    assert_refused(code, err, *needles)
+    assert "internal error" not in err and str(d) in err
+    assert not new.exists() and fingerprint(d) == before
+    code, err = run(capsys, "slide", "--resume", d, "--out", d, "--force", "--quiet")
+    assert_refused(code, err, *needles)
+    assert fingerprint(d) == before, "a refused resume in place changed the run"
+
+
+def test_checkpoint_fields_are_the_ones_the_tests_edit(saved_run):
+    assert sorted(_arrays(saved_run)) == sorted(CHECKPOINT_FIELDS)
+
+
+def test_checkpoint_unedited_resumes_to_the_end(saved_run, tmp_path, capsys):
+    d = shutil.copytree(saved_run, tmp_path / "old")
+    code, err = run(capsys, "slide", "--resume", d, "--out", tmp_path / "new", "--quiet")
+    assert code == 0, err
+    ts = pd.read_csv(tmp_path / "new" / "timeseries.csv")
+    assert list(ts["step"][: STOP // 20 + 1]) == list(range(0, STOP + 1, 20)) and ts["step"].is_monotonic_increasing
+    assert json.loads((tmp_path / "new" / "run.json").read_text())["status"] == "ok"
+
+
+def _drop(name):
+    def edit(a):
+        del a[name]
+
+    return edit
+
+
+def _reshaped(name):
+    def edit(a):
+        v = a[name]
+        a[name] = np.array([v[()], v[()]]) if v.ndim == 0 else np.concatenate([v, v[..., -1:]], axis=-1)
+
+    return edit
+
+
+def _retyped(name):
+    def edit(a):
+        v = a[name]
+        if v.dtype.kind == "f":
+            a[name] = np.nan_to_num(v).astype(np.int64)
+        elif v.dtype.kind in "iu":
+            a[name] = v.astype(np.float64)
+        elif v.dtype.kind == "b":
+            a[name] = v.astype(np.int64)
+        else:  # the configuration's text
+            a[name] = np.array(str(v).encode())
+
+    return edit
+
+
+@pytest.mark.parametrize("field", CHECKPOINT_FIELDS)
+def test_checkpoint_a_missing_field_is_named(field, saved_run, tmp_path, capsys):
+    d = _edited(tmp_path, saved_run, _drop(field))
+    if field in OPTIONAL:  # a checkpoint from before the field existed: documented, made up
+        from adhesion.checkpoint import read_checkpoint
+
+        _, _, rows, snaps, _ = read_checkpoint(d / "checkpoint.npz")
+        assert len(rows) == STOP // 20 + 1 and len(snaps) == STOP // 400 + 1
+        return
+    _assert_resume_refused(capsys, tmp_path, d, "checkpoint.npz", field, "missing")
+
+
+@pytest.mark.parametrize("field", CHECKPOINT_FIELDS)
+def test_checkpoint_a_field_of_the_wrong_shape_is_named(field, saved_run, tmp_path, capsys):
+    d = _edited(tmp_path, saved_run, _reshaped(field))
+    _assert_resume_refused(capsys, tmp_path, d, "checkpoint.npz", field, "shape")
+
+
+@pytest.mark.parametrize("field", CHECKPOINT_FIELDS)
+def test_checkpoint_a_field_of_the_wrong_dtype_is_named(field, saved_run, tmp_path, capsys):
+    d = _edited(tmp_path, saved_run, _retyped(field))
+    _assert_resume_refused(capsys, tmp_path, d, "checkpoint.npz", field, "dtype")
+
+
+def _set(name, value):
+    def edit(a):
+        a[name] = np.asarray(value, dtype=a[name].dtype)
+
+    return edit
+
+
+def _series(keep):
+    """rows, row_phase and the probe rows taken (consistently) at the indices keep(n)."""
+
+    def edit(a):
+        idx = keep(len(a["rows"]))
+        for k in ("rows", "row_phase", "probe_vx", "probe_vz"):
+            a[k] = a[k][idx]
+
+    return edit
+
+
+def _poke(name, index, value):
+    def edit(a):
+        a[name] = a[name].copy()
+        a[name][index] = value
+
+    return edit
+
+
+def _config(old, new):
+    def edit(a):
+        text = str(a["config_toml"])
+        assert old in text
+        a["config_toml"] = np.array(text.replace(old, new))
+
+    return edit
+
+
+VALUES = [
+    # (id, edit, what the one line names)
+    ("step-negative", _set("state_step", -5), ["state_step", "-5", "out of range"]),
+    ("step-huge", _set("state_step", 10**9), ["state_step", "1000000000", "out of range"]),
+    ("step-1e9", lambda a: {**a, "state_step": np.array(1e9)}, ["state_step", "float64"]),
+    ("step-past-the-series", _set("state_step", STOP + 20), ["state_step", "does not follow"]),
+    ("step-before-the-series", _set("state_step", STOP - 20), ["state_step", "does not follow"]),
+    ("step-zero", _set("state_step", 0), ["state_step", "does not follow"]),
+    ("done-mid-run", _set("state_done", True), ["state_done", f"step {STOP}"]),
+    ("series-truncated", _series(lambda n: np.arange(n - 5)), ["state_step", "rows"]),
+    ("series-repeated", _series(lambda n: np.r_[np.arange(n), n - 3, n - 2, n - 1]), ["rows", "step"]),
+    ("series-row-twice", _series(lambda n: np.r_[np.arange(30), np.arange(29, n)]), ["rows", "row 30"]),
+    ("series-row-gone", _series(lambda n: np.r_[np.arange(30), np.arange(31, n)]), ["rows", "row 30"]),
+    ("series-time", _poke("rows", (12, 0), 99.0), ["rows", "row 12", "run.dt"]),
+    ("phase-out-of-range", _poke("row_phase", 7, 9), ["row_phase", "row 7"]),
+    ("phase-wrong", _poke("row_phase", 0, 2), ["row_phase", "row 0"]),
+    ("glue-two", _poke("state_glue", 100, 2), ["state_glue", "holds 2"]),
+    ("glue-negative", _poke("state_glue", 5, -1), ["state_glue", "holds -1"]),
+    ("u-nan", _poke("state_u", (2, 300), np.nan), ["state_u", "non-finite"]),
+    ("v-inf", _poke("state_v", (0, 10), np.inf), ["state_v", "non-finite"]),
+    ("ball-nan", _poke("state_ball", 2, np.nan), ["state_ball", "non-finite"]),
+    ("gs-inf", _poke("state_gs", (1, 40), -np.inf), ["state_gs", "non-finite"]),
+    ("fball-nan", _poke("state_fball", 0, np.nan), ["state_fball", "non-finite"]),
+    ("snapshot-step", _poke("snap_meta", (2, 1), 777.0), ["snap_meta", "snapshot 2"]),
+    ("snapshot-phase", _poke("snap_meta", (1, 2), 4.0), ["snap_meta", "snapshot 1"]),
+    ("snapshot-missing", lambda a: {**a, "snap_meta": a["snap_meta"][:-1]}, ["snap_meta", "shape"]),
+    ("config-not-toml", _config("[lattice]", "[lattice"), ["config_toml", "not TOML"]),
+    ("config-bad-value", _config("nx = 48", "nx = -48"), ["config_toml", "lattice.nx"]),
+    ("config-other-lattice", _config("nx = 48", "nx = 64"), ["state_u", "shape", "64 x 40"]),
+    ("config-other-sampling", _config("sample_every = 20", "sample_every = 40"), ["rows", "run.sample_every"]),
+]
+
+
+@pytest.mark.parametrize(("edit", "needles"), [v[1:] for v in VALUES], ids=[v[0] for v in VALUES])
+def test_checkpoint_a_value_out_of_range_or_inconsistent_is_named(edit, needles, saved_run, tmp_path, capsys):
+    d = _edited(tmp_path, saved_run, edit)
+    _assert_resume_refused(capsys, tmp_path, d, "checkpoint.npz", *needles)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "key"),
+    [("nx = 48", "nx = 64", "lattice.nx"), ("temperature = ", "temperature = 0.5 # ", "lattice.temperature")],
+    ids=["nx", "temperature"],
+)
+def test_checkpoint_a_config_toml_edited_beside_it_is_refused(old, new, key, saved_run, tmp_path, capsys):
+    d = shutil.copytree(saved_run, tmp_path / "old")
+    text = (d / "config.toml").read_text()
+    assert old in text
+    (d / "config.toml").write_text(text.replace(old, new, 1))
+    _assert_resume_refused(capsys, tmp_path, d, "config.toml", key, "checkpoint.npz")
+
+
+def test_checkpoint_older_layouts_still_resume(saved_run, tmp_path):
+    """Documented: a checkpoint from before the line probe (no probe_*) or before pz and ball_xyz."""
+    from adhesion.checkpoint import read_checkpoint
+
+    d = _edited(tmp_path, saved_run, lambda a: {k: v for k, v in a.items() if not k.startswith("probe_")
+                                                and k not in OPTIONAL})  # fmt: skip
+    _, st, rows, snaps, probes = read_checkpoint(d / "checkpoint.npz")
+    assert int(st["step"]) == STOP and len(probes) == len(rows) and np.isnan(probes[0]["vx"]).all()
+    assert np.isnan(snaps[0]["ball_xyz"]).all()
