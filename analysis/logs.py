@@ -141,7 +141,7 @@ def _kinds(fields: list[str], dec: str) -> tuple[int, int]:
 
 _UNIT_ATOM = r"(?:[kmcuµμnMG]?(?:N|Pa|m|g|s|V|A|Hz|px|bar|W|J)|min|h|hr|deg|°C?|rad|%|K)(?:\^?-?[0-9]|[²³])?"
 _UNIT = re.compile(rf"{_UNIT_ATOM}(?:\s*[/*·.]\s*{_UNIT_ATOM})*")
-_UNIT_WORDS = frozenset({"sec", "secs", "second", "seconds", "newton", "newtons", "1", "-", "%", "a.u.", "au",
+_UNIT_WORDS = frozenset({"sec", "secs", "second", "seconds", "sek", "newton", "newtons", "1", "-", "%", "a.u.", "au",
                          "counts", "bool", "date", "time", "#", "px"})  # fmt: skip
 _CLOCK_FORMAT = re.compile(r"[dmyhsfDMYHSF]+(?:[-./: T,][dmyhsfDMYHSF]+)*(?:\s*[aApP][mM])?(?:\s*[zZ]|\s*[+-]?hh:?mm)?")
 
@@ -179,16 +179,17 @@ def _sniff(lines: list[str]) -> tuple[str, str, int]:
     """(delimiter, decimal mark, fields per data row) that read the most numbers: every candidate
     pair scores the numbers minus the text cells of the rows that look like data and have the
     commonest field count (a delimiter at the end of a row not counted). ("", ".", 0) if none."""
-    body = [ln for ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
-    if len(body) > _SAMPLE:
+    if len(lines) > 2 * _SAMPLE:  # the head (preamble, header) and lines spread over the rest
         half = _SAMPLE // 2
-        step = (len(body) - half) / half
-        body = body[:half] + [body[int(half + k * step)] for k in range(half)]
+        step = (len(lines) - half) / half
+        lines = lines[:half] + [lines[int(half + k * step)] for k in range(half)]
+    body = [ln for ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
     best: tuple = ((-1, 0), "", ".", 0)
     strong = [d for d in ("\t", ";", "|") if _everywhere(body, d)]
+    quoted = any('"' in ln for ln in body)
     for d in strong[:1] or _DELIMITERS:
         for dec in (".", ","):
-            if d == dec:
+            if d == dec and not quoted:  # "0,5","1,2": a decimal comma needs quotes in a comma-separated file
                 continue
             counts: dict[int, int] = {}
             gains: dict[int, int] = {}
@@ -208,6 +209,11 @@ def _sniff(lines: list[str]) -> tuple[str, str, int]:
 
 def _decode(p: Path, what: str) -> str:
     raw = p.read_bytes()
+    if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):  # "Unicode text" of Windows programs
+        try:
+            return raw.decode("utf-16")
+        except UnicodeDecodeError:
+            pass
     if b"\x00" in raw[:4096]:
         raise InputError(f"{what} {p}: a binary file, not a text log (a spreadsheet? export it as CSV)")
     for enc in ("utf-8-sig", "cp1252"):
@@ -216,6 +222,27 @@ def _decode(p: Path, what: str) -> str:
         except UnicodeDecodeError:
             continue
     return raw.decode("latin-1")
+
+
+def _fast_rows(rows: list[str], d: str, h: int, head: str) -> tuple[str, int] | None:
+    """The rows as one text when every one is plain (no blank or comment line, not the header
+    again, at most h fields or h + 1 with a delimiter at its end, which goes): (text, rows cut);
+    None when one is not, for the line by line reading to say which."""
+    block = "\n".join(rows)
+    if "\n\n" in block or "#" in block or f"\n{head}" in block or re.search(r"\n[ \t]+\n", block):
+        return None
+    b = np.frombuffer(block.encode("utf-8", "surrogatepass"), np.uint8)
+    line_of = np.searchsorted(np.flatnonzero(b == 10), np.flatnonzero(b == ord(d)))
+    counts = np.bincount(line_of, minlength=len(rows)) + 1
+    wide = int((counts > h).sum())
+    if not wide:
+        return block, 0
+    if counts.max() > h + 1:
+        return None
+    ends = re.compile(rf"{re.escape(d)}[ \t]*$", re.M)
+    if len(ends.findall(block)) < wide:  # a row wider than the header with something in its last field
+        return None
+    return ends.sub("", block), wide
 
 
 def read_table(
@@ -250,7 +277,10 @@ def read_table(
             f"decimal marks . and ,; first line {first.strip()[:60]!r})"
         )
     found = f"delimiter {_DELIMITERS[d]}, decimal {dec!r}"
-    comment = [ln.lstrip().startswith("#") for ln in lines]
+
+    def skip(i: int) -> bool:  # a blank or a comment line
+        ln = lines[i].lstrip()
+        return not ln or ln[0] == "#"
 
     def fields(i: int) -> list[str]:
         return _split(lines[i], d)
@@ -269,14 +299,22 @@ def read_table(
             f = wide if len(wide) in (m, m + 1) else f
         return f
 
-    content = [i for i, ln in enumerate(lines) if ln.strip() and not comment[i]]
-    i0 = next((i for k, i in enumerate(content) if is_data(i) and all(is_data(j) for j in content[k + 1 : k + 4])),
-              None)  # fmt: skip
-    if i0 is None:  # rows of data, but never four in a row
-        i0 = next(i for i in content if is_data(i))
+    i0 = first = None
+    run: list[int] = []  # the first four lines of data in a row (blank and comment lines between them aside)
+    for i in range(len(lines)):
+        if skip(i):
+            continue
+        if not is_data(i):
+            run = []
+            continue
+        first = i if first is None else first
+        run.append(i)
+        if len(run) == 4:
+            break
+    i0 = run[0] if run else first  # fewer than four in a row: the last such run, or the first line of data
     cands: list[int] = []  # the header and a units row: just above the data, about as wide
     for i in range(i0 - 1, -1, -1):
-        if not lines[i].strip() or comment[i]:
+        if skip(i):
             continue
         if len(names_of(i)) not in (m - 1, m, m + 1):
             break
@@ -285,7 +323,7 @@ def read_table(
             break
     if not cands:  # a commented header: "# t_s, Fx_N, ..."
         above = next((i for i in range(i0 - 1, -1, -1) if lines[i].strip()), None)
-        if above is not None and comment[above]:
+        if above is not None and skip(above):
             lines[above] = lines[above].lstrip().lstrip("#").strip()
             if len(names_of(above)) in (m, m + 1) and not is_data(above):
                 cands = [above]
@@ -302,22 +340,30 @@ def read_table(
     names = names_of(header)
     h = len(names)
     units_line = next((i for i in cands if i > header and _units_row(fields(i))), None)
-    body = [i for i in range(i0, len(lines)) if lines[i].strip() and not comment[i]]
-    footer = 0
-    while body and not is_data(body[-1]) and len(_trim(fields(body[-1]))) not in (m, m - 1, h):
-        body.pop()
-        footer += 1
+    end, footer = len(lines), 0  # footer lines: not data, another width than the rows (e.g. "End of data")
+    while end > i0 and (skip(end - 1) or (not is_data(end - 1) and len(_trim(fields(end - 1))) not in (m, m - 1, h))):
+        footer += not skip(end - 1)
+        end -= 1
     if m > h:
         raise InputError(
             f"{what} {p}: the header (line {header + 1}) names {h} columns but the rows have {m} fields ({found})"
             "; name every column in the header"
         )
     head_text = lines[header].strip()
-    quoted = any('"' in lines[i] for i in body[:50])
+    quoted = any('"' in ln for ln in lines[i0 : i0 + 50])
+    fast = None if quoted or d == " " else _fast_rows(lines[i0:end], d, h, head_text)
     rows: list[str] = []
-    cut = 0
-    for i in body:
+    body: list[int] = []
+    cut = comments = 0
+    if fast is not None:
+        text, cut = fast
+        rows, body = [text], list(range(i0, end))
+    for i in range(i0, end) if fast is None else ():
         ln = lines[i].strip()
+        if not ln or ln[0] == "#":
+            comments += bool(ln)
+            continue
+        body.append(i)
         if ln == head_text:
             raise InputError(
                 f"{what} {p}: line {i + 1} repeats the header (line {header + 1}): two logs appended? "
@@ -375,8 +421,8 @@ def read_table(
         fmt["trailing_delimiter"] = True
     if footer:
         fmt["footer_lines"] = footer
-    if any(comment[i0:]):
-        fmt["comment_lines"] = int(sum(comment[i0:]))
+    if comments:
+        fmt["comment_lines"] = comments
     return df, np.asarray(body, dtype=np.int64) + 1, {"format": fmt, "units": units, "decimal": dec}
 
 
@@ -470,8 +516,10 @@ def _dates(s: pd.Series, utc: bool) -> tuple[np.ndarray, bool, str]:
         return (int((d < 0).sum()), float(np.abs(d).max()) if d.size else 0.0)
 
     if rough(day_first) < rough(month_first):
-        return day_first, True, "its time runs forward read day first"
-    return month_first, False, "dd/mm and mm/dd read alike; month first"
+        return day_first, True, "the time runs forward smoothly so"
+    if rough(month_first) < rough(day_first):
+        return month_first, False, "the time runs forward smoothly so"
+    return month_first, False, "dd/mm and mm/dd read alike"
 
 
 def _time_seconds(
@@ -655,7 +703,8 @@ def _load(source: str | Path | pd.DataFrame, what: str, wanted: set[str], exampl
         df, lines, info = source.copy().reset_index(drop=True), None, {"format": {}, "units": {}, "decimal": "."}
     else:
         df, lines, info = read_table(source, what, wanted, example)
-    info["dup"] = df.duplicated().to_numpy()
+    first = df.iloc[:, 0] if df.shape[1] else pd.Series(dtype=float)
+    info["dup"] = df.duplicated().to_numpy() if first.duplicated().any() else np.zeros(len(df), bool)
     info["read"], info["duplicates"] = len(df), int(info["dup"].sum())
     info["rows"] = np.arange(1, len(df) + 1)
     info["lines"] = lines
@@ -888,10 +937,11 @@ def _ranks(x: np.ndarray) -> np.ndarray:
 
 def check_sign(forces: pd.DataFrame, area: pd.DataFrame, where: str, fz_sign: float = 1.0) -> None:
     """Refuse compression read as negative: F_N (N) below 0 in most samples in contact (A over
-    10 % of its largest) and falling as the area grows (a negative rank correlation of F_N with
-    A while the contact is loaded, from the first contact to 90 % of the largest area; over all
-    the contact if that is too short). A log of mostly tensile (adhesive) contact, where F_N
-    grows with A, is not refused. The message suggests --fz-sign -1, or leaving it out when it
+    10 % of its largest) and falling as the area grows (a rank correlation of F_N with A below
+    -0.3 while the contact is loaded, from the first contact to 90 % of the largest area; over
+    all the contact if that is too short), or below 0 in 95 % of them and uncorrelated with A (a
+    log without its loading). A log of mostly tensile (adhesive) contact, where F_N grows with A,
+    is not refused. The message suggests --fz-sign -1, or leaving it out when it
     was given."""
     m = merge_forces_area(forces[["t_s", "FN_N"]], area)
     A, FN = m["A_mm2"].to_numpy(float), m["FN_N"].to_numpy(float)
@@ -913,12 +963,12 @@ def check_sign(forces: pd.DataFrame, area: pd.DataFrame, where: str, fz_sign: fl
     if np.ptp(A[sel]) == 0 or np.ptp(FN[sel]) == 0:
         return
     rho = float(np.corrcoef(_ranks(A[sel]), _ranks(FN[sel]))[0, 1])
-    if not rho < -0.3:
+    if not (rho < -0.3 or (negative > 0.95 and abs(rho) < 0.3)):
         return
     col = forces.attrs.get("columns", {}).get("FN", "F_N")
+    how = "falls as the area grows" if rho < -0.3 else "bears no relation to the area"
     fact = (f"{where}: F_N (column {col!r}{', times --fz-sign -1' if fz_sign < 0 else ''}) is negative in "
-            f"{100 * negative:.0f} % of the {n} samples in contact and falls as the area grows "
-            f"(rank correlation {rho:.2f})")  # fmt: skip
+            f"{100 * negative:.0f} % of the {n} samples in contact and {how} (rank correlation {rho:.2f})")  # fmt: skip
     if fz_sign < 0:
         raise InputError(f"{fact}: this logger already writes compression as positive; leave out --fz-sign -1")
     raise InputError(f"{fact}: compression is logged as negative; give --fz-sign -1")
