@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -17,12 +15,17 @@ def _schema():
     return schema()
 
 
-def _resumed_config(run_dir: Path):
-    """The configuration saved in ``run_dir/checkpoint.npz`` (InputError when there is none that
-    can be read), checked before the output directory is touched."""
-    from adhesion.checkpoint import read_checkpoint_config
+def _simulation():
+    from adhesion.simulation import SLIDE
 
-    return read_checkpoint_config(run_dir / "checkpoint.npz")
+    return SLIDE
+
+
+def _resumed_config(run_dir: Path):
+    """The configuration saved in ``run_dir/checkpoint.npz``, checked before ``--out`` is touched."""
+    from adhesion.simulation import SLIDE
+
+    return SLIDE.resumed_config(run_dir)
 
 
 def _continues(args: argparse.Namespace, config: Any) -> bool:
@@ -40,153 +43,25 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
-def write_outputs(
-    res: Any, out: Path, figures: bool | None = None, movie: bool | None = None, arrays: bool = True
-) -> list[Path]:
-    """timeseries.csv, snapshots.npz, waves.npz (the line probe), summary.json, figures (waves.png
-    among them) and (optionally) movie.mp4 into ``out``; the data files are written while forked
-    children draw the figures. arrays=False: not the two .npz files (:func:`write_arrays`, which
-    ``contactlab slide`` writes in its own process meanwhile)."""
-    from contactlab.rundir import write_csv, write_json
-
-    cfg = res.config
-    out.mkdir(parents=True, exist_ok=True)
-    figures = cfg.run.figures if figures is None else figures
-    movie = cfg.run.movie if movie is None else movie
-
-    def write_data() -> None:
-        write_csv(out / "timeseries.csv", res.timeseries)
-        if arrays:
-            write_arrays(res.snapshots, res.probe, out)
-        write_json(out / "summary.json", res.summary)
-
-    if not figures and not movie:
-        write_data()
-        return []
-    return [out / name for name in draw_figures(res, out, figures, movie, meanwhile=write_data)]
-
-
-def write_arrays(snapshots: list[dict], probe: dict | None, out: Path) -> None:
-    """snapshots.npz and (with a line probe) waves.npz into ``out``: numpy only."""
-    from adhesion import simulate
-    from contactlab.rundir import write_bytes
-
-    write_bytes(out / "snapshots.npz", simulate.snapshots_npz_bytes(snapshots))
-    if probe:
-        write_bytes(out / "waves.npz", simulate.probe_npz_bytes(probe))
-
-
-_DRAW_ORDER = ("movie.mp4", "maps.png", "waves.png", "timeseries.png", "sequence.png")
-
-
-def draw_figures(
-    res: Any, out: Path, figures: bool, movie: bool, meanwhile: Callable[[], object] | None = None
-) -> list[str]:
-    """timeseries.png, waves.png, maps.png, sequence.png (``figures``) and movie.mp4 (``movie``)
-    into ``out``, each drawn once, in its own forked child where possible (``meanwhile`` runs
-    here beside them); returns the PNG names."""
-    from adhesion import render
-    from adhesion.config import footprint_radius
-    from contactlab.forked import run_all
-
-    cfg = res.config
-    probe = res.probe
-    ts = res.timeseries
-    half = int(math.ceil(footprint_radius(cfg))) + 4
-    by_step = {int(s): (x, y) for s, x, y in zip(ts["step"], ts["X"], ts["Y"], strict=True)}
-    snaps = res.snapshots
-    pos = [by_step.get(int(s["step"]), (float(ts["X"].iloc[-1]), float(ts["Y"].iloc[-1]))) for s in snaps]
-    jobs = []  # (name, draw)
-    if figures:
-        title = (
-            f"{cfg.lattice.geometry} {cfg.lattice.nx}x{cfg.lattice.ny}, {cfg.lattice.springs}, "
-            f"d = {cfg.protocol.indentation}, R = {cfg.ball.radius}"
-        )
-        jobs.append(("timeseries.png", lambda: render.plot_timeseries(ts, out / "timeseries.png", title=title)))
-        if probe and len(probe["t"]) >= 8:
-            jobs.append(("waves.png", lambda: render.plot_waves(probe, cfg, out / "waves.png", timeseries=ts)))
-        if snaps:
-            sl = [i for i, s in enumerate(snaps) if s["phase"] == "slide"]
-            k = sl[len(sl) * 3 // 4] if sl else len(snaps) - 1
-            at = f"t = {snaps[k]['t']:.1f} ({snaps[k]['phase']})"
-            jobs.append(("maps.png", lambda: render.plot_maps(snaps[k], *pos[k], half, out / "maps.png", title=at)))
-            seq = [i for i, s in enumerate(snaps) if s["phase"] in ("hold", "slide")] or list(range(len(snaps)))
-            pick = sorted({seq[int(round(x))] for x in _linspace(0, len(seq) - 1, min(8, len(seq)))})
-            jobs.append(
-                (
-                    "sequence.png",
-                    lambda: render.plot_sequence(
-                        [snaps[i] for i in pick], [pos[i] for i in pick], half, out / "sequence.png"
-                    ),
-                )
-            )
-    if movie and snaps:
-        jobs.append(("movie.mp4", lambda: render.write_movie(snaps, pos, half, out / "movie.mp4")))
-    names = [name for name, _ in jobs if name.endswith(".png")]
-    # the longest first, so the cores finish together (40 x 40: maps 0.55 s, waves 0.37 s,
-    # timeseries 0.33 s, sequence 0.19 s)
-    jobs.sort(key=lambda job: _DRAW_ORDER.index(job[0]))
-    run_all(jobs, meanwhile=meanwhile)
-    return names
-
-
-def _linspace(a: float, b: float, n: int) -> list[float]:
-    if n <= 1:
-        return [a]
-    return [a + (b - a) * i / (n - 1) for i in range(n)]
-
-
 def _run(ctx: Context) -> int:
-    from adhesion import simulate
-    from contactlab.errors import RunFailure
-    from contactlab.forked import Standby
+    from adhesion.simulation import SLIDE
 
-    rd = ctx.run_dir
     resume = Path(ctx.args.resume) if ctx.args.resume else None
-    cfg = ctx.config
-    # pandas and matplotlib take 0.6 s to import: a child forked now does it on the idle core
-    # during the run, then turns the run into its files
-    drawn = ("adhesion.render",) if cfg.run.figures or cfg.run.movie else ()
-    with Standby(("adhesion.observe", *drawn)) as writer:
-        try:
-            with rd.stage("simulate"):
-                out = simulate.run(cfg, out_dir=rd.path, resume=resume, quiet=ctx.quiet)
-        except (RunFailure, KeyboardInterrupt):
-            _partial(rd)
-            raise
-        if resume is not None:
-            rd.write_text("config.toml", out["config"].to_toml())
-        rd.record(
-            steps=out["steps"],
-            node_steps_per_s=out["node_steps_per_s"],
-            numba_compile_s=out["compile_s"],
-            resumed_from=str(resume) if resume else None,
-        )
-        with rd.stage("outputs"):
-            light = {k: v for k, v in out.items() if k not in ("model", "state")}  # not pickled
-            writer.submit(_write_run, light, rd.path)
-            write_arrays(out["snapshots"], out["probe"], rd.path)  # meanwhile: numpy only
-            writer.result()
+    SLIDE.run(ctx.config, ctx.run_dir, quiet=ctx.quiet, resume=resume)
     return 0
 
 
-def _write_run(out: dict[str, Any], path: Path) -> list[Path]:
-    """The run's files from :func:`adhesion.simulate.run`'s ``out`` but the two .npz: the result
-    and its summary, then :func:`write_outputs`."""
-    from adhesion import slide_result
-
-    return write_outputs(slide_result(out), path, arrays=False)
-
-
-def _partial(rd) -> None:
-    """After a failure or interruption: timeseries.csv from the checkpoint (the series so far)."""
-    from adhesion import observe, simulate
-
-    ck = rd.path / "checkpoint.npz"
-    if ck.exists():
-        _, _, rows, _, _ = simulate.read_checkpoint(ck)
-        rd.write_csv("timeseries.csv", observe.timeseries_frame(rows))
-
+#: every key of a slide run's summary.json (docs/outputs.md; :func:`adhesion.observe.summary` and
+#: the facts :func:`adhesion.slide_result` adds): what a sweep's ``[collect] keys`` may name
+SUMMARY_KEYS = (
+    "tau_stationary", "mu_stationary", "Fx_stationary", "FN_stationary", "A_stationary", "A_adh_stationary",
+    "Fx_peak", "Fx_peak_t", "stiction_ratio", "A_max", "A_adh_max", "pull_off_force",
+    "stick_slip_index", "stick_slip", "stick_slip_period", "stick_slip_coherence", "row_sawtooth",
+    "glue_fluctuation", "corr_Fx_FN", "corr_Fx_A", "corr_Fx_A_adh", "corr_FN_A", "corr_FN_A_adh", "corr_A_A_adh",
+    "steps", "node_steps_per_s", "complete", "wall_s", "compile_s", "mobile_nodes", "adhesion_energy_used",
+    "adhesion_length_used", "interaction_cutoff", "glue_interval_used", "t_end",
+    "slip_wave_velocity", "slip_wave_rearward_share", "slip_wave_propagating",
+)  # fmt: skip
 
 COMMANDS = [
     Command(
@@ -199,6 +74,8 @@ COMMANDS = [
         resumed_config=_resumed_config,
         continues=_continues,
         inputs=(("resume", "--resume"),),
+        simulation=_simulation,
+        summary_keys=SUMMARY_KEYS,
         description=(
             "Approach, hold, slide, return and pull-off of an adhesive rigid ball on a mass-spring lattice "
             "(lattice seed, section 2.2). Writes timeseries.csv, snapshots.npz, waves.npz, summary.json, figures, "

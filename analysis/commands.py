@@ -274,26 +274,6 @@ def _curves_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--time-unit", choices=("s", "min"), default="s", help="time axis of the figures")  # fmt: skip
 
 
-def snapshots_from_changes(frames_dir: str | Path, window: tuple[float, float], n: int = 6) -> list[tuple[float, Path]]:
-    """Up to n change overlays of a ``frames`` output directory inside window, evenly picked."""
-    import pandas as pd
-
-    d = Path(frames_dir)
-    area = d / "area.csv"
-    if not area.is_file():
-        raise InputError(f"--changes {d}: no area.csv (is it a `contactlab frames` output directory?)")
-    tab = pd.read_csv(area)
-    items = []
-    for r in tab.itertuples():
-        p = d / "changes" / f"change_{int(r.frame):06d}.png"
-        if window[0] <= r.t_s <= window[1] and p.is_file():
-            items.append((float(r.t_s), p))
-    if len(items) > n:
-        idx = [round(i * (len(items) - 1) / (n - 1)) for i in range(n)]
-        items = [items[i] for i in idx]
-    return items
-
-
 def _check_zoom(zoom: tuple[float, float] | None, t: Any) -> None:
     """Refuse a --zoom that is not finite, reversed or outside the first run's time range (s)."""
     if zoom is None:
@@ -312,6 +292,8 @@ def _prepare_curves(a: argparse.Namespace, config: Any) -> dict[str, Any]:
     """Every input of ``curves`` read and checked before its run directory is touched: the
     options, the logs (bad cells counted; logs that do not overlap refused) and --zoom."""
     from analysis.curves import check_parameters, parse_columns, read_inputs
+    from contactlab.errors import Interrupted
+    from contactlab.session import terminate_like_interrupt
 
     if not a.forces and not a.run:
         raise InputError("curves: give --forces F.csv --area A.csv, or --run DIR")
@@ -325,12 +307,61 @@ def _prepare_curves(a: argparse.Namespace, config: Any) -> dict[str, Any]:
         raise InputError("--length-scale maps a lattice run: give --run DIR")
     depths = a.depth * n_runs if len(a.depth) == 1 else (a.depth or [None] * n_runs)
     cols = parse_columns(a.columns)
-    inputs = [read_inputs(f, ar, columns=cols, fz_sign=a.fz_sign) for f, ar in zip(a.forces, a.area, strict=True)]
-    inputs += [read_inputs(run=run, length_scale=a.length_scale, modulus=a.modulus) for run in a.run]
+    reading = ""
+    try:  # SIGINT and SIGTERM alike say which log was being read (nothing is written yet)
+        with terminate_like_interrupt():
+            inputs = []
+            for f, ar in zip(a.forces, a.area, strict=True):
+                reading = f"--forces {f} and --area {ar}"
+                inputs.append(read_inputs(f, ar, columns=cols, fz_sign=a.fz_sign))
+            for run in a.run:
+                reading = f"--run {run}"
+                inputs.append(read_inputs(run=run, length_scale=a.length_scale, modulus=a.modulus))
+    except KeyboardInterrupt as exc:
+        raise Interrupted(
+            _signum(exc),
+            f"while reading {reading}; nothing was written in --out {a.out}: the same command again "
+            "(with --force if it holds an earlier run) redoes it",
+        ) from None
     _check_zoom(a.zoom, inputs[0].forces["t_s"])
     if a.changes and not (Path(a.changes) / "area.csv").is_file():
         raise InputError(f"--changes {a.changes}: no area.csv (is it a `contactlab frames` output directory?)")
     return {"inputs": inputs, "depths": depths}
+
+
+def _signum(exc: KeyboardInterrupt) -> int:
+    """The signal behind a KeyboardInterrupt (Ctrl-C when it is not an Interrupted)."""
+    import signal
+
+    from contactlab.errors import Interrupted
+
+    return exc.signum if isinstance(exc, Interrupted) else int(signal.SIGINT)
+
+
+#: the modules whose frames on the stack of an interrupted ``curves`` say it was finding landmarks
+_LANDMARK_MODULES = ("analysis.landmarks", "analysis.phases")
+
+
+def _curves_stage(exc: BaseException, stage: str) -> str:
+    """Where in ``stage`` an interruption landed: ``curves_of`` merges the logs, then finds the
+    phases and landmarks; the frames it was in tell which."""
+    if stage != "merging":
+        return stage
+    tb = exc.__traceback__
+    while tb is not None:
+        if tb.tb_frame.f_globals.get("__name__") in _LANDMARK_MODULES:
+            return "landmarks"
+        tb = tb.tb_next
+    return stage
+
+
+#: what each stage of ``curves`` was doing, for the message of an interruption
+_CURVES_STAGES = {
+    "merging": "merging forces and area (p, tau, mu)",
+    "landmarks": "finding the phases and landmarks",
+    "writing": "writing curves.csv and summary.json",
+    "figures": "drawing the figures (curves.png, zoom.png)",
+}
 
 
 def _run_curves(ctx: Context) -> int:
@@ -340,6 +371,7 @@ def _run_curves(ctx: Context) -> int:
     from analysis.figures import default_zoom, figure2, figure3
     from analysis.lattice_run import lattice_named
     from analysis.logs import describe_quality
+    from contactlab.errors import Interrupted
 
     a = ctx.args
     rd = ctx.run_dir
@@ -354,31 +386,49 @@ def _run_curves(ctx: Context) -> int:
             n, m = inp.quality["forces_without_area"], len(inp.forces)
             log.warning("--forces %s: %d of %d samples have no area sample near them in time (p, tau NaN there)",
                         inp.source.get("forces"), n, m)  # fmt: skip
-    with rd.stage("curves"):
-        results = [curves_of(inp, radius=a.radius, modulus=a.modulus, poisson=a.poisson, depth=depths[k])
-                   for k, inp in enumerate(inputs)]  # fmt: skip
-    for k, lab in enumerate(a.label[: len(results)]):
-        results[k].label = lab
-    import pandas as pd
+    stage, run_k = "merging", 0
+    try:
+        with rd.stage("curves"):
+            results = []
+            for run_k, inp in enumerate(inputs):
+                results.append(curves_of(inp, radius=a.radius, modulus=a.modulus, poisson=a.poisson,
+                                         depth=depths[run_k]))  # fmt: skip
+        for k, lab in enumerate(a.label[: len(results)]):
+            results[k].label = lab
+        import pandas as pd
 
-    if len(results) == 1:
-        curves, summary = results[0].curves, dict(results[0].summary)
-    else:
-        curves = pd.concat([r.curves.assign(run=r.label or str(i)) for i, r in enumerate(results)], ignore_index=True)
-        summary = dict(results[0].summary)
-        summary["runs"] = [{"label": r.label, **r.summary} for r in results]
-    lattice = all(inp.lattice and inp.units is None for inp in inputs)
-    # the files name the units their numbers are in; the figures read the frames' own names
-    rd.write_csv("curves.csv", lattice_named(curves) if lattice else curves)
-    rd.write_json("summary.json", lattice_named(summary) if lattice else summary)
-    with rd.stage("figures"):
-        figure2([(r.label, r.curves, r.summary) for r in results], rd.path / "curves.png", time_unit=a.time_unit,
-                lattice_units=lattice)  # fmt: skip
-        first = results[0]
-        window = a.zoom or default_zoom(first.curves, first.summary)
-        snaps = snapshots_from_changes(a.changes, window) if a.changes else []
-        figure3(first.curves, rd.path / "zoom.png", window=window, snapshots=snaps, summary=first.summary,
-                time_unit=a.time_unit)  # fmt: skip
+        if len(results) == 1:
+            curves, summary = results[0].curves, dict(results[0].summary)
+        else:
+            curves = pd.concat([r.curves.assign(run=r.label or str(i)) for i, r in enumerate(results)],
+                               ignore_index=True)  # fmt: skip
+            summary = dict(results[0].summary)
+            summary["runs"] = [{"label": r.label, **r.summary} for r in results]
+        lattice = all(inp.lattice and inp.units is None for inp in inputs)
+        # the files name the units their numbers are in; the figures read the frames' own names
+        stage = "writing"
+        rd.write_csv("curves.csv", lattice_named(curves) if lattice else curves)
+        rd.write_json("summary.json", lattice_named(summary) if lattice else summary)
+        stage = "figures"
+        with rd.stage("figures"):
+            figure2([(r.label, r.curves, r.summary) for r in results], rd.path / "curves.png", time_unit=a.time_unit,
+                    lattice_units=lattice)  # fmt: skip
+            first = results[0]
+            window = a.zoom or default_zoom(first.curves, first.summary)
+            from analysis.figures import snapshots_from_changes
+
+            snaps = snapshots_from_changes(a.changes, window) if a.changes else []
+            figure3(first.curves, rd.path / "zoom.png", window=window, snapshots=snaps, summary=first.summary,
+                    time_unit=a.time_unit)  # fmt: skip
+    except KeyboardInterrupt as exc:  # SIGINT or SIGTERM: say which stage it stopped in and how to redo it
+        where = _curves_stage(exc, stage)
+        which = f" (run {run_k + 1} of {len(inputs)})" if where in ("merging", "landmarks") and len(inputs) > 1 else ""
+        kept = ("curves.csv and summary.json are written; " if stage == "figures" else
+                "curves.csv, summary.json and the figures are not all written; ")  # fmt: skip
+        raise Interrupted(
+            _signum(exc),
+            f"while {_CURVES_STAGES[where]}{which}; {kept}run again with --out {rd.path} --force to redo it",
+        ) from None
     if not ctx.quiet:
         s = results[0].summary
         tau = ", ".join(f"{p['phase']} {p['tau0_MPa']:.4g}" for p in s["phases"]) or "no sliding phase"

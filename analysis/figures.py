@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from contactlab.errors import InputError
+
 __all__ = ["figure2", "figure3", "area_figure", "default_zoom"]
 
 _PANELS = [
@@ -193,3 +195,21 @@ def area_figure(table: pd.DataFrame, path: str | Path, time_unit: str = "s") -> 
     for a in ax:
         a.grid(alpha=0.3)
     return _save(fig, path)
+
+
+def snapshots_from_changes(frames_dir: str | Path, window: tuple[float, float], n: int = 6) -> list[tuple[float, Path]]:
+    """Up to n change overlays of a ``frames`` output directory inside window, evenly picked."""
+    d = Path(frames_dir)
+    area = d / "area.csv"
+    if not area.is_file():
+        raise InputError(f"--changes {d}: no area.csv (is it a `contactlab frames` output directory?)")
+    tab = pd.read_csv(area)
+    items = []
+    for r in tab.itertuples():
+        p = d / "changes" / f"change_{int(r.frame):06d}.png"
+        if window[0] <= r.t_s <= window[1] and p.is_file():
+            items.append((float(r.t_s), p))
+    if len(items) > n:
+        idx = [round(i * (len(items) - 1) / (n - 1)) for i in range(n)]
+        items = [items[i] for i in idx]
+    return items

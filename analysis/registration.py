@@ -11,8 +11,7 @@ from contactlab.commands import BenchTarget, CompileProbe, DemoStage, Registrati
 
 
 def _experiment_stage(out_dir: Path, quiet: bool) -> Sequence[Path]:
-    from analysis import demo_frames
-    from data_samples import sample_dir
+    from analysis.sample import demo_frames, sample_dir
 
     return demo_frames(sample_dir(), out_dir, quiet)
 
@@ -24,7 +23,7 @@ def _bench_frames(quick: bool) -> dict[str, float]:
 
 
 def _sample_frames() -> list[str]:
-    from data_samples import sample_dir
+    from analysis.sample import sample_dir
 
     return ["frames", str(sample_dir() / "frames"), "--px-per-mm", "40"]
 

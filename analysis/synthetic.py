@@ -534,7 +534,7 @@ def write_experiment(
 ) -> dict:
     """Write a complete synthetic experiment folder and return its truth.
 
-    Layout (what :func:`analysis.demo_frames` reads): ``frames/frame_NNNNN<ext>`` (frame number N
+    Layout (what :func:`analysis.sample.demo_frames` reads): ``frames/frame_NNNNN<ext>`` (frame number N
     is taken every ``frame_interval`` s, so t = N x interval), ``forces.csv`` (1 Hz: t_s, Fx_N,
     Fy_N, Fz_N), ``calibration.json`` (px_per_mm, interval_s, radius_mm, modulus_MPa, poisson,
     depth_mm, polarity, direction) and ``truth.json`` (tau0, stiction, reversal times and the true

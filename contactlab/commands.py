@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from contactlab.config import Config, Schema
+from contactlab.protocol import Simulation
 from contactlab.rundir import RunDir
 
 
@@ -62,9 +63,14 @@ class Command:
     continues(args, config): True when the run already in ``--out`` is the one this run goes on
       with (``slide --resume DIR --out DIR``; a study rerun with the same configuration): then
       ``--force`` keeps its files instead of clearing the directory.
+    simulation: returns the :class:`~contactlab.protocol.Simulation` the command runs (a sweepable
+      command's: the sweep runs its points through :func:`contactlab.session.execute`).
     inputs: the (argument's dest, the name the user knows it by) pairs of the command's input
       paths (``("forces", "--forces")``); ``--out`` may not equal, contain or lie inside any of
       them, nor CONFIG (``contactlab.outdir.refuse_inputs_inside``). A list value is each path.
+    summary_keys: for a sweepable command, every figure its run writes into its summary
+      (``summary.json``'s keys, or ``summary.csv``'s columns), so that ``contactlab sweep`` checks
+      a SPEC's ``[collect] keys`` against them before anything runs; None: not declared, not checked.
     """
 
     name: str
@@ -79,6 +85,8 @@ class Command:
     resumed_config: Callable[[Path], Config] | None = None
     continues: Callable[[argparse.Namespace, Config | None], bool] | None = None
     inputs: Sequence[tuple[str, str]] = ()
+    simulation: Callable[[], Simulation] | None = None
+    summary_keys: Sequence[str] | None = None
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,7 @@ from functools import cache
 from importlib.metadata import entry_points
 
 from contactlab.commands import BenchTarget, Command, CompileProbe, DemoStage, Registration
+from contactlab.protocol import Simulation
 
 ENTRY_POINT_GROUP = "contactlab.packages"
 
@@ -69,3 +70,12 @@ def bench_targets() -> dict[str, BenchTarget]:
 def compile_probes() -> list[CompileProbe]:
     """The compile probes of every registered package."""
     return _unique([c for r in registrations() for c in r.compile_probes], "compile probe")
+
+
+def simulation_named(command: str) -> Simulation:
+    """The :class:`~contactlab.protocol.Simulation` the registered command ``command`` runs
+    (``slide``, ``indent``); KeyError when it runs none."""
+    for c in registered_commands():
+        if c.name == command and c.simulation is not None:
+            return c.simulation()
+    raise KeyError(command)

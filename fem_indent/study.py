@@ -55,13 +55,16 @@ NAMES = (*STUDIES, "all")
 
 
 def run_study(
-    name: str, base: Config, progress: Callable[[str], None] | None = None, keep: dict | None = None
+    name: str, base: Config | None = None, progress: Callable[[str], None] | None = None, keep: dict | None = None
 ) -> pd.DataFrame:
-    """Run study ``name`` over ``base``; one row per value and output time.
+    """Run study ``name`` over ``base`` (default: the seed's case); one row per value and output time.
 
     keep: if given, receives {value: IndentResult} (for profile figures).
     """
-    from fem_indent import run_indent
+    from fem_indent.config import default_config
+    from fem_indent.simulation import run_indent
+
+    base = base if base is not None else default_config()
 
     if name not in STUDIES:
         raise InputError(f"study {name!r}: must be one of {', '.join(NAMES)}")
@@ -74,7 +77,7 @@ def run_study(
         res = run_indent(cfg)
         if keep is not None:
             keep[v] = res
-        df = res.summary
+        df = res.summary_table
         df.insert(0, study.column, v)
         rows.append(df)
     return pd.concat(rows, ignore_index=True)

@@ -245,7 +245,7 @@ def test_cli_frames_outputs(tmp_path, capsys):
 def test_demo_frames_on_a_written_experiment(tmp_path, video):
     import json
 
-    from analysis import demo_frames
+    from analysis.sample import demo_frames
     from analysis.synthetic import Protocol, write_experiment
 
     proto = Protocol(indentation=60, hold=20, slide=300, ret=300, pull_off=60, rest=20)

@@ -8,14 +8,15 @@ import numpy as np
 import pytest
 
 from adhesion.units import units_for
-from contactlab.compare.problems import Case, _lattice_run, block_indentation_config
+from contactlab.compare.problem import Case, lattice_run
 from contactlab.compare.runs import lattice_curves, read_lattice_run
+from contactlab.compare.sphere_block import block_indentation_config
 
 
 @pytest.fixture(scope="module")
 def small_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     case = Case("small", 20.0, 32, 8, (1.0,))
-    return _lattice_run(block_indentation_config(case, 1.0), tmp_path_factory.mktemp("lat") / "run", quiet=True)
+    return lattice_run(block_indentation_config(case, 1.0), tmp_path_factory.mktemp("lat") / "run", quiet=True)
 
 
 def test_pressure_from_positions_is_the_kernels_node_force(small_run: Path) -> None:

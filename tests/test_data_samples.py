@@ -8,8 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from data_samples import sample_dir
-from data_samples.make_sample import write_sample
+from analysis.sample import sample_dir, write_sample
 
 
 def test_sample_is_complete_and_small():
@@ -40,7 +39,7 @@ def test_bundled_configs_are_the_defaults():
     from fem_indent.config import schema as indent_schema
 
     for name, schema in (("slide.toml", slide_schema()), ("indent.toml", indent_schema())):
-        assert schema.load(sample_dir() / name) == schema.defaults(), f"{name}: rerun data_samples/make_sample.py"
+        assert schema.load(sample_dir() / name) == schema.defaults(), f"{name}: rerun python -m analysis.sample"
 
 
 def test_generator_is_deterministic(tmp_path: Path):

@@ -8,8 +8,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from analysis.sample import sample_dir
 from contactlab.demo import run_demo
-from data_samples import sample_dir
 
 
 @pytest.fixture(scope="module")

@@ -27,7 +27,7 @@ def test_ramp_history_and_uneven_output_times():
     )
     assert load_at(cfg, 2.0, 100.0) == 50.0 and load_at(cfg, 5.0, 100.0) == 100.0
     res = run_indent(cfg)
-    s = res.summary
+    s = res.summary_table
     assert list(s["time_s"]) == [0.0, 2.5, 6.0]
     assert list(s["load"]) == [0.0, 10500.0 * 2.5 / 4.0, 10500.0]
     assert np.allclose(s["contact_force"], s["load"], rtol=1e-10, atol=1e-9)
@@ -38,7 +38,7 @@ def test_ramp_history_and_uneven_output_times():
 def test_step_size_converges():
     """The exact recursion leaves only the piecewise-linear strain error: halving dt changes little."""
     base = default_config().replace({"time.end": 20.0, "time.output_times": [20.0]})
-    d = [run_indent(base.replace({"time.dt": dt})).summary["depth_mm"].iloc[0] for dt in (2.0, 1.0, 0.5)]
+    d = [run_indent(base.replace({"time.dt": dt})).summary_table["depth_mm"].iloc[0] for dt in (2.0, 1.0, 0.5)]
     assert abs(d[2] - d[1]) < 0.5 * abs(d[1] - d[0])
     assert abs(d[2] / d[1] - 1.0) < 1e-3
 
@@ -70,7 +70,7 @@ def test_penetration_histories_and_their_rows():
     assert 4.0 in set(h["time_s"]) and len(h) == res.steps + 1
     assert np.allclose(h["depth_mm"], [penetration_at(cfg, t) for t in h["time_s"]], rtol=0, atol=1e-12)
     assert h["load"].iloc[0] == 0.0 and h["load"].max() == h.loc[h["time_s"] == 4.0, "load"].iloc[0]
-    s = res.summary
+    s = res.summary_table
     assert list(s["time_s"]) == [0.0, 4.0, 7.0]
     assert np.array_equal(s["load"], h.set_index("time_s").loc[[0.0, 4.0, 7.0], "load"])
     assert np.array_equal(s["load"], s["contact_force"])

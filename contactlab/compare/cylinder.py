@@ -36,12 +36,15 @@ from pathlib import Path
 from typing import Any
 
 from contactlab.compare.discrepancy import compare_curves
-from contactlab.compare.problems import (
+from contactlab.compare.problem import (
     BLOCK_LENGTH_MM,
     BLOCK_MODULUS_MPA,
     FE_WIDTH_THICKNESSES,
     ProblemResult,
+    fe_run,
     fe_twin_config,
+    lattice_run,
+    merge_curves,
     relaxed_indentation_config,
 )
 
@@ -100,7 +103,7 @@ def cylinder_indentation_config(case: CylinderCase, d: float, contact: str) -> A
 
 
 def cylinder_fe_config(case: CylinderCase, E: float, nu: float, L: float, depths_mm: list[float], contact: str) -> Any:
-    """The plane-strain FE twin (module docstring; :func:`contactlab.compare.problems.fe_twin_config`)."""
+    """The plane-strain FE twin (module docstring; :func:`contactlab.compare.problem.fe_twin_config`)."""
     mu = STICK_MU if contact == "stick" else 0.0
     return fe_twin_config("plane-strain", "cylinder", case.radius * L, case.nz * L, E, nu, depths_mm, mu)
 
@@ -111,7 +114,6 @@ def run_cylinder_case(
     """Lattice runs of one case and contact (one per depth), their FE twin, and the comparison:
     (rows, summary, fe curves, lattice curves)."""
     from adhesion.units import units_for
-    from contactlab.compare.problems import _fe_run, _lattice_run, _merge
     from contactlab.compare.runs import fe_curves, lattice_curves, read_fe_run, read_lattice_run
 
     lat_curves, lat_wall = [], 0.0
@@ -119,14 +121,14 @@ def run_cylinder_case(
     for d in case.depths:
         cfg = cylinder_indentation_config(case, d, contact)
         t = time.perf_counter()
-        run = read_lattice_run(_lattice_run(cfg, work / f"lattice_{tag}_d{d:g}", quiet))
+        run = read_lattice_run(lattice_run(cfg, work / f"lattice_{tag}_d{d:g}", quiet))
         lat_wall += time.perf_counter() - t
         units = units_for(run.config, L, E)
         lat_curves.append(lattice_curves(run, units))
         log.info("compare %s %s: lattice d = %g done (%.1f s)", case.label, contact, d, time.perf_counter() - t)
-    lat = _merge(lat_curves)
+    lat = merge_curves(lat_curves)
     t = time.perf_counter()
-    fe_dir = _fe_run(cylinder_fe_config(case, E, units.nu, L, list(lat.depth_mm), contact), work / f"fe_{tag}", quiet)
+    fe_dir = fe_run(cylinder_fe_config(case, E, units.nu, L, list(lat.depth_mm), contact), work / f"fe_{tag}", quiet)
     fe = fe_curves(read_fe_run(fe_dir))
     fe_wall = time.perf_counter() - t
     label = f"{case.label} {contact}"

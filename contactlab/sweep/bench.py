@@ -56,13 +56,13 @@ def task_figures(workers: int = 2, roundtrips: int = ROUNDTRIPS, batch: int = BA
 
 def builtin_figures(name: str = "mu-vs-depth", workers: tuple[int, ...] = (1, 2)) -> dict[str, float]:
     """Runs per hour of a built-in sweep with each worker count, and its overhead per run."""
-    from contactlab.cli import available_commands
+    from contactlab.registry import registered_commands
     from contactlab.sweep.builtins import builtin_spec
     from contactlab.sweep.engine import run_sweep
     from contactlab.sweep.spec import sweepable
 
     key = name.replace("-", "_")
-    spec = builtin_spec(name, sweepable(available_commands()))
+    spec = builtin_spec(name, sweepable(registered_commands()))
     figures: dict[str, float] = {}
     with tempfile.TemporaryDirectory(prefix="bench-sweep-") as tmp:
         # one run first, so that every timed sweep finds the kernels in numba's cache

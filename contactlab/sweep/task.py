@@ -7,9 +7,6 @@ mixes its files with the dead attempt's.
 
 from __future__ import annotations
 
-import contextlib
-import io
-import json
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -27,13 +24,15 @@ def command_argv(command: str, base: str | None, overrides: Sequence[str], run_d
 def run_point(
     command: str, base: str | None, overrides: Sequence[str], run_dir: str, threads: int | None = None
 ) -> dict[str, Any]:
-    """Run one point into ``run_dir``; returns its exit code, message and wall seconds.
+    """Run one point into ``run_dir`` through :func:`contactlab.session.execute` (the run directory
+    exactly as the command writes it); returns its exit code, message and wall seconds.
 
     threads: the numba threads this run may use (None: the worker's default). Never raises for
     a failed run: the outcome is in the returned dict and in the run's ``run.json``.
     """
-    from contactlab.cli import main
     from contactlab.outdir import remove_run_dir
+    from contactlab.registry import simulation_named
+    from contactlab.session import execute, outcome
 
     if threads:
         import numba
@@ -43,13 +42,12 @@ def run_point(
     remove_run_dir(out)
     t = time.perf_counter()
     try:
-        with contextlib.redirect_stdout(io.StringIO()):  # the run's own report line: run.json has the outcome
-            code = main(command_argv(command, base, overrides, out))
-    except SystemExit as exc:  # argparse: cannot happen for a validated point, but must not kill the worker
-        code = exc.code if isinstance(exc.code, int) else 2
-    wall = time.perf_counter() - t
-    message = ""
-    info = out / "run.json"
-    if info.is_file():
-        message = json.loads(info.read_text()).get("message", "")
-    return {"exit_code": int(code), "message": message if code else "", "wall_s": wall}
+        simulation = simulation_named(command)
+        config = simulation.schema().load(base, list(overrides))
+        execute(simulation, config, out, argv=command_argv(command, base, overrides, out), quiet=True)
+        code, message = 0, ""
+    except Exception as exc:  # a failed run is a row of results.csv, never a dead worker
+        code, message = outcome(exc)
+    except KeyboardInterrupt as exc:
+        code, message = outcome(exc)
+    return {"exit_code": int(code), "message": message, "wall_s": time.perf_counter() - t}

@@ -350,7 +350,7 @@ def test_the_shipped_stick_slip_set_is_stick_slip_at_dt_and_dt_over_2_and_the_de
     the default gluing is not (measured: coherence 0.975 and 0.966, period 17.25 and 17.08, the
     ball at 0.90-1.18 V; defaults 0.11). At d = 4 the set is not stick-slip and its tau0 is 97 %
     lower (0.0021 against 0.075 at d = 0, dt = 0.05): only a ring of the sphere can glue."""
-    from data_samples import sample_dir
+    from analysis.sample import sample_dir
 
     path = sample_dir() / "slide_stick_slip.toml"
     periods, shallow = [], {}

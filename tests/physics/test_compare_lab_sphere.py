@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from contactlab.compare.problems import lab_sphere
+from contactlab.compare.lab_sphere import lab_sphere
 
 
 @pytest.fixture(scope="module")

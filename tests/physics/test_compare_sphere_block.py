@@ -1,6 +1,6 @@
 """The built-in sphere-block: lattice against FE at the issue's tolerances (docs/compare.md).
 
-One run of :func:`contactlab.compare.problems.sphere_block` (R = 80 a on 192 x 192 x 48 at d = 2 and 4;
+One run of :func:`contactlab.compare.sphere_block.sphere_block` (R = 80 a on 192 x 192 x 48 at d = 2 and 4;
 R = 80 on 128 x 128 x 24 and R = 320 on 256 x 256 x 48 at d = 2, the same a/h), about 2.5 min
 here, so slow.
 """
@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from contactlab.compare.problems import sphere_block
+from contactlab.compare.sphere_block import sphere_block
 
 pytestmark = pytest.mark.slow
 

@@ -38,7 +38,7 @@ def test_boussinesq_flat_punch_pressure():
     m = s["x_mm"] <= 0.9 * 200.0
     err = np.abs(s["sigma_n_MPa"][m] / flat_punch_axisymmetric_pressure(s["x_mm"][m], 200.0, F) - 1.0).max()
     assert err < 0.03, f"axisymmetric punch pressure off by {err:.4f} on r <= 0.9a"
-    assert abs(res.summary["contact_force"].iloc[0] / F - 1.0) < 1e-10
+    assert abs(res.summary_table["contact_force"].iloc[0] / F - 1.0) < 1e-10
 
 
 def test_hertz_sphere_radius_and_depth():
@@ -47,7 +47,7 @@ def test_hertz_sphere_radius_and_depth():
     Es = E / (1.0 - NU**2)
     a = float(hertz_radius_from_force(F, R, Es))
     d = float(hertz_depth(F, R, Es))
-    row = res.summary.iloc[0]
+    row = res.summary_table.iloc[0]
     h_el = np.diff(res.model.cx).max()
     assert abs(row["contact_width_mm"] / 2.0 - a) < 1.5 * h_el, f"contact radius {row['contact_width_mm'] / 2} vs {a}"
     assert abs(row["depth_mm"] / d - 1.0) < 0.02, f"depth {row['depth_mm']} vs Hertz {d}"

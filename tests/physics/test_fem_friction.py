@@ -79,7 +79,7 @@ def test_seed_case_stays_in_micro_slip_and_obeys_the_law_node_by_node():
         law[model_fixed(res)] = 0.0
         err = np.abs(st.lam_t - law).max() / np.abs(law).max()
         assert err < 1e-10, f"t = {snap.time}: tangential forces differ from the law by {err:.2e}"
-    row = res.summary.iloc[-1]
+    row = res.summary_table.iloc[-1]
     assert row["n_slip"] == 0 and row["u_t_max_mm"] < eps
 
 
@@ -125,7 +125,7 @@ def test_cylinder_contact_grows_by_events_to_the_hertz_width():
     )
     res = run_indent(cfg)
     b = np.sqrt(4.0 * P * R / (np.pi * E / (1.0 - nu**2)))
-    row = res.summary.iloc[0]
+    row = res.summary_table.iloc[0]
     x = res.model.cx
     h_el = np.diff(x).max()
     assert abs(row["contact_width_mm"] / 2.0 - b) <= 1.5 * h_el, (
@@ -135,7 +135,7 @@ def test_cylinder_contact_grows_by_events_to_the_hertz_width():
     p0 = 2.0 * P / (np.pi * b)
     s = res.surface
     assert abs(s["sigma_n_MPa"].iloc[0] / p0 - 1.0) < 0.03, f"p(0) = {s['sigma_n_MPa'].iloc[0]:.3f} vs Hertz {p0:.3f}"
-    assert abs(res.summary["contact_force"].iloc[0] / P - 1.0) < 1e-10
+    assert abs(res.summary_table["contact_force"].iloc[0] / P - 1.0) < 1e-10
 
 
 def test_cylinder_creep_grows_the_contact_and_keeps_the_law():
@@ -151,7 +151,7 @@ def test_cylinder_creep_grows_the_contact_and_keeps_the_law():
         }
     )
     res = run_indent(cfg)
-    widths = res.summary["contact_width_mm"].to_numpy()
+    widths = res.summary_table["contact_width_mm"].to_numpy()
     assert widths[2] > widths[0], f"contact should grow under creep: {widths}"
     assert np.all(np.diff(widths) >= 0.0)
     assert res.snapshots[2].events > res.snapshots[0].events, "contact events during the time steps"

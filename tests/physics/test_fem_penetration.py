@@ -72,7 +72,7 @@ def test_elastic_frictionless_unloading_retraces_loading_and_lifts_off():
     lifted = h[h["depth_mm"] < 0.0]
     assert len(lifted) >= 3
     assert (lifted["load"] == 0.0).all() and (lifted["contact_width_mm"] == 0.0).all()
-    last = res.summary.iloc[-1]
+    last = res.summary_table.iloc[-1]
     assert last["load"] == 0.0 and last["contact_width_mm"] == 0.0 and last["contact_force"] == 0.0
 
 
@@ -144,7 +144,7 @@ def test_penetration_control_at_a_force_controlled_depth_gives_that_force():
     seed = default_config().replace({"time.end": 0.0, "time.output_times": [0.0]})
     sph = sphere(**{"load.control": "force", "load.force": 1.0e6, "time.end": 0.0})
     for cfg in (seed, sph):
-        forced = run_indent(cfg).summary.iloc[0]
+        forced = run_indent(cfg).summary_table.iloc[0]
         pen = run_indent(
             cfg.replace(
                 {
@@ -153,7 +153,7 @@ def test_penetration_control_at_a_force_controlled_depth_gives_that_force():
                     "load.penetration": float(forced["depth_mm"]),
                 }
             )
-        ).summary.iloc[0]
+        ).summary_table.iloc[0]
         assert abs(pen["load"] / forced["load"] - 1.0) < 1e-8, (pen["load"], forced["load"])
         assert pen["contact_force"] == pen["load"]
         assert pen["contact_width_mm"] == forced["contact_width_mm"]

@@ -53,7 +53,7 @@ def test_sadowsky_profile_on_a_large_domain(ref, tol):
     err = np.abs(p[m] / sadowsky_pressure(x[m], A, F) - 1.0).max()
     assert err < tol, f"refinement {ref}: max relative error of p on |x| <= 0.9a = {err:.4f} (tol {tol})"
     # the multipliers carry the load (half model: F/2) and the pressure integrates to it
-    assert abs(res.summary["contact_force"].iloc[-1] / F - 1.0) < 1e-10
+    assert abs(res.summary_table["contact_force"].iloc[-1] / F - 1.0) < 1e-10
 
 
 def test_penetration_and_pressure_converge_under_refinement():
@@ -61,7 +61,7 @@ def test_penetration_and_pressure_converge_under_refinement():
     depths, profiles = [], []
     for ref in (1.0, 2.0, 4.0):
         res = run_indent(elastic(**{"mesh.refinement": ref, "mesh.edge_grading": 0.35}))
-        depths.append(res.summary["depth_mm"].iloc[-1])
+        depths.append(res.summary_table["depth_mm"].iloc[-1])
         profiles.append(pressure(res))
     d1, d2, d4 = depths
     assert abs(d4 - d2) < 0.6 * abs(d2 - d1), f"penetration not converging: {depths}"
@@ -107,9 +107,9 @@ def test_bonded_limit_eps_to_zero_with_large_mu():
     depths, lams = [], []
     for eps in (1e-2, 1e-3, 1e-4):
         res = run_indent(cfg.replace({"contact.mu": 5.0, "contact.eps": eps}))
-        depths.append(res.summary["depth_mm"].iloc[-1])
+        depths.append(res.summary_table["depth_mm"].iloc[-1])
         lams.append(res.snapshots[-1].contact.lam_n)
-        assert res.summary["n_slip"].iloc[-1] == 0
+        assert res.summary_table["n_slip"].iloc[-1] == 0
     errs = [abs(d / delta_bonded - 1.0) for d in depths]
     # the micro-slip compliance eps / (mu lambda_n) vanishes linearly with eps
     assert errs[1] < 0.2 * errs[0] and errs[2] < 0.2 * errs[1], f"not approaching the bonded depth: {errs}"
@@ -127,7 +127,7 @@ def test_thin_layer_on_a_rigid_base_is_in_uniaxial_strain_under_the_centre():
     E, nu, h = 7212.0, 0.3, 10.0
     res = run_indent(elastic(**{"geometry.layer_thickness": h, "substrate.C_inf": 1e8, "layer.E": E, "layer.nu": nu}))
     x, p = pressure(res)
-    delta = res.summary["depth_mm"].iloc[0]
+    delta = res.summary_table["depth_mm"].iloc[0]
     ratio = p[0] * h / (constrained_modulus(E, nu) * delta)
     assert abs(ratio - 1.0) < 0.01, f"p(0) h / (M delta) = {ratio:.4f}"
 
@@ -137,7 +137,7 @@ def test_bbar_removes_volumetric_locking():
     agrees with full integration at the seed's nu = 0.33."""
 
     def depth(nu, integ):
-        return run_indent(elastic(**{"substrate.nu": nu, "mesh.integration": integ})).summary["depth_mm"].iloc[0]
+        return run_indent(elastic(**{"substrate.nu": nu, "mesh.integration": integ})).summary_table["depth_mm"].iloc[0]
 
     assert abs(depth(0.4999, "bbar") / depth(0.499, "bbar") - 1.0) < 0.01
     assert depth(0.4999, "full") / depth(0.499, "full") < 0.8, "full integration should show locking"

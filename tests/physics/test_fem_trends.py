@@ -18,7 +18,7 @@ BASE = {"time.end": 10.0, "time.dt": 1.0, "time.output_times": [0.0, 10.0]}
 
 def maxima(changes):
     cfg = default_config().replace({**BASE, **changes})
-    return run_indent(cfg).summary.set_index("time_s")[list(Q)]
+    return run_indent(cfg).summary_table.set_index("time_s")[list(Q)]
 
 
 def direction(rows, q, t):

@@ -27,7 +27,7 @@ def test_creep_of_a_homogeneous_substrate_follows_the_correspondence_principle()
     times = [0.0, 5.0, 10.0, 20.0, 60.0]
     cfg = default_config().replace({"contact.mu": 0.0, "geometry.layer_thickness": 0.0, "time.output_times": times})
     res = run_indent(cfg)
-    d = res.summary["depth_mm"].to_numpy()
+    d = res.summary_table["depth_mm"].to_numpy()
     ratio = d / d[0]
     assert abs(ratio[-1] / 1.2814 - 1.0) < 2e-3, f"delta(60)/delta(0) = {ratio[-1]:.6f}, expected 1.2814"
     ref = sls_creep_ratio(np.array(times), C_INF, C1, TAU)
@@ -45,8 +45,8 @@ def _elastic_twin(cfg, modulus):
 
 
 def _compare(a, ta, b, tb, what):
-    da = a.summary.set_index("time_s")["depth_mm"]
-    db = b.summary.set_index("time_s")["depth_mm"]
+    da = a.summary_table.set_index("time_s")["depth_mm"]
+    db = b.summary_table.set_index("time_s")["depth_mm"]
     derr = abs(da.loc[ta] / db.loc[tb] - 1.0)
     assert derr < 5e-3, f"{what}: depth {da.loc[ta]:.6f} vs elastic {db.loc[tb]:.6f} ({derr:.2e})"
     xa, pa = profile(a, ta)
