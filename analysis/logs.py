@@ -533,9 +533,11 @@ def _time_seconds(
 ) -> tuple[np.ndarray, dict]:
     """A time column as seconds -> (t, its clock): numbers times ``scale`` (s per unit); time
     stamps as seconds since the first row. A time of day gains a day where it falls back by
-    more than 12 h (midnight); dates with a UTC offset are compared in UTC (a DST switch changes
-    the offset, not the seconds). clock: ``kind`` (numbers, time_of_day, datetime, datetime_utc),
-    ``t0`` (the first row's seconds of the day, or since 1970), and how the format was read.
+    more than 12 h (midnight), numbers where they fall back from the last seconds of a day (within
+    three samples of 86400 s) to its first (seconds of the day); dates with a UTC offset are
+    compared in UTC (a DST switch changes the offset, not the seconds). clock: ``kind`` (numbers,
+    time_of_day, datetime, datetime_utc), ``t0`` (the first row's seconds of the day, or since
+    1970), and how the format was read.
     An empty, non-numeric or infinite time is refused (a row without a time has no place)."""
     rows = np.arange(1, len(col) + 1) if rows is None else rows
     numbers = pd.to_numeric(col, errors="coerce")
@@ -544,6 +546,14 @@ def _time_seconds(
     clock: dict = {"kind": "numbers"}
     if pd.api.types.is_numeric_dtype(col) or numbers.notna().mean() > 0.5:  # numbers, maybe a few bad cells
         t = numbers.to_numpy(dtype=float) * scale
+        ok = np.flatnonzero(np.isfinite(t))
+        step = typical_step(t[ok])
+        d = np.diff(t[ok])
+        wrap = (np.abs(d + 86400.0) <= 3 * step) & (t[ok][:-1] >= 86400.0 - 3 * step) if step > 0 else d < -np.inf
+        if wrap.any():  # seconds of the day across midnight: the day goes on
+            t[ok] = t[ok] + 86400.0 * np.concatenate([[0], np.cumsum(wrap)])
+            clock["format"] = "seconds of the day"
+            clock["midnights"] = int(wrap.sum())
     else:
         s = col.astype("string").str.strip()
         s = s.where(~s.str.lower().isin(_MISSING) & col.notna().to_numpy())

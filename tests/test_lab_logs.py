@@ -42,9 +42,10 @@ PROTO = Protocol(indentation=30, hold=10, slide=120, ret=120, pull_off=30, rest=
 
 DELIMITERS = (",", ";", "\t", " ")
 DECIMALS = (".", ",")
-TIMES = ("s", "ms", "tod", "tod_midnight", "iso", "iso_dst_spring", "iso_dst_fall", "dmy", "dmy_midnight", "dmy13")
+TIMES = ("s", "ms", "sod_midnight", "tod", "tod_midnight", "iso", "iso_dst_spring", "iso_dst_fall", "dmy",
+         "dmy_midnight", "dmy13")  # fmt: skip
 FAULTS = ("restart_forces", "restart_area", "area_ms", "forces_ms", "sign", "wrong_option")
-NUMERIC_TIMES = ("s", "ms")
+NUMERIC_TIMES = ("s", "ms", "sod_midnight")
 
 
 @dataclass(frozen=True)
@@ -81,9 +82,11 @@ class Case:
             c = replace(c, delimiter=";")
         if c.delimiter == " ":
             c = replace(c, trailing=False)
+        if c.time == "sod_midnight":  # a clock of the day: the area log must share it (frames counts from 0)
+            c = replace(c, area_style="lab")
         if c.time == "ms" and c.units == "none" and c.names == "lab":  # "Time" in ms and no units row
             c = replace(c, units="plain")
-        if c.fault in ("restart_forces", "restart_area") and c.time not in NUMERIC_TIMES:
+        if c.fault in ("restart_forces", "restart_area") and c.time not in ("s", "ms"):
             c = replace(c, time="s")
         if c.fault in ("area_ms", "forces_ms"):
             c = replace(c, time="s", area_style="lab" if c.fault == "forces_ms" else c.area_style)
@@ -161,6 +164,8 @@ def _time_strings(case: Case, t: np.ndarray, rng: np.random.Generator) -> tuple[
         return [_num(v, dec, "{:.3f}") for v in t], "s"
     if case.time == "ms":
         return [_num(v * 1000, dec, "{:.0f}") for v in t], "ms"
+    if case.time == "sod_midnight":  # seconds of the day, from 23:57:30
+        return [_num((86250.0 + v) % 86400, dec, "{:.3f}") for v in t], "s"
     frac = lambda s: f"{s:06.3f}".replace(".", dec)  # noqa: E731
     if case.time.startswith("tod"):
         start = 23 * 3600 + 57 * 60 + 30 if case.time == "tod_midnight" else float(rng.integers(6, 20) * 3600 + 123)
@@ -252,7 +257,7 @@ def write_case(case: Case, d: Path) -> Written:
         tname = "Time"
         fnames = ["ForceX", "ForceY", "Load"] if case.delimiter == " " else ["Force X", "Force Y", "Load"]
     else:
-        tname = {"s": "t_s", "ms": "t_ms"}.get(case.time, "timestamp")
+        tname = {"s": "t_s", "sod_midnight": "t_s", "ms": "t_ms"}.get(case.time, "timestamp")
         fnames = ["Fx_N", "Fy_N", "Fz_N"]
     aname = ("Area" if case.delimiter == " " else "Contact area") if lab else "area_mm2"
     cols = {}
