@@ -45,7 +45,6 @@ DECIMALS = (".", ",")
 TIMES = ("s", "ms", "sod_midnight", "tod", "tod_midnight", "iso", "iso_dst_spring", "iso_dst_fall", "dmy",
          "dmy_midnight", "dmy13")  # fmt: skip
 FAULTS = ("restart_forces", "restart_area", "area_ms", "forces_ms", "sign", "wrong_option")
-NUMERIC_TIMES = ("s", "ms", "sod_midnight")
 
 
 @dataclass(frozen=True)
@@ -74,7 +73,9 @@ class Case:
     def valid(self) -> Case:
         """The case made consistent: a decimal comma needs another delimiter, whitespace needs
         fields without spaces (no date-and-time column) and no trailing delimiter, ms needs a
-        unit named, restarts need numeric time, the unit faults numeric seconds."""
+        unit named, seconds of the day an area log on the same clock, restarts time in s or ms
+        (a clock of the day that starts again looks like the next day), the unit faults numeric
+        seconds. A ``frames`` area.csv counts s from the force log's first row, whatever its format."""
         c = self
         if c.delimiter == "," and c.decimal == ",":
             c = replace(c, decimal=".")
@@ -252,7 +253,6 @@ def write_case(case: Case, d: Path) -> Written:
         a = int(rng.choice([int(35 / case.dt_f), int(312 / case.dt_f)]))
         keep[a : a + int(4 / case.dt_f)] = False
     lab = case.names == "lab"
-    numeric = case.time in NUMERIC_TIMES
     if lab:
         tname = "Time"
         fnames = ["ForceX", "ForceY", "Load"] if case.delimiter == " " else ["Force X", "Force Y", "Load"]
@@ -324,8 +324,6 @@ def write_case(case: Case, d: Path) -> Written:
         restart_area_row = len(rows_a)
         rows_a = rows_a + [[r[0], _num(float(r[1].replace(",", ".")) * 1.01, case.decimal)] for r in rows_a]
     a_lines = _write(a_path, case, header_a, units_a, rows_a, case.area_style == "lab", rng)
-    if case.area_style == "frames" and not numeric and case.names == "default":
-        pass  # forces with timestamps, area in s from the same start: both read as s from their first row
 
     needles: list[str] = []
     if case.fault == "restart_forces":
