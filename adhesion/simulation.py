@@ -24,9 +24,26 @@ class SlideSimulation:
     def resumed_config(self, run_dir: Path) -> Config:
         """The configuration saved in ``run_dir/checkpoint.npz`` (InputError when there is none that
         can be read), checked before the output directory is touched."""
-        from adhesion.checkpoint import read_checkpoint_config
+        import json
 
-        return read_checkpoint_config(Path(run_dir) / "checkpoint.npz")
+        import numpy as np
+
+        from adhesion.checkpoint import read_checkpoint_config
+        from contactlab.errors import NothingToDo
+
+        config = read_checkpoint_config(Path(run_dir) / "checkpoint.npz")
+        try:
+            status = json.loads((Path(run_dir) / "run.json").read_text()).get("status")
+            with np.load(Path(run_dir) / "checkpoint.npz") as ck:
+                done = bool(ck["state_done"])
+        except (OSError, ValueError, KeyError):
+            status, done = None, False
+        if done and status == "ok":
+            raise NothingToDo(
+                f"--resume {run_dir}: the run there is complete (run.json: status ok; the checkpoint is at its "
+                "last step); nothing to go on with, its files are left as they are"
+            )
+        return config
 
     def run(
         self,

@@ -15,6 +15,8 @@ import pandas as pd
 import pytest
 from refusals import assert_refused, fake_run_dir, fingerprint, run
 
+from contactlab.cli import main
+
 SMALL = ["lattice.nx=48", "lattice.ny=40", "ball.radius=12", "protocol.slide_distance=8", "protocol.hold_time=2",
          "protocol.approach_time=5", "run.snapshot_every=400", "protocol.pull_off_height=2",
          "protocol.indentation=0.8", "run.checkpoint_every=400"]  # fmt: skip
@@ -341,3 +343,21 @@ def test_checkpoint_older_layouts_still_resume(saved_run, tmp_path):
     _, st, rows, snaps, probes = read_checkpoint(d / "checkpoint.npz")
     assert int(st["step"]) == STOP and len(probes) == len(rows) and np.isnan(probes[0]["vx"]).all()
     assert np.isnan(snaps[0]["ball_xyz"]).all()
+
+
+@pytest.mark.parametrize("into", ["itself", "elsewhere"])
+def test_resume_of_a_complete_run_leaves_it_as_it_is(tmp_path, capsys, into):
+    """--resume of a finished run: says the run is complete and changes nothing (run.json and
+    summary.json were rewritten with wall_s 0.19 and node_steps_per_s 0 before)."""
+    done = tmp_path / "done"
+    code, err = run(capsys, "slide", *SMALL_ARGS, "--set", "run.figures=false", "--out", done, "--quiet")
+    assert code == 0, err
+    before = fingerprint(done)
+    out = done if into == "itself" else tmp_path / "other"
+    capsys.readouterr()
+    code = main(["slide", "--resume", str(done), "--out", str(out), "--force", "--quiet"])
+    captured = capsys.readouterr()
+    assert code == 0, captured.err
+    assert "complete" in captured.out and "left as they are" in captured.out
+    assert fingerprint(done) == before
+    assert into == "itself" or not out.exists()
