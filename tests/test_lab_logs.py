@@ -20,7 +20,8 @@ the times, and the option, the files left as they were.
 
 The grid (``GRID``) covers every delimiter x decimal x time format and every fault x delimiter,
 the other properties drawn from a seed of the combination; ``HELD_OUT`` are random cases of
-seeds not looked at while the reader was written (run once at the end, then kept as tests).
+seeds not looked at while the reader was written (30 of any kind, a quarter of them with a
+fault, and 12 with a fault each; run once at the end, then kept as tests).
 """
 
 from __future__ import annotations
@@ -366,13 +367,22 @@ def _held_out(n: int = 30) -> list[Case]:
     return out
 
 
+def _held_out_faults(n: int = 12) -> list[Case]:
+    """Random cases that each carry a fault, of seeds not looked at while the reader was written."""
+    out = []
+    for s in range(9501, 9501 + n):
+        rng = np.random.default_rng(s)
+        out.append(draw(rng, fault=FAULTS[int(rng.integers(len(FAULTS)))]))
+    return out
+
+
 def _id(c: Case) -> str:
     dl = {",": "comma", ";": "semi", "\t": "tab", " ": "ws"}[c.delimiter]
     return f"{dl}-{'dot' if c.decimal == '.' else 'dcomma'}-{c.time}-{c.fault}-{c.seed % 1000}"
 
 
 GRID = _grid()
-HELD_OUT = _held_out()
+HELD_OUT = _held_out() + _held_out_faults()
 
 
 def _fingerprint(d: Path) -> dict[str, str]:
