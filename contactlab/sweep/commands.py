@@ -3,13 +3,21 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import signal
+import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from contactlab.commands import Command, Context
 from contactlab.config import Config
 from contactlab.errors import InputError, Interrupted
 from contactlab.outdir import LOCK_NAME, clear_owned, lock_out_dir, read_manifest, record_owned, refuse_inputs_inside
+
+if TYPE_CHECKING:  # the engine imports dask: not for every command's --help
+    from contactlab.sweep.engine import Cluster
+    from contactlab.sweep.spec import SweepSpec
 
 DESCRIPTION = """\
 Runs a grid of ordinary runs of one command on dask.distributed: a LocalCluster of --workers
@@ -18,6 +26,9 @@ at --scheduler tcp://HOST:PORT. Each run goes to DIR/runs/<id>/ (id: a hash of i
 configuration); DIR/results.csv has one row per run (id, the parameters, status, wall_s, error,
 the collected summary figures), DIR/sweep.json the SPEC, the grid, the cluster and the totals.
 The same command again skips every complete run and redoes failed or incomplete ones.
+A sweep of more runs than workers first times one run alone (it is kept as the sweep's) and
+prints the expected wall time; above an hour it starts only with --yes. A --scheduler that does
+not answer, like any bad input, leaves nothing written.
 
 SPEC (TOML):
   command = "indent"             # or "slide"
@@ -42,14 +53,17 @@ def _args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--force", action="store_true", help="replace a different sweep found in DIR")
     p.add_argument("--scheduler", metavar="ADDRESS", help="a running dask scheduler, tcp://HOST:PORT")
     p.add_argument("--workers", type=int, metavar="N", help="workers of the local cluster (default: one per core)")
+    p.add_argument("--yes", action="store_true", help="start the sweep even when it is expected to take over an hour")
 
 
-def _prepare(out: Path, spec_dict: dict, force: bool) -> None:
-    """Refuse a DIR that holds something else than this sweep, unless --force: then the files the
-    sweep there wrote (sweep.json's record) are removed, and nothing else; a folder that is not a
-    sweep's, or a sweep's without that record, is never cleared."""
+def _prepare(out: Path, spec_dict: dict, force: bool) -> bool:
+    """Refuse a DIR that holds something else than this sweep, unless --force; True when --force
+    is to clear it (the caller does, once the cluster answers and the sweep is to go on): then
+    the files the sweep there wrote (sweep.json's record) are removed, and nothing else; a folder
+    that is not a sweep's, or a sweep's without that record, is never cleared. Nothing is
+    changed here."""
     if not out.exists() or not any(p.name != LOCK_NAME for p in out.iterdir()):
-        return
+        return False
     old = out / "sweep.json"
     same = False
     if old.is_file():
@@ -59,7 +73,7 @@ def _prepare(out: Path, spec_dict: dict, force: bool) -> None:
         except ValueError:
             same = False
     if same:
-        return
+        return False
     if not force:
         what = "a different sweep" if old.is_file() else "files that are not a sweep"
         raise InputError(f"--out {out}: holds {what}; choose another directory or add --force to replace it")
@@ -72,13 +86,63 @@ def _prepare(out: Path, spec_dict: dict, force: bool) -> None:
         raise InputError(
             f"--out {out}: holds {what}; --force clears only a sweep's own files; choose another directory"
         )
-    clear_owned(out, "sweep.json")
+    return True
+
+
+def _estimate(
+    spec: SweepSpec,
+    out: Path,
+    clear: bool,
+    cluster: Cluster | None,
+    stack: contextlib.ExitStack,
+    a: argparse.Namespace,
+    quiet: bool,
+) -> tuple[Cluster | None, dict[str, Path]]:
+    """Time one run alone when the sweep has more runs to do than workers, and refuse (InputError,
+    exit 2) a sweep expected to take over CONFIRM_ABOVE_S without --yes. Returns the cluster
+    (a LocalCluster started here for the timed run, or the one given) and the timed run to keep
+    ({id: dir}); the expected total goes to stderr unless quiet."""
+    from contactlab.sweep.engine import (
+        CONFIRM_ABOVE_S,
+        default_workers,
+        duration,
+        open_cluster,
+        pending_points,
+        time_one_run,
+    )
+
+    pending = list(spec.points) if clear else pending_points(spec, out / "runs")
+    workers = cluster[1].get("workers") if cluster is not None else (a.workers or default_workers())
+    if len(pending) <= max(1, workers or 0):  # one wave: the sweep takes about one run's time
+        return cluster, {}
+    if cluster is None:
+        cluster = stack.enter_context(open_cluster(None, a.workers))
+    try:
+        est = time_one_run(spec, pending, out, cluster)
+    except KeyboardInterrupt as exc:
+        raise Interrupted(
+            exc.signum if isinstance(exc, Interrupted) else int(signal.SIGINT),
+            "while timing one run, before the sweep wrote anything; the same command again starts it",
+        ) from None
+    failed = "" if est.ok else "; the timed run failed, the sweep records why"
+    line = (
+        f"{est.runs} runs on {est.workers} worker{'s' if est.workers > 1 else ''}, "
+        f"{est.per_run_s:.3g} s a run (one timed): about {duration(est.total_s)} in all{failed}"
+    )
+    if est.total_s > CONFIRM_ABOVE_S and not a.yes:
+        raise InputError(
+            f"{spec.source}: {line}, over {duration(CONFIRM_ABOVE_S)}: add --yes to start it "
+            "(or make the grid smaller, or give it more workers)"
+        )
+    if not quiet:
+        print(f"sweep: {line}", file=sys.stderr)
+    return cluster, est.staged
 
 
 def _run(ctx: Context) -> int:
     from contactlab.cli import available_commands
     from contactlab.sweep.builtins import BUILTINS, builtin_spec
-    from contactlab.sweep.engine import run_sweep
+    from contactlab.sweep.engine import drop_staging, open_cluster, run_sweep
     from contactlab.sweep.spec import load_spec, sweepable
 
     a = ctx.args
@@ -93,15 +157,26 @@ def _run(ctx: Context) -> int:
     refuse_inputs_inside(out, [(flag, path) for flag, path in inputs if path])
     lock = lock_out_dir(out)
     try:
-        try:
-            _prepare(out, spec.to_dict(), a.force)
-        except InputError:
-            lock.release(drop_if_created=True)
-            raise
-        try:
-            outcome = run_sweep(spec, out, scheduler=a.scheduler, workers=a.workers, quiet=ctx.quiet)
-        except Interrupted as exc:
-            raise Interrupted(exc.signum, f"{exc}; the same command again goes on from them") from None
+        with contextlib.ExitStack() as stack:
+            # Until the sweep starts nothing is written but the timed run (in a staging folder): a
+            # refusal, an unreachable scheduler or a signal leave DIR as it was (a new one removed).
+            try:
+                drop_staging(out)  # a timed run left by a killed sweep
+                clear = _prepare(out, spec.to_dict(), a.force)
+                cluster = stack.enter_context(open_cluster(a.scheduler, a.workers)) if a.scheduler else None
+                cluster, staged = _estimate(spec, out, clear, cluster, stack, a, ctx.quiet)
+            except BaseException:
+                stack.close()  # the cluster first: no worker of it writes into the staging folder after
+                drop_staging(out)
+                lock.release(drop_if_created=True)
+                raise
+            if clear:
+                clear_owned(out, "sweep.json")
+            try:
+                outcome = run_sweep(spec, out, scheduler=a.scheduler, workers=a.workers, quiet=ctx.quiet,
+                                    cluster=cluster, staged=staged)  # fmt: skip
+            except Interrupted as exc:
+                raise Interrupted(exc.signum, f"{exc}; the same command again goes on from them") from None
         if a.builtin:
             BUILTINS[a.builtin].finish(spec, out)
             record_owned(out / "sweep.json", outcome.ownership)

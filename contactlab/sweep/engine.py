@@ -1,20 +1,26 @@
 """Run a sweep's points on dask.distributed: a LocalCluster here, or any cluster by address.
 
-The driver skips every run whose directory is complete, submits the rest as tasks
+The driver connects to the cluster first (a scheduler that does not answer leaves nothing
+written), skips every run whose directory is complete, submits the rest as tasks
 (:func:`contactlab.sweep.task.run_point`), and rewrites ``results.csv`` atomically as each result arrives,
 so a sweep killed at any moment resumes from what it has. A worker that dies mid-run loses
 only that run: the scheduler gives the task to another worker.
+
+:func:`time_one_run` runs one point alone first (into a staging folder of the sweep's directory,
+``STAGING``) and estimates the whole sweep's wall time from it; ``run_sweep(staged=...)`` then
+moves that run into ``runs/<id>/``, where it counts as done.
 """
 
 from __future__ import annotations
 
 import contextlib
 import logging
+import math
 import os
 import signal
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,12 +30,18 @@ from contactlab.outdir import MANIFEST_KEY, Ownership, remove_run_dir
 from contactlab.progress import progress
 from contactlab.rundir import write_json
 from contactlab.sweep.results import collect_figures, is_complete, result_row, run_info, write_results
-from contactlab.sweep.spec import SweepSpec
+from contactlab.sweep.spec import Point, SweepSpec
 
 log = logging.getLogger("contactlab.sweep")
 
 #: how long to wait for a scheduler given by address before calling it unreachable (s)
 CONNECT_TIMEOUT_S = 10
+#: a sweep expected to take longer than this (s) starts only when asked to (``sweep --yes``)
+CONFIRM_ABOVE_S = 3600.0
+#: the folder of the sweep's directory where the timed run is written before the sweep starts
+STAGING = ".contactlab-timing"
+#: an open cluster: the dask Client and its description (for sweep.json), as open_cluster yields
+Cluster = tuple[Any, dict[str, Any]]
 
 
 @dataclass
@@ -42,6 +54,36 @@ class SweepOutcome:
     cluster: dict[str, Any] = field(default_factory=dict)
     wall_s: float = 0.0
     ownership: Ownership | None = None
+
+
+@dataclass
+class Estimate:
+    """What one run timed alone says of the whole sweep.
+
+    per_run_s: the timed run's own work (its stages, numba's compilation left out: a worker
+    compiles once), s; runs: the runs to do, the timed one included; workers: the cluster's;
+    total_s: the expected wall time of the sweep, the timed run included (s); ok: the timed run
+    succeeded; staged: {point id: its run directory} for ``run_sweep(staged=...)`` (empty when
+    it failed: the sweep redoes it and records its error).
+    """
+
+    per_run_s: float
+    runs: int
+    workers: int
+    total_s: float
+    ok: bool
+    staged: dict[str, Path] = field(default_factory=dict)
+
+
+def duration(seconds: float) -> str:
+    """A wall time for a person: ``45 s``, ``17 min``, ``2.8 h``."""
+    if not math.isfinite(seconds):
+        return "an unknown time"
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
 
 
 def default_workers() -> int:
@@ -106,8 +148,9 @@ def open_cluster(scheduler: str | None, workers: int | None) -> Iterator[tuple[A
         )
 
 
-def _existing(spec: SweepSpec, runs_dir: Path, outcome: SweepOutcome) -> list:
-    """Collect the complete runs; clear the rest. Returns the points still to run."""
+def _existing(spec: SweepSpec, runs_dir: Path, outcome: SweepOutcome, adopted: set[str] | None = None) -> list:
+    """Collect the complete runs (those in ``adopted``, run just before, are not counted as
+    reused); clear the rest. Returns the points still to run."""
     pending = []
     for point in spec.points:
         rd = runs_dir / point.id
@@ -115,7 +158,7 @@ def _existing(spec: SweepSpec, runs_dir: Path, outcome: SweepOutcome) -> list:
             info = run_info(rd) or {}
             done = {"exit_code": 0, "wall_s": info.get("wall_s")}
             outcome.rows[point.id] = result_row(spec, point, done, collect_figures(rd, spec.collect))
-            outcome.reused += 1
+            outcome.reused += point.id not in (adopted or set())
         else:
             if not remove_run_dir(rd):
                 left = ", ".join(sorted(p.name for p in rd.iterdir())[:5])
@@ -124,14 +167,93 @@ def _existing(spec: SweepSpec, runs_dir: Path, outcome: SweepOutcome) -> list:
     return pending
 
 
+def pending_points(spec: SweepSpec, runs_dir: Path) -> list[Point]:
+    """The points whose run directory is not complete (read only: nothing is cleared here)."""
+    return [p for p in spec.points if not is_complete(runs_dir / p.id)]
+
+
+def _run_seconds(run_dir: Path, wall_s: float) -> float:
+    """One run's own work (s): the sum of its run.json stages less numba's compile time (a worker
+    compiles its kernels once), or ``wall_s`` (the task's wall time) without stages."""
+    info = run_info(run_dir) or {}
+    stages = info.get("stages") if isinstance(info.get("stages"), dict) else {}
+    work = sum(v for v in stages.values() if isinstance(v, int | float)) if stages else wall_s
+    compiled = info.get("numba_compile_s")
+    if isinstance(compiled, int | float) and 0 < compiled < work:
+        work -= compiled
+    return float(work) if math.isfinite(work) and work > 0 else float(wall_s)
+
+
+def time_one_run(spec: SweepSpec, pending: Sequence[Point], out_dir: str | Path, cluster: Cluster) -> Estimate:
+    """Run ``pending[0]`` alone on ``cluster`` into ``out_dir/STAGING/<id>`` and estimate the wall
+    time of all ``pending`` runs from it: per run x (1 + ceil((n - 1) / workers)) seconds.
+
+    Nothing else of the sweep is written; the caller removes the staging folder (:func:`drop_staging`)
+    when the sweep does not go on, or hands ``staged`` to :func:`run_sweep`, which keeps the run.
+    """
+    from contactlab.sweep.task import run_point
+
+    client, described = cluster
+    point = pending[0]
+    run_dir = Path(out_dir) / STAGING / point.id
+    run_dir.parent.mkdir(parents=True, exist_ok=True)
+    base = str(spec.base) if spec.base else None
+    threads = described.get("threads_per_worker")
+    future = client.submit(run_point, spec.command, base, point.overrides, str(run_dir), threads,
+                           key=f"{spec.command}-timing-{point.id}", pure=False)  # fmt: skip
+    try:
+        result = future.result()
+    except Exception as exc:  # the task itself broke (e.g. its worker died)
+        result = {"exit_code": 1, "message": f"{type(exc).__name__}: {exc}", "wall_s": math.nan}
+    ok = result.get("exit_code") == 0 and is_complete(run_dir)
+    per = _run_seconds(run_dir, float(result.get("wall_s", math.nan)))
+    workers = max(1, int(described.get("workers") or 1))
+    total = per * (1 + math.ceil((len(pending) - 1) / workers))
+    return Estimate(per, len(pending), workers, total, ok, {point.id: run_dir} if ok else {})
+
+
+def drop_staging(out_dir: str | Path) -> None:
+    """Remove the staging folder of a timed run (one not kept, or left by a killed sweep): each
+    run's own files by its record, then the folder if nothing else is left."""
+    staging = Path(out_dir) / STAGING
+    if not staging.is_dir():
+        return
+    for run_dir in staging.iterdir():
+        if run_dir.is_dir() and not run_dir.is_symlink():
+            remove_run_dir(run_dir)
+    with contextlib.suppress(OSError):
+        staging.rmdir()
+
+
+def _adopt(staged: Mapping[str, Path], runs_dir: Path) -> set[str]:
+    """Move the runs done before the sweep started (the timed one) into ``runs/<id>/``; their ids."""
+    adopted = set()
+    for pid, run_dir in staged.items():
+        target = runs_dir / pid
+        if not is_complete(run_dir) or not remove_run_dir(target):
+            continue
+        run_dir.rename(target)
+        adopted.add(pid)
+    drop_staging(runs_dir.parent)  # what is left there: a timed run that failed
+    return adopted
+
+
 def run_sweep(
     spec: SweepSpec,
     out_dir: str | Path,
     scheduler: str | None = None,
     workers: int | None = None,
     quiet: bool = False,
+    cluster: Cluster | None = None,
+    staged: Mapping[str, Path] | None = None,
 ) -> SweepOutcome:
     """Run every point of ``spec`` not already complete under ``out_dir/runs/``.
+
+    cluster: an open cluster (:func:`open_cluster`) to run on; without one, the scheduler at
+    ``scheduler`` is connected to before any file is written (InputError, exit 2, and nothing
+    written, when it does not answer), or a LocalCluster of ``workers`` is started when there is
+    a run to do. staged: {point id: a complete run directory} of runs done before (the timed run
+    of :func:`time_one_run`): moved into ``runs/<id>/`` and counted as done, not as reused.
 
     Writes ``results.csv`` after every result and ``sweep.json`` at the start and the end. Raises
     RunFailure (exit 1) at the end when a run failed, naming them; the others are kept. On SIGINT
@@ -141,16 +263,35 @@ def run_sweep(
     out = Path(out_dir)
     runs_dir = out / "runs"
     t0 = time.perf_counter()
+    with contextlib.ExitStack() as stack:
+        if cluster is None and scheduler:  # the cluster answers before anything is written
+            cluster = stack.enter_context(open_cluster(scheduler, workers))
+        return _sweep(spec, out, runs_dir, t0, cluster, staged or {}, workers, quiet)
+
+
+def _sweep(
+    spec: SweepSpec,
+    out: Path,
+    runs_dir: Path,
+    t0: float,
+    cluster: Cluster | None,
+    staged: Mapping[str, Path],
+    workers: int | None,
+    quiet: bool,
+) -> SweepOutcome:
     outcome = SweepOutcome(ownership=Ownership(out, manifest="sweep.json"))
+    if cluster is not None:
+        outcome.cluster = cluster[1]
     try:
         runs_dir.mkdir(parents=True, exist_ok=True)
-        pending = _existing(spec, runs_dir, outcome)
+        adopted = _adopt(staged, runs_dir)
+        pending = _existing(spec, runs_dir, outcome, adopted)
         results_csv = out / "results.csv"
         write_results(results_csv, spec, outcome.rows)
         _write_sweep_json(out, spec, outcome, pending=len(pending), status="running")
         try:
             if pending:
-                _run_pending(spec, pending, runs_dir, results_csv, outcome, scheduler, workers, quiet)
+                _run_pending(spec, pending, runs_dir, results_csv, outcome, cluster, workers, quiet)
         except KeyboardInterrupt as exc:
             signum = exc.signum if isinstance(exc, Interrupted) else int(signal.SIGINT)
             outcome.wall_s = time.perf_counter() - t0
@@ -179,16 +320,18 @@ def _run_pending(
     runs_dir: Path,
     results_csv: Path,
     outcome: SweepOutcome,
-    scheduler: str | None,
+    cluster: Cluster | None,
     workers: int | None,
     quiet: bool,
 ) -> None:
-    """Run the pending points on a cluster; each result goes into ``outcome`` and results.csv."""
+    """Run the pending points on ``cluster`` (None: a LocalCluster of ``workers``); each result
+    goes into ``outcome`` and results.csv."""
     from distributed import as_completed
 
     from contactlab.sweep.task import run_point
 
-    with open_cluster(scheduler, workers) as (client, described):
+    opened = contextlib.nullcontext(cluster) if cluster is not None else open_cluster(None, workers)
+    with opened as (client, described):
         outcome.cluster = described
         if not quiet:
             print(f"sweep: {len(pending)} runs on {described['address']}; dashboard {described.get('dashboard')}",

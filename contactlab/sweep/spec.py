@@ -17,23 +17,40 @@ A SPEC is TOML::
 
 Every run's configuration is resolved and validated (:meth:`~contactlab.config.Schema.load`,
 the same path as ``--set``) before anything runs, so a bad key or value stops the sweep with
-exit 2 naming the SPEC file, the run and the key.
+exit 2 naming the SPEC file, the run and the key. So do an empty ``[grid]``, a key given twice
+(in ``[set]`` and in ``[grid]`` or a run, or twice in one table) and a ``[collect]`` key that the
+command's summary does not hold (``Command.summary_keys``).
 """
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import itertools
 import tomllib
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from contactlab.config import Config, toml_value
+from contactlab.config import Config, Schema, toml_value
 from contactlab.errors import InputError
 
 SPEC_KEYS = {"command", "base", "set", "grid", "runs", "collect"}
+COLLECT_KEYS = {"keys"}
+
+
+@dataclass(frozen=True)
+class Sweepable:
+    """A command a sweep can run: called, it returns the command's configuration schema (so it
+    stands where a schema factory does); ``summary_keys``: the figures its run's summary holds
+    (``Command.summary_keys``; None: not declared, ``[collect]`` is then not checked)."""
+
+    schema: Callable[[], Schema]
+    summary_keys: tuple[str, ...] | None = None
+
+    def __call__(self) -> Schema:
+        return self.schema()
 
 
 @dataclass(frozen=True)
@@ -78,17 +95,62 @@ class SweepSpec:
 
 
 def _dotted(table: Mapping[str, Any], where: str) -> dict[str, Any]:
-    """``{"a.b": 1}`` and ``{"a": {"b": 1}}`` both become ``{"a.b": 1}`` (configuration keys are section.key)."""
+    """``{"a.b": 1}`` and ``{"a": {"b": 1}}`` both become ``{"a.b": 1}`` (configuration keys are
+    section.key); a key given both ways is refused (which one would win is not the user's to guess)."""
     out: dict[str, Any] = {}
+
+    def put(key: str, value: Any) -> None:
+        if key in out:
+            twice = f"{toml_value(out[key])} and {toml_value(value)}"
+            raise InputError(f"{where}: {key} is given twice ({twice}); keep one")
+        out[key] = value
+
     for name, value in table.items():
         if "." in name:
-            out[name] = value
+            put(name, value)
         elif isinstance(value, Mapping):
             for key, v in value.items():
-                out[f"{name}.{key}"] = v
+                put(f"{name}.{key}", v)
         else:
             raise InputError(f"{where}: {name!r} is not a configuration key (section.key)")
     return out
+
+
+def _refuse_both(fixed: Mapping[str, Any], varied: Mapping[str, Any], where: str, table: str) -> None:
+    """A key fixed in [set] and varied in [grid] (or set by a run) is refused, naming it: the
+    varied value would silently win over the fixed one."""
+    both = [k for k in varied if k in fixed]
+    if both:
+        k = both[0]
+        raise InputError(
+            f"{where}: {k} is in [set] ({toml_value(fixed[k])}) and in {table} ({toml_value(varied[k])}); "
+            f"a key is either fixed for every run ([set]) or varied ({table}): keep one"
+        )
+
+
+def _check_collect(
+    table: Mapping[str, Any], where: str, command: str, allowed: Sequence[str] | None
+) -> tuple[str, ...]:
+    """The ``[collect] keys``, each checked against what the command's summary holds (``allowed``;
+    None: not declared, not checked), so that a misspelt one is refused before anything runs
+    instead of giving an empty column after the whole sweep."""
+    unknown = sorted(set(table) - COLLECT_KEYS)
+    if unknown:
+        raise InputError(f"{where}: [collect] {unknown[0]!r} is not a [collect] key (allowed: keys)")
+    keys = table.get("keys")
+    if not isinstance(keys, list) or not all(isinstance(k, str) for k in keys):
+        raise InputError(f"{where}: [collect] keys must be a list of summary names")
+    if allowed is None:
+        return tuple(keys)
+    for key in keys:
+        if key not in allowed:
+            close = difflib.get_close_matches(key, allowed, n=3, cutoff=0.6)
+            hint = f"did you mean {' or '.join(map(repr, close))}? " if close else ""
+            raise InputError(
+                f"{where}: [collect] keys: {key!r} is not a figure of {command}'s summary; "
+                f"{hint}it holds: {', '.join(allowed)}"
+            )
+    return tuple(keys)
 
 
 def _grid_points(grid: Mapping[str, Any], where: str) -> list[dict[str, Any]]:
@@ -146,19 +208,24 @@ def parse_spec(
         if not isinstance(runs, list) or not runs or not all(isinstance(r, Mapping) for r in runs):
             raise InputError(f"{where}: [[runs]] must be a non-empty list of tables of keys")
         varieds = [_dotted(r, f"{where}: [[runs]] #{i + 1}") for i, r in enumerate(runs)]
+        for i, run in enumerate(varieds):
+            _refuse_both(fixed, run, where, f"[[runs]] #{i + 1}")
     elif "grid" in data:
-        varieds = _grid_points(_dotted(data["grid"], f"{where}: [grid]"), where)
-        if not varieds:
-            raise InputError(f"{where}: [grid] is empty: the sweep has no runs")
+        grid = _dotted(data["grid"], f"{where}: [grid]")
+        if not grid:  # the product of no lists is one run of the base alone
+            raise InputError(
+                f"{where}: [grid] is empty: the sweep has no runs; give each varied key a list of values "
+                '("section.key" = [v1, v2]), or [[runs]] tables'
+            )
+        _refuse_both(fixed, grid, where, "[grid]")
+        varieds = _grid_points(grid, where)
     else:
         raise InputError(f"{where}: no [grid] and no [[runs]]: the sweep has no runs")
     varied = tuple(dict.fromkeys(k for v in varieds for k in v))
     collect = None
     if "collect" in data:
-        keys = data["collect"].get("keys")
-        if not isinstance(keys, list) or not all(isinstance(k, str) for k in keys):
-            raise InputError(f"{where}: [collect] keys must be a list of summary names")
-        collect = tuple(keys)
+        allowed = getattr(schemas[command], "summary_keys", None)
+        collect = _check_collect(data["collect"], where, command, allowed)
     points: list[Point] = []
     seen: dict[str, int] = {}
     for i, params in enumerate(varieds):
@@ -196,6 +263,12 @@ def load_spec(path: str | Path, schemas: Mapping[str, Any]) -> SweepSpec:
     return parse_spec(data, str(path), schemas, root=path.parent)
 
 
-def sweepable(commands: Sequence[Any]) -> dict[str, Any]:
-    """The commands a sweep can run (``Command.sweepable``), by name, with their schema factories."""
-    return {c.name: c.schema for c in commands if c.sweepable and c.schema is not None}
+def sweepable(commands: Sequence[Any]) -> dict[str, Sweepable]:
+    """The commands a sweep can run (``Command.sweepable``), by name: each a :class:`Sweepable`
+    (its schema factory, and the summary keys it declares)."""
+    found = {}
+    for c in commands:
+        if c.sweepable and c.schema is not None:
+            keys = getattr(c, "summary_keys", None)
+            found[c.name] = Sweepable(c.schema, tuple(keys) if keys is not None else None)
+    return found
