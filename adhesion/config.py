@@ -55,6 +55,7 @@ from __future__ import annotations
 
 import math
 
+from adhesion.derived import derive, mirror_planes
 from contactlab.config import Config, Key, Schema
 from contactlab.errors import InputError
 
@@ -383,36 +384,6 @@ def _keys() -> list[Key]:
     ]
 
 
-def footprint_radius(cfg: Config) -> float:
-    """Radius of the sphere's footprint at the interaction height: where the ball acts, a (for the
-    cylinder, ``ball.shape = 'cylinder'``, the half-width of its strip along y)."""
-    b, pr = cfg.ball, cfg.protocol
-    from adhesion.ball import interaction_cutoff
-
-    h = pr.indentation + interaction_cutoff(b.repulsion_energy, b.repulsion_length, _adh_energy(cfg), _adh_length(cfg))
-    h = min(h, b.radius)
-    return math.sqrt(max(2 * b.radius * h - h * h, 0.0))
-
-
-def mirror_planes(symmetry: str) -> tuple[bool, bool]:
-    """(mirror plane x = -1/2, mirror plane y = -1/2) of a ``lattice.symmetry`` value."""
-    return symmetry == "xy", symmetry in ("y", "xy")
-
-
-def _adh_length(cfg: Config) -> float:
-    return cfg.ball.interaction_range if cfg.ball.interaction_range > 0 else cfg.ball.adhesion_length
-
-
-def _adh_energy(cfg: Config) -> float:
-    if cfg.ball.work_of_adhesion > 0:
-        from adhesion.ball import adhesion_energy_for_w
-
-        return adhesion_energy_for_w(
-            cfg.ball.work_of_adhesion, cfg.ball.repulsion_energy, cfg.ball.repulsion_length, _adh_length(cfg)
-        )
-    return cfg.ball.adhesion_energy
-
-
 def _check_dt(cfg: Config) -> None:
     from adhesion.lattice import stability_dt
 
@@ -447,7 +418,7 @@ def _check_geometry(cfg: Config) -> None:
         )
     # the whole lattice the model stands for: a mirrored side counts twice
     nx_all, ny_all = lat.nx * (2 if mx else 1), lat.ny * (2 if my else 1)
-    rho = footprint_radius(cfg)
+    rho = derive(cfg).footprint_radius
     whole = " (mirrored whole)" if lat.symmetry != "none" else ""
     span = math.ceil(2 * rho + 2)
     # the cylinder's footprint is a strip along y across the whole lattice: only its width must fit

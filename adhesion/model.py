@@ -11,8 +11,8 @@ import numpy as np
 
 from adhesion import kernels as K
 from adhesion import lattice as L
-from adhesion.ball import Phase, adhesion_energy_for_w, interaction_cutoff, protocol
-from adhesion.config import mirror_planes
+from adhesion.ball import Phase, protocol
+from adhesion.derived import derive, mirror_planes
 from adhesion.machine import pair_rings, pairs_pay
 from contactlab.config import Config
 
@@ -68,7 +68,8 @@ def build_model(cfg: Config) -> Model:
     dtype = np.float32 if r.precision == "float32" else np.float64
     grid = L.Grid(lat.geometry, lat.nx, lat.ny, lat.nz if lat.geometry == "block" else 1)
     thermostat = lat.thermostat
-    mirror_x, mirror_y = mirror_planes(lat.symmetry)
+    derived = derive(cfg)
+    mirror_x, mirror_y = derived.mirror_x, derived.mirror_y
     kind = L.node_kinds(grid, lat.sides, thermostat, mirror_x, mirror_y)
     w = L.weights(kind, dtype).ravel()
     diag = L.diagonal_stiffness(kind, lat.geometry, lat.k1, lat.k2, dtype)
@@ -78,13 +79,7 @@ def build_model(cfg: Config) -> Model:
     bands = -(-(NY - 2) // K.CENTRAL_BAND_ROWS)
     tile = (K.CENTRAL_BAND_ROWS + 2) * NX
     tension = np.zeros((bands, 2, K.N_FORWARD, tile) if central_block else (1, 2, K.N_FORWARD, 1), dtype=dtype)
-    ra = b.interaction_range if b.interaction_range > 0 else b.adhesion_length
-    ua = (
-        adhesion_energy_for_w(b.work_of_adhesion, b.repulsion_energy, b.repulsion_length, ra)
-        if b.work_of_adhesion > 0
-        else b.adhesion_energy
-    )
-    cutoff = interaction_cutoff(b.repulsion_energy, b.repulsion_length, ua, ra)
+    ra, ua, cutoff = derived.adhesion_range, derived.adhesion_energy, derived.cutoff
     # full stick (ball.release = 'never'): eq. (8) with no threshold, every node that touches (within
     # contact_distance, the nodes A counts: the repulsion alone holds a pressed node about 0.35 a
     # off the ball, outside the default attach shell) glues (its load <= inf) and none is released
@@ -186,8 +181,7 @@ def glue_steps(cfg: Config) -> int:
 
 def multiplicity(cfg: Config) -> int:
     """How many mirror images of the modelled lattice make the whole (1, 2 or 4)."""
-    mirror_x, mirror_y = mirror_planes(cfg.lattice.symmetry)
-    return (2 if mirror_x else 1) * (2 if mirror_y else 1)
+    return derive(cfg).images
 
 
 def initial_state(model: Model) -> SlideState:

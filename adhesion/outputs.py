@@ -55,13 +55,13 @@ def draw_figures(
     into ``out``, each drawn once, in its own forked child where possible (``meanwhile`` runs
     here beside them); returns the PNG names."""
     from adhesion import render
-    from adhesion.config import footprint_radius
+    from adhesion.derived import derive
     from contactlab.forked import run_all
 
     cfg = res.config
     probe = res.probe
     ts = res.timeseries
-    half = int(math.ceil(footprint_radius(cfg))) + 4
+    half = int(math.ceil(derive(cfg).footprint_radius)) + 4
     by_step = {int(s): (x, y) for s, x, y in zip(ts["step"], ts["X"], ts["Y"], strict=True)}
     snaps = res.snapshots
     pos = [by_step.get(int(s["step"]), (float(ts["X"].iloc[-1]), float(ts["Y"].iloc[-1]))) for s in snaps]

@@ -143,3 +143,47 @@ class Registration:
     demo_stages: Sequence[DemoStage] = ()
     bench_targets: Sequence[BenchTarget] = ()
     compile_probes: Sequence[CompileProbe] = ()
+
+
+@dataclass
+class CommandRun:
+    """The Result of a command run through :class:`CommandSimulation`: its configuration, and the
+    summary.json it wrote (empty if none)."""
+
+    config: Config
+    summary: dict[str, Any]
+    tables: dict[str, Any]
+
+    def save(self, rundir: str | Path) -> list[Path]:
+        raise NotImplementedError("a command's run writes its own directory; run it again with --out instead")
+
+
+@dataclass(frozen=True)
+class CommandSimulation:
+    """A sweepable :class:`Command` that names no ``simulation`` (a package's own) seen as one: its
+    schema, and its ``run`` on a :class:`Context` of the configuration alone."""
+
+    command: Command
+
+    @property
+    def name(self) -> str:
+        return self.command.name
+
+    def schema(self) -> Schema:
+        assert self.command.schema is not None
+        return self.command.schema()
+
+    def run(self, config: Config, rundir: RunDir | None = None, *, quiet: bool = True) -> CommandRun:
+        import json
+
+        if rundir is None:
+            raise ValueError(f"{self.name}: a command's run needs a run directory")
+        args = argparse.Namespace(config=None, set=[], out=str(rundir.path), force=True, quiet=quiet, verbose=0)
+        code = self.command.run(Context(args=args, config=config, run_dir=rundir, quiet=quiet)) or 0
+        if code:
+            from contactlab.errors import RunFailure
+
+            raise RunFailure(f"{self.name}: exit code {code}")
+        summary_json = rundir.path / "summary.json"
+        summary = json.loads(summary_json.read_text()) if summary_json.is_file() else {}
+        return CommandRun(config, summary, {})

@@ -18,7 +18,7 @@ from collections.abc import Sequence
 from functools import cache
 from importlib.metadata import entry_points
 
-from contactlab.commands import BenchTarget, Command, CompileProbe, DemoStage, Registration
+from contactlab.commands import BenchTarget, Command, CommandSimulation, CompileProbe, DemoStage, Registration
 from contactlab.protocol import Simulation
 
 ENTRY_POINT_GROUP = "contactlab.packages"
@@ -74,8 +74,11 @@ def compile_probes() -> list[CompileProbe]:
 
 def simulation_named(command: str) -> Simulation:
     """The :class:`~contactlab.protocol.Simulation` the registered command ``command`` runs
-    (``slide``, ``indent``); KeyError when it runs none."""
+    (``slide``, ``indent``; a sweepable command that names none is run as a
+    :class:`~contactlab.commands.CommandSimulation`); KeyError when it runs none."""
     for c in registered_commands():
         if c.name == command and c.simulation is not None:
             return c.simulation()
+        if c.name == command and c.sweepable and c.schema is not None:
+            return CommandSimulation(c)
     raise KeyError(command)

@@ -20,6 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from adhesion.derived import derive
+
 
 @dataclass(frozen=True)
 class SurfaceField:
@@ -50,28 +52,12 @@ def ball_shape(cfg: Any) -> str:
 
 def pair_parameters(cfg: Any) -> tuple[float, float, float, float, float]:
     """(u0r, rr, ua, ra, cutoff) of the ball's pair law, as the run's model builds them."""
-    from adhesion.ball import adhesion_energy_for_w, interaction_cutoff
-
-    b = cfg.ball
-    ra = b.interaction_range if b.interaction_range > 0 else b.adhesion_length
-    ua = (
-        adhesion_energy_for_w(b.work_of_adhesion, b.repulsion_energy, b.repulsion_length, ra)
-        if b.work_of_adhesion > 0
-        else b.adhesion_energy
-    )
-    return (
-        b.repulsion_energy,
-        b.repulsion_length,
-        ua,
-        ra,
-        interaction_cutoff(b.repulsion_energy, b.repulsion_length, ua, ra),
-    )
+    return derive(cfg).pair_parameters
 
 
 def images(cfg: Any) -> int:
     """Copies of the modelled part in the whole lattice (1, 2 or 4 with mirror planes)."""
-    sym = cfg.lattice.symmetry
-    return {"none": 1, "y": 2, "xy": 4}[sym]
+    return derive(cfg).images
 
 
 def surface_field(cfg: Any, snap: dict[str, np.ndarray], ball: tuple[float, float, float]) -> SurfaceField:
