@@ -6,10 +6,10 @@
 
 From Python::
 
-    from contactlab.cli import available_commands
+    from contactlab.registry import registered_commands
     from contactlab.sweep import load_spec, run_sweep, sweepable
 
-    spec = load_spec("data_samples/sweep_indent.toml", sweepable(available_commands()))
+    spec = load_spec("data_samples/sweep_indent.toml", sweepable(registered_commands()))
     run_sweep(spec, "runs/sweep", workers=2)
 """
 
