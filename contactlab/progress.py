@@ -72,13 +72,39 @@ def timed_first_call(name: str, fn: Callable[..., T], *args: Any, **kwargs: Any)
     Wrap the first call of a numba kernel with it so users see the compile (or cache load)
     time once. Returns the result and the seconds taken.
     """
+    first = name not in _compiled
     t = time.perf_counter()
-    out = fn(*args, **kwargs)
+    with compile_lock() if first else contextlib.nullcontext():
+        out = fn(*args, **kwargs)
     dt = time.perf_counter() - t
-    if name not in _compiled:
+    if first:
         _compiled.add(name)
         log.info("numba: %s compiled/loaded in %.2f s (first call)", name, dt)
     return out, dt
+
+
+@contextlib.contextmanager
+def compile_lock() -> Iterator[None]:
+    """Hold the machine's numba compile lock (``flock`` on a file beside numba's cache, or in the
+    temporary folder): processes that compile or load kernels at once into one cache directory
+    (the workers of a sweep) take turns, since numba's cache index written by two at once once
+    gave one of them another variant's kernel."""
+    import fcntl
+    import os
+    import tempfile
+
+    folder = os.environ.get("NUMBA_CACHE_DIR") or tempfile.gettempdir()
+    try:
+        os.makedirs(folder, exist_ok=True)
+        fd = os.open(os.path.join(folder, ".contactlab-numba-compile.lock"), os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError:  # no lock where none can be made: compiling alone is the usual case
+        yield
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)
 
 
 @dataclass

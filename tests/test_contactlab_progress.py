@@ -58,3 +58,22 @@ def test_open_bars_say_compiling_while_numba_compiles(monkeypatch):
         quadruple(np.ones(3))  # no compile: the bar keeps its label
     assert shown == [prog.COMPILE_NOTE, "slide"]
     bar.close()
+
+
+def test_first_compiles_of_two_processes_take_turns(tmp_path, monkeypatch):
+    """compile_lock: a second process waits while the first holds it (numba's cache index is
+    written by one at a time)."""
+    import subprocess
+    import sys
+    import time
+
+    from contactlab.progress import compile_lock
+
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    code = "from contactlab.progress import compile_lock\nwith compile_lock():\n    print('in', flush=True)\n"
+    with compile_lock():
+        other = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+        time.sleep(1.5)
+        assert other.poll() is None, "the other process went on while the lock was held"
+    out, _ = other.communicate(timeout=60)
+    assert out.strip() == "in"
