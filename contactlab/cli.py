@@ -36,9 +36,9 @@ log = logging.getLogger("contactlab")
 def available_commands() -> list[Command]:
     """The core's commands (demo, bench), then every registered package's."""
     from contactlab.bench import BENCH_COMMAND
-    from contactlab.demo import DEMO_COMMAND
+    from contactlab.demo import DEMO_COMMAND, SAMPLES_COMMAND
 
-    return [DEMO_COMMAND, BENCH_COMMAND, *registered_commands()]
+    return [DEMO_COMMAND, SAMPLES_COMMAND, BENCH_COMMAND, *registered_commands()]
 
 
 def _common(parser: argparse.ArgumentParser) -> None:

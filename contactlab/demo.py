@@ -132,3 +132,33 @@ DEMO_COMMAND = Command(
     _demo,
     add_arguments=_demo_args,
 )
+
+
+def _samples(ctx: Context) -> int:
+    """Copy the bundled sample experiment and the documented configurations into --out."""
+    import shutil
+
+    from contactlab.samples import sample_dir
+
+    assert ctx.run_dir is not None
+    src, out = sample_dir(), ctx.run_dir.path
+    files = sorted(p for p in src.rglob("*") if p.is_file() and p.suffix not in (".py", ".pyc"))
+    files = [p for p in files if "__pycache__" not in p.parts]
+    with ctx.run_dir.stage("copy"):
+        for p in files:
+            with ctx.run_dir.atomic(str(p.relative_to(src))) as tmp:
+                shutil.copyfile(p, tmp)
+    frames = sum(1 for p in files if p.parent.name == "frames")
+    print(f"the sample experiment ({frames} frames, forces.csv, calibration.json, truth) and "
+          f"{sum(1 for p in files if p.suffix == '.toml')} configurations -> {out}")  # fmt: skip
+    return 0
+
+
+SAMPLES_COMMAND = Command(
+    "samples",
+    "copy the bundled sample experiment and the documented configurations into --out",
+    _samples,
+    description="Writes the sample experiment (frames/, forces.csv, calibration.json, truth.json, truth_area.csv) "
+    "and the documented configurations and SPECs (slide.toml, indent.toml, slide_stick_slip.toml, "
+    "sweep_*.toml) into --out, so that a wheel user has the files the README's examples read.",
+)

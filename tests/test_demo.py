@@ -75,3 +75,17 @@ def test_a_signal_keeps_the_stages_done_and_says_what_is_left(tmp_path, monkeypa
     assert "stages done: one; not done: two, three" in str(caught.value)
     assert "--only two --only three" in str(caught.value)
     assert "first" in (tmp_path / "report.html").read_text()
+
+
+def test_samples_writes_the_bundled_files(tmp_path):
+    """`contactlab samples --out DIR`: what a wheel user needs for the README's examples."""
+    from contactlab.cli import main
+
+    out = tmp_path / "s"
+    assert main(["samples", "--out", str(out), "--quiet"]) == 0
+    for name in ("forces.csv", "calibration.json", "truth.json", "slide.toml", "indent.toml", "sweep_indent.toml"):
+        assert (out / name).read_bytes() == (sample_dir() / name).read_bytes(), name
+    assert len(list((out / "frames").glob("t_*.jpg"))) == len(list((sample_dir() / "frames").glob("t_*.jpg")))
+    assert not list(out.rglob("*.py")), "the sample's folder holds data only"
+    info = json.loads((out / "run.json").read_text())
+    assert info["status"] == "ok" and "forces.csv" in info["owned_files"]
