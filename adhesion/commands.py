@@ -48,7 +48,27 @@ def _run(ctx: Context) -> int:
 
     resume = Path(ctx.args.resume) if ctx.args.resume else None
     SLIDE.run(ctx.config, ctx.run_dir, quiet=ctx.quiet, resume=resume)
+    if not ctx.quiet:
+        print(_one_line(ctx.run_dir.path))
     return 0
+
+
+def _one_line(out: Path) -> str:
+    """The run's result in one line, from the summary.json its writer left (lattice units)."""
+    import json
+
+    s = json.loads((out / "summary.json").read_text())
+
+    def num(key: str, fmt: str = ".3g") -> str:
+        v = s.get(key)
+        return "none" if v is None else format(v, fmt)
+
+    slip = "stick-slip" if s.get("stick_slip") else "steady sliding"
+    return (
+        f"t = {num('t_end', '.6g')} (1/gamma): tau0 {num('tau_stationary')} k1/a, mu {num('mu_stationary')}, "
+        f"stiction ratio {num('stiction_ratio')}, pull-off {num('pull_off_force')} k1 a, {slip}; "
+        f"{num('node_steps_per_s', '.3g')} node-steps/s -> {out}"
+    )
 
 
 #: every key of a slide run's summary.json (docs/outputs.md; :func:`adhesion.observe.summary` and

@@ -430,13 +430,29 @@ def _run_curves(ctx: Context) -> int:
             f"while {_CURVES_STAGES[where]}{which}; {kept}run again with --out {rd.path} --force to redo it",
         ) from None
     if not ctx.quiet:
-        s = results[0].summary
-        tau = ", ".join(f"{p['phase']} {p['tau0_MPa']:.4g}" for p in s["phases"]) or "no sliding phase"
-        mu = s.get("mu_eq11", math.nan)
-        units = " (lattice units)" if lattice else ""
-        print(f"tau0: {tau}; stiction {s['stiction_peak_N']:.4g} at t = {s['stiction_time_s']:.4g} s; "
-              f"reversals {s['reversal_times_s']}; mu(eq. 11) = {mu:.4g}{units}; outputs in {rd.path}")  # fmt: skip
+        print(_one_line(results[0].summary, lattice, rd.path))
     return 0
+
+
+def _g(v: Any, fmt: str = ".4g") -> str:
+    """A number for the one-line result: ``none`` for a missing or undefined (NaN) one."""
+    return "none" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, fmt)
+
+
+def _one_line(s: dict, lattice: bool, out: Path) -> str:
+    """The curves' result in one line: tau0 per sliding phase, the stiction spike, the reversals,
+    mu of eq. (11); in the lattice's units for a --run without --length-scale."""
+    t, tau_u, f_u = ("t", "k1/a", "k1 a") if lattice else ("s", "MPa", "N")
+    tau = ", ".join(f"{p['phase']} {_g(p['tau0_MPa'])}" for p in s["phases"]) or "no sliding phase"
+    peak = s.get("stiction_peak_N")
+    stiction = "no stiction spike"
+    if _g(peak) != "none":
+        stiction = f"stiction {_g(peak)} {f_u} at t = {_g(s.get('stiction_time_s'))} {t}"
+    reversals = ", ".join(_g(r) for r in s.get("reversal_times_s") or []) or "none"
+    return (
+        f"tau0 ({tau_u}): {tau}; {stiction}; reversals at t = {reversals} {t}; "
+        f"mu(eq. 11) = {_g(s.get('mu_eq11'))}; outputs in {out}"
+    )
 
 
 COMMANDS = [
