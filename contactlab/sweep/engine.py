@@ -280,6 +280,7 @@ def _sweep(
     quiet: bool,
 ) -> SweepOutcome:
     outcome = SweepOutcome(ownership=Ownership(out, manifest="sweep.json"))
+    final = [False]  # sweep.json's last record (every file written) is on disk
     if cluster is not None:
         outcome.cluster = cluster[1]
     try:
@@ -298,6 +299,7 @@ def _sweep(
             name = signal.Signals(signum).name
             left = len(spec.points) - len(outcome.rows)
             _write_sweep_json(out, spec, outcome, pending=left, status="interrupted", signal=name)
+            final[0] = True
             done = sum(1 for r in outcome.rows.values() if r["status"] == "ok")
             raise Interrupted(
                 signum,
@@ -306,12 +308,13 @@ def _sweep(
         outcome.failed = [pid for pid, row in outcome.rows.items() if row["status"] != "ok"]
         outcome.wall_s = time.perf_counter() - t0
         _write_sweep_json(out, spec, outcome, pending=0, status="failed" if outcome.failed else "ok")
+        final[0] = True
         if outcome.failed:
             lines = [f"{pid} ({outcome.rows[pid]['error']})" for pid in outcome.failed]
             raise RunFailure(f"{len(lines)} of {len(spec.points)} runs failed: " + "; ".join(lines))
         return outcome
-    finally:
-        outcome.ownership.release()  # its record is written; the user's files need no guard now
+    finally:  # the user's files need no guard now; the ledger only where sweep.json's last record is not written
+        outcome.ownership.release(recorded=final[0])
 
 
 def _run_pending(
