@@ -2,8 +2,8 @@
 
 - ``central_node_steps_per_s`` / ``componentwise_node_steps_per_s``: the 128 x 128 x 32 block,
   float64, all cores (numba threads), damping on, no ball. The componentwise block steps two at a
-  time (:func:`adhesion.kernels._pair_band`) where its state is over twice the last-level cache
-  (:func:`adhesion.simulate.pairs_pay`); ``componentwise_one_step_node_steps_per_s`` and
+  time (:func:`adhesion.kernels.pairs._pair_band`) where its state is over twice the last-level cache
+  (:func:`adhesion.machine.pairs_pay`); ``componentwise_one_step_node_steps_per_s`` and
   ``componentwise_two_step_node_steps_per_s`` are the same block with either sweep, measured
   alongside.
 - ``layer_with_ball_node_steps_per_s``: the 512 x 512 layer while the ball slides (default
@@ -66,6 +66,8 @@ def _block_rate(
     from adhesion import kernels as K
     from adhesion import simulate as S
     from adhesion.config import schema
+    from adhesion.machine import pair_rings
+    from adhesion.model import build_model, initial_state
 
     cfg = schema().load(
         None,
@@ -82,12 +84,12 @@ def _block_rate(
             f"run.precision='{precision}'",
         ],
     )
-    m = S.build_model(cfg)
+    m = build_model(cfg)
     if pairs is not None:
         m.ip[K.I_PAIRS] = int(pairs)
         if pairs:
-            m.ring = S.pair_rings(m.grid, cfg.run.threads, m.dtype)
-    st = S.initial_state(m)
+            m.ring = pair_rings(m.grid, cfg.run.threads, m.dtype)
+    st = initial_state(m)
     rng = np.random.default_rng(0)
     mob = m.kind.ravel() >= 2
     st.U[st.cur][:, mob] = 0.01 * rng.standard_normal((3, int(mob.sum())))
@@ -104,6 +106,7 @@ def _block_rate(
 def _layer_ball_rate(n: int, steps: int, repeats: int) -> float:
     from adhesion import simulate as S
     from adhesion.config import schema
+    from adhesion.model import build_model, initial_state
 
     cfg = schema().load(
         None,
@@ -118,8 +121,8 @@ def _layer_ball_rate(n: int, steps: int, repeats: int) -> float:
         ]
         + (["ball.radius=20"] if n < 200 else []),
     )
-    m = S.build_model(cfg)
-    st = S.initial_state(m)
+    m = build_model(cfg)
+    st = initial_state(m)
     app = m.phases[0]
     S.advance(m, st, app.end, app)  # the approach, untimed
     slide = next(p for p in m.phases if p.name == "slide")

@@ -62,7 +62,7 @@ def stencil(geometry: str) -> tuple[np.ndarray, np.ndarray]:
 def bond_forces(d: np.ndarray, rest: np.ndarray, k: np.ndarray, springs: str) -> np.ndarray:
     """Forces (n, 3) on a node from springs with separations ``d`` (n, 3) and rest vectors ``rest``.
 
-    The same law as :func:`adhesion.kernels.spring_force` (NumPy form).
+    The same law as :func:`adhesion.kernels.springs.spring_force` (NumPy form).
     """
     if springs == "central":
         r = np.linalg.norm(d, axis=1)

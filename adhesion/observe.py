@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from adhesion.simulate import COLUMNS
+from adhesion.checkpoint import COLUMNS
 from contactlab import stickslip
 
 

@@ -37,12 +37,12 @@ def write_outputs(
 
 def write_arrays(snapshots: list[dict], probe: dict | None, out: Path) -> None:
     """snapshots.npz and (with a line probe) waves.npz into ``out``: numpy only."""
-    from adhesion import simulate
+    from adhesion.checkpoint import probe_npz_bytes, snapshots_npz_bytes
     from contactlab.rundir import write_bytes
 
-    write_bytes(out / "snapshots.npz", simulate.snapshots_npz_bytes(snapshots))
+    write_bytes(out / "snapshots.npz", snapshots_npz_bytes(snapshots))
     if probe:
-        write_bytes(out / "waves.npz", simulate.probe_npz_bytes(probe))
+        write_bytes(out / "waves.npz", probe_npz_bytes(probe))
 
 
 _DRAW_ORDER = ("movie.mp4", "maps.png", "waves.png", "timeseries.png", "sequence.png")
@@ -107,9 +107,10 @@ def _linspace(a: float, b: float, n: int) -> list[float]:
 
 def write_partial(rd: Any) -> None:
     """After a failure or interruption: timeseries.csv from the checkpoint (the series so far)."""
-    from adhesion import observe, simulate
+    from adhesion import observe
+    from adhesion.checkpoint import read_checkpoint
 
     ck = rd.path / "checkpoint.npz"
     if ck.exists():
-        _, _, rows, _, _ = simulate.read_checkpoint(ck)
+        _, _, rows, _, _ = read_checkpoint(ck)
         rd.write_csv("timeseries.csv", observe.timeseries_frame(rows))

@@ -7,8 +7,10 @@ of which are fixed step numbers, so the chunking of a resumed run is that of an 
 one and both give the same series (the noise is a hash of seed, step and node).
 
 The model and the initial state are built in :mod:`adhesion.model`, the machine heuristics
-(threads, two steps a sweep) are in :mod:`adhesion.machine`, the checkpoint and the npz files in
-:mod:`adhesion.checkpoint`; their names are importable from here too.
+(threads, two steps a sweep) are in :mod:`adhesion.machine`, the checkpoint, the npz files and
+the series' columns in :mod:`adhesion.checkpoint`; import them from there. This module holds the
+run loop and what it calls: :func:`run`, :func:`advance`, :func:`interaction_box`,
+:func:`observe`, :func:`snapshot`, :func:`probe` and :func:`probe_rows`.
 """
 
 from __future__ import annotations
@@ -25,29 +27,9 @@ import numpy as np
 from adhesion import kernels as K
 from adhesion import lattice as L
 from adhesion.ball import Phase
-from adhesion.checkpoint import (
-    COLUMNS,
-    PROBE_FIELDS,
-    SNAP_FIELDS,
-    probe_arrays,
-    probe_npz_bytes,
-    read_checkpoint,
-    snapshots_npz_bytes,
-    state_arrays,
-    state_from_arrays,
-    write_checkpoint,
-)
-from adhesion.config import mirror_planes
-from adhesion.machine import (
-    PAIR_WINDOW_BYTES,
-    PAIRS_ABOVE_CACHE,
-    SERIAL_BELOW,
-    kernel_threads,
-    last_level_cache_bytes,
-    pair_rings,
-    pairs_pay,
-    run_threads,
-)
+from adhesion.checkpoint import probe_arrays, read_checkpoint, state_from_arrays, write_checkpoint
+from adhesion.derived import mirror_planes
+from adhesion.machine import kernel_threads
 from adhesion.model import (
     Model,
     SlideState,
@@ -62,42 +44,7 @@ from adhesion.model import (
 from contactlab.config import Config
 from contactlab.errors import Interrupted, RunFailure
 
-__all__ = [
-    "COLUMNS",
-    "PAIRS_ABOVE_CACHE",
-    "PAIR_WINDOW_BYTES",
-    "PROBE_FIELDS",
-    "SERIAL_BELOW",
-    "SNAP_FIELDS",
-    "Model",
-    "SlideState",
-    "advance",
-    "build_model",
-    "glue_steps",
-    "initial_state",
-    "interaction_box",
-    "kernel_threads",
-    "last_level_cache_bytes",
-    "multiplicity",
-    "observe",
-    "pair_rings",
-    "pairs_pay",
-    "phase_at",
-    "probe",
-    "probe_arrays",
-    "probe_npz_bytes",
-    "probe_rows",
-    "read_checkpoint",
-    "run",
-    "run_threads",
-    "snapshot",
-    "snapshots_npz_bytes",
-    "start_position",
-    "state_arrays",
-    "state_from_arrays",
-    "total_steps",
-    "write_checkpoint",
-]
+__all__ = ["advance", "interaction_box", "observe", "probe", "probe_rows", "run", "snapshot"]
 
 
 def interaction_box(model: Model, state: SlideState, nsteps: int) -> tuple[int, int, int, int, bool]:
@@ -222,7 +169,7 @@ def _ball_contact(model: Model, state: SlideState, u: np.ndarray, box: tuple, fm
 
 
 def observe(model: Model, state: SlideState, phase_name: str) -> dict[str, Any]:
-    """One time-series row (see COLUMNS and docs/outputs.md for the sign conventions)."""
+    """One time-series row (see adhesion.checkpoint.COLUMNS and docs/outputs.md for the sign conventions)."""
     grid = model.grid
     NZ, NY, NX = grid.shape
     u, _ = state.present()

@@ -119,6 +119,6 @@ def test_work_of_adhesion_conversion_gives_the_well_depth():
     ua = adhesion_energy_for_w(0.05, 1.0, 0.1, 0.3)
     assert abs(well_depth(1.0, 0.1, ua, 0.3)[0] - 0.05) < 1e-10
     cfg = load("ball.work_of_adhesion=0.05")
-    from adhesion.simulate import build_model
+    from adhesion.model import build_model
 
     assert abs(build_model(cfg).ua - ua) < 1e-12

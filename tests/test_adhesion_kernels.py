@@ -1,8 +1,14 @@
-"""Each numba kernel of adhesion.kernels against a plain NumPy twin."""
+"""Each numba kernel of adhesion.kernels against a plain NumPy twin.
+
+The package's face holds the entry points only; the building blocks are imported here from the
+submodules that define them (the kernels' test surface, see adhesion/kernels/__init__.py).
+"""
 
 from __future__ import annotations
 
 import math
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,8 +17,13 @@ from conftest import adhesion_model
 from adhesion import kernels as K
 from adhesion import lattice as L
 from adhesion import machine as M
-from adhesion import simulate as S
 from adhesion.ball import pair_force
+from adhesion.kernels.ball import ball_node_force, holding_force
+from adhesion.kernels.halo import _mirror_halo, _periodic_halo
+from adhesion.kernels.noise import gauss
+from adhesion.kernels.params import I_MIRROR, P_C1, P_C1I, P_C2, P_MASS
+from adhesion.model import initial_state
+from adhesion.simulate import advance
 
 
 def model(**kv):
@@ -83,17 +94,28 @@ def np_step(m, u, v, step, seed):
     mob = kind.ravel() >= 2
     mob &= kind.ravel() != 4
     dt = p[K.P_DT]
-    a = v + dt / p[K.P_MASS] * f
+    a = v + dt / p[P_MASS] * f
     n = np.arange(u.shape[1])
     cnt = (step * u.shape[1] + n) * 3
     xi = np.stack([np_gauss(seed, cnt + c) for c in range(3)])
     therm = kind.ravel() == 3
-    b = np.where(therm, p[K.P_C1] * a + p[K.P_C2] * xi, p[K.P_C1I] * a)
+    b = np.where(therm, p[P_C1] * a + p[P_C2] * xi, p[P_C1I] * a)
     un = u + 0.5 * dt * (a + b)
     return np.where(mob, un, u), np.where(mob, b, v)
 
 
 # ----------------------------------------------------------------------------- tests
+def test_the_package_face_is_what_the_drivers_use():
+    """adhesion.kernels exports no private name, and exactly the names the lattice's modules
+    outside the package reach as ``K.name``."""
+    used = set()
+    for path in Path(K.__file__).parent.parent.glob("*.py"):
+        used |= set(re.findall(r"\bK\.([A-Za-z_][A-Za-z_0-9]*)", path.read_text()))
+    assert not [n for n in K.__all__ if n.startswith("_")]
+    assert set(K.__all__) == used
+    assert all(hasattr(K, n) for n in K.__all__)
+
+
 @pytest.mark.parametrize("geometry", ["layer", "block"])
 @pytest.mark.parametrize("springs", ["componentwise", "central"])
 @pytest.mark.parametrize("sides", ["open", "fixed", "periodic"])
@@ -104,7 +126,7 @@ def test_forces_kernel_matches_numpy(geometry, springs, sides):
     u[:, m.kind.ravel() <= 1] = 0.0
     NZ, NY, NX = m.grid.shape
     if sides == "periodic":
-        K._periodic_halo(u[0], u[1], u[2], NX, NY, NZ)
+        _periodic_halo(u[0], u[1], u[2], NX, NY, NZ)
     f = L.flat_forces(m.grid, u, m.kind, springs, 1.0, 0.5, m.p[K.P_KF])
     g = np_forces(u, m.kind, geometry, springs, 1.0, 0.5, m.p[K.P_KF])
     mob = m.kind.ravel() >= 2
@@ -119,7 +141,7 @@ def test_gauss_matches_numpy_twin_and_is_standard_normal():
     def many(seed, n):
         out = np.empty(n)
         for i in range(n):
-            out[i] = K.gauss(seed, i)
+            out[i] = gauss(seed, i)
         return out
 
     x = many(7, 200000)
@@ -157,16 +179,16 @@ def test_one_langevin_step_matches_numpy(springs, geometry, sides, ny):
     if geometry == "block" and springs == "central":
         # 35 mobile rows in bands of 16: two full bands and one of 3, whose tiles meet at two borders
         assert m.tension.shape[:2] == ({8: 1, 37: 3}[ny], 2)
-    st = S.initial_state(m)
+    st = initial_state(m)
     rng = np.random.default_rng(1)
     mob = (m.kind.ravel() == L.KIND_MOBILE) | (m.kind.ravel() == L.KIND_THERMO)
     st.U[st.cur][:, mob] = 0.1 * rng.standard_normal((3, mob.sum()))
     st.V[st.cur][:, mob] = 0.1 * rng.standard_normal((3, mob.sum()))
     if sides == "periodic":
-        K._periodic_halo(*st.U[st.cur], *m.grid.shape[::-1])
+        _periodic_halo(*st.U[st.cur], *m.grid.shape[::-1])
     st.step = 17
     u0, v0 = st.U[st.cur].copy(), st.V[st.cur].copy()
-    S.advance(m, st, 1, m.phases[0], ball=False)
+    advance(m, st, 1, m.phases[0], ball=False)
     u1, v1 = np_step(m, u0, v0, 17, m.cfg.run.seed)
     assert np.abs(st.U[st.cur][:, mob] - u1[:, mob]).max() < 1e-13
     assert np.abs(st.V[st.cur][:, mob] - v1[:, mob]).max() < 1e-13
@@ -200,7 +222,7 @@ def test_ball_node_force_matches_pair_force():
 
     @njit
     def f(h, R):
-        return K.ball_node_force(0.0, 0.0, -(R + h), R, 1.0, 0.1, 0.5, 0.3, 10.0)
+        return ball_node_force(0.0, 0.0, -(R + h), R, 1.0, 0.1, 0.5, 0.3, 10.0)
 
     for h in np.linspace(-0.2, 2.0, 23):
         fx, fy, fz = f(h, 80.0)
@@ -228,7 +250,7 @@ def test_holding_force_is_the_pull_off_and_tangential_part_of_the_node_force(geo
             fn = float(f[:, n] @ e)
             ft = f[:, n] - fn * e
             want = math.hypot(np.linalg.norm(ft), max(fn, 0.0))
-            got = K.holding_force(
+            got = holding_force(
                 u[0], u[1], u[2], w, n, *(3.0 * normal), (1, NX, NX * NY), 1.0, 0.5, m.p[K.P_KF], central, block
             )
             assert math.isclose(got, want, rel_tol=1e-12, abs_tol=1e-14), (n, got, want)
@@ -291,17 +313,17 @@ def with_bands(m, rows):
 
 
 def excited(m, amplitude=0.1):
-    st = S.initial_state(m)
+    st = initial_state(m)
     rng = np.random.default_rng(3)
     mob = (m.kind.ravel() == L.KIND_MOBILE) | (m.kind.ravel() == L.KIND_THERMO)
     st.U[st.cur][:, mob] = amplitude * rng.standard_normal((3, mob.sum()))
     st.V[st.cur][:, mob] = amplitude * rng.standard_normal((3, mob.sum()))
     NX, NY, NZ = m.grid.shape[::-1]
     if m.cfg.lattice.sides == "periodic":
-        K._periodic_halo(*st.U[st.cur], NX, NY, NZ)
-    mx, my = m.ip[K.I_MIRROR] & 1, m.ip[K.I_MIRROR] & 2
+        _periodic_halo(*st.U[st.cur], NX, NY, NZ)
+    mx, my = m.ip[I_MIRROR] & 1, m.ip[I_MIRROR] & 2
     if mx or my:
-        K._mirror_halo(*st.U[st.cur], NX, NY, NZ, bool(mx), bool(my))
+        _mirror_halo(*st.U[st.cur], NX, NY, NZ, bool(mx), bool(my))
     st.step = 17
     return st
 
@@ -314,8 +336,8 @@ def test_componentwise_block_steps_in_pairs_and_matches_numpy_over_two_steps():
     u, v = st.U[st.cur].copy(), st.V[st.cur].copy()
     for step in (17, 18):
         u, v = np_step(m, u, v, step, m.cfg.run.seed)
-        K._periodic_halo(*u, *m.grid.shape[::-1])
-    done, bad = S.advance(m, st, 2, m.phases[0], ball=False)
+        _periodic_halo(*u, *m.grid.shape[::-1])
+    done, bad = advance(m, st, 2, m.phases[0], ball=False)
     assert (done, bad) == (2, -1)
     mob = m.kind.ravel() >= L.KIND_MOBILE
     assert np.abs(st.U[st.cur][:, mob] - u[:, mob]).max() < 1e-13
@@ -341,7 +363,7 @@ def test_two_step_sweep_is_bit_for_bit_the_one_step_sweep(sides, symmetry, rows)
         m = with_bands(pair_model(sides, symmetry), rows)
         m.ip[K.I_PAIRS] = pairs
         st = excited(m)
-        done, bad = S.advance(m, st, 7, m.phases[0], ball=False)
+        done, bad = advance(m, st, 7, m.phases[0], ball=False)
         runs.append((done, bad, *st.present(), st.ball.copy(), st.fball.copy()))
     (d1, b1, u1, v1, ball1, f1), (d0, b0, u0, v0, ball0, f0) = runs
     assert (d1, b1) == (d0, b0) == (7, -1)
@@ -354,13 +376,13 @@ _CACHED_PAIRS_VS_SINGLES = """
 import sys
 import numpy as np
 sys.path.insert(0, sys.argv[1])
-from test_adhesion_kernels import K, S, excited, pair_model, with_bands
+from test_adhesion_kernels import K, advance, excited, pair_model, with_bands
 runs = []
 for pairs in (1, 0):
     m = with_bands(pair_model("periodic", "none"), 3)
     m.ip[K.I_PAIRS] = pairs
     st = excited(m)
-    S.advance(m, st, 7, m.phases[0], ball=False)
+    advance(m, st, 7, m.phases[0], ball=False)
     runs.append(st.present())
 print(int(np.array_equal(runs[0][0], runs[1][0]) and np.array_equal(runs[0][1], runs[1][1])))
 """
@@ -396,7 +418,7 @@ def test_a_pair_that_blows_up_stops_where_single_steps_stop(dt, first_of_pair):
         m.p[K.P_DT] = dt  # past the check build_model makes: this test wants the blow-up
         m.ip[K.I_PAIRS] = pairs
         st = excited(m, 1e-3)
-        done, bad = S.advance(m, st, 4000, m.phases[0], ball=False)
+        done, bad = advance(m, st, 4000, m.phases[0], ball=False)
         runs.append((done, bad, *st.present()))
     (d1, b1, u1, v1), (d0, b0, u0, v0) = runs
     assert 0 < d0 < 4000 and b0 >= 0

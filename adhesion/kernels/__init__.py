@@ -8,7 +8,18 @@ BAOAB update), :mod:`~adhesion.kernels.springs` (spring forces), :mod:`~adhesion
 :mod:`~adhesion.kernels.sweeps` (row sweeps), :mod:`~adhesion.kernels.pairs` (two steps a sweep),
 :mod:`~adhesion.kernels.halo` (periodic and mirror halos), :mod:`~adhesion.kernels.diagnostics`
 (forces, energy, contact observables) and :mod:`~adhesion.kernels.run` (the time loop,
-:func:`run_chunk`). This package re-exports the names the driver and the tests use.
+:func:`run_chunk`).
+
+This package's face is the kernels' entry points, what the lattice's Python modules call
+(:mod:`adhesion.simulate`, :mod:`adhesion.model`, :mod:`adhesion.machine`, :mod:`adhesion.lattice`,
+:mod:`adhesion.bench`): the time loop :func:`run_chunk`, the diagnostics :func:`forces`,
+:func:`potential_energy`, :func:`ball_contact` and :func:`surface_max_uz`, the builders of the
+parameter arrays :func:`float_params` and :func:`int_params`, the indices of those arrays the
+drivers set or read (``P_*``, ``I_*``) and the scratch sizes they allocate by (``CENTRAL_BAND_ROWS``,
+``N_FORWARD``, ``PAIR_SLOTS``). The building blocks are not in it: a test that needs one (a halo
+fill, the noise, one node's force, an index the drivers do not use) imports it from the submodule
+that defines it, e.g. ``from adhesion.kernels.halo import _periodic_halo``; the submodules are the
+test surface, and importing one runs this package first (so :mod:`~adhesion.kernels.cpu` first).
 
 Layout (see :mod:`adhesion.lattice`): every field is a flat array over a padded grid of
 ``NZ x NY x NX`` nodes (C order, index ``n = (k*NY + j)*NX + i``) with a one-node halo on every
@@ -16,7 +27,8 @@ side that carries the boundary condition, so the stencil needs no bounds checks:
 
 - ``kind`` (uint8): 0 absent (open side, open top), 1 fixed (fixed side, the block's fixed
   bottom layer), 2 mobile, 3 mobile and thermostatted (Langevin source), 4 periodic or mirror
-  image (filled after every step by :func:`_periodic_halo` or :func:`_mirror_halo`).
+  image (filled after every step by :func:`~adhesion.kernels.halo._periodic_halo` or
+  :func:`~adhesion.kernels.halo._mirror_halo`).
 - ``w`` (float): 1 where a node exists (kind > 0), else 0; a spring to a halo node is multiplied
   by it, so an open side has no spring, a fixed side a spring to a node that never moves.
 - ``U``, ``V``: displacement from the rest position and velocity, shape ``(2, 3, N)``: two
@@ -30,16 +42,17 @@ side that carries the boundary condition, so the stencil needs no bounds checks:
   componentwise force is ``k1 sum_nn u + k2 sum_nnn u - diag u`` (absent nodes keep u = 0), and
   in a block sweep ``diag = 0`` marks the halo nodes between rows, which keep their state.
 - ``tension`` (bands, 2, 9, (CENTRAL_BAND_ROWS + 2) NX): the central block's spring tensions,
-  computed once per spring per step (:func:`_spring_row`) into two cache-sized tiles per band of
-  rows, just before the force-and-update sweep of a plane needs them (:func:`central_block_force`).
+  computed once per spring per step (:func:`~adhesion.kernels.springs._spring_row`) into two
+  cache-sized tiles per band of rows, just before the force-and-update sweep of a plane needs
+  them (:func:`~adhesion.kernels.springs.central_block_force`).
 
 Block sweeps run in parallel tasks of 32 rows (one loop over a contiguous range each; the central
 block in bands of CENTRAL_BAND_ROWS rows, each taken up through the planes); the layer and the
 surface rows under the ball run row by row. The componentwise block without the ball in contact
 steps two at a time where its state is over twice the last-level cache (temporal blocking,
-:func:`_pair_band`; ``ip[I_PAIRS]``): bands of rows take both steps up through the planes, with
-the middle step in a cache-sized window of their own, so a node-step moves half the bytes of a
-single sweep; the numbers are bit for bit those of single steps.
+:func:`~adhesion.kernels.pairs._pair_band`; ``ip[I_PAIRS]``): bands of rows take both steps up
+through the planes, with the middle step in a cache-sized window of their own, so a node-step
+moves half the bytes of a single sweep; the numbers are bit for bit those of single steps.
 
 The ``layer`` geometry has ``NZ = 1`` and in-plane neighbours (4 + 4) plus a foundation spring
 to the rest position; the ``block`` has 6 + 12 neighbours and ``NZ = nz + 2`` (plane 0 is the
@@ -76,11 +89,7 @@ from __future__ import annotations
 
 # cpu first: it sets LLVM's options, and must run before any kernel compiles
 from adhesion.kernels import cpu  # noqa: F401  isort: skip
-from adhesion.kernels.ball import _ball_update, ball_node_force, holding_force
 from adhesion.kernels.diagnostics import ball_contact, forces, potential_energy, surface_max_uz
-from adhesion.kernels.halo import _mirror_halo, _periodic_halo
-from adhesion.kernels.noise import gauss
-from adhesion.kernels.pairs import _pair_band
 from adhesion.kernels.params import (
     CENTRAL_BAND_ROWS,
     I_BALL,
@@ -88,125 +97,53 @@ from adhesion.kernels.params import (
     I_BI1,
     I_BJ0,
     I_BJ1,
-    I_BLOCK,
-    I_CENTRAL,
-    I_GLUE_EVERY,
-    I_MIRROR,
     I_NSTEPS,
-    I_NX,
-    I_NY,
-    I_NZ,
     I_PAIRS,
-    I_PERIODIC,
     I_PSTEP0,
-    I_RELEASE,
-    I_SEED,
-    I_SHAPE,
     I_STEP0,
-    N_IP,
-    N_P,
-    P_C1,
-    P_C1B,
-    P_C1I,
-    P_C2,
-    P_CUT,
-    P_DRC,
     P_DT,
-    P_FA,
-    P_FC,
     P_K1,
     P_K2,
-    P_KD,
     P_KF,
-    P_MASS,
-    P_MB,
-    P_R,
-    P_RA,
-    P_RR,
-    P_U0R,
-    P_UA,
     P_VXD,
     P_VZD,
     P_XD0,
     P_YD0,
     P_ZD0,
     PAIR_SLOTS,
-    FloatParams,
-    IntParams,
     float_params,
     int_params,
 )
 from adhesion.kernels.run import run_chunk
-from adhesion.kernels.springs import N_FORWARD, central_block_force, node_force, spring_force
+from adhesion.kernels.springs import N_FORWARD
 
 __all__ = [
     "CENTRAL_BAND_ROWS",
-    "FloatParams",
-    "IntParams",
     "I_BALL",
     "I_BI0",
     "I_BI1",
     "I_BJ0",
     "I_BJ1",
-    "I_BLOCK",
-    "I_CENTRAL",
-    "I_GLUE_EVERY",
-    "I_MIRROR",
     "I_NSTEPS",
-    "I_NX",
-    "I_NY",
-    "I_NZ",
     "I_PAIRS",
-    "I_PERIODIC",
     "I_PSTEP0",
-    "I_RELEASE",
-    "I_SEED",
-    "I_SHAPE",
     "I_STEP0",
     "N_FORWARD",
-    "N_IP",
-    "N_P",
     "PAIR_SLOTS",
-    "P_C1",
-    "P_C1B",
-    "P_C1I",
-    "P_C2",
-    "P_CUT",
-    "P_DRC",
     "P_DT",
-    "P_FA",
-    "P_FC",
     "P_K1",
     "P_K2",
-    "P_KD",
     "P_KF",
-    "P_MASS",
-    "P_MB",
-    "P_R",
-    "P_RA",
-    "P_RR",
-    "P_U0R",
-    "P_UA",
     "P_VXD",
     "P_VZD",
     "P_XD0",
     "P_YD0",
     "P_ZD0",
-    "_ball_update",
-    "_mirror_halo",
-    "_pair_band",
-    "_periodic_halo",
     "ball_contact",
-    "ball_node_force",
-    "central_block_force",
     "float_params",
     "forces",
-    "gauss",
-    "holding_force",
     "int_params",
-    "node_force",
     "potential_energy",
     "run_chunk",
-    "spring_force",
     "surface_max_uz",
 ]

@@ -10,6 +10,8 @@ from adhesion import kernels as K
 from adhesion import lattice as L
 from adhesion import simulate as S
 from adhesion.config import schema
+from adhesion.machine import SERIAL_BELOW
+from adhesion.model import initial_state
 
 
 def model(**kv):
@@ -83,7 +85,7 @@ def test_nve_energy_conserved_1e4_steps(springs, geometry):
         kv.update({"lattice.nz": 6, "lattice.nx": 16, "lattice.ny": 16})
     m = model(**kv)
     kf = m.p[K.P_KF]
-    st = S.initial_state(m)
+    st = initial_state(m)
     rng = np.random.default_rng(3)
     amp = 1e-4 if springs == "central" else 0.1  # the central shadow energy is exact only as amp -> 0
     st.U[st.cur] = _smooth_field(m, amp, rng)
@@ -111,7 +113,7 @@ def test_nve_energy_conserved_1e4_steps(springs, geometry):
 @pytest.mark.parametrize("springs", ["componentwise", "central"])
 def test_momentum_conserved_in_a_free_lattice(springs):
     m = model(**{"lattice.nx": 20, "lattice.ny": 20, "lattice.springs": springs, "lattice.sides": "open"})
-    st = S.initial_state(m)
+    st = initial_state(m)
     rng = np.random.default_rng(5)
     mob = m.kind.ravel() >= 2
     st.U[st.cur][:, mob] = 0.05 * rng.standard_normal((3, mob.sum()))
@@ -158,7 +160,7 @@ def test_langevin_equipartition(which):
     if which == "boundary":
         kv["lattice.damp_interior"] = False
     m = model(**kv)
-    st = S.initial_state(m)
+    st = initial_state(m)
     u2_exact, mob = _exact_u2_componentwise(m, T)
     kind = m.kind.ravel()
     therm = kind[mob] == 3
@@ -186,7 +188,7 @@ def test_langevin_equipartition(which):
 
 def test_same_seed_same_threads_identical_series():
     """Same seed: the same series, on one thread (run.threads = 1) or all of them; another seed
-    differs. 96 x 96 = 9216 nodes, above adhesion.simulate.SERIAL_BELOW, so the parallel path runs."""
+    differs. 96 x 96 = 9216 nodes, above adhesion.machine.SERIAL_BELOW, so the parallel path runs."""
     over = [
         "lattice.nx=96",
         "lattice.ny=96",
@@ -201,7 +203,7 @@ def test_same_seed_same_threads_identical_series():
         "run.snapshot_every=0",
     ]
     cfg = schema().load(None, over)
-    assert 96 * 96 >= S.SERIAL_BELOW
+    assert 96 * 96 >= SERIAL_BELOW
     a = S.run(cfg)["rows"]
     b = S.run(cfg)["rows"]
     assert a == b

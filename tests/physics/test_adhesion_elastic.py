@@ -12,6 +12,8 @@ from conftest import UNDAMPED, adhesion_model
 from adhesion import kernels as K
 from adhesion import lattice as L
 from adhesion import simulate as S
+from adhesion.kernels.halo import _periodic_halo
+from adhesion.model import initial_state
 
 
 def model(**kv):
@@ -82,7 +84,7 @@ def _standing_wave_omega(springs, comp, nx=64):
             "lattice.k2": 0.5,
         }
     )
-    st = S.initial_state(m)
+    st = initial_state(m)
     NZ, NY, NX = m.grid.shape
     x, _, _ = m.grid.rest_positions()
     q = 2 * math.pi / nx
@@ -90,7 +92,7 @@ def _standing_wave_omega(springs, comp, nx=64):
     A = 1e-4
     u = st.U[st.cur]
     u[comp] = A * shape
-    K._periodic_halo(u[0], u[1], u[2], NX, NY, NZ)
+    _periodic_halo(u[0], u[1], u[2], NX, NY, NZ)
     f = L.flat_forces(m.grid, u, m.kind, springs, 1.0, 0.5, 0.0)
     st.V[st.cur] = -0.5 * m.p[K.P_DT] * f  # leapfrog start: v(-dt/2) for v(0) = 0
     mob = (m.kind.ravel() >= 2) & (m.kind.ravel() != 4)
@@ -140,7 +142,7 @@ def test_sound_speed_3d_bulk_from_the_kernel_forces(springs, k2):
             "lattice.k2": k2,
         }
     )
-    st = S.initial_state(m)
+    st = initial_state(m)
     NZ, NY, NX = m.grid.shape
     x, _, _ = m.grid.rest_positions()
     q = 2 * math.pi / nx
@@ -150,7 +152,7 @@ def test_sound_speed_3d_bulk_from_the_kernel_forces(springs, k2):
         u[comp] = 1e-6 * np.sin(q * x).ravel()
         u[:, : NY * NX] = 0.0  # the fixed bottom layer
         u[:, -NY * NX :] = 0.0
-        K._periodic_halo(u[0], u[1], u[2], NX, NY, NZ)
+        _periodic_halo(u[0], u[1], u[2], NX, NY, NZ)
         f = L.flat_forces(m.grid, u, m.kind, springs, 1.0, k2, 0.0)
         kk = np.arange(NZ)[:, None, None] * np.ones((1, NY, NX))
         ii = np.ones((NZ, NY, 1)) * np.arange(NX)[None, None, :]

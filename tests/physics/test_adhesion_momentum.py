@@ -30,6 +30,7 @@ from adhesion import kernels as K
 from adhesion import lattice as L
 from adhesion import schema
 from adhesion.kernels.noise import gauss
+from adhesion.kernels.params import P_C1, P_C1I, P_C2
 from adhesion.model import build_model, initial_state, multiplicity
 from adhesion.simulate import advance
 
@@ -67,7 +68,7 @@ def _balance(over: dict) -> dict:
     therm = kind == L.KIND_THERMO
     NZ, NY, NX = model.grid.shape
     ntot = model.grid.size
-    dt, c1, c2, c1i = (model.p[i] for i in (K.P_DT, K.P_C1, K.P_C2, K.P_C1I))
+    dt, c1, c2, c1i = (model.p[i] for i in (K.P_DT, P_C1, P_C2, P_C1I))
     c1n = np.where(therm, c1, c1i)
     m, mb = lat.mass, cfg.ball.mass
     # the whole lattice from the modelled part: a mirror plane y = -1/2 cancels the y components

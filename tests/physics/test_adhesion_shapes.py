@@ -19,6 +19,7 @@ from adhesion import run_slide
 from adhesion import simulate as S
 from adhesion.config import schema
 from adhesion.lattice import lattice_reduced_modulus
+from adhesion.model import build_model, initial_state, multiplicity
 from adhesion.pressure import contact_half_width, pressure_profile, total_force
 
 E_STAR = lattice_reduced_modulus("block", "central", 1.0, 1.0)
@@ -152,15 +153,15 @@ def test_pressure_sums_to_the_normal_force(over):
     ball's force is the nodes' sum, nothing carried)."""
     base = {"ball.adhesion_energy": 0.0, "ball.detach_force": 0.0, "protocol.slide_distance": 0.0}
     cfg = schema().defaults().replace({**base, **over})
-    model = S.build_model(cfg)
-    state = S.initial_state(model)
+    model = build_model(cfg)
+    state = initial_state(model)
     ph = model.phases[0]
     S.advance(model, state, ph.end - ph.start - 1, ph)
     snap = S.snapshot(model, state)
     S.advance(model, state, 1, ph)
     FN = float(state.fball[2])
     assert FN > 1.0
-    images = S.multiplicity(cfg)
+    images = multiplicity(cfg)
     assert total_force(snap["pz"], images=images) == pytest.approx(FN, rel=1e-6)
     shape = cfg.ball.shape
     r, p, n = pressure_profile(snap["pz"], shape, tuple(snap["ball_xyz"][:2]))

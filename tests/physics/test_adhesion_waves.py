@@ -22,6 +22,8 @@ from adhesion import run_slide
 from adhesion import simulate as S
 from adhesion import waves as W
 from adhesion.config import schema
+from adhesion.kernels.halo import _periodic_halo
+from adhesion.model import initial_state
 
 #: a periodic strip of 4 rows, undamped, the ball (R = 1) away; the foundation stays the default
 STRIP = {
@@ -105,7 +107,7 @@ def test_bloch_matrix_against_the_force_kernel(geometry, springs, k2):
                 sel = np.zeros(m.grid.shape, dtype=bool)
                 sel[pk] = True
                 u[c] = np.where(sel, A * np.cos(q * x), 0.0).ravel()
-                K._periodic_halo(u[0], u[1], u[2], NX, NY, NZ)
+                _periodic_halo(u[0], u[1], u[2], NX, NY, NZ)
                 f = L.flat_forces(m.grid, u, m.kind, springs, 1.0, k2, kf).reshape(3, NZ, NY, NX)
                 for lq, qk in enumerate(planes):
                     f0 = f[:, qk, 2, 1] / A  # node at rest x = 0
@@ -142,11 +144,11 @@ def test_plane_wave_frequency_from_the_time_loop(comp, gamma):
     mob = (m.kind.ravel() == L.KIND_MOBILE) | (m.kind.ravel() == L.KIND_THERMO)
     for mk in (2, 5, 11):
         q = 2 * np.pi * mk / nx
-        st = S.initial_state(m)
+        st = initial_state(m)
         shape = np.cos(q * x).ravel()
         u = st.U[st.cur]
         u[comp] = 1e-3 * shape
-        K._periodic_halo(u[0], u[1], u[2], NX, NY, NZ)
+        _periodic_halo(u[0], u[1], u[2], NX, NY, NZ)
         w0 = float(W.layer_componentwise_omega0(q, 1.0, 0.5, 0.05))
         nsteps = int(6.5 * math.pi / w0 / dt) + 2
         proj = [float(u[comp][mob] @ shape[mob])]
@@ -223,7 +225,7 @@ def test_free_lattice_ridge_lies_on_the_branch():
     nx = 64
     m = _model(**{"lattice.nx": nx, "lattice.damping": 0.05, "lattice.foundation": 0.05, "protocol.hold_time": 0.0})
     NZ, NY, NX = m.grid.shape
-    st = S.initial_state(m)
+    st = initial_state(m)
     rng = np.random.default_rng(3)
     kk = 2 * np.pi * np.arange(1, nx // 2) / nx
     ph0 = rng.uniform(0, 2 * np.pi, kk.size)
@@ -231,7 +233,7 @@ def test_free_lattice_ridge_lies_on_the_branch():
     prof = np.cos(kk[:, None] * xs[None, :] + ph0[:, None]).sum(axis=0)  # every k, equal amplitude
     u = st.U[st.cur].reshape(3, NZ, NY, NX)
     u[0, 0, 1:-1, 1:-1] = 1e-3 * prof[None, :]
-    K._periodic_halo(st.U[st.cur][0], st.U[st.cur][1], st.U[st.cur][2], NX, NY, NZ)
+    _periodic_halo(st.U[st.cur][0], st.U[st.cur][1], st.U[st.cur][2], NX, NY, NZ)
     ph = m.phases[0]
     every, n = 5, 1600  # probe every 0.25 time units, T = 400
     rows = []
