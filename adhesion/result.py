@@ -18,7 +18,7 @@ class SlideResult:
     config: the configuration; timeseries: one row per sample (DataFrame, docs/outputs.md);
     summary: summary.json's flat dict (mu, tau, stick-slip, slip waves, the run's facts);
     snapshots: the field snapshots; ``probe``: the line probe, one row per time-series row
-    (:func:`adhesion.simulate.probe_arrays`): ``t`` (1/gamma), ``phase``, ``step``, ``x`` (a, rest x
+    (:func:`adhesion.checkpoint.probe_arrays`): ``t`` (1/gamma), ``phase``, ``step``, ``x`` (a, rest x
     of the nodes), ``vx``, ``vz`` (rows, nx) surface velocities (a gamma) on the central line
     y = (ny - 1)/2; see :mod:`adhesion.waves`. The time series and the summary are computed on
     first use: ``contactlab slide`` writes them in a child process and never needs them here.

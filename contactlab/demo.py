@@ -19,6 +19,7 @@ from pathlib import Path
 
 from contactlab.commands import Command, Context
 from contactlab.errors import Interrupted, RunFailure
+from contactlab.progress import numba_compile_time
 from contactlab.registry import demo_stages
 from contactlab.report import StageReport, write_report
 
@@ -45,7 +46,9 @@ def _stage_job(stage, stage_dir: Path, quiet: bool):
         stage_dir.mkdir(parents=True, exist_ok=True)
         t = time.perf_counter()
         try:
-            figures = stage.run(stage_dir, quiet)
+            with numba_compile_time() as compiled:
+                figures = stage.run(stage_dir, quiet)
+            rep.compile_s = compiled.seconds
             rep.figures = [Path(f) for f in figures]
             rep.numbers = _headline(stage_dir / stage.summary)
         except Exception as exc:  # one stage failing must not lose the others
@@ -114,7 +117,11 @@ def _demo_args(p: argparse.ArgumentParser) -> None:
 def _demo(ctx: Context) -> int:
     assert ctx.run_dir is not None
     reports = run_demo(ctx.run_dir.path, quiet=ctx.quiet, only=tuple(ctx.args.only or ()))
-    ctx.run_dir.record(stages_status={r.name: r.status for r in reports})
+    ctx.run_dir.record(
+        stages_status={r.name: r.status for r in reports},
+        stages_compile_s={r.name: r.compile_s for r in reports},
+        numba_compile_s_children=sum(r.compile_s for r in reports),
+    )
     for r in reports:
         ctx.run_dir.info["stages"][r.name] = r.seconds
     failed = [r for r in reports if r.status == "failed"]

@@ -19,7 +19,8 @@ class StageReport:
     """What one demo stage produced.
 
     status: ``ok``, ``failed`` or ``skipped``; figures: PNG paths; numbers: headline figures
-    (name -> value) shown in a table; message: why it failed or was skipped.
+    (name -> value) shown in a table; message: why it failed or was skipped; compile_s: the
+    seconds numba compiled in the stage's process.
     """
 
     name: str
@@ -29,6 +30,7 @@ class StageReport:
     message: str = ""
     figures: list[Path] = field(default_factory=list)
     numbers: dict[str, Any] = field(default_factory=dict)
+    compile_s: float = 0.0  # numba compiling in the stage's own process (s)
 
 
 def _fmt(v: Any) -> str:

@@ -144,8 +144,10 @@ class RunSession:
             code, message = self.code, f"exit code {self.code}"
         if isinstance(exc, KeyboardInterrupt):
             self.rundir.record(signal=signal.Signals(code - 128).name)
+        # a run whose stages compiled in forked children (the demo) records theirs; run here, they are seen here too
+        children = float(self.rundir.info.get("numba_compile_s_children") or 0.0)
         self.rundir.record(
-            numba_compile_s=self.compiled.seconds,
+            numba_compile_s=max(self.compiled.seconds, children),
             numba_functions_compiled=self.compiled.functions,
             warnings=self.warned.count,
         )
