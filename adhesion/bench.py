@@ -39,6 +39,8 @@ import time
 import numba as nb
 import numpy as np
 
+from adhesion.config import schema
+
 
 @nb.njit(parallel=True, cache=True)
 def _triad(a, b, c, s):
@@ -65,7 +67,6 @@ def _block_rate(
 ) -> float:
     from adhesion import kernels as K
     from adhesion import simulate as S
-    from adhesion.config import schema
     from adhesion.machine import pair_rings
     from adhesion.model import build_model, initial_state
 
@@ -105,7 +106,6 @@ def _block_rate(
 
 def _layer_ball_rate(n: int, steps: int, repeats: int) -> float:
     from adhesion import simulate as S
-    from adhesion.config import schema
     from adhesion.model import build_model, initial_state
 
     cfg = schema().load(

@@ -17,10 +17,12 @@ from pathlib import Path
 import numpy as np
 
 from adhesion.ball import PHASES, protocol
+from adhesion.config import schema
 from adhesion.lattice import Grid
 from adhesion.model import Model, SlideState, initial_state, start_position
 from contactlab.config import Config
 from contactlab.errors import InputError
+from contactlab.rundir import atomic_path
 
 COLUMNS = ("t", "phase", "X", "Y", "Z", "Fx", "Fy", "FN", "A", "A_adh", "tau", "mu", "Xd", "Zd", "step")
 SNAP_FIELDS = (
@@ -115,8 +117,6 @@ def write_checkpoint(
     path: Path, model: Model, state: SlideState, rows: list[dict], snaps: list[dict], probes: list[dict] | None = None
 ) -> None:
     """checkpoint.npz: the state, the series so far, the snapshots so far, the line probe and the config."""
-    from contactlab.rundir import atomic_path
-
     arrs = {f"state_{k}": v for k, v in state_arrays(state).items()}
     arrs["config_toml"] = np.array(model.cfg.to_toml(commented=False))
     arrs["rows"] = np.array([[r[c] for c in COLUMNS if c != "phase"] for r in rows], dtype=float).reshape(
@@ -146,8 +146,6 @@ def _config_of(z, path: Path) -> Config:
     """The configuration saved in an open checkpoint (older checkpoints get the rules they ran with)."""
     import tomllib
 
-    from adhesion.config import schema
-
     data = tomllib.loads(str(z["config_toml"]))
     _fill_defaults(data)
     return schema().from_dict(data, where=str(path))
@@ -155,8 +153,6 @@ def _config_of(z, path: Path) -> Config:
 
 def _fill_defaults(data: dict) -> None:
     """The keys a configuration saved before they existed lacks, as the run ran without them."""
-    from adhesion.config import schema
-
     # written before ball.release existed, when eq. (8) glued by displacement: continue so
     data.setdefault("ball", {}).setdefault("release", "displacement")
     data["ball"].setdefault("glue_interval", data.get("run", {}).get("dt", schema().defaults().run.dt))
@@ -348,8 +344,6 @@ def _check_config_file(path: Path, cfg: Config) -> None:
     if not toml.is_file():
         return
     import tomllib
-
-    from adhesion.config import schema
 
     where = f"--resume {path.parent}: config.toml"
     try:

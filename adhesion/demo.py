@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Any
 
 from adhesion.config import defaults as default_config
+from adhesion.simulation import SLIDE
 
 
 def demo_config() -> Any:
@@ -29,7 +30,6 @@ def demo_config() -> Any:
 def demo(out_dir: str | Path, quiet: bool = True) -> list[Path]:
     """A short representative sliding run into ``out_dir`` (a run directory, as ``contactlab slide``
     writes it, figures on and no movie); returns the PNG figures written."""
-    from adhesion.simulation import SLIDE
     from contactlab.session import execute
 
     cfg = demo_config().replace({"run.figures": True, "run.movie": False})

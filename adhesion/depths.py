@@ -22,6 +22,7 @@ from typing import Any
 import pandas as pd
 from matplotlib.figure import Figure
 
+from adhesion import run_slide, schema
 from adhesion.observe import stationary_window
 from adhesion.render import _save
 
@@ -44,8 +45,6 @@ def compare(cfg: Any, depths: Iterable[float], out_dir: str | Path | None = None
 
     With ``out_dir`` each run is saved into ``out_dir/d<d>`` as ``contactlab slide`` would.
     """
-    from adhesion import run_slide
-
     rows, results = [], {}
     for d in depths:
         res = run_slide(cfg.replace({"protocol.indentation": float(d)}))
@@ -91,8 +90,6 @@ def _parse_depths(text: str) -> Sequence[float]:
 
 
 def main(argv: list[str] | None = None) -> None:  # pragma: no cover - a measurement, run by hand
-    from adhesion import schema
-
     ap = argparse.ArgumentParser(prog="python -m adhesion.depths", description=__doc__.splitlines()[0])
     ap.add_argument("--depths", default="0,0.8,2.4", help="comma-separated indentations d [a]")
     ap.add_argument("--out", required=True, help="output directory")

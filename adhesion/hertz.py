@@ -24,6 +24,7 @@ import math
 from collections.abc import Iterator
 from typing import Any
 
+from adhesion import default_config, run_slide
 from adhesion import lattice as L
 from contactlab import theory
 
@@ -113,8 +114,6 @@ def indent(nx: int, nz: int, d: float, hold_time: float | None = None, quarter: 
     at chi = a/nz) and
     settled (relative change of F over the last five samples).
     """
-    from adhesion import default_config, run_slide
-
     res = run_slide(default_config().replace(indentation_overrides(nx, nz, d, hold_time, quarter)))
     ts = res.timeseries
     F, A, Z = float(ts["FN"].iloc[-1]), float(ts["A"].iloc[-1]), float(ts["Z"].iloc[-1])

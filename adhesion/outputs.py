@@ -8,6 +8,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from adhesion.derived import derive
+from contactlab.rundir import write_bytes, write_csv, write_json
+
 
 def write_outputs(
     res: Any, out: Path, figures: bool | None = None, movie: bool | None = None, arrays: bool = True
@@ -16,8 +19,6 @@ def write_outputs(
     among them) and (optionally) movie.mp4 into ``out``; the data files are written while forked
     children draw the figures. arrays=False: not the two .npz files (:func:`write_arrays`, which
     ``contactlab slide`` writes in its own process meanwhile)."""
-    from contactlab.rundir import write_csv, write_json
-
     cfg = res.config
     out.mkdir(parents=True, exist_ok=True)
     figures = cfg.run.figures if figures is None else figures
@@ -38,7 +39,6 @@ def write_outputs(
 def write_arrays(snapshots: list[dict], probe: dict | None, out: Path) -> None:
     """snapshots.npz and (with a line probe) waves.npz into ``out``: numpy only."""
     from adhesion.checkpoint import probe_npz_bytes, snapshots_npz_bytes
-    from contactlab.rundir import write_bytes
 
     write_bytes(out / "snapshots.npz", snapshots_npz_bytes(snapshots))
     if probe:
@@ -55,7 +55,6 @@ def draw_figures(
     into ``out``, each drawn once, in its own forked child where possible (``meanwhile`` runs
     here beside them); returns the PNG names."""
     from adhesion import render
-    from adhesion.derived import derive
     from contactlab.forked import run_all
 
     cfg = res.config

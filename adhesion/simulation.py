@@ -6,8 +6,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from adhesion.config import schema
 from adhesion.result import SlideResult, slide_result
 from contactlab.config import Config, Schema
+from contactlab.errors import NothingToDo, RunFailure
 from contactlab.rundir import RunDir
 
 
@@ -17,8 +19,6 @@ class SlideSimulation:
     name = "slide"
 
     def schema(self) -> Schema:
-        from adhesion.config import schema
-
         return schema()
 
     def resumed_config(self, run_dir: Path) -> Config:
@@ -29,7 +29,6 @@ class SlideSimulation:
         import numpy as np
 
         from adhesion.checkpoint import read_checkpoint_config
-        from contactlab.errors import NothingToDo
 
         config = read_checkpoint_config(Path(run_dir) / "checkpoint.npz")
         try:
@@ -63,7 +62,6 @@ class SlideSimulation:
             return run_slide(config, resume=resume, quiet=quiet, stop_after_steps=stop_after_steps)
         from adhesion import simulate
         from adhesion.outputs import write_arrays, write_partial
-        from contactlab.errors import RunFailure
         from contactlab.forked import Standby
 
         rd = rundir

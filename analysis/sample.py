@@ -23,6 +23,7 @@ import pandas as pd
 
 from analysis.sample_model import SampleExperiment, simulate
 from analysis.synthetic import draw_frame
+from contactlab.errors import InputError
 from contactlab.rundir import write_bytes, write_csv, write_json, write_text
 from contactlab.samples import sample_dir
 
@@ -118,8 +119,6 @@ def read_calibration(sample_dir: str | Path) -> dict:
     import json
     import tomllib
 
-    from contactlab.errors import InputError
-
     d = Path(sample_dir)
     for name in ("calibration.json", "calibration.toml"):
         p = d / name
@@ -144,7 +143,6 @@ def demo_frames(sample_dir: Path, out_dir: Path, quiet: bool = True) -> list[Pat
     from analysis.curves import analyse_curves
     from analysis.figures import area_figure, default_zoom, figure2, figure3, snapshots_from_changes
     from analysis.frames import VIDEO_SUFFIXES, analyse_frames, change_snapshots
-    from contactlab.errors import InputError
 
     sample_dir, out_dir = Path(sample_dir), Path(out_dir)
     cal = read_calibration(sample_dir)

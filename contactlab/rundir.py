@@ -25,6 +25,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import contactlab
 from contactlab.errors import RunFailure
 from contactlab.outdir import MANIFEST_KEY, Ownership, guard_foreign, note_written
 
@@ -211,8 +212,6 @@ def git_commit() -> str | None:
 
 def environment() -> dict[str, Any]:
     """Versions and machine facts recorded in every run.json."""
-    import contactlab
-
     info: dict[str, Any] = {
         "contactlab_version": contactlab.__version__,
         "git_commit": git_commit(),

@@ -17,11 +17,11 @@ from __future__ import annotations
 import statistics
 import time
 
+from fem_indent import default_config, lab_sphere_config, run_indent
+
 
 def run_bench(quick: bool = False) -> dict[str, float]:
     """Return the fem bench figures of docs/outputs.md (seconds, dof count)."""
-    from fem_indent import default_config, lab_sphere_config, run_indent
-
     cfg = default_config()
     run_indent(cfg)  # compile / load the kernels
     reps = 3 if quick else 7

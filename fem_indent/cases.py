@@ -12,6 +12,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from contactlab.config import Config
+from fem_indent.config import default_config
 
 #: the lab sphere: geometry [mm], rubber [MPa], indenter speed [mm/s], time grid [s]
 LAB_SPHERE: dict[str, Any] = {
@@ -44,7 +45,5 @@ def lab_sphere_config(changes: Mapping[str, Any] | None = None) -> Config:
     """The lab sphere (module docstring) as a validated ``indent`` configuration; ``changes``
     ({"section.key": value}) are applied on top, e.g. ``{"load.penetration_history": "ramp-unload",
     "time.end": 2000.0}`` for the way back up."""
-    from fem_indent.config import default_config
-
     cfg = default_config().replace(LAB_SPHERE)
     return cfg.replace(dict(changes)) if changes else cfg

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from fem_indent.config import default_config
+from fem_indent.simulation import INDENT, run_indent
 
 
 def demo(out_dir: Path, quiet: bool = False) -> list[Path]:
@@ -16,7 +17,6 @@ def demo(out_dir: Path, quiet: bool = False) -> list[Path]:
     """
     from contactlab.session import execute
     from fem_indent.results import plot_profiles
-    from fem_indent.simulation import INDENT, run_indent
     from fem_indent.study import write_study
 
     out = Path(out_dir)

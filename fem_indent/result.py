@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from contactlab.rundir import RunDir
+from contactlab.rundir import RunDir, json_safe
 from fem_indent.config import IndentConfig
 
 if TYPE_CHECKING:
@@ -45,8 +45,6 @@ class IndentResult:
     def summary(self) -> dict[str, Any]:
         """The run's flat summary: summary.csv's last row (the last output time) and the run's
         facts (dof, steps, contact_events)."""
-        from contactlab.rundir import json_safe
-
         table = self.summary_table
         last = {str(k): v for k, v in table.iloc[-1].items()} if len(table) else {}
         return json_safe({**last, "dof": self.dof, "steps": self.steps, "contact_events": self.events})

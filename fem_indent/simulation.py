@@ -8,9 +8,9 @@ from collections.abc import Callable
 from typing import Any
 
 from contactlab.config import Schema
-from contactlab.errors import Interrupted
+from contactlab.errors import Interrupted, RunFailure
 from contactlab.rundir import RunDir
-from fem_indent.config import IndentConfig, default_config
+from fem_indent.config import IndentConfig, default_config, schema
 from fem_indent.result import IndentResult
 
 
@@ -20,8 +20,6 @@ class IndentSimulation:
     name = "indent"
 
     def schema(self) -> Schema:
-        from fem_indent.config import schema
-
         return schema()
 
     def run(
@@ -101,7 +99,6 @@ def run_indent(
     :class:`contactlab.errors.RunFailure` naming the time and increment if the contact procedure
     does not settle (snapshots reached so far have been passed to ``on_output``).
     """
-    from contactlab.errors import RunFailure
     from fem_indent.contact import ContactNotSettled
     from fem_indent.solver import simulate
 

@@ -20,6 +20,8 @@ import pandas as pd
 from contactlab.config import Config
 from contactlab.errors import InputError
 from contactlab.rundir import write_csv
+from fem_indent.config import default_config
+from fem_indent.simulation import run_indent
 
 
 @dataclass(frozen=True)
@@ -61,9 +63,6 @@ def run_study(
 
     keep: if given, receives {value: IndentResult} (for profile figures).
     """
-    from fem_indent.config import default_config
-    from fem_indent.simulation import run_indent
-
     base = base if base is not None else default_config()
 
     if name not in STUDIES:
