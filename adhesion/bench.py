@@ -65,6 +65,7 @@ def memory_bandwidth(n: int = 20_000_000, repeats: int = 5) -> float:
 def _block_rate(
     springs: str, nx: int, nz: int, steps: int, repeats: int, precision: str = "float64", pairs: bool | None = None
 ) -> float:
+    # numba kernels: 0.15-0.4 s to import, not wanted by `import adhesion.bench`
     from adhesion import kernels as K
     from adhesion import simulate as S
     from adhesion.machine import pair_rings
@@ -105,6 +106,7 @@ def _block_rate(
 
 
 def _layer_ball_rate(n: int, steps: int, repeats: int) -> float:
+    # numba kernels: 0.15-0.4 s to import, not wanted by `import adhesion.bench`
     from adhesion import simulate as S
     from adhesion.model import build_model, initial_state
 

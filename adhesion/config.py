@@ -58,6 +58,7 @@ import math
 from adhesion.derived import derive, mirror_planes
 from contactlab.config import Config, Key, Schema
 from contactlab.errors import InputError
+from contactlab.limits import check_memory, check_steps
 
 #: Steps of the integrator are stable below this fraction of 2/omega_max (margin for the
 #: stiffening of strained central springs and the contact).
@@ -385,6 +386,7 @@ def _keys() -> list[Key]:
 
 
 def _check_dt(cfg: Config) -> None:
+    # numba kernels: 1 s to import, not wanted by `import adhesion`
     from adhesion.lattice import stability_dt
 
     lat = cfg.lattice
@@ -498,8 +500,6 @@ def protocol_time(cfg: Config) -> float:
 
 
 def _check_resources(cfg: Config) -> None:
-    from contactlab.limits import check_memory, check_steps
-
     lat, run = cfg.lattice, cfg.run
     steps = protocol_time(cfg) / run.dt
     check_steps(steps, "the protocol", "run.dt and the protocol's times")

@@ -30,6 +30,7 @@ def demo_config() -> Any:
 def demo(out_dir: str | Path, quiet: bool = True) -> list[Path]:
     """A short representative sliding run into ``out_dir`` (a run directory, as ``contactlab slide``
     writes it, figures on and no movie); returns the PNG figures written."""
+    # the run session with tqdm: 0.1 s to import, not wanted by `import adhesion`
     from contactlab.session import execute
 
     cfg = demo_config().replace({"run.figures": True, "run.movie": False})

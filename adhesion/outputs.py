@@ -38,6 +38,7 @@ def write_outputs(
 
 def write_arrays(snapshots: list[dict], probe: dict | None, out: Path) -> None:
     """snapshots.npz and (with a line probe) waves.npz into ``out``: numpy only."""
+    # numba kernels: 1 s to import, not wanted by `import adhesion.outputs`
     from adhesion.checkpoint import probe_npz_bytes, snapshots_npz_bytes
 
     write_bytes(out / "snapshots.npz", snapshots_npz_bytes(snapshots))
@@ -54,6 +55,7 @@ def draw_figures(
     """timeseries.png, waves.png, maps.png, sequence.png (``figures``) and movie.mp4 (``movie``)
     into ``out``, each drawn once, in its own forked child where possible (``meanwhile`` runs
     here beside them); returns the PNG names."""
+    # matplotlib: 2 s; multiprocessing: 15 ms to import, not wanted by `import adhesion.outputs`
     from adhesion import render
     from contactlab.forked import run_all
 
@@ -106,6 +108,7 @@ def _linspace(a: float, b: float, n: int) -> list[float]:
 
 def write_partial(rd: Any) -> None:
     """After a failure or interruption: timeseries.csv from the checkpoint (the series so far)."""
+    # numba kernels: 1 s to import, not wanted by `import adhesion.outputs`
     from adhesion import observe
     from adhesion.checkpoint import read_checkpoint
 

@@ -215,6 +215,7 @@ def plot_waves(
     12 time units of the stationary window (:func:`adhesion.waves.ball_frame`), the waves of local
     slip as stripes, with the velocity :func:`adhesion.waves.contact_waves` measures (dashed).
     """
+    # numba kernels: 1 s to import, not wanted by `import adhesion.render`
     from adhesion import waves as W
 
     t = np.asarray(probe["t"], dtype=float)
@@ -286,6 +287,7 @@ def plot_waves(
 
 def _plot_contact_waves(ax, probe: dict, timeseries: pd.DataFrame, component: str, phase: str, span: float = 12.0):
     """The ball-frame x-t diagram of the contact (see :func:`plot_waves`) on ``ax``."""
+    # numba kernels: 1 s to import, not wanted by `import adhesion.render`
     from adhesion import waves as W
 
     try:

@@ -8,6 +8,7 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
+from adhesion.outputs import write_outputs
 from contactlab.rundir import RunDir
 
 
@@ -41,12 +42,14 @@ class SlideResult:
 
     @cached_property
     def timeseries(self) -> Any:
+        # numba kernels: 1 s to import, not wanted by `import adhesion`
         from adhesion import observe
 
         return observe.timeseries_frame(self.raw["rows"])
 
     @cached_property
     def summary(self) -> dict[str, Any]:
+        # numba kernels: 1 s to import, not wanted by `import adhesion`
         from adhesion import observe
 
         out, ts = self.raw, self.timeseries
@@ -74,7 +77,7 @@ class SlideResult:
 
         figures/movie default to run.figures/run.movie. Returns the PNG paths written.
         """
-        from adhesion.outputs import write_outputs
+        # the run session with tqdm: 0.1 s to import, not wanted by `import adhesion`
         from contactlab.session import RunSession
 
         if isinstance(rundir, RunDir):
@@ -96,6 +99,7 @@ def _slip_wave_summary(probe: dict, ts: Any) -> dict[str, Any]:
     and ``slip_wave_propagating`` of the slide (:func:`adhesion.waves.contact_waves`); None where
     there is no slide or the probe does not resolve coherent pulses (``run.sample_every`` at most
     4 with the defaults)."""
+    # numba kernels: 1 s to import, not wanted by `import adhesion`
     from adhesion.waves import contact_waves
 
     out: dict[str, Any] = {"slip_wave_velocity": None, "slip_wave_rearward_share": None, "slip_wave_propagating": None}
@@ -104,6 +108,7 @@ def _slip_wave_summary(probe: dict, ts: Any) -> dict[str, Any]:
     except ValueError:
         return out
     except Exception as exc:  # an analysis must not lose a finished run
+        # tqdm: 0.1 s to import, not wanted by `import adhesion`
         from contactlab.progress import log
 
         log.warning("slip-wave analysis skipped: %s: %s", type(exc).__name__, exc)
@@ -119,6 +124,7 @@ def _slip_wave_summary(probe: dict, ts: Any) -> dict[str, Any]:
 
 def mu_infinity(result_or_timeseries: Any, fraction: float = 0.5) -> float:
     """mu(t -> infinity) of one run: <Fx>/<FN> over the last ``fraction`` of the slide phase."""
+    # numba kernels: 1 s to import, not wanted by `import adhesion`
     from adhesion.observe import mu_infinity as _mu
 
     ts = getattr(result_or_timeseries, "timeseries", result_or_timeseries)

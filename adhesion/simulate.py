@@ -347,6 +347,7 @@ def run(
     Raises RunFailure (non-finite state; series and last good state kept) or Interrupted (SIGINT or SIGTERM:
     the signal, the step reached and the command that goes on in the message).
     """
+    # tqdm: 0.1 s to import, not wanted by `import adhesion.simulate`
     from contactlab.progress import progress, timed_first_call
 
     rows: list[dict] = []

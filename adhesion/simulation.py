@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from adhesion.config import schema
+from adhesion.outputs import write_arrays, write_outputs, write_partial
 from adhesion.result import SlideResult, slide_result
 from contactlab.config import Config, Schema
 from contactlab.errors import NothingToDo, RunFailure
@@ -28,6 +29,7 @@ class SlideSimulation:
 
         import numpy as np
 
+        # numba kernels: 1 s to import, not wanted by `import adhesion`
         from adhesion.checkpoint import read_checkpoint_config
 
         config = read_checkpoint_config(Path(run_dir) / "checkpoint.npz")
@@ -60,8 +62,8 @@ class SlideSimulation:
         .npz files. resume: the run directory to go on from (its checkpoint)."""
         if rundir is None:
             return run_slide(config, resume=resume, quiet=quiet, stop_after_steps=stop_after_steps)
+        # numba kernels: 1 s; multiprocessing: 15 ms to import, not wanted by `import adhesion`
         from adhesion import simulate
-        from adhesion.outputs import write_arrays, write_partial
         from contactlab.forked import Standby
 
         rd = rundir
@@ -97,8 +99,6 @@ class SlideSimulation:
 def _write_run(out: dict[str, Any], path: Path, figures: bool) -> list[Path]:
     """The run's files from :func:`adhesion.simulate.run`'s ``out`` but the two .npz: the result
     and its summary, then :func:`adhesion.outputs.write_outputs`."""
-    from adhesion.outputs import write_outputs
-
     return write_outputs(slide_result(out), path, figures=figures, arrays=False)
 
 
@@ -121,6 +121,7 @@ def run_slide(
     an interruption would, after this many steps (the checkpoint lets a later call resume).
     Raises contactlab.RunFailure on a non-finite state (series and last good state kept).
     """
+    # numba kernels: 1 s to import, not wanted by `import adhesion`
     from adhesion import simulate
 
     out = simulate.run(

@@ -29,6 +29,7 @@ DEFAULT_DENSITY = 1000.0
 def lattice_moduli(geometry: str, springs: str, k1: float, k2: float) -> tuple[float, float]:
     """(E, nu) of the lattice in k1/a from its elastic constants (exact for an isotropic lattice,
     the central block with k2 = k1; otherwise the Voigt estimate of :func:`adhesion.lattice.isotropic_moduli`)."""
+    # numba kernels: 1 s to import, not wanted by `import adhesion.units`
     from adhesion import lattice as L
 
     E, nu = L.isotropic_moduli(geometry, springs, k1, k2)
@@ -37,6 +38,7 @@ def lattice_moduli(geometry: str, springs: str, k1: float, k2: float) -> tuple[f
 
 def is_isotropic(geometry: str, springs: str, k1: float, k2: float) -> bool:
     """True where E and nu describe the lattice exactly (C11 - C12 = 2 C44)."""
+    # numba kernels: 1 s to import, not wanted by `import adhesion.units`
     from adhesion import lattice as L
 
     c = L.analytic_constants(geometry, springs, k1, k2)

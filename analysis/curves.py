@@ -129,6 +129,7 @@ class CurvesResult:
         self.label = label
 
     def save(self, out_dir: str | Path) -> list[Path]:
+        # contactlab.rundir (subprocess, platform, ...): 45 ms to import, not wanted by `import analysis.curves`
         from contactlab.rundir import write_csv, write_json
 
         out = Path(out_dir)

@@ -38,6 +38,7 @@ def _figure(figsize):
 
 
 def _save(fig, path: str | Path) -> Path:
+    # contactlab.rundir (subprocess, platform, ...): 45 ms to import, not wanted by `import analysis.figures`
     from contactlab.rundir import save_figure
 
     return save_figure(fig, path, dpi=fig.dpi)

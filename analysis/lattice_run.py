@@ -55,6 +55,7 @@ def lattice_named(obj: Any) -> Any:
 
 def lattice_units_for(run_dir: str | Path, length_mm: float, modulus_MPa: float) -> Any:
     """The :class:`adhesion.units.Units` of the lattice of a slide run (from its config.toml)."""
+    # the adhesion package: 0.1 s to import, not wanted by `import analysis.lattice_run`
     from adhesion.config import schema
     from adhesion.units import units_for
 

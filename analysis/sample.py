@@ -21,6 +21,7 @@ import cv2
 import numpy as np
 import pandas as pd
 
+from analysis.figures import area_figure, default_zoom, figure2, figure3, snapshots_from_changes
 from analysis.sample_model import SampleExperiment, simulate
 from analysis.synthetic import draw_frame
 from contactlab.errors import InputError
@@ -103,6 +104,7 @@ def write_sample(out: Path, params: SampleExperiment | None = None) -> dict:
 
 def write_default_configs(out: Path) -> None:
     """``slide.toml`` and ``indent.toml``: the simulators' full default configurations, commented."""
+    # the adhesion package: 0.1 s; the fem_indent package: 0.1 s to import, not wanted by `import analysis.sample`
     from adhesion.config import schema as slide_schema
     from fem_indent.config import schema as indent_schema
 
@@ -140,8 +142,8 @@ def demo_frames(sample_dir: Path, out_dir: Path, quiet: bool = True) -> list[Pat
     """
     import numpy as np
 
+    # scipy: 0.2 s; the frame pipeline: 0.16 s to import, not wanted by `import analysis.sample`
     from analysis.curves import analyse_curves
-    from analysis.figures import area_figure, default_zoom, figure2, figure3, snapshots_from_changes
     from analysis.frames import VIDEO_SUFFIXES, analyse_frames, change_snapshots
 
     sample_dir, out_dir = Path(sample_dir), Path(out_dir)

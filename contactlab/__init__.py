@@ -31,6 +31,7 @@ def __getattr__(name: str) -> Any:
     """``execute`` (:func:`contactlab.session.execute`) on first use: the run session imports tqdm
     (0.17 s), which ``import contactlab`` from every package would otherwise wait for."""
     if name == "execute":
+        # the run session with tqdm: 0.1 s to import, not wanted by `import contactlab`
         from contactlab.session import execute
 
         return execute

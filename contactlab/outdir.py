@@ -313,6 +313,7 @@ def remove_run_dir(path: Path) -> bool:
 def record_owned(json_path: Path, ownership: Ownership) -> None:
     """Rewrite the ownership record of an existing JSON file (sweep.json) with what its directory
     holds now that contactlab wrote (files written after its last rewrite included)."""
+    # import cycle: contactlab.rundir imports this module at its top
     from contactlab.rundir import write_json
 
     info = json.loads(json_path.read_text())

@@ -53,6 +53,7 @@ def __getattr__(name: str) -> Any:
     """``run_study`` on first use: :mod:`fem_indent.study` imports pandas (0.6 s), which
     ``contactlab --help`` and every command that does not need it would wait for."""
     if name == "run_study":
+        # pandas: 0.5 s to import, not wanted by `import fem_indent`
         from fem_indent.study import run_study
 
         return run_study

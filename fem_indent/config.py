@@ -18,6 +18,7 @@ import math
 
 from contactlab.config import Config, Key, Schema
 from contactlab.errors import InputError
+from contactlab.limits import check_memory, check_steps
 
 _PRONY_FIELDS = (
     Key("", "C", "float", 528.0, "Maxwell arm modulus", "MPa", low=0.0, low_open=True),
@@ -340,8 +341,6 @@ STEP_BYTES = 200
 
 
 def _check_resources(cfg: Config) -> None:
-    from contactlab.limits import check_memory, check_steps
-
     steps = cfg.time.end / cfg.time.dt
     check_steps(steps, "the time history", "time.end / time.dt")
     dof = DOF_AT_REFINEMENT_1 * cfg.mesh.refinement**2

@@ -15,6 +15,7 @@ def demo(out_dir: Path, quiet: bool = False) -> list[Path]:
     (Figs. 4, 6, 8, 10 for h/H = 0 and 0.02 at t = 0 and 60 s), study.csv and
     study_layer-thickness.png (Figs. 5, 7, 9, 11). Returns the PNG paths.
     """
+    # the run session (tqdm, 0.1 s), numba kernels, scipy and pandas (over 1 s): not wanted by `import fem_indent`
     from contactlab.session import execute
     from fem_indent.results import plot_profiles
     from fem_indent.study import write_study

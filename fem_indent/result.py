@@ -30,6 +30,7 @@ class IndentResult:
 
     @property
     def surface(self) -> pd.DataFrame:
+        # numba kernels, scipy and pandas: over 1 s to import, not wanted by `import fem_indent`
         from fem_indent.results import surface_frame
 
         return surface_frame(self.snapshots, self.model)
@@ -37,6 +38,7 @@ class IndentResult:
     @property
     def summary_table(self) -> pd.DataFrame:
         """One row per output time (summary.csv, docs/outputs.md)."""
+        # numba kernels, scipy and pandas: over 1 s to import, not wanted by `import fem_indent`
         from fem_indent.results import summary_frame
 
         return summary_frame(self.snapshots, self.model)
@@ -57,6 +59,7 @@ class IndentResult:
     @property
     def history(self) -> pd.DataFrame:
         """time_s, depth_mm, load, contact_width_mm at every step end (history.csv, docs/outputs.md)."""
+        # numba kernels, scipy and pandas: over 1 s to import, not wanted by `import fem_indent`
         from fem_indent.results import history_frame
 
         return history_frame(self.history_rows)
@@ -71,6 +74,7 @@ class IndentResult:
         or empty directory, or with ``force`` over an earlier run's own files), surface.csv,
         summary.csv, history.csv, fields_<t>.vtu per output time and (``figures``) surface.png.
         Returns the files written."""
+        # the run session with tqdm: 0.1 s to import, not wanted by `import fem_indent`
         from contactlab.session import RunSession
 
         if isinstance(rundir, RunDir):
@@ -83,6 +87,7 @@ class IndentResult:
 
     def write(self, path: str | Path, figures: bool = True) -> list[Path]:
         """The run's files (not config.toml and run.json: :meth:`save`) into ``path``."""
+        # numba kernels, scipy and pandas: over 1 s to import, not wanted by `import fem_indent`
         from fem_indent.results import fields_name, write_history, write_tables, write_vtu
 
         out = Path(path)
@@ -97,6 +102,7 @@ class IndentResult:
 
     def plot(self, path: str | Path) -> Path:
         """Figs. 4, 6, 8, 10 of the seed for this run (sigma_n, u_n, sigma_t, u_t against x/a)."""
+        # numba kernels, scipy and pandas: over 1 s to import, not wanted by `import fem_indent`
         from fem_indent.results import plot_profiles
 
         g = self.config.geometry

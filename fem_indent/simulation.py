@@ -30,6 +30,7 @@ class IndentSimulation:
         or a signal, which says where the run stopped), then (``figures``) surface.png."""
         if rundir is None:
             return run_indent(config)
+        # tqdm: 0.1 s; numba kernels, scipy and pandas: over 1 s to import, not wanted by `import fem_indent`
         from contactlab.progress import log, progress
         from fem_indent.results import fields_name, write_history, write_tables, write_vtu
 
@@ -99,6 +100,7 @@ def run_indent(
     :class:`contactlab.errors.RunFailure` naming the time and increment if the contact procedure
     does not settle (snapshots reached so far have been passed to ``on_output``).
     """
+    # scipy: 0.2 s; numba kernels: 1 s to import, not wanted by `import fem_indent`
     from fem_indent.contact import ContactNotSettled
     from fem_indent.solver import simulate
 

@@ -123,6 +123,7 @@ def write_study_outputs(
     tagged: when given (``all``), the table goes to ``study_<name>.csv`` and a copy with
     ``study, parameter, value`` first is appended for the combined ``study.csv``; else to csv_name.
     """
+    # numba kernels, scipy and pandas: over 1 s to import, not wanted by `import fem_indent.study`
     from fem_indent.results import plot_maxima, plot_profiles
 
     s = STUDIES[name]

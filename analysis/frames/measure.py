@@ -109,6 +109,7 @@ class FramesResult:
 
     def save(self, out_dir: str | Path) -> list[Path]:
         """Write area.csv and summary.json into out_dir (atomically); returns their paths."""
+        # contactlab.rundir (subprocess, platform, ...): 45 ms to import, not wanted by `import analysis.frames.measure`
         from contactlab.rundir import write_csv, write_json
 
         out = Path(out_dir)
@@ -601,6 +602,7 @@ def _measure(st: _State, frames: Any, changes_dir: str | Path | None, progress: 
     n_ok_seen = 0
     bar = None
     if progress:
+        # tqdm: 0.1 s to import, not wanted by `import analysis.frames.measure`
         from contactlab.progress import progress as _progress
 
         bar = st.bar = _progress(total=None, desc="frames")
@@ -644,6 +646,7 @@ def _measure(st: _State, frames: Any, changes_dir: str | Path | None, progress: 
         if write_overlay or opts.base_frame is not None:
             cur_full = seg.full_mask(shape)
         if write_overlay and cur_full is not None:
+            # contactlab.rundir (subprocess, platform, ...): 45 ms, not wanted by `import analysis.frames.measure`
             from contactlab.rundir import atomic_path, check_written
 
             pic = change_overlay(img if img.shape == shape else segmenter.check(img), cur_full, against)

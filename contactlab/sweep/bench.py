@@ -31,6 +31,7 @@ def _noop(i: int) -> int:
 
 def task_figures(workers: int = 2, roundtrips: int = ROUNDTRIPS, batch: int = BATCH) -> dict[str, float]:
     """Dask's own cost per task on a LocalCluster of ``workers`` processes (see the module docstring)."""
+    # dask and pandas: 0.65 s to import, not wanted by `import contactlab.sweep.bench`
     from contactlab.sweep.engine import open_cluster
 
     t0 = time.perf_counter()
@@ -56,6 +57,8 @@ def task_figures(workers: int = 2, roundtrips: int = ROUNDTRIPS, batch: int = BA
 
 def builtin_figures(name: str = "mu-vs-depth", workers: tuple[int, ...] = (1, 2)) -> dict[str, float]:
     """Runs per hour of a built-in sweep with each worker count, and its overhead per run."""
+    # the registrations, the built-in sweeps (numpy), dask and pandas: 0.1, 0.2 and 0.65 s to import,
+    # not wanted by `import contactlab.sweep.bench` nor by task_figures
     from contactlab.registry import registered_commands
     from contactlab.sweep.builtins import builtin_spec
     from contactlab.sweep.engine import run_sweep

@@ -26,6 +26,7 @@ import numpy as np
 
 from contactlab.rundir import save_figure, write_json
 from contactlab.sweep.spec import SweepSpec, parse_spec
+from fem_indent.config import default_config
 
 #: the depths of mu-vs-depth (lattice units a): dense around the default's d_c (0.98)
 MU_DEPTHS = (0.0, 0.2, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.6, 2.0, 2.4, 3.2, 4.0)
@@ -142,15 +143,15 @@ def _finish_mu(spec: SweepSpec, out: Path) -> list[Path]:
 
 
 def _fe_studies_spec(schemas: Mapping[str, Any]) -> SweepSpec:
+    # fem_indent's studies and pandas: 0.3 s to import, not wanted by `contactlab --help`
     from contactlab.sweep.studies import study_names, study_spec
-    from fem_indent.config import default_config
 
     return study_spec(study_names("all"), None, default_config(), schemas)
 
 
 def _finish_fe(spec: SweepSpec, out: Path) -> list[Path]:
+    # fem_indent's studies and pandas: 0.3 s to import, not wanted by `contactlab --help`
     from contactlab.sweep.studies import study_names, write_study_outputs
-    from fem_indent.config import default_config
 
     return write_study_outputs(spec, out, study_names("all"), default_config())
 

@@ -31,6 +31,7 @@ from contactlab.progress import progress
 from contactlab.rundir import write_json
 from contactlab.sweep.results import collect_figures, is_complete, result_row, run_info, write_results
 from contactlab.sweep.spec import Point, SweepSpec
+from contactlab.sweep.task import run_point
 
 log = logging.getLogger("contactlab.sweep")
 
@@ -191,8 +192,6 @@ def time_one_run(spec: SweepSpec, pending: Sequence[Point], out_dir: str | Path,
     Nothing else of the sweep is written; the caller removes the staging folder (:func:`drop_staging`)
     when the sweep does not go on, or hands ``staged`` to :func:`run_sweep`, which keeps the run.
     """
-    from contactlab.sweep.task import run_point
-
     client, described = cluster
     point = pending[0]
     run_dir = Path(out_dir) / STAGING / point.id
@@ -330,8 +329,6 @@ def _run_pending(
     """Run the pending points on ``cluster`` (None: a LocalCluster of ``workers``); each result
     goes into ``outcome`` and results.csv."""
     from distributed import as_completed
-
-    from contactlab.sweep.task import run_point
 
     opened = contextlib.nullcontext(cluster) if cluster is not None else open_cluster(None, workers)
     with opened as (client, described):

@@ -24,6 +24,7 @@ from contactlab.sweep.spec import SweepSpec, parse_spec, point_id
 
 def study_names(name: str) -> list[str]:
     """The studies that ``name`` (one of them, or ``all``) stands for."""
+    # fem_indent and its studies: 40 ms to import, not wanted by `import contactlab.sweep.studies`
     from fem_indent.study import STUDIES
 
     return list(STUDIES) if name == "all" else [name]
@@ -32,6 +33,7 @@ def study_names(name: str) -> list[str]:
 def study_spec(names: Sequence[str], base_file: Path | None, base: Config, schemas: Mapping[str, Any]) -> SweepSpec:
     """The indent runs of the studies ``names`` over ``base`` (read from ``base_file``, or the
     defaults); a run shared by two studies (the seed's case) runs once."""
+    # fem_indent and its studies: 40 ms to import, not wanted by `import contactlab.sweep.studies`
     from fem_indent.study import STUDIES
 
     runs = [dict(STUDIES[n].changes(base, v)) for n in names for v in STUDIES[n].values]
@@ -50,6 +52,7 @@ def write_study_outputs(
     spec: SweepSpec, out: Path, names: Sequence[str], base: Config, csv_name: str = "study.csv"
 ) -> list[Path]:
     """Tables and figures of the studies ``names`` from the runs under ``out/runs``; returns the files."""
+    # fem_indent and its studies: 40 ms to import, not wanted by `import contactlab.sweep.studies`
     from fem_indent.study import STUDIES
     from fem_indent.study import write_study_outputs as write_one
 

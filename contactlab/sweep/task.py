@@ -12,6 +12,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from contactlab.outdir import remove_run_dir
+
 
 def command_argv(command: str, base: str | None, overrides: Sequence[str], run_dir: str | Path) -> list[str]:
     """The ``contactlab`` arguments that repeat one run of a sweep by hand."""
@@ -30,7 +32,7 @@ def run_point(
     threads: the numba threads this run may use (None: the worker's default). Never raises for
     a failed run: the outcome is in the returned dict and in the run's ``run.json``.
     """
-    from contactlab.outdir import remove_run_dir
+    # every registration (50-90 ms) and the run session with tqdm (0.1 s): not wanted by the engine that imports this
     from contactlab.registry import simulation_named
     from contactlab.session import execute, outcome
 

@@ -113,6 +113,34 @@ def test_a_valid_pair_is_compared(capsys, tmp_path: Path, pair) -> None:
     assert s["force_rel_error"] is not None and s["force_vs_reference"]["fe"] is not None
 
 
+def test_a_pair_says_where_it_is_outside_the_linear_fes_validity(capsys, tmp_path: Path, pair) -> None:
+    """The pair form marks its point as the built-ins do: a/R, the surface strain, the regime and
+    the Cauchy-Born prediction in summary.json, LARGE-STRAIN and the prediction in the line."""
+    import json
+
+    from contactlab.cli import main
+
+    fe, lat = pair
+    out = tmp_path / "out"
+    assert main(["compare", str(fe), str(lat), "--out", str(out), "--length-scale", "0.1"]) == 0
+    (s,) = json.loads((out / "summary.json").read_text()).values()
+    (p,) = s["points"]
+    # put the FE's profile at the lattice's depth (its a = sqrt(22 mm) of R = 22 mm: a/R = 0.21)
+    surf = pd.read_csv(fe / "surface.csv")
+    surf["time_s"] = p["depth_mm"] * 1000.0
+    surf.to_csv(fe / "surface.csv", index=False)
+    capsys.readouterr()
+    assert main(["compare", str(fe), str(lat), "--out", str(out), "--length-scale", "0.1", "--force"]) == 0
+    line = capsys.readouterr().out.strip()
+    (s,) = json.loads((out / "summary.json").read_text()).values()
+    (p,) = s["points"]
+    assert p["regime"] == "large-strain" and p["a_over_R"] == pytest.approx(0.213, abs=0.005)
+    assert p["surface_strain"] > 0 and p["cauchy_born"]["path"] == "hertz-sphere"
+    assert p["cauchy_born"]["predicted_centre_shortfall"] > 0 and p["cauchy_born"]["lattice_strain"] is None
+    assert s["validity"]["large_strain_depths_mm"] == [p["depth_mm"]]
+    assert "LARGE-STRAIN a/R 0.21" in line and "Cauchy-Born" in line and len(line.splitlines()) == 1
+
+
 def test_missing_directory(capsys, tmp_path: Path, pair) -> None:
     _refused(capsys, tmp_path, [tmp_path / "nope", pair[1]], "FE_RUN", "nope", "no such directory")
 
