@@ -8,7 +8,6 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-from adhesion.outputs import write_outputs
 from contactlab.rundir import RunDir
 
 
@@ -77,7 +76,8 @@ class SlideResult:
 
         figures/movie default to run.figures/run.movie. Returns the PNG paths written.
         """
-        # the run session with tqdm: 0.1 s to import, not wanted by `import adhesion`
+        # adhesion.outputs: 2 ms, the run session with tqdm: 0.1 s to import, not wanted by `import adhesion`
+        from adhesion.outputs import write_outputs
         from contactlab.session import RunSession
 
         if isinstance(rundir, RunDir):

@@ -7,7 +7,6 @@ from pathlib import Path
 from typing import Any
 
 from adhesion.config import schema
-from adhesion.outputs import write_arrays, write_outputs, write_partial
 from adhesion.result import SlideResult, slide_result
 from contactlab.config import Config, Schema
 from contactlab.errors import NothingToDo, RunFailure
@@ -62,8 +61,9 @@ class SlideSimulation:
         .npz files. resume: the run directory to go on from (its checkpoint)."""
         if rundir is None:
             return run_slide(config, resume=resume, quiet=quiet, stop_after_steps=stop_after_steps)
-        # numba kernels: 1 s; multiprocessing: 15 ms to import, not wanted by `import adhesion`
+        # numba kernels: 1 s; adhesion.outputs: 2 ms; multiprocessing: 15 ms to import, not wanted by `import adhesion`
         from adhesion import simulate
+        from adhesion.outputs import write_arrays, write_partial
         from contactlab.forked import Standby
 
         rd = rundir
@@ -99,6 +99,9 @@ class SlideSimulation:
 def _write_run(out: dict[str, Any], path: Path, figures: bool) -> list[Path]:
     """The run's files from :func:`adhesion.simulate.run`'s ``out`` but the two .npz: the result
     and its summary, then :func:`adhesion.outputs.write_outputs`."""
+    # adhesion.outputs: 2 ms to import, not wanted by `import adhesion`
+    from adhesion.outputs import write_outputs
+
     return write_outputs(slide_result(out), path, figures=figures, arrays=False)
 
 
