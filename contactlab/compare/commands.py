@@ -108,7 +108,7 @@ def compare_pair(fe_run: Any, lat_run: Any, length_mm: float | None = None, modu
             "lattice_wall_s": lat.extra["wall_s"],
         }
     )
-    return name, rows, summ, {"label": name, "fe": fe, "lattice": lat, "reference": ref}
+    return name, rows, summ, {"label": name, "fe": fe, "lattice": lat, "reference": ref, "points": summ["points"]}
 
 
 def _run(ctx: Context) -> int:
@@ -145,10 +145,39 @@ def _run(ctx: Context) -> int:
         report.write_summary(rd.path / "summary.json", summaries)
         report.plot(rd.path / "compare.png", panels)
     for name, s in summaries.items():
-        parts = [f"{k.split('_')[0]} {s[k]:.1%}" for k in ("force_rel_error", "radius_rel_error", "pressure_rel_error")
-                 if s.get(k) is not None]  # fmt: skip
-        print(f"{name}: " + (", ".join(parts) if parts else "FE beside the reference") + f" -> {rd.path}")
+        print(summary_line(name, s) + f" -> {rd.path}")
     return 0
+
+
+def summary_points(s: dict[str, Any]) -> list[dict[str, Any]]:
+    """The compared points of one problem's summary: its ``points``, or those of its contacts
+    (cylinder-block's ``frictionless`` and ``stick``), each with ``contact`` where it has one."""
+    if s.get("points"):
+        return list(s["points"])
+    out = []
+    for contact in ("frictionless", "stick"):
+        for p in (s.get(contact) or {}).get("points", []):
+            out.append({**p, "contact": contact})
+    return out
+
+
+def summary_line(name: str, s: dict[str, Any]) -> str:
+    """The command's one line for a problem: its headline discrepancies, then per depth the centre
+    pressure's beside the lattice's Cauchy-Born prediction, a large-strain point (a/R > 0.2, where
+    the linear FE is no reference) marked LARGE-STRAIN with its a/R."""
+    from contactlab.compare.validity import summary_line_part
+
+    parts = [f"{k.split('_')[0]} {s[k]:.1%}" for k in ("force_rel_error", "radius_rel_error", "pressure_rel_error")
+             if s.get(k) is not None]  # fmt: skip
+    line = f"{name}: " + (", ".join(parts) if parts else "FE beside the reference")
+    by_contact: dict[str, list] = {}
+    for p in summary_points(s):
+        by_contact.setdefault(p.get("contact", ""), []).append(p)
+    for contact, pts in by_contact.items():
+        part = summary_line_part(pts)
+        if part:
+            line += f"; {contact + ' ' if contact else ''}{part}"
+    return line
 
 
 COMMANDS = [

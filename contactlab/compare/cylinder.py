@@ -196,7 +196,7 @@ def cylinder_block(work: Path, quiet: bool, cases: tuple[CylinderCase, ...] | No
             r, s, fe, lat = run_cylinder_case(case, contact, work, quiet)
             rows += r
             label = f"{case.label} {contact}"
-            panels.append({"label": label, "fe": fe, "lattice": lat, "reference": None})
+            panels.append({"label": label, "fe": fe, "lattice": lat, "reference": None, "points": s["points"]})
             if k == 0:
                 out[contact] = s
             disc[label] = _brief(s)

@@ -5,7 +5,9 @@ FE's contact radius at its profile nearest d (or interpolated from its history),
 profiles at the lattice's bin centres: the pressure for r <= ``R_CHECK`` a (a the FE's contact
 radius), the deflection for r <= 2 a. Relative discrepancies are (lattice - FE) / FE; the
 deflection's is over the FE's central deflection |u_z(0)|. The headline errors are the largest
-magnitudes over the states.
+magnitudes over the states. Every point also says whether the linear FE is its reference
+(``a_over_R``, ``surface_strain``, ``regime``) and what the lattice's Cauchy-Born response predicts
+for its centre pressure (``cauchy_born``; :mod:`contactlab.compare.validity`).
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from contactlab.compare import validity
 from contactlab.compare.runs import Curves, fe_profile_radius
 
 #: the pressure is compared for r <= R_CHECK a (the edge samples a square-root fall)
@@ -132,10 +135,24 @@ def compare_curves(
             point["deflection_rel_error"] = float(np.abs(ue).max()) if ue.size else None
             if ref and ref.pressure and pe.size:
                 point["fe_pressure_vs_reference"] = float(np.abs(p_fe[inner] / p_ref[inner] - 1).max())
+                point["lattice_pressure_vs_reference"] = float(np.abs(lp.pressure_MPa[inner] / p_ref[inner] - 1).max())
             p_err.append(point["pressure_rel_error"] if point["pressure_rel_error"] is not None else np.nan)
             u_err.append(point["deflection_rel_error"] if point["deflection_rel_error"] is not None else np.nan)
         ex = lat.extra["runs"][k] if "runs" in lat.extra else lat.extra
-        points.append({**point, **{k2: ex[k2] for k2 in ("d_a", "contact_radius_a") if k2 in ex}})
+        point.update({k2: ex[k2] for k2 in ("d_a", "contact_radius_a") if k2 in ex})
+        p0_fe = float(np.max(prof.pressure_MPa)) if prof is not None and near else None
+        point.update(
+            validity.assess(
+                point,
+                indenter=fe.indenter,
+                radius_mm=float(fe.extra.get("radius_mm", np.nan)),
+                E=float(fe.extra.get("E_MPa", np.nan)),
+                nu=float(fe.extra.get("nu", np.nan)),
+                p0_fe=p0_fe,
+                lattice=ex,
+            )
+        )
+        points.append(point)
     summary: dict[str, Any] = {
         "force_rel_error": _max_abs([p["force_rel_error"] for p in points]),
         "radius_rel_error": _max_abs([p["radius_rel_error"] for p in points]),
@@ -151,8 +168,16 @@ def compare_curves(
                 "fe": _max_abs([p[f"fe_{key}_vs_reference"] for p in points]),
                 "lattice": _max_abs([p[f"lattice_{key}_vs_reference"] for p in points]),
             }
-        pv = [p.get("fe_pressure_vs_reference") for p in points if p.get("fe_pressure_vs_reference") is not None]
-        summary["pressure_vs_reference"] = {"fe": _max_abs(pv)}
+        summary["pressure_vs_reference"] = {
+            who: _max_abs(
+                [p[f"{who}_pressure_vs_reference"] for p in points if p.get(f"{who}_pressure_vs_reference") is not None]
+            )
+            for who in ("fe", "lattice")
+        }
+    summary["validity"] = {
+        "linear_up_to_a_over_R": validity.LINEAR_A_OVER_R,
+        "large_strain_depths_mm": [p["depth_mm"] for p in points if p.get("regime") == "large-strain"],
+    }
     return rows, summary
 
 

@@ -134,11 +134,14 @@ def lab_sphere(work: Path, quiet: bool, coarse: bool = False) -> ProblemResult:
         "pressure_rel_error": None,
         "lattice": "none: the central lattice's Poisson ratio is 1/4, the rubber's 0.48",
         "reference": "Hertz (half-space)",
-        "force_vs_reference": {"fe": float(np.abs(ratio - 1).max())},
+        "force_vs_reference": {"fe": float(np.abs(ratio - 1).max()), "lattice": None},
         "fe_exceeds_hertz": bool(np.all(fe.force_N[checked] > F_h)),
         "fe_over_hertz_at_1mm": float(np.interp(1.0, fe.depth_mm[checked], ratio)),
         "fe_over_bonded_layer_hertz_max": float(np.abs(fe.force_N[checked] / F_layer - 1).max()),
-        "radius_vs_reference": {"fe": float(np.abs(prof_a / theory.hertz_radius(prof_d, R) - 1).max())},
+        "radius_vs_reference": {
+            "fe": float(np.abs(prof_a / theory.hertz_radius(prof_d, R) - 1).max()),
+            "lattice": None,
+        },
         "experiment": {
             "points": pts,
             "area_excess_over_fe": [p["area_excess_over_fe"] for p in pts],

@@ -4,7 +4,7 @@ compare.csv: ``problem, quantity, x, fe, lattice, reference`` (docs/outputs.md),
 ``depth_mm`` (the depth a profile row is at; for force and contact_radius rows the depth x)
 and ``experiment`` (the sample experiment's value where a problem has one); empty where a
 column does not apply. compare.png: one row of panels per problem (and per lattice case of
-the sphere-block): F(d), a(d), p(r), u_z(r).
+the sphere-block): F(d), a(d), p(r), u_z(r), large-strain points marked.
 """
 
 from __future__ import annotations
@@ -15,6 +15,8 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+
+from contactlab.compare.validity import LINEAR_A_OVER_R
 
 COLUMNS = ["problem", "quantity", "x", "fe", "lattice", "reference", "depth_mm", "experiment"]
 
@@ -39,9 +41,35 @@ def _profile_line(ax, prof, which: str, label: str, style: str, **kw) -> None:
     ax.plot(prof.r_mm, y, style, label=label, **kw)
 
 
+def _large_strain(pan: dict[str, Any], lat: Any) -> np.ndarray:
+    """Which lattice states of a panel are large-strain points (its ``points``' ``regime``)."""
+    n = 0 if lat is None else len(lat.depth_mm)
+    pts = pan.get("points") or []
+    if len(pts) != n:
+        return np.zeros(n, dtype=bool)
+    return np.array([p.get("regime") == "large-strain" for p in pts], dtype=bool)
+
+
+def _point_label(pan: dict[str, Any], j: int) -> str:
+    """The lattice profile's legend: its centre pressure's discrepancy with the Cauchy-Born
+    prediction beside it, a large-strain point marked with its a/R."""
+    pts = pan.get("points") or []
+    if j >= len(pts):
+        return "lattice"
+    p = pts[j]
+    cb = p.get("cauchy_born") or {}
+    meas, pred = cb.get("measured_centre_shortfall"), cb.get("predicted_centre_shortfall")
+    mark = f" LARGE STRAIN a/R {p['a_over_R']:.2f}" if p.get("regime") == "large-strain" else ""
+    if meas is None or pred is None:
+        return f"lattice{mark}"
+    return f"lattice{mark}: centre {-meas:+.1%} (Cauchy-Born {-pred:+.1%})"
+
+
 def plot(path: Path, panels: Sequence[dict[str, Any]]) -> Path:
     """compare.png: a row of four panels per entry of ``panels`` (label, fe, lattice, reference,
-    optional layer and experiment)."""
+    optional layer, experiment and the summary's ``points``: a large-strain point is boxed in F(d)
+    and a(d), and the p(r) legend gives each depth's centre discrepancy beside the Cauchy-Born
+    prediction)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -62,8 +90,12 @@ def plot(path: Path, panels: Sequence[dict[str, Any]]) -> Path:
             ax.plot(d, ref.force(d), "--", color="k", lw=1, label=ref.name)
         if pan.get("layer") is not None:
             ax.plot(d, pan["layer"].force(d), ":", color="C2", label=pan["layer"].name)
+        large = _large_strain(pan, lat)
         if lat is not None:
             ax.plot(lat.depth_mm, lat.force_N, "o", color="C3", label="lattice")
+            if large.any():
+                ax.plot(lat.depth_mm[large], lat.force_N[large], "s", mfc="none", mec="k", ms=10,
+                        label=f"large strain (a/R > {LINEAR_A_OVER_R:g})")  # fmt: skip
         if exp is not None:
             ax.plot(exp["force_depth_mm"], exp["force_N"], ".", ms=2, color="C1", label="experiment (loading)")
         ax.set(xlabel="d [mm]", ylabel=f"F [{unit}]", title=pan["label"])
@@ -74,6 +106,9 @@ def plot(path: Path, panels: Sequence[dict[str, Any]]) -> Path:
             ax.plot(d, ref.radius(d), "--", color="k", lw=1, label="sqrt(R d)")
         if lat is not None:
             ax.plot(lat.depth_mm, lat.radius_mm, "o", color="C3", label="lattice")
+            if large.any():
+                ax.plot(lat.depth_mm[large], lat.radius_mm[large], "s", mfc="none", mec="k", ms=10,
+                        label=f"large strain (a/R > {LINEAR_A_OVER_R:g})")  # fmt: skip
         if exp is not None:
             ax.plot(exp["frame_depth_mm"], exp["frame_radius_mm"], "s", color="C1", label="experiment frames")
             top = max(float(np.max(exp["frame_depth_mm"])) * 1.6, 0.05)
@@ -94,12 +129,17 @@ def plot(path: Path, panels: Sequence[dict[str, Any]]) -> Path:
                 if lat is not None:
                     y = lp.pressure_MPa if which == "p" else lp.deflection_mm
                     top = float(fp.r_mm[sel].max())
-                    ax.plot(lp.r_mm[lp.r_mm <= top], y[lp.r_mm <= top], ".", color=c, label="lattice")
+                    label = _point_label(pan, j) if which == "p" else "lattice"
+                    ax.plot(lp.r_mm[lp.r_mm <= top], y[lp.r_mm <= top], ".", color=c, label=label)
                 if which == "p" and ref is not None and ref.pressure is not None:
                     ax.plot(fp.r_mm[sel], ref.pressure(fp.r_mm[sel], fp.depth_mm), "--", color=c, lw=0.8)
             coord = "x" if fe.indenter == "cylinder" else "r"
             ax.set(xlabel=f"{coord} [mm]", ylabel="p [MPa]" if which == "p" else "u_z [mm]")
-            ax.legend(fontsize=7)
+            if which == "p":  # room above the profiles for the legend's discrepancies
+                ax.set_ylim(top=1.8 * max(ax.get_ylim()[1], 1e-12))
+                ax.legend(fontsize=6, loc="upper right")
+            else:
+                ax.legend(fontsize=7)
     fig.tight_layout()
     out = save_figure(fig, path)
     plt.close(fig)

@@ -275,6 +275,9 @@ def lattice_curves(run: LatticeRun, units: Any) -> Curves:
     nearest the axis (the repulsive wall keeps the nodes that far from the sphere); F the sum of
     the nodes' normal forces (the whole lattice's); a from the loaded nodes
     (:func:`contactlab.compare.field.contact_radius`); p(r), u_z(r) binned one spacing wide about the axis.
+    ``extra`` also holds what :mod:`contactlab.compare.validity` needs: the springs, whether the
+    contact is glued (full stick), the surface layer's lateral strain under the axis
+    (:func:`surface_lateral_strain`) and the strain of the cell below it (:func:`centre_cell_strain`).
     """
     from contactlab.compare.field import binned, contact_radius, surface_field
 
@@ -302,9 +305,14 @@ def lattice_curves(run: LatticeRun, units: Any) -> Curves:
     bu = binned(fld.coord, fld.uz, 1.0)
     prof = Profile(d * L, bp.centre * L, bp.value * S, np.interp(bp.centre, bu.centre, bu.value) * L, bp.count)
     lat = cfg.lattice
+    stick = bool(np.asarray(run.snapshot.get("glued", np.zeros(1))).any())
     extra = {
         "d_a": d,
         "contact_radius_a": a,
+        "springs": {"springs": str(lat.springs), "k1": float(lat.k1), "k2": float(lat.k2)},
+        "stick": stick,
+        "surface_strain_lateral": surface_lateral_strain(run.snapshot, (X, Y), shape, a),
+        "centre_cell_strain": centre_cell_strain(run, (X, Y), shape, a),
         "force_timeseries_N": float(ts["FN"].iloc[i]) * force_unit,
         "size": {"nx": lat.nx, "ny": lat.ny, "nz": lat.nz, "symmetry": lat.symmetry},
         "nodes": int(lat.nx * lat.ny * lat.nz),
@@ -315,3 +323,76 @@ def lattice_curves(run: LatticeRun, units: Any) -> Curves:
     if not math.isfinite(F):
         raise InputError(f"LATTICE_RUN {run.path}: the snapshot's forces are not finite")
     return Curves("lattice", shape, np.array([d * L]), np.array([F * force_unit]), np.array([a * L]), [prof], extra)
+
+
+def _fit_radius(a: float) -> float:
+    """Nodes within this distance of the axis (a) give the strain under it: 0.3 of the contact
+    radius, at least 2.5 spacings."""
+    return max(2.5, 0.3 * a)
+
+
+def _lateral_fit(ux: np.ndarray, uy: np.ndarray, axis: tuple[float, float], shape: str, a: float) -> float | None:
+    """The lateral strain at the axis of one layer's in-plane displacements (ny, nx) (a): u_x =
+    e dx + c dx r^2 and u_y = e dy + c dy r^2 fitted over the nodes within :func:`_fit_radius`
+    (a sphere; r the rest distance from the axis), u_x = e dx + c dx^3 (a cylinder along y)."""
+    ny, nx = ux.shape
+    j, i = np.mgrid[0:ny, 0:nx].astype(float)
+    dx, dy = i - axis[0], j - axis[1]
+    r = np.abs(dx) if shape == "cylinder" else np.hypot(dx, dy)
+    m = r <= _fit_radius(a)
+    if m.sum() < 3:
+        return None
+    if shape == "cylinder":
+        A = np.stack([dx[m], dx[m] ** 3], axis=1)
+        b = ux[m]
+    else:
+        A = np.concatenate([np.stack([dx[m], dx[m] * r[m] ** 2], 1), np.stack([dy[m], dy[m] * r[m] ** 2], 1)])
+        b = np.concatenate([ux[m], uy[m]])
+    coef = np.linalg.lstsq(A, b, rcond=None)[0]
+    return float(coef[0])
+
+
+def surface_lateral_strain(
+    snap: dict[str, np.ndarray], axis: tuple[float, float], shape: str, a: float
+) -> float | None:
+    """The surface layer's lateral strain e_rr (e_xx under a cylinder) at the indenter's axis, from
+    the snapshot's ux, uy (dimensionless, < 0 contracting; :func:`_lateral_fit`); ``a`` the contact
+    radius (a)."""
+    ux = np.asarray(snap["ux"], dtype=float).reshape(np.shape(snap["uz"])[-2:])
+    uy = np.asarray(snap.get("uy", np.zeros_like(ux)), dtype=float).reshape(ux.shape)
+    return _lateral_fit(ux, uy, axis, shape, a)
+
+
+def centre_cell_strain(run: LatticeRun, axis: tuple[float, float], shape: str, a: float) -> dict[str, float] | None:
+    """The strain (xx, yy, zz; dimensionless, < 0 compressive) of the cell under the axis between the
+    surface layer and the one below, from the run's final state (``checkpoint.npz``'s ``state_u``)
+    where that is the compared snapshot's step; None otherwise (no checkpoint, another step, a run
+    with no layer below). zz: the mean of u_z(surface) - u_z(below) over the nodes within one
+    spacing of the axis (at least the nearest); xx, yy: the two layers' lateral fits averaged (yy = 0
+    under a cylinder, periodic along y)."""
+    ck = run.path / "checkpoint.npz"
+    lat = run.config.lattice
+    if not ck.is_file() or lat.nz < 2:
+        return None
+    try:
+        with np.load(ck) as z:
+            if int(z["state_step"]) != int(run.snapshot["step"]):
+                return None
+            u = np.asarray(z["state_u"], dtype=float)
+    except (OSError, ValueError, KeyError, EOFError):
+        return None
+    nx, ny, nz = int(lat.nx), int(lat.ny), int(lat.nz)
+    if u.shape != (3, (nz + 2) * (ny + 2) * (nx + 2)):
+        return None
+    u = u.reshape(3, nz + 2, ny + 2, nx + 2)[:, :, 1:-1, 1:-1]
+    top, below = u[:, nz], u[:, nz - 1]
+    j, i = np.mgrid[0:ny, 0:nx].astype(float)
+    dx, dy = i - axis[0], j - axis[1]
+    r = np.abs(dx) if shape == "cylinder" else np.hypot(dx, dy)
+    near = r <= max(1.0, float(r.min()))
+    ezz = float(np.mean(top[2][near] - below[2][near]))
+    lateral = [_lateral_fit(layer[0], layer[1], axis, shape, a) for layer in (top, below)]
+    if any(e is None for e in lateral):
+        return None
+    exx = 0.5 * (lateral[0] + lateral[1])
+    return {"xx": exx, "yy": 0.0 if shape == "cylinder" else exx, "zz": ezz}

@@ -1,8 +1,9 @@
 """``sphere-block``: the rigid ball (R = 80 a) on the isotropic central block (k2 = k1) on its fixed
-base, frictionless and non-adhesive, at d = 2 and 4 a; the FE's axisymmetric layer of the lattice's
-E and nu and the same thickness, ten thicknesses wide; the bonded-layer Hertz. The lattice's
-discreteness: R = 80 on a block of 24 and R = 320 on one of 48 at d = 2, the same a/h, with the
-contact twice as many spacings across."""
+base, frictionless and non-adhesive, at d = 1, 2 and 4 a (a/R 0.13, 0.18, 0.25: d = 4 is past the
+linear FE's validity, a/R = 0.2, and marked ``large-strain``); the FE's axisymmetric layer of the
+lattice's E and nu and the same thickness, ten thicknesses wide; the bonded-layer Hertz. The
+lattice's discreteness: R = 80 on a block of 24 and R = 320 on one of 48 at d = 2, the same a/h,
+with the contact twice as many spacings across."""
 
 from __future__ import annotations
 
@@ -87,10 +88,10 @@ def run_block_case(case: Case, work: Path, quiet: bool, L: float = BLOCK_LENGTH_
 
 def sphere_block(work: Path, quiet: bool, cases: tuple[Case, ...] | None = None) -> ProblemResult:
     """The ``sphere-block`` problem (module docstring); ``cases``: (main, smaller pair member,
-    larger pair member), by default R = 80 on 192 x 192 x 48 at d = 2, 4; R = 80 on 128 x 128 x 24
+    larger pair member), by default R = 80 on 192 x 192 x 48 at d = 1, 2, 4; R = 80 on 128 x 128 x 24
     and R = 320 on 256 x 256 x 48 at d = 2."""
     cases = cases or (
-        Case("sphere-block", 80.0, 192, 48, (2.0, 4.0)),
+        Case("sphere-block", 80.0, 192, 48, (1.0, 2.0, 4.0)),
         Case("sphere-block R80 h24", 80.0, 128, 24, (2.0,)),
         Case("sphere-block R320 h48", 320.0, 256, 48, (2.0,)),
     )
@@ -102,7 +103,7 @@ def sphere_block(work: Path, quiet: bool, cases: tuple[Case, ...] | None = None)
     for k, case in enumerate(cases):
         r, s, fe, lat, ref = run_block_case(case, work, quiet)
         rows += r
-        panels.append({"label": case.label, "fe": fe, "lattice": lat, "reference": ref})
+        panels.append({"label": case.label, "fe": fe, "lattice": lat, "reference": ref, "points": s["points"]})
         if k == 0:
             out.update(s)
         else:
@@ -126,6 +127,12 @@ def _brief(s: dict) -> dict:
         "lattice_size": s["lattice_size"],
         "contact_radius_a": [q.get("contact_radius_a") for q in p],
         "a_over_h": [q["radius_fe_mm"] / BLOCK_LENGTH_MM / s["lattice_size"]["nz"] for q in p],
+        "a_over_R": [q.get("a_over_R") for q in p],
+        "regime": [q.get("regime") for q in p],
+        "pressure_rel_error_at_centre": [q.get("pressure_rel_error_at_centre") for q in p],
+        "cauchy_born_predicted_centre_shortfall": [
+            (q.get("cauchy_born") or {}).get("predicted_centre_shortfall") for q in p
+        ],
         "contact_radius_excess_a": s["contact_radius_excess_a"],
         "lattice_wall_s": s["lattice_wall_s"],
         "fe_wall_s": s["fe_wall_s"],
