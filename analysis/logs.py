@@ -5,17 +5,17 @@ Conventions (the force log of docs/outputs.md): ``t_s`` (s), ``Fx_N`` (> 0 resis
 ``t_s, area_mm2`` (what ``contactlab frames`` writes). Missing or misnamed columns raise
 InputError (exit 2) listing the columns found.
 
-Logs as labs write them (:func:`read_table`): the delimiter (, ; tab | whitespace) and the
-decimal mark (. ,) are sniffed, a preamble (``#`` lines or free text) above the header, a units
-row under it (``s,N,N,N``, ``[ms];[kN]``: s, ms, us, min, h; N, mN, kN; mm^2, um^2, cm^2, m^2 are
-converted, as are units in a column's name: ``t_ms``, ``Time [ms]``), a delimiter at the end of
-the data rows and footer lines are read past. Time is numbers (s, or the unit named), or time
-stamps: a time of day (a log across midnight gains a day), a date day first when written
+Logs as labs write them (:func:`analysis.tables.read_table`): the delimiter (, ; tab | whitespace)
+and the decimal mark (. ,) are sniffed, a preamble (``#`` lines or free text) above the header, a
+units row under it (``s,N,N,N``, ``[ms];[kN]``: s, ms, us, min, h; N, mN, kN; mm^2, um^2, cm^2,
+m^2 are converted, as are units in a column's name: ``t_ms``, ``Time [ms]``), a delimiter at the
+end of the data rows and footer lines are read past. Time is numbers (s, or the unit named), or
+time stamps: a time of day (a log across midnight gains a day), a date day first when written
 dd.mm.yyyy or when a first field is over 12, ISO 8601 with a UTC offset (a DST switch changes the
 offset, not the seconds). When both logs have time stamps they share one clock. Exact duplicate
-rows are dropped and counted (``duplicate_rows``). Refused (InputError, one line): time that
-goes back by more than two samples (two acquisitions appended: the row is named), the header
-repeated below it, rows with more fields than the header, no header, no rows of numbers.
+rows are dropped and counted (``duplicate_rows``). Refused (InputError, one line): time that goes
+back by more than two samples (two acquisitions appended: the row is named), the header repeated
+below it, rows with more fields than the header, no header, no rows of numbers.
 
 Bad cells: a cell that is not a number (text) or is infinite counts as missing, and is counted
 per column in the frame's ``attrs["quality"]`` (:func:`quality`; ``curves`` writes it into
@@ -30,8 +30,6 @@ compression logged as negative without ``--fz-sign -1``.
 
 from __future__ import annotations
 
-import csv
-import io
 import re
 from collections.abc import Mapping
 from pathlib import Path
@@ -39,6 +37,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from analysis.tables import MISSING, read_table, unit_token
 from contactlab.errors import InputError
 
 __all__ = [
@@ -93,339 +92,7 @@ def _read_csv(path: str | Path, what: str) -> pd.DataFrame:
     return df
 
 
-# ------------------------------------------------------------------------------ the table itself
-_DELIMITERS = {"\t": "tab", ";": "';'", ",": "','", "|": "'|'", " ": "whitespace"}
-_NUMBER = {
-    ".": re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"),
-    ",": re.compile(r"[+-]?(?:\d+,?\d*|,\d+)(?:[eE][+-]?\d+)?"),
-}
-_MISSING = frozenset({"", "-", "nan", "na", "n/a", "null", "none", "-nan", "#n/a", "inf", "-inf", "+inf", "infinity"})
-_CLOCK = r"\d{1,2}:\d{2}(?::\d{2}(?:[.,]\d*)?)?(?:\s*[AaPp][Mm])?(?:Z|[+-]\d{2}:?\d{2})?"
-_TIMEISH = re.compile(rf"\d{{1,4}}[-./]\d{{1,2}}[-./]\d{{1,4}}(?:[ T]{_CLOCK})?|{_CLOCK}")  # a date, a time or both
-_SAMPLE = 400  # lines looked at to find the delimiter and the decimal mark (the head and spread over the file)
-
-
-def _split(line: str, d: str) -> list[str]:
-    """The fields of one line (stripped); d = " " splits at runs of whitespace."""
-    if d == " ":
-        return line.split()
-    if '"' in line:
-        return [f.strip() for f in next(csv.reader([line], delimiter=d))]
-    return [f.strip() for f in line.split(d)]
-
-
-def _join(fields: list[str], d: str) -> str:
-    buf = io.StringIO()
-    csv.writer(buf, delimiter=d, lineterminator="").writerow(fields)
-    return buf.getvalue()
-
-
-def _trim(fields: list[str]) -> list[str]:
-    """Without one empty last field (a delimiter at the end of the line)."""
-    return fields[:-1] if len(fields) > 1 and fields[-1] == "" else fields
-
-
-def _kinds(fields: list[str], dec: str) -> tuple[int, int]:
-    """(numbers or times, text) among the fields; missing-value markers count as neither."""
-    ok = text = 0
-    num = _NUMBER[dec]
-    for f in fields:
-        if f.lower() in _MISSING:
-            continue
-        if num.fullmatch(f) or _TIMEISH.fullmatch(f):
-            ok += 1
-        else:
-            text += 1
-    return ok, text
-
-
-_UNIT_ATOM = r"(?:[kmcuµμnMG]?(?:N|Pa|m|g|s|V|A|Hz|px|bar|W|J)|min|h|hr|deg|°C?|rad|%|K)(?:\^?-?[0-9]|[²³])?"
-_UNIT = re.compile(rf"{_UNIT_ATOM}(?:\s*[/*·.]\s*{_UNIT_ATOM})*")
-_UNIT_WORDS = frozenset({"sec", "secs", "second", "seconds", "sek", "newton", "newtons", "1", "-", "%", "a.u.", "au",
-                         "counts", "bool", "date", "time", "#", "px"})  # fmt: skip
-_CLOCK_FORMAT = re.compile(r"[dmyhsfDMYHSF]+(?:[-./: T,][dmyhsfDMYHSF]+)*(?:\s*[aApP][mM])?(?:\s*[zZ]|\s*[+-]?hh:?mm)?")
-
-
-def _unit_token(token: str) -> str:
-    return token.strip().strip("[](){}").strip()
-
-
-def _unit_like(token: str) -> bool:
-    u = _unit_token(token)
-    return not u or u.lower() in _UNIT_WORDS or bool(_UNIT.fullmatch(u)) or bool(_CLOCK_FORMAT.fullmatch(u))
-
-
-def _units_row(fields: list[str]) -> bool:
-    """A row of units under the header: every cell a unit (s, ms, N, mm^2, [mm²], (kN), hh:mm:ss, -)."""
-    return any(f.strip() for f in fields) and all(_unit_like(f) for f in fields)
-
-
-def _data_like(fields: list[str], dec: str) -> bool:
-    ok, text = _kinds(fields, dec)
-    return len(fields) >= 2 and ok >= 1 and ok >= text and not (text and _units_row(fields))
-
-
-def _everywhere(lines: list[str], d: str) -> bool:
-    """d is in 80 % of the lines, as often in each: a tab, ';' or '|' that does is the delimiter
-    (a decimal comma or the space inside a date and time does not make it a ',' or whitespace)."""
-    counts = [ln.count(d) for ln in lines]
-    if not counts:
-        return False
-    top = max(set(counts), key=counts.count)
-    return top > 0 and counts.count(top) >= 0.8 * len(counts)
-
-
-def _sniff(lines: list[str]) -> tuple[str, str, int]:
-    """(delimiter, decimal mark, fields per data row) that read the most numbers: every candidate
-    pair scores the numbers minus the text cells of the rows that look like data and have the
-    commonest field count (a delimiter at the end of a row not counted). ("", ".", 0) if none."""
-    if len(lines) > 2 * _SAMPLE:  # the head (preamble, header) and lines spread over the rest
-        half = _SAMPLE // 2
-        step = (len(lines) - half) / half
-        lines = lines[:half] + [lines[int(half + k * step)] for k in range(half)]
-    body = [ln for ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
-    best: tuple = ((-1, 0), "", ".", 0)
-    strong = [d for d in ("\t", ";", "|") if _everywhere(body, d)]
-    quoted = any('"' in ln for ln in body)
-    for d in strong[:1] or _DELIMITERS:
-        for dec in (".", ","):
-            if d == dec and not quoted:  # "0,5","1,2": a decimal comma needs quotes in a comma-separated file
-                continue
-            counts: dict[int, int] = {}
-            gains: dict[int, int] = {}
-            for ln in body:
-                f = _trim(_split(ln, d))
-                if not _data_like(f, dec):
-                    continue
-                ok, text = _kinds(f, dec)
-                counts[len(f)] = counts.get(len(f), 0) + 1
-                gains[len(f)] = gains.get(len(f), 0) + ok - text
-            if counts:
-                m = max(counts, key=lambda k: (counts[k], k))
-                if (gains[m], counts[m]) > best[0]:
-                    best = ((gains[m], counts[m]), d, dec, m)
-    return best[1], best[2], best[3]
-
-
-def _decode(p: Path, what: str) -> str:
-    raw = p.read_bytes()
-    if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):  # "Unicode text" of Windows programs
-        try:
-            return raw.decode("utf-16")
-        except UnicodeDecodeError:
-            pass
-    if b"\x00" in raw[:4096]:
-        raise InputError(f"{what} {p}: a binary file, not a text log (a spreadsheet? export it as CSV)")
-    for enc in ("utf-8-sig", "cp1252"):
-        try:
-            return raw.decode(enc)
-        except UnicodeDecodeError:
-            continue
-    return raw.decode("latin-1")
-
-
-def _fast_rows(rows: list[str], d: str, h: int, head: str) -> tuple[str, int] | None:
-    """The rows as one text when every one is plain (no blank or comment line, not the header
-    again, at most h fields or h + 1 with a delimiter at its end, which goes): (text, rows cut);
-    None when one is not, for the line by line reading to say which."""
-    block = "\n".join(rows)
-    if "\n\n" in block or "#" in block or f"\n{head}" in block or re.search(r"\n[ \t]+\n", block):
-        return None
-    b = np.frombuffer(block.encode("utf-8", "surrogatepass"), np.uint8)
-    line_of = np.searchsorted(np.flatnonzero(b == 10), np.flatnonzero(b == ord(d)))
-    counts = np.bincount(line_of, minlength=len(rows)) + 1
-    wide = int((counts > h).sum())
-    if not wide:
-        return block, 0
-    if counts.max() > h + 1:
-        return None
-    ends = re.compile(rf"{re.escape(d)}[ \t]*$", re.M)
-    if len(ends.findall(block)) < wide:  # a row wider than the header with something in its last field
-        return None
-    return ends.sub("", block), wide
-
-
-def read_table(
-    path: str | Path, what: str, wanted: set[str] | None = None, example: str = "t_s,Fx_N,Fy_N,Fz_N"
-) -> tuple[pd.DataFrame, np.ndarray, dict]:
-    """A log as lab software writes it -> (table, the file's line number of each row, its format).
-
-    Sniffed, not assumed: the delimiter (, ; tab | or whitespace) and the decimal mark (. or ,)
-    that read the most numbers; any preamble (``#`` lines or free text) above the header; the
-    header (of the lines just above the first rows of data, the one that names the most columns
-    in ``wanted``, else the nearest one that is not a row of units, or a ``#`` line); a units row
-    under it; a delimiter at the end of the data rows or of the header only; footer lines after
-    the data; blank and ``#`` lines among the rows (``example``: a header the refusal of a file
-    without one suggests). The format: ``format`` (what differs from a
-    plain CSV: delimiter, decimal, header_line, units_line, trailing_delimiter, footer_lines,
-    comment_lines), ``units`` (column -> the units row's cell), ``decimal``. Refused (InputError,
-    one line naming the file, the line and the delimiter and decimal found): no rows of numbers,
-    no header, a header and rows of different widths, a row with more fields than the header, the
-    header repeated below it (two logs appended).
-    """
-    p = Path(path)
-    if not p.is_file():
-        raise InputError(f"{what} {p}: no such file")
-    lines = _decode(p, what).splitlines()
-    if not any(ln.strip() for ln in lines):
-        raise InputError(f"{what} {p}: an empty file")
-    d, dec, m = _sniff(lines)
-    if not d:
-        first = next(ln for ln in lines if ln.strip())
-        raise InputError(
-            f"{what} {p}: no rows of numbers found (delimiters tried: {', '.join(_DELIMITERS.values())}; "
-            f"decimal marks . and ,; first line {first.strip()[:60]!r})"
-        )
-    found = f"delimiter {_DELIMITERS[d]}, decimal {dec!r}"
-
-    def skip(i: int) -> bool:  # a blank or a comment line
-        ln = lines[i].lstrip()
-        return not ln or ln[0] == "#"
-
-    def fields(i: int) -> list[str]:
-        return _split(lines[i], d)
-
-    def is_data(i: int) -> bool:
-        f = _trim(fields(i))
-        return len(f) in (m, m - 1) and _data_like(f, dec)
-
-    def names_of(i: int) -> list[str]:
-        text = lines[i].strip()
-        f = _split(text, d)
-        while len(f) > 1 and f[-1] == "":
-            f.pop()
-        if d == " " and len(f) > m:  # names with single spaces in a whitespace-aligned table
-            wide = [x.strip() for x in re.split(r"\s{2,}|\t", text)]
-            f = wide if len(wide) in (m, m + 1) else f
-        return f
-
-    i0 = first = None
-    run: list[int] = []  # the first four lines of data in a row (blank and comment lines between them aside)
-    for i in range(len(lines)):
-        if skip(i):
-            continue
-        if not is_data(i):
-            run = []
-            continue
-        first = i if first is None else first
-        run.append(i)
-        if len(run) == 4:
-            break
-    i0 = run[0] if run else first  # fewer than four in a row: the last such run, or the first line of data
-    cands: list[int] = []  # the header and a units row: just above the data, about as wide
-    for i in range(i0 - 1, -1, -1):
-        if skip(i):
-            continue
-        if len(names_of(i)) not in (m - 1, m, m + 1):
-            break
-        cands.append(i)
-        if len(cands) == 3:
-            break
-    if not cands:  # a commented header: "# t_s, Fx_N, ..."
-        above = next((i for i in range(i0 - 1, -1, -1) if lines[i].strip()), None)
-        if above is not None and skip(above):
-            lines[above] = lines[above].lstrip().lstrip("#").strip()
-            if len(names_of(above)) in (m, m + 1) and not is_data(above):
-                cands = [above]
-    if not cands:
-        raise InputError(
-            f"{what} {p}: no header line (the column names) above the first row of data (line {i0 + 1}; {found})"
-            f"; add one, e.g. {example}"
-        )
-    low = {w.lower() for w in wanted or ()}
-    score = {i: sum(f.lower() in low for f in names_of(i)) for i in cands}
-    header = cands[1] if len(cands) > 1 and _units_row(fields(cands[0])) else cands[0]
-    if max(score.values()) > score[header]:
-        header = max(cands, key=lambda i: (score[i], -i))
-    names = names_of(header)
-    h = len(names)
-    units_line = next((i for i in cands if i > header and _units_row(fields(i))), None)
-    end, footer = len(lines), 0  # footer lines: not data, another width than the rows (e.g. "End of data")
-    while end > i0 and (skip(end - 1) or (not is_data(end - 1) and len(_trim(fields(end - 1))) not in (m, m - 1, h))):
-        footer += not skip(end - 1)
-        end -= 1
-    if m > h:
-        raise InputError(
-            f"{what} {p}: the header (line {header + 1}) names {h} columns but the rows have {m} fields ({found})"
-            "; name every column in the header"
-        )
-    head_text = lines[header].strip()
-    quoted = any('"' in ln for ln in lines[i0 : i0 + 50])
-    fast = None if quoted or d == " " else _fast_rows(lines[i0:end], d, h, head_text)
-    rows: list[str] = []
-    body: list[int] = []
-    cut = comments = 0
-    if fast is not None:
-        text, cut = fast
-        rows, body = [text], list(range(i0, end))
-    for i in range(i0, end) if fast is None else ():
-        ln = lines[i].strip()
-        if not ln or ln[0] == "#":
-            comments += bool(ln)
-            continue
-        body.append(i)
-        if ln == head_text:
-            raise InputError(
-                f"{what} {p}: line {i + 1} repeats the header (line {header + 1}): two logs appended? "
-                "split the file there and give each part as its own --forces/--area pair"
-            )
-        n = len(ln.split()) if d == " " else (ln.count(d) + 1 if not quoted else len(_split(ln, d)))
-        if n > h:
-            f = _split(ln, d)
-            if any(f[h:]):
-                raise InputError(
-                    f"{what} {p}: line {i + 1} has {len(f)} fields where the header (line {header + 1}) "
-                    f"names {h} ({found})"
-                )
-            ln = _join(f[:h], d) if quoted else d.join(ln.split(d)[:h])
-            cut += 1
-        rows.append(ln)
-    seen: dict[str, int] = {}
-    cols = []
-    for k, nm in enumerate(names):
-        nm = nm or f"Unnamed: {k}"
-        seen[nm] = seen.get(nm, -1) + 1
-        cols.append(f"{nm}.{seen[nm]}" if seen[nm] else nm)
-    import warnings
-
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            df = pd.read_csv(io.StringIO("\n".join(rows)), sep=r"\s+" if d == " " else d, decimal=dec, header=None,
-                             names=cols, index_col=False, skipinitialspace=True, skip_blank_lines=False)  # fmt: skip
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, ValueError) as exc:
-        msg = " ".join(str(exc).split())
-        hit = re.search(r"line (\d+)", msg)
-        if hit and 0 < int(hit.group(1)) <= len(body):
-            msg = msg.replace(hit.group(0), f"line {body[int(hit.group(1)) - 1] + 1}")
-        raise InputError(f"{what} {p}: not a readable table ({found}): {msg}") from exc
-    df.columns = [str(c).strip() for c in df.columns]
-    for c in list(df.columns):
-        if c.startswith("Unnamed: ") and df[c].isna().all():
-            df = df.drop(columns=c)
-    if df.empty:
-        raise InputError(f"{what} {p}: a header ({', '.join(map(str, df.columns))}) but no rows")
-    units = {}
-    if units_line is not None:
-        units = {c: t for c, t in zip(cols, _split(lines[units_line], d), strict=False) if _unit_token(t)}
-    fmt: dict = {}
-    if d != ",":
-        fmt["delimiter"] = _DELIMITERS[d]
-    if dec != ".":
-        fmt["decimal"] = dec
-    if header > 0:
-        fmt["header_line"] = header + 1
-    if units_line is not None:
-        fmt["units_line"] = units_line + 1
-    if cut > len(rows) // 2:
-        fmt["trailing_delimiter"] = True
-    if footer:
-        fmt["footer_lines"] = footer
-    if comments:
-        fmt["comment_lines"] = comments
-    return df, np.asarray(body, dtype=np.int64) + 1, {"format": fmt, "units": units, "decimal": dec}
-
-
+# ------------------------------------------------------------------------------------- units
 _SCALES = {
     "time": {"s": 1.0, "sec": 1.0, "secs": 1.0, "second": 1.0, "seconds": 1.0, "ms": 1e-3, "msec": 1e-3,
              "us": 1e-6, "µs": 1e-6, "μs": 1e-6, "min": 60.0, "h": 3600.0, "hr": 3600.0},
@@ -443,7 +110,7 @@ def _unit_scale(kind: str, column: str, units: Mapping[str, str]) -> tuple[float
     units row, else from its name (``t_ms``, ``Time [ms]``, ``Fz (kN)``); (1, "") when neither
     names a unit of that kind."""
     table = _SCALES[kind]
-    row = _unit_token(units.get(column, ""))
+    row = unit_token(units.get(column, ""))
     hit = _NAME_UNIT.search(column)
     for u in (row, *(hit.groups() if hit else ())):
         if u:
@@ -556,7 +223,7 @@ def _time_seconds(
             clock["midnights"] = int(wrap.sum())
     else:
         s = col.astype("string").str.strip()
-        s = s.where(~s.str.lower().isin(_MISSING) & col.notna().to_numpy())
+        s = s.where(~s.str.lower().isin(MISSING) & col.notna().to_numpy())
         s = s.str.replace(r"(\d:\d{2}),(\d)", r"\1.\2", regex=True)  # a decimal comma in the seconds
         vals = s.dropna()
         if vals.str.fullmatch(_TOD).mean() > 0.5:
