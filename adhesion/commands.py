@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import Any
 
+from contactlab import rates
 from contactlab.commands import Command, Context
 
 
@@ -47,10 +49,36 @@ def _run(ctx: Context) -> int:
     from adhesion.simulation import SLIDE
 
     resume = Path(ctx.args.resume) if ctx.args.resume else None
-    SLIDE.run(ctx.config, ctx.run_dir, quiet=ctx.quiet, resume=resume)
+    work, key = slide_work(ctx.config)
+    known = rates.measured(key)
+    line = rates.estimate_line("slide", work, "node-steps", known or TYPICAL_RATE[key.split(":")[0]], known is not None)
+    if line and resume is None:
+        print(line, file=sys.stderr)
+    res = SLIDE.run(ctx.config, ctx.run_dir, quiet=ctx.quiet, resume=resume)
+    if work >= REMEMBER_ABOVE and res.raw.get("node_steps_per_s"):
+        rates.remember(key, res.raw["node_steps_per_s"])
     if not ctx.quiet:
         print(_one_line(ctx.run_dir.path))
     return 0
+
+
+#: node-steps per second of a sliding run where this machine has measured none (a 2-core machine,
+#: docs/performance.md: the 200 x 200 layer with its ball and observation, the bench blocks)
+TYPICAL_RATE = {"layer-componentwise": 4.0e7, "layer-central": 3.0e7, "block-componentwise": 1.5e8,
+                "block-central": 6.0e7}  # fmt: skip
+#: runs this large measure a rate worth keeping (node-steps; smaller ones are all overhead)
+REMEMBER_ABOVE = 1.0e8
+
+
+def slide_work(cfg: Any) -> tuple[float, str]:
+    """A slide's size in node-steps (mobile nodes x steps) and the key its rate is kept under
+    (geometry-springs:size class, a decade of nodes)."""
+    from adhesion.config import protocol_time  # the schema's module: 0.1 s that --help does without
+
+    lat = cfg.lattice
+    nodes = lat.nx * lat.ny * (lat.nz if lat.geometry == "block" else 1)
+    steps = protocol_time(cfg) / cfg.run.dt
+    return float(nodes * steps), f"{lat.geometry}-{lat.springs}:1e{len(str(nodes)) - 1}"
 
 
 def _one_line(out: Path) -> str:

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import subprocess
 import sys
-from importlib.metadata import EntryPoint
 
 import pytest
 
@@ -91,6 +90,10 @@ def test_demo_stages_run_in_their_order(monkeypatch):
 
 
 def test_entry_points_name_registrations():
+    """Each entry point of the group loads a Registration. (Its class is importlib.metadata's, or
+    importlib_metadata's once a library in the process (dask) has installed that backport's finder:
+    a run of `contactlab sweep` in the test process does.)"""
     eps = [ep for ep in registry.entry_points(group=registry.ENTRY_POINT_GROUP)]
     assert {ep.name for ep in eps} == PACKAGES
-    assert all(isinstance(ep, EntryPoint) and isinstance(ep.load(), Registration) for ep in eps)
+    assert all(ep.group == registry.ENTRY_POINT_GROUP for ep in eps)
+    assert all(isinstance(ep.load(), Registration) for ep in eps)
