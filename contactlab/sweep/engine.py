@@ -35,6 +35,9 @@ from contactlab.sweep.task import run_point
 
 log = logging.getLogger("contactlab.sweep")
 
+#: the warning filter (a -W option) that keeps the resource tracker's leak report off stderr
+RESOURCE_TRACKER_QUIET = "ignore::UserWarning:multiprocessing.resource_tracker"
+
 #: how long to wait for a scheduler given by address before calling it unreachable (s)
 CONNECT_TIMEOUT_S = 10
 #: a sweep expected to take longer than this (s) starts only when asked to (``sweep --yes``)
@@ -123,6 +126,11 @@ def open_cluster(scheduler: str | None, workers: int | None) -> Iterator[tuple[A
     n = workers or default_workers()
     threads = max(1, cores // n)
     env = {"NUMBA_NUM_THREADS": str(threads), "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+    # a worker process stopped by a signal leaves a semaphore that multiprocessing's resource
+    # tracker (a process of its own, started with this interpreter's -W options) reports as
+    # "leaked" on stderr at the end: nothing a user can act on, and the tracker frees it anyway
+    if RESOURCE_TRACKER_QUIET not in sys.warnoptions:
+        sys.warnoptions.append(RESOURCE_TRACKER_QUIET)
     with (
         LocalCluster(
             n_workers=n,
