@@ -256,17 +256,13 @@ def test_a_full_disk_says_which_file_and_keeps_what_was_measured(exp, tmp_path, 
     assert info["status"] == "failed" and "cannot write" in info["message"]
 
 
-def test_an_unwritable_folder_is_named(exp, tmp_path, capsys):
-    if os.geteuid() == 0:
-        pytest.skip("root writes into read-only folders")
-    out = tmp_path / "ro"
-    out.mkdir()
-    out.chmod(0o500)
-    try:
-        code, err = run(capsys, *_frames(exp, out))
-        assert_refused(code, err, "--out", "cannot write")
-    finally:
-        out.chmod(0o700)
+def test_an_out_that_cannot_be_made_is_named(exp, tmp_path, capsys):
+    """--out below a file (a folder that cannot exist, for root too): refused, nothing written."""
+    (tmp_path / "notes.txt").write_text("a file, not a folder\n")
+    before = fingerprint(tmp_path)
+    code, err = run(capsys, *_frames(exp, tmp_path / "notes.txt" / "out"))
+    assert_refused(code, err, "--out", "notes.txt")
+    assert fingerprint(tmp_path) == before
 
 
 def test_a_sweep_with_force_removes_only_its_own_files(tmp_path, capsys):
