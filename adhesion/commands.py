@@ -119,6 +119,7 @@ COMMANDS = [
         add_arguments=_add_arguments,
         schema=_schema,
         sweepable=True,
+        figures=True,
         resumed_config=_resumed_config,
         continues=_continues,
         inputs=(("resume", "--resume"),),

@@ -264,6 +264,16 @@ def _curves_args(p: argparse.ArgumentParser) -> None:
         metavar="MM",
         help="indentation depth d0; one value, or one per run",
     )
+    p.add_argument(
+        "--velocity",
+        type=float,
+        default=None,
+        metavar="MM_PER_S",
+        help="the sliding speed: the sliding distance of friction.png and the energy per stick-slip cycle "
+        "(a lattice run: its own, mapped with --length-scale)",
+    )
+    p.add_argument("--px-per-mm", type=float, default=None, metavar="S",
+                   help="the frames' calibration, for the scale bar of zoom.png's snapshots")  # fmt: skip
     p.add_argument("--zoom", type=_window, default=None, metavar="T0,T1", help="window of the Fig. 3 zoom, s")
     p.add_argument(
         "--changes",
@@ -303,6 +313,9 @@ def _prepare_curves(a: argparse.Namespace, config: Any) -> dict[str, Any]:
     if len(a.depth) not in (0, 1, n_runs):
         raise InputError(f"--depth: give one value or one per run ({n_runs}), not {len(a.depth)}")
     check_parameters(a.radius, a.modulus, a.poisson, list(a.depth), a.length_scale)
+    for name, v in (("--velocity", a.velocity), ("--px-per-mm", a.px_per_mm)):
+        if v is not None and not (math.isfinite(v) and v > 0):
+            raise InputError(f"{name} {v:g}: must be a finite number > 0")
     if a.length_scale is not None and not a.run:
         raise InputError("--length-scale maps a lattice run: give --run DIR")
     depths = a.depth * n_runs if len(a.depth) == 1 else (a.depth or [None] * n_runs)
@@ -368,7 +381,7 @@ def _run_curves(ctx: Context) -> int:
     import logging
 
     from analysis.curves import curves_of
-    from analysis.figures import default_zoom, figure2, figure3
+    from analysis.figures import default_zoom, figure2, figure3, friction_figure
     from analysis.lattice_run import lattice_named
     from analysis.logs import describe_quality
     from contactlab.errors import Interrupted
@@ -392,7 +405,7 @@ def _run_curves(ctx: Context) -> int:
             results = []
             for run_k, inp in enumerate(inputs):
                 results.append(curves_of(inp, radius=a.radius, modulus=a.modulus, poisson=a.poisson,
-                                         depth=depths[run_k]))  # fmt: skip
+                                         depth=depths[run_k], velocity=a.velocity))  # fmt: skip
         for k, lab in enumerate(a.label[: len(results)]):
             results[k].label = lab
         import pandas as pd
@@ -418,8 +431,16 @@ def _run_curves(ctx: Context) -> int:
             from analysis.figures import snapshots_from_changes
 
             snaps = snapshots_from_changes(a.changes, window) if a.changes else []
+            px = a.px_per_mm
+            if px is None and a.changes and (Path(a.changes) / "summary.json").is_file():
+                import json
+
+                px = json.loads((Path(a.changes) / "summary.json").read_text()).get("px_per_mm")
             figure3(first.curves, rd.path / "zoom.png", window=window, snapshots=snaps, summary=first.summary,
-                    time_unit=a.time_unit)  # fmt: skip
+                    time_unit=a.time_unit, px_per_mm=px)  # fmt: skip
+            velocity = first.summary.get("inputs", {}).get("velocity_mm_per_s")
+            friction_figure([(r.label, r.curves, r.summary) for r in results], rd.path / "friction.png",
+                            velocity=velocity, lattice_units=lattice)  # fmt: skip
     except KeyboardInterrupt as exc:  # SIGINT or SIGTERM: say which stage it stopped in and how to redo it
         where = _curves_stage(exc, stage)
         which = f" (run {run_k + 1} of {len(inputs)})" if where in ("merging", "landmarks") and len(inputs) > 1 else ""
@@ -462,6 +483,7 @@ COMMANDS = [
         run=_run_frames,
         add_arguments=_frames_args,
         prepare=_prepare_frames,
+        figures=True,
         inputs=(("source", "SOURCE"), ("reference", "--reference"), ("clock", "--clock")),
         description="Contact area per frame (flat-field, robust threshold, clean-up), change maps (red: came "
         "into contact, blue: left) and their areas. Writes area.csv, summary.json, changes/*.png, area.png. "
@@ -474,9 +496,11 @@ COMMANDS = [
         run=_run_curves,
         add_arguments=_curves_args,
         prepare=_prepare_curves,
+        figures=True,
         inputs=(("forces", "--forces"), ("area", "--area"), ("run", "--run"), ("changes", "--changes")),
         description="Merges forces and area on time, computes p = FN/A, tau = Fx/A, mu = |Fx|/FN, finds the "
         "phases, tau0 per sliding phase, the stiction spike, stick-slip, reversals, A against Hertz and mu "
-        "from eq. (11). Writes curves.csv, summary.json, curves.png (Fig. 2 panels), zoom.png (Fig. 3).",
+        "from eq. (11). Writes curves.csv, summary.json, curves.png (Fig. 2 panels), zoom.png (Fig. 3), "
+        "friction.png (mu against F_N, F_x against the sliding distance).",
     ),
 ]

@@ -77,6 +77,7 @@ def compute_curves(
     depth: float | None = None,
     phases: pd.Series | np.ndarray | None = None,
     tolerance: float | None = None,
+    velocity: float | None = None,
 ) -> tuple[pd.DataFrame, dict]:
     """Merge forces and area, compute p, tau, mu, find the phases and the landmarks.
 
@@ -116,7 +117,7 @@ def compute_curves(
         m["phase"] = detect_phases(m["t_s"].to_numpy(float), Fx, FN, A)
     cols = CURVES_COLUMNS + [c for c in ("d_mm",) if c in m.columns]
     curves = m[cols].copy()
-    summary = landmarks(curves, radius=radius, modulus=modulus, poisson=poisson, depth=depth)
+    summary = landmarks(curves, radius=radius, modulus=modulus, poisson=poisson, depth=depth, velocity=velocity)
     return curves, summary
 
 
@@ -220,17 +221,19 @@ def curves_of(
     modulus: float | None = None,
     poisson: float | None = None,
     depth: float | None = None,
+    velocity: float | None = None,
 ) -> CurvesResult:
     """The curves and landmarks of one run's checked inputs (R and d0 from a lattice run unless
-    given; nu: 0.5, or a mapped lattice run's own)."""
+    given, and its sliding velocity, mapped with the run; nu: 0.5, or a mapped lattice run's own)."""
     if poisson is None:
         poisson = inp.units.nu if inp.units is not None else 0.5
     if inp.lattice:
         radius = radius if radius is not None else inp.facts.get("radius")
         depth = depth if depth is not None else inp.facts.get("depth")
+        velocity = velocity if velocity is not None else inp.facts.get("velocity")
     curves, summary = compute_curves(
         inp.forces, inp.area, radius=radius, modulus=modulus, poisson=poisson, depth=depth, phases=inp.phases,
-        tolerance=inp.tolerance,
+        tolerance=inp.tolerance, velocity=velocity,
     )  # fmt: skip
     if inp.units is not None:
         u = inp.units
@@ -257,6 +260,7 @@ def analyse_curves(
     depth: float | None = None,
     fz_sign: float = 1.0,
     length_scale: float | None = None,
+    velocity: float | None = None,
 ) -> CurvesResult:
     """Read the inputs (files or DataFrames, or a lattice run directory) and compute the curves.
 
@@ -265,4 +269,4 @@ def analyse_curves(
     inp = read_inputs(
         forces, area, run=run, columns=columns, fz_sign=fz_sign, length_scale=length_scale, modulus=modulus
     )
-    return curves_of(inp, radius=radius, modulus=modulus, poisson=poisson, depth=depth)
+    return curves_of(inp, radius=radius, modulus=modulus, poisson=poisson, depth=depth, velocity=velocity)

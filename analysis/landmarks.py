@@ -31,6 +31,7 @@ __all__ = [
     "pull_off",
     "hertz_comparison",
     "mu_from_eq11",
+    "adhesion_landmarks",
     "landmarks",
 ]
 
@@ -62,15 +63,22 @@ def plateau(y: np.ndarray, w: int) -> tuple[float, int, int]:
     return m, int(a), int(b)
 
 
-def stick_slip(t: np.ndarray, x: np.ndarray) -> dict:
+#: the ``shape`` of a stick-slip record, by the orientation :func:`contactlab.stickslip.detect_either_way` found
+SHAPES = {1: "slow rise, fast drop", -1: "slow fall, fast rise"}
+
+
+def stick_slip(t: np.ndarray, x: np.ndarray, either_way: bool = False) -> dict:
     """Stick-slip of one signal over a plateau (:func:`contactlab.stickslip.detect`): a sawtooth that
-    rises slowly and drops fast at a regular period.
+    rises slowly and drops fast at a regular period; ``either_way``: or falls slowly and rises
+    fast (:func:`contactlab.stickslip.detect_either_way`: an F_x that follows the contact area).
 
     Returns the summary's record: ``detected``, ``n`` (drops found), ``period_s`` (NaN unless
     detected), ``amplitude`` (the median drop, x's units), ``interval_cv`` (std / mean of the
-    intervals between drops), ``coherence`` and ``asymmetry`` (median rise over drop time).
+    intervals between drops), ``coherence``, ``asymmetry`` (:func:`contactlab.stickslip.time_asymmetry`,
+    > 0 in the orientation found) and ``shape`` (``slow rise, fast drop`` or ``slow fall, fast rise``
+    of x).
     """
-    r = stickslip.detect(t, x)
+    r, way = stickslip.detect_either_way(t, x) if either_way else (stickslip.detect(t, x), 1)
     return {
         "detected": r.is_stick_slip,
         "n": r.cycles,
@@ -79,6 +87,7 @@ def stick_slip(t: np.ndarray, x: np.ndarray) -> dict:
         "interval_cv": r.interval_cv,
         "coherence": r.coherence,
         "asymmetry": r.asymmetry,
+        "shape": SHAPES[way],
     }
 
 
@@ -113,11 +122,15 @@ def phase_runs(phase: np.ndarray) -> list[tuple[int, int]]:
     return out
 
 
-def phase_landmarks(df: pd.DataFrame, a: int, b: int, noise: float) -> dict:
+def phase_landmarks(df: pd.DataFrame, a: int, b: int, noise: float, velocity: float | None = None) -> dict:
     """The landmarks of the sliding phase in rows [a, b) of a curves table (the summary's record).
 
     noise: the robust sigma of F_x over the whole log. tau0 and F_x from the plateau after the
-    stiction spike; mu, A and stick-slip over the tau0 plateau.
+    stiction spike; mu, A and stick-slip over the tau0 plateau. The static friction is the
+    stiction peak, the kinetic friction the plateau's F_x (with their mu); the stick-slip's
+    period and amplitude are F_x's where F_x shows it, else the area's period; with the sliding
+    ``velocity`` (mm/s) the sliding distance and the energy dissipated per stick-slip cycle, the
+    work of the friction force over one period, |F_x| v T (N mm = mJ).
     """
     t = df["t_s"].to_numpy(float)[a:b]
     Fx = df["Fx_N"].to_numpy(float)[a:b]
@@ -135,8 +148,11 @@ def phase_landmarks(df: pd.DataFrame, a: int, b: int, noise: float) -> dict:
     mu = np.abs(Fx[pa:pb]) / FN[pa:pb]
     mu = mu[np.isfinite(mu)]
     on = slice(pa, pb)
-    ss_fx = stick_slip(t[on], sign * Fx[on])
+    # F_x's sawtooth either way: the classic slow rise and drop at the slip, or (an F_x = tau0 A
+    # that follows the area, the sample's) a slow fall while the area shrinks and a jump at the slip
+    ss_fx = stick_slip(t[on], sign * Fx[on], either_way=True)
     ss_A = stick_slip(t[on], -A[on])  # the area jumps ahead at each slip: -A is the sawtooth
+    ss_A["shape"] = SHAPES[-1]  # of A itself
     return {
         "phase": str(df["phase"].iloc[a]),
         "t_start_s": float(t[0]),
@@ -151,6 +167,35 @@ def phase_landmarks(df: pd.DataFrame, a: int, b: int, noise: float) -> dict:
         "stick_slip": bool(ss_fx["detected"] or ss_A["detected"]),
         "stick_slip_Fx": ss_fx,
         "stick_slip_A": ss_A,
+        **_tribology(t, Fx, FN, stiction, fx0, mu, ss_fx, ss_A, velocity),
+    }
+
+
+def _tribology(t, Fx, FN, stiction: dict, fx0: float, mu: np.ndarray, ss_fx: dict, ss_A: dict,
+               velocity: float | None) -> dict:  # fmt: skip
+    """The names a tribologist looks for (docs/outputs.md, ``curves``' summary.json)."""
+    peak, tp = stiction["value_N"], stiction["t_s"]
+    mu_static = math.nan
+    if math.isfinite(peak) and math.isfinite(tp):
+        i = int(np.argmin(np.abs(t - tp)))
+        mu_static = abs(peak) / FN[i] if FN[i] > 0 else math.nan
+    source = "Fx" if ss_fx["detected"] else ("A" if ss_A["detected"] else None)
+    period = (ss_fx if source == "Fx" else ss_A)["period_s"] if source else math.nan
+    amplitude = ss_fx["amplitude"] if source == "Fx" else math.nan
+    v = float(velocity) if velocity is not None and math.isfinite(velocity) else math.nan
+    return {
+        "static_friction_N": float(abs(peak)) if math.isfinite(peak) else math.nan,
+        "kinetic_friction_N": float(abs(fx0)) if math.isfinite(fx0) else math.nan,
+        "mu_static": float(mu_static),
+        "mu_kinetic": float(np.median(mu)) if mu.size else math.nan,
+        "stick_slip_seen_in": [k for k, r in (("Fx", ss_fx), ("A", ss_A)) if r["detected"]],
+        "stick_slip_period_s": float(period),
+        "stick_slip_amplitude_N": float(amplitude),
+        "sliding_velocity_mm_per_s": v,
+        "sliding_distance_mm": float(v * (t[-1] - t[0])) if t.size else math.nan,
+        "stick_slip_slip_length_mm": float(v * period),
+        # the drive's work over one cycle, all of it dissipated in steady sliding; N mm = 1e-3 J
+        "energy_per_cycle_N_mm": float(abs(fx0) * v * period),
     }
 
 
@@ -222,6 +267,48 @@ def hertz_comparison(
     return hz
 
 
+#: the equilibrium separation of the surfaces for the Tabor parameter, nm (van der Waals contact:
+#: 0.3-0.5 nm; the Tabor parameter scales with z0^-1)
+Z0_NM = 0.4
+
+
+def adhesion_landmarks(hz: dict, pull: dict, radius: float | None, modulus: float | None, poisson: float) -> dict:
+    """Adhesion in the units of the field: the work of adhesion w from the loading (JKR through
+    the end of indentation's A and F_N) and from the pull-off (JKR and DMT), each in J/m^2 beside
+    N/mm (1 N/mm = 1000 J/m^2), the pull-off force beside the JKR and DMT predictions from the
+    loading's w, and the Tabor parameter (R w^2 / (E*^2 z0^3))^(1/3) at z0 = ``Z0_NM`` nm (> 5:
+    JKR applies, < 0.1: DMT). Empty without R; NaN where a quantity has nothing to go on."""
+    if radius is None:
+        return {}
+    nan = math.nan
+    out: dict = {"z0_nm": Z0_NM}
+    Es = theory.reduced_modulus(modulus, poisson) if modulus else nan
+    w_load = nan
+    if modulus and hz.get("A_end_mm2", 0) > 0 and math.isfinite(hz.get("FN_end_N", nan)):
+        a = math.sqrt(hz["A_end_mm2"] / math.pi)
+        excess = 4 * Es * a**3 / (3 * radius) - hz["FN_end_N"]  # the Hertz force of that contact over the measured one
+        w_load = excess**2 / (8 * math.pi * Es * a**3) if excess > 0 else 0.0
+    F = pull.get("pull_off_force_N", nan)
+    F = abs(F) if math.isfinite(F) else nan
+    w_jkr = F / (1.5 * math.pi * radius)
+    w_dmt = F / (2.0 * math.pi * radius)
+    for name, w in (("loading_jkr", w_load), ("pull_off_jkr", w_jkr), ("pull_off_dmt", w_dmt)):
+        out[f"w_{name}_N_per_mm"] = float(w)
+        out[f"w_{name}_J_per_m2"] = float(w * 1e3)
+    out["pull_off_force_N"] = -F if math.isfinite(F) else nan
+    out["pull_off_jkr_predicted_N"] = float(theory.jkr_pull_off_force(radius, w_load)) if math.isfinite(w_load) else nan
+    out["pull_off_dmt_predicted_N"] = float(theory.dmt_pull_off_force(radius, w_load)) if math.isfinite(w_load) else nan
+    out["adhesion_hysteresis"] = w_jkr / w_load if w_load > 0 and math.isfinite(w_jkr) else nan
+    w = w_load if w_load > 0 else w_jkr
+    if math.isfinite(Es) and w > 0:  # SI inside: R m, w J/m^2, E* Pa, z0 m
+        R_m, w_si, Es_pa, z0_m = radius * 1e-3, w * 1e3, Es * 1e6, Z0_NM * 1e-9
+        out["tabor_parameter"] = float((R_m * w_si**2 / (Es_pa**2 * z0_m**3)) ** (1 / 3))
+        out["tabor_from"] = "loading" if w_load > 0 else "pull-off"
+    else:
+        out["tabor_parameter"] = nan
+    return out
+
+
 def mu_from_eq11(
     tau0: float, modulus: float | None, poisson: float, radius: float | None, depth: float | None
 ) -> float:
@@ -238,11 +325,13 @@ def landmarks(
     modulus: float | None = None,
     poisson: float = 0.5,
     depth: float | None = None,
+    velocity: float | None = None,
 ) -> dict:
     """Landmarks of a curves table (columns of ``CURVES_COLUMNS``); see the module docstring.
 
     radius (mm), modulus E (MPa), poisson nu, depth d0 (mm): for the Hertz comparison during
-    indentation and eq. (11), mu = 3 pi (1 - nu^2) tau0 / (4E) sqrt(R/d0).
+    indentation and eq. (11), mu = 3 pi (1 - nu^2) tau0 / (4E) sqrt(R/d0); velocity (mm/s): the
+    sliding speed, for the sliding distance and the energy per stick-slip cycle.
     Returns the summary dict (JSON-ready; NaN where a landmark is absent).
     """
     t = df["t_s"].to_numpy(float)
@@ -252,7 +341,7 @@ def landmarks(
     ph = df["phase"].to_numpy(object)
     n = t.size
     sliding = phase_runs(ph)
-    phases_out = [phase_landmarks(df, a, b, noise_sigma(Fx)) for a, b in sliding]
+    phases_out = [phase_landmarks(df, a, b, noise_sigma(Fx), velocity) for a, b in sliding]
     summary: dict = {
         "phases": phases_out,
         "phase_names": [p["phase"] for p in phases_out],
@@ -269,6 +358,12 @@ def landmarks(
     }
     summary.update(pull_off(t, FN, ph))
     summary["indentation"] = hertz_comparison(df, radius, modulus, poisson, depth)
+    summary["adhesion"] = adhesion_landmarks(summary["indentation"], summary, radius, modulus, poisson)
     summary["mu_eq11"] = mu_from_eq11(summary["tau0_abs_mean_MPa"], modulus, poisson, radius, depth)
-    summary["inputs"] = {"radius_mm": radius, "modulus_MPa": modulus, "poisson": poisson, "depth_mm": depth}
+    for key in ("static_friction_N", "kinetic_friction_N", "mu_static", "mu_kinetic", "stick_slip_period_s",
+                "stick_slip_amplitude_N", "energy_per_cycle_N_mm"):  # fmt: skip
+        summary[key] = [p[key] for p in phases_out]
+    summary["stick_slip_seen_in"] = [p["stick_slip_seen_in"] for p in phases_out]
+    summary["inputs"] = {"radius_mm": radius, "modulus_MPa": modulus, "poisson": poisson, "depth_mm": depth,
+                         "velocity_mm_per_s": velocity}  # fmt: skip
     return summary

@@ -79,6 +79,8 @@ def map_to_physical(inp: Any, units: Any) -> Any:
     facts = {
         k: (v * units.length_mm if k in ("radius", "depth") and v is not None else v) for k, v in inp.facts.items()
     }
+    if facts.get("velocity") is not None:  # a per time unit -> mm/s
+        facts["velocity"] = inp.facts["velocity"] * units.length_mm / units.time_s
     return dataclasses.replace(
         inp, forces=forces, area=area, facts=facts, tolerance=(inp.tolerance or 0.0) * units.time_s or None,
         units=units,

@@ -558,6 +558,7 @@ def read_lattice_run(run_dir: str | Path) -> tuple[pd.DataFrame, pd.DataFrame, p
             conf = tomllib.loads(cfg.read_text())
             facts["radius"] = conf.get("ball", {}).get("radius")
             facts["depth"] = conf.get("protocol", {}).get("indentation")
+            facts["velocity"] = conf.get("protocol", {}).get("velocity")
         except tomllib.TOMLDecodeError:
             pass
     return forces, area, phases, facts

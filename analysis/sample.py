@@ -21,7 +21,7 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from analysis.figures import area_figure, default_zoom, figure2, figure3, snapshots_from_changes
+from analysis.figures import area_figure, default_zoom, figure2, figure3, friction_figure, snapshots_from_changes
 from analysis.sample_model import SampleExperiment, simulate
 from analysis.synthetic import draw_frame
 from contactlab.errors import InputError
@@ -138,7 +138,7 @@ def demo_frames(sample_dir: Path, out_dir: Path, quiet: bool = True) -> list[Pat
     sample_dir holds ``frames/`` (images) or one video file, ``forces.csv`` and a calibration
     (:func:`read_calibration`); :func:`analysis.synthetic.write_experiment` writes such a folder.
     Writes ``out_dir/frames/`` (area.csv, summary.json, changes/, area.png) and ``out_dir/curves/``
-    (curves.csv, summary.json, curves.png, zoom.png).
+    (curves.csv, summary.json, curves.png, zoom.png, friction.png).
     """
     import numpy as np
 
@@ -167,7 +167,7 @@ def demo_frames(sample_dir: Path, out_dir: Path, quiet: bool = True) -> list[Pat
     if forces.is_file():
         cur = analyse_curves(
             forces, fdir / "area.csv", radius=cal.get("radius_mm"), modulus=cal.get("modulus_MPa"),
-            poisson=cal.get("poisson", 0.5), depth=cal.get("depth_mm"),
+            poisson=cal.get("poisson", 0.5), depth=cal.get("depth_mm"), velocity=cal.get("velocity_mm_per_s"),
         )  # fmt: skip
         cur.save(cdir)
         figs.insert(0, figure2([(cur.label, cur.curves, cur.summary)], cdir / "curves.png"))
@@ -181,7 +181,10 @@ def demo_frames(sample_dir: Path, out_dir: Path, quiet: bool = True) -> list[Pat
             snaps = list(zip(pick["t_s"].tolist(), pics, strict=False))
         else:
             snaps = snapshots_from_changes(fdir, window)
-        figs.insert(1, figure3(cur.curves, cdir / "zoom.png", window=window, snapshots=snaps, summary=cur.summary))
+        figs.insert(1, figure3(cur.curves, cdir / "zoom.png", window=window, snapshots=snaps, summary=cur.summary,
+                               px_per_mm=cal.get("px_per_mm")))  # fmt: skip
+        figs.insert(2, friction_figure([(cur.label, cur.curves, cur.summary)], cdir / "friction.png",
+                                       velocity=cal.get("velocity_mm_per_s")))  # fmt: skip
     return figs
 
 

@@ -2,7 +2,8 @@
 registers (:mod:`contactlab.registry`).
 
 Shared behaviour lives here: ``--quiet``, ``-v``, ``--out DIR`` (refuses a non-empty directory
-unless ``--force``), ``CONFIG`` and ``--set section.key=value`` for commands with a schema,
+unless ``--force``), ``--figure-format`` (commands that write figures), ``CONFIG`` and
+``--set section.key=value`` for commands with a schema,
 ``config.toml`` and ``run.json`` in every run directory, and the exit codes
 0 ok, 1 failure during the run (partial results kept), 2 bad input.
 """
@@ -54,6 +55,16 @@ class _OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} ({self.prog} --help lists the arguments)\n")
 
 
+def _figure_formats(text: str) -> tuple[str, ...]:
+    """``--figure-format``'s value, checked (argparse refuses it in one line, exit 2)."""
+    from contactlab.figures import parse_formats
+
+    try:
+        return parse_formats(text)
+    except InputError as exc:
+        raise argparse.ArgumentTypeError(str(exc).split(": ", 1)[-1]) from None
+
+
 def build_parser(commands: Sequence[Command]) -> argparse.ArgumentParser:
     parser = _OneLineParser(
         prog="contactlab",
@@ -88,6 +99,15 @@ def build_parser(commands: Sequence[Command]) -> argparse.ArgumentParser:
         if c.writes:
             p.add_argument("--out", required=True, metavar="DIR", help="output directory")
             p.add_argument("--force", action="store_true", help="write into a non-empty output directory")
+        if c.figures:
+            p.add_argument(
+                "--figure-format",
+                type=_figure_formats,
+                default=None,
+                metavar="FMT[,FMT...]",
+                help="the figures' formats, any of png, svg, pdf, comma-separated (default png); "
+                "each figure is written once per format beside the others",
+            )
         if c.add_arguments is not None:
             c.add_arguments(p)
         _common(p)
@@ -108,6 +128,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stdout.write(schema.to_toml())
         return 0
     command = next(c for c in commands if c.name == args.command)
+    if getattr(args, "figure_format", None):  # here and in every child process the run starts
+        from contactlab.figures import set_formats
+
+        set_formats(args.figure_format)
     return execute(command, args, argv)
 
 

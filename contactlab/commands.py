@@ -68,6 +68,8 @@ class Command:
     inputs: the (argument's dest, the name the user knows it by) pairs of the command's input
       paths (``("forces", "--forces")``); ``--out`` may not equal, contain or lie inside any of
       them, nor CONFIG (``contactlab.outdir.refuse_inputs_inside``). A list value is each path.
+    figures: the command writes figures: it takes the shared ``--figure-format png,svg,pdf``
+      (:mod:`contactlab.figures`; default png).
     summary_keys: for a sweepable command, every figure its run writes into its summary
       (``summary.json``'s keys, or ``summary.csv``'s columns), so that ``contactlab sweep`` checks
       a SPEC's ``[collect] keys`` against them before anything runs; None: not declared, not checked.
@@ -87,6 +89,7 @@ class Command:
     inputs: Sequence[tuple[str, str]] = ()
     simulation: Callable[[], Simulation] | None = None
     summary_keys: Sequence[str] | None = None
+    figures: bool = False
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from contactlab.commands import Command, Context
 from contactlab.errors import Interrupted, RunFailure
+from contactlab.figures import formats, set_formats
 from contactlab.progress import numba_compile_time
 from contactlab.registry import demo_stages
 from contactlab.report import StageReport, write_report
@@ -116,6 +117,9 @@ def _demo_args(p: argparse.ArgumentParser) -> None:
 
 def _demo(ctx: Context) -> int:
     assert ctx.run_dir is not None
+    chosen = formats()
+    if "png" not in chosen:  # report.html embeds the PNGs
+        set_formats(("png", *chosen))
     reports = run_demo(ctx.run_dir.path, quiet=ctx.quiet, only=tuple(ctx.args.only or ()))
     ctx.run_dir.record(
         stages_status={r.name: r.status for r in reports},
@@ -138,6 +142,7 @@ DEMO_COMMAND = Command(
     "the main job: sample experiment analysis, lattice run, FE case; writes report.html",
     _demo,
     add_arguments=_demo_args,
+    figures=True,
 )
 
 

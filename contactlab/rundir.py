@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 import contactlab
+from contactlab import figures
 from contactlab.errors import RunFailure
 from contactlab.outdir import MANIFEST_KEY, Ownership, guard_foreign, note_written
 
@@ -177,10 +178,9 @@ def write_csv(target: str | Path, frame: Any, **kwargs: Any) -> Path:
 
 
 def save_figure(fig: Any, target: str | Path, dpi: int = 110, **kwargs: Any) -> Path:
-    """Save a matplotlib Figure as PNG atomically (the format is fixed, the name may be anything)."""
-    with atomic_path(target) as tmp:
-        fig.savefig(tmp, format="png", dpi=dpi, **kwargs)
-    return Path(target)
+    """Save a matplotlib Figure atomically in the formats ``--figure-format`` chose (PNG by
+    default, then under exactly the name given): :func:`contactlab.figures.save`."""
+    return figures.save(fig, target, dpi=dpi, **kwargs)
 
 
 def _json_default(o: Any) -> Any:

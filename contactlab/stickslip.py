@@ -22,6 +22,8 @@ drop), over and over at a regular period. :func:`detect` asks four things of a s
    triangle, which the first three let through; unlike rise and drop times read off the peaks it
    works on coarse samples too (a contact area from frames a third of a period apart).
 
+:func:`detect_either_way` asks it of x and of -x, for a force whose sawtooth may run either way.
+
 Callers add thresholds on the size: ``min_amplitude`` (the drop, the signal's units) and
 ``min_relative_spread`` (the 5-95 % range over |mean|). A signal that drops slowly and rises fast
 (a contact area that jumps ahead at each slip) is detected as ``detect(t, -x)``.
@@ -46,6 +48,7 @@ __all__ = [
     "MIN_SAMPLES",
     "StickSlip",
     "detect",
+    "detect_either_way",
     "line_coherence",
     "prominent_peaks",
     "time_asymmetry",
@@ -294,3 +297,19 @@ def detect(
         asymmetry=asym,
         line_cycles=line,
     )
+
+
+def detect_either_way(t: ArrayLike, x: ArrayLike, **kwargs: float) -> tuple[StickSlip, int]:
+    """:func:`detect` on x and on -x: (the result, +1 or -1: the orientation it was found in).
+
+    +1: the classic stick-slip of a force, a slow rise while the contact sticks and a fast drop
+    when it slips; -1: a slow fall and a fast jump up, as a force that follows the contact area
+    (F_x = tau0 A) shows when the area shrinks while it sticks and jumps ahead at each slip. Where
+    neither is stick-slip the orientation with the larger asymmetry is returned."""
+    up = detect(t, x, **kwargs)
+    down = detect(t, -np.asarray(x, dtype=float), **kwargs)
+    if up.is_stick_slip != down.is_stick_slip:
+        return (up, 1) if up.is_stick_slip else (down, -1)
+    a_up = up.asymmetry if math.isfinite(up.asymmetry) else -math.inf
+    a_down = down.asymmetry if math.isfinite(down.asymmetry) else -math.inf
+    return (up, 1) if a_up >= a_down else (down, -1)

@@ -45,6 +45,7 @@ COMMANDS = [
         _indent,
         schema=schema,
         sweepable=True,
+        figures=True,
         simulation=_simulation,
         summary_keys=SUMMARY_KEYS,
         description=(

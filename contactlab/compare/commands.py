@@ -187,6 +187,7 @@ COMMANDS = [
         run=_run,
         add_arguments=_args,
         prepare=_prepare,
+        figures=True,
         inputs=(("runs", "RUN"),),
         description="With no runs: the built-in problems (sphere-block, cylinder-block, lab-sphere; --problems to "
         "choose), each run both ways and against its closed form where there is one. With FE_RUN LATTICE_RUN: "

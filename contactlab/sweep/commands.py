@@ -246,6 +246,7 @@ COMMANDS = [
         _run,
         add_arguments=_args,
         writes=False,
+        figures=True,
         description=DESCRIPTION,
     ),
     Command(
@@ -254,6 +255,7 @@ COMMANDS = [
         _study,
         add_arguments=_study_args,
         schema=_indent_schema,
+        figures=True,
         continues=_study_continues,
         description=(
             "Runs the seed's parameter values over a base case (optional CONFIG before NAME, and --set; "
