@@ -115,22 +115,31 @@ def robust_fit(
 
 def fit_light(
     ratio: np.ndarray, xs: np.ndarray, ys: np.ndarray, width: int, height: int, model: str = "plane",
-    design: np.ndarray | None = None,
+    design: np.ndarray | None = None, exclude: np.ndarray | None = None,
 ) -> LightField:  # fmt: skip
     """Fit the light field to a coarse ratio image (frame / reference), leaving out the contact.
 
     ratio: float32 (rows, cols); xs, ys: the full-resolution px coordinates of its columns and rows
     (region coordinates); width, height: the region in px; model: one of ``LIGHT_MODELS``; design:
-    :func:`plane_design` of the grid, if already built. A tilt smaller than twice the residual
-    sigma of the coarse ratio is noise: the field is then flat (gain only).
+    :func:`plane_design` of the grid, if already built; exclude: boolean grid of what is left out
+    from the start (where the contact was in the frame before: a large contact covers much of the
+    frame, and its contrast may be within three sigmas of a steep gradient). A tilt smaller than
+    twice the residual sigma of the coarse ratio is noise: the field is then flat (gain only).
     """
     xc, yc = (width - 1) / 2.0, (height - 1) / 2.0
     if model == "none":
         return LightField(1.0, 0.0, 0.0, xc, yc, width, height)
     r = ratio.ravel()
-    med = _median(r)
+    free = None if exclude is None else ~exclude.ravel()
+    if free is not None and free.sum() < 12:
+        free = None  # too little left to fit to: the contact is met by the robust fit alone
+    elif free is not None and free.sum() < r.size // 4 and model == "plane":
+        model = "gain"  # a tilt fitted to a strip beside the contact would be extrapolated over it
+    med = _median(r if free is None else r[free])
     dev = np.abs(r - med)
-    keep = dev <= 3.0 * max(1.4826 * _median(dev), _SIGMA_FLOOR)
+    keep = dev <= 3.0 * max(1.4826 * _median(dev if free is None else dev[free]), _SIGMA_FLOOR)
+    if free is not None:
+        keep &= free
     if model == "gain" or r.size < 12:
         return LightField(_median(r[keep]) if keep.sum() >= 3 else med, 0.0, 0.0, xc, yc, width, height)
     if design is None:

@@ -583,6 +583,9 @@ def _measure(st: _State, frames: Any, changes_dir: str | Path | None, progress: 
     thresholds = st.thresholds
     contrasts: list[float] = []
     contrast_hint: float | None = None
+    first_pol: str | None = None
+    # a region no speck of dust reaches: it decides the polarity of the sequence
+    big_px = max(10 * opts.min_area_px, 2 * segmenter.speck_limit) if segmenter is not None else 0
     if segmenter is not None and ref.contact and ref.frames[-1].image is not None:
         # the frame that ended the search for a reference shows the contact: its contrast tells the
         # frames read before it (measured first) a speck from a contact
@@ -590,10 +593,12 @@ def _measure(st: _State, frames: Any, changes_dir: str | Path | None, progress: 
             first = segmenter(ref.frames[-1].image)
         except ValueError:
             first = None
-        if first is not None and first.area_px >= 10 * opts.min_area_px and first.quality == "good":
+        if first is not None and first.area_px >= big_px and first.quality == "good":
             contrast_hint = first.contrast
-    locked_pol: str | None = None if opts.polarity == "auto" else opts.polarity
+            first_pol = first.polarity
+    locked_pol: str | None = first_pol if opts.polarity == "auto" else opts.polarity
     st.locked_pol = locked_pol
+    prev_contact: Segmentation | None = None  # the last contact measured
     prev_mask: np.ndarray | None = None
     prev_bbox: tuple[int, int, int, int] | None = None
     base_mask: np.ndarray | None = None
@@ -614,7 +619,7 @@ def _measure(st: _State, frames: Any, changes_dir: str | Path | None, progress: 
         seg = None
         if img is not None and segmenter is not None:
             try:
-                seg = segmenter(img, polarity=locked_pol, contrast_hint=contrast_hint)
+                seg = segmenter(img, polarity=locked_pol, contrast_hint=contrast_hint, previous=prev_contact)
             except ValueError as exc:
                 if opts.reference is not None and n_ok_seen == 0 and not any(r["ok"] for r in records):
                     raise OptionError("reference", ref_desc, f"{exc} (the first readable frame, {fr.name})") from exc
@@ -627,9 +632,11 @@ def _measure(st: _State, frames: Any, changes_dir: str | Path | None, progress: 
         n_ok_seen += 1
         if seg.area_px > 0:
             thresholds.append(seg.threshold)
-        if locked_pol is None and seg.polarity is not None and seg.area_px >= 10 * opts.min_area_px:
+        if seg.area_px >= big_px and seg.quality == "good":
+            prev_contact = seg
+        if locked_pol is None and seg.polarity is not None and seg.area_px >= big_px and seg.quality == "good":
             locked_pol = st.locked_pol = seg.polarity
-        if seg.area_px >= 10 * opts.min_area_px and seg.quality == "good" and seg.polarity == locked_pol:
+        if seg.area_px >= big_px and seg.quality == "good" and seg.polarity == locked_pol:
             # the contact's usual contrast: a speck of far more is dust even in a frame without contact
             contrasts.append(seg.contrast)
             contrast_hint = float(np.median(contrasts[-16:]))

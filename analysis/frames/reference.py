@@ -22,9 +22,9 @@ import numpy as np
 
 from analysis.frames.light import plane_design, robust_fit
 from analysis.frames.read import Frame
-from analysis.frames.segmentation import Segmenter
+from analysis.frames.segmentation import Segmentation, Segmenter
 
-__all__ = ["ReferenceChoice", "choose_reference", "reference_spot", "smooth_background"]
+__all__ = ["ReferenceChoice", "choose_reference", "reference_spot", "patch_spot", "early_contact", "smooth_background"]
 
 #: rows of the coarse grid on which the reference is searched for a spot
 _GRID_ROWS = 60
@@ -85,14 +85,17 @@ def choose_reference(
     total: np.ndarray | None = None
     seg: Segmenter | None = None
     contact = False
+    last: Segmentation | None = None  # the contact that ended the search
     for fr in frames:
         read.append(fr)
         img = fr.image
         if img is None or (pool and img.shape != pool[0].shape):
             continue
         if seg is not None:
-            s = seg(img)
-            if _largest_px(s.mask) >= contact_px or s.quality == "low_cnr":
+            s = last = seg(img)
+            # a speck of dust, of either sign, moving or not, never makes a frame one with contact
+            big = _largest_px(s.mask) >= max(contact_px, seg.speck_limit + 1)
+            if big or (s.quality == "low_cnr" and s.area_px == 0):
                 contact = True
                 break
         pool.append(img)
@@ -107,17 +110,21 @@ def choose_reference(
     how = "median" if len(pool) > 2 else "mean"
     first = next(fr.index for fr in read if fr.image is not None)
     desc = f"auto: {how} of {len(pool)} frames before contact" if len(pool) > 1 else f"auto: frame {first}"
-    spot = reference_spot(ref, options.get("min_area_px", 30))
-    if spot is None:
+    speck = Segmenter(ref, **options).speck_limit
+    found = reference_spot(ref, options.get("min_area_px", 30), speck)
+    if found is None and contact and last is not None:
+        found = early_contact(ref, last, options)
+    if found is None:
         return ReferenceChoice(ref, desc, read, len(pool), True, "", contact=contact)
+    spot, region = found
     x, y, a = spot
     msg = (
         f"no frame without contact found: the first {len(pool)} frame(s) show a spot of about {a:.0f} px at "
-        f"({x:.0f}, {y:.0f}) px; measured against a smooth light field fitted to them instead (give a "
-        "reference image without contact for exact flat-fielding)"
+        f"({x:.0f}, {y:.0f}) px; measured against them with the spot's region replaced by a smooth light field "
+        "fitted around it (give a reference image without contact for exact flat-fielding)"
     )
-    return ReferenceChoice(smooth_background(ref), "auto: smooth light field (no frame without contact)", read,
-                           len(pool), False, msg, spot, contact)  # fmt: skip
+    return ReferenceChoice(patch_spot(ref, region), "auto: smooth light field over the spot (no frame without "
+                           "contact)", read, len(pool), False, msg, spot, contact)  # fmt: skip
 
 
 def _largest_px(mask: np.ndarray | None) -> int:
@@ -149,12 +156,17 @@ def _quadratic(values: np.ndarray, c: int, shape: tuple[int, int]) -> tuple[np.n
     return coef, design
 
 
-def reference_spot(ref: np.ndarray, min_area_px: int = 30) -> tuple[float, float, float] | None:
-    """A compact spot in a would-be reference (x, y, area in px), or None.
+def reference_spot(
+    ref: np.ndarray, min_area_px: int = 30, speck_px: int = 0
+) -> tuple[tuple[float, float, float], np.ndarray] | None:
+    """A compact spot in a would-be reference, or None: ((x, y, area in px), its region: a boolean
+    image of the whole frame, the spot grown by its blurred rim).
 
     The reference is compared with a robust quadratic fit to itself (vignetting and a gradient are
     smooth); a spot is a connected region deviating by more than 6 robust sigmas and 3 % from it,
-    of at least 10 x min_area_px and at most half the frame.
+    one sign at a time, of at least 10 x min_area_px and more than twice ``speck_px``, and at most
+    half the frame. Dust (specks up to ``speck_px``, of either sign) is first taken off by a
+    median over blocks wider than a speck, so that specks neither make a spot nor join into one.
     """
     ref = np.asarray(ref)
     values, c = _coarse(ref)
@@ -162,18 +174,90 @@ def reference_spot(ref: np.ndarray, min_area_px: int = 30) -> tuple[float, float
     if coef is None:
         return None
     fit = (design @ coef).reshape(values.shape)
-    rel = cv2.GaussianBlur((values / np.maximum(fit, 1e-6) - 1.0).astype(np.float32), (0, 0), 1.0)
+    rel = (values / np.maximum(fit, 1e-6) - 1.0).astype(np.float32)
+    k_med = _speck_kernel(speck_px, c)
+    if k_med > 1:
+        rel = _median_blur(rel, k_med)
+    rel = cv2.GaussianBlur(rel, (0, 0), 1.0)
     sig = 1.4826 * float(np.median(np.abs(rel - np.median(rel)))) + 1e-6
-    out = cv2.compare(np.abs(rel), max(6.0 * sig, 0.03), cv2.CMP_GT)
-    n, labels, stats, cents = cv2.connectedComponentsWithStats(out, connectivity=8)
-    if n <= 1:
+    lim = max(6.0 * sig, 0.03)
+    best = None
+    for side in (cv2.compare(rel, -lim, cv2.CMP_LT), cv2.compare(rel, lim, cv2.CMP_GT)):
+        n, labels, stats, cents = cv2.connectedComponentsWithStats(side, connectivity=8)
+        if n > 1:
+            k = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+            if best is None or stats[k, cv2.CC_STAT_AREA] > best[0]:
+                best = (int(stats[k, cv2.CC_STAT_AREA]), labels == k, cents[k])
+    if best is None:
         return None
-    k = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
-    area = float(stats[k, cv2.CC_STAT_AREA]) * c * c
-    if area < 10 * min_area_px or area > 0.5 * ref.size:
+    blocks, region, (cx, cy) = best
+    area = float(blocks) * c * c
+    if area < max(10 * min_area_px, 2 * speck_px) or area > 0.5 * ref.size:
         return None
-    cx, cy = cents[k]
-    return (float(cx * c + (c - 1) / 2.0), float(cy * c + (c - 1) / 2.0), area)
+    # the region at full resolution, grown by two blocks (the blurred rim below the threshold)
+    grown = cv2.dilate(region.astype(np.uint8), np.ones((5, 5), np.uint8))
+    rows, cols = ref.shape
+    full = np.zeros((rows, cols), np.uint8)
+    hc, wc = grown.shape
+    full[: hc * c, : wc * c] = cv2.resize(grown, (wc * c, hc * c), interpolation=cv2.INTER_NEAREST)
+    return (float(cx * c + (c - 1) / 2.0), float(cy * c + (c - 1) / 2.0), area), full > 0
+
+
+def early_contact(
+    ref: np.ndarray, later: Segmentation, options: dict[str, Any]
+) -> tuple[tuple[float, float, float], np.ndarray] | None:
+    """The contact's first, small spot in a would-be reference, found where a ``later`` contact lies, or None.
+
+    A spot of a few hundred px is told from dust only by where the contact later grows: the
+    reference is segmented against its smooth light field, with the later contact's polarity,
+    inside the later contact's box grown by a quarter; a spot of ``min_area_px`` or more there is
+    the contact's start: ((x, y, area px), the later contact's region grown by its rim) as
+    :func:`reference_spot` gives.
+    """
+    x0, y0, x1, y1 = later.bbox
+    rows, cols = ref.shape
+    mx, my = (x1 - x0) // 4 + 4, (y1 - y0) // 4 + 4
+    bx0, by0, bx1, by1 = max(0, x0 - mx), max(0, y0 - my), min(cols, x1 + mx), min(rows, y1 + my)
+    if bx1 - bx0 < 8 or by1 - by0 < 8:
+        return None
+    kw = {**options, "roi": (bx0, by0, bx1 - bx0, by1 - by0), "polarity": later.polarity or "auto", "light": "gain"}
+    spot = Segmenter(smooth_background(ref), **kw)(ref)
+    if spot.area_px < options.get("min_area_px", 30) or spot.quality != "good":
+        return None
+    region = np.zeros((rows, cols), np.uint8)
+    region[y0:y1, x0:x1] = later.mask
+    grow = 2 * int(np.ceil(later.blur_px if later.blur_px == later.blur_px else 1.0)) + 3
+    region = cv2.dilate(region, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * grow + 1, 2 * grow + 1)))
+    return (spot.centroid_x_px, spot.centroid_y_px, float(spot.area_px)), region > 0
+
+
+def _speck_kernel(speck_px: int, c: int) -> int:
+    """The odd width in blocks of c px of a median that takes off a speck of ``speck_px`` (0: none)."""
+    if speck_px <= 0:
+        return 1
+    width = 2.0 * np.sqrt(speck_px / np.pi)  # the speck's diameter, px
+    # a disc survives a k x k median where it fills half the window: D > 0.8 k
+    k = int(np.ceil(1.3 * width / c)) | 1
+    return max(3, min(k, 15))
+
+
+def _median_blur(img: np.ndarray, k: int) -> np.ndarray:
+    """A k x k median of a float32 image (cv2 takes k > 5 only for 8 bits: the image is quantised
+    to 1/250 of its 1..99 % range, fine for a spot search)."""
+    if k <= 5:
+        return cv2.medianBlur(img, k)
+    lo, hi = (float(v) for v in np.percentile(img, (1, 99)))
+    span = max(hi - lo, 1e-6)
+    q = np.clip(np.rint((img - lo) / span * 250.0 + 2.0), 0, 255).astype(np.uint8)
+    return (cv2.medianBlur(q, k).astype(np.float32) - 2.0) / 250.0 * span + lo
+
+
+def patch_spot(ref: np.ndarray, region: np.ndarray) -> np.ndarray:
+    """The would-be reference with the spot's ``region`` (boolean image) replaced by the smooth light field
+    fitted to the rest: flat-fielding stays exact (dust, vignetting) wherever the first frames are free."""
+    out = np.array(ref, copy=True)
+    out[region] = smooth_background(ref)[region]
+    return out
 
 
 def smooth_background(ref: np.ndarray) -> np.ndarray:

@@ -51,6 +51,10 @@ DIRECTIONS = {"+x": (0, 1), "-x": (0, -1), "+y": (1, 1), "-y": (1, -1)}
 #: values of Segmentation.quality: "good", or "low_cnr" (the spot's contrast-to-noise ratio is too low to trust)
 QUALITIES = ("good", "low_cnr")
 
+#: the default largest speck of dust (px): a disc of 22 px across (dust on the glass is a few to ~15 px
+#: across, more where blurred); a component up to this size beside a larger one is dust, never contact
+SPECK_PX = 400
+
 #: below this per-pixel CNR only a band along the edge is decided pixel by pixel (a pixel errs with
 #: probability Phi(-CNR / 2): 0.13 % at 6)
 BAND_CNR = 6.0
@@ -181,9 +185,15 @@ class Segmenter:
         self._xs_c = np.arange(w4 // c, dtype=np.float32) * (f * c) + (f * c - 1) / 2.0
         self._ys_c = np.arange(h4 // c, dtype=np.float32) * (f * c) + (f * c - 1) / 2.0
         self._design = plane_design(self._xs_c, self._ys_c, w, h)
-        self._speck = int(self.speck_px) if self.speck_px is not None else 4 * int(self.min_area_px)
+        self._speck = int(self.speck_px) if self.speck_px is not None else max(SPECK_PX, 4 * int(self.min_area_px))
         r = int(self.open_px)
         self._kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1)) if r > 0 else None
+
+    @property
+    def speck_limit(self) -> int:
+        """The largest speck of dust (px): ``speck_px``, or its default, the larger of :data:`SPECK_PX` and
+        4 x min_area_px."""
+        return self._speck
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -227,7 +237,7 @@ class Segmenter:
         self._normalise(ratio, light)
         return ratio, light
 
-    def _fit_light(self, ratio: np.ndarray) -> LightField:
+    def _fit_light(self, ratio: np.ndarray, near: tuple[int, int, int, int] | None = None) -> LightField:
         x, y, w, h = self._roi
         c = self._coarse
         if c > 1:
@@ -235,7 +245,32 @@ class Segmenter:
             coarse = cv2.resize(ratio[: hc * c, : wc * c], (wc, hc), interpolation=cv2.INTER_AREA)
         else:
             coarse = ratio
-        return fit_light(coarse, self._xs_c, self._ys_c, w, h, self.light, self._design)
+        exclude = None
+        if near is not None:
+            hc, wc = coarse.shape
+            exclude = cv2.resize(near[: hc * c, : wc * c], (wc, hc), interpolation=cv2.INTER_AREA) > 0
+        return fit_light(coarse, self._xs_c, self._ys_c, w, h, self.light, self._design, exclude)
+
+    def _near_blocks(self, previous: Segmentation | None) -> np.ndarray | None:
+        """Where the contact of the frame before was, grown by 3 blocks and 5 % of its size each side (where
+        this frame's contact may reach): a uint8 0/1 image of blocks, or None."""
+        if previous is None or previous.mask is None or previous.area_px == 0:
+            return None
+        x, y, w, h = self._roi
+        f = self._f
+        h4, w4 = max(1, h // f), max(1, w // f)
+        x0, y0, x1, y1 = previous.bbox
+        bx0, by0 = (x0 - x) // f, (y0 - y) // f
+        bw, bh = max(1, -(-(x1 - x0) // f)), max(1, -(-(y1 - y0) // f))
+        small = cv2.resize(previous.mask, (bw, bh), interpolation=cv2.INTER_AREA)
+        grow = 3 + int(0.05 * max(bw, bh))
+        out = np.zeros((h4 + 2 * grow + bh, w4 + 2 * grow + bw), np.uint8)
+        oy, ox = by0 + grow, bx0 + grow
+        if oy < 0 or ox < 0 or oy >= h4 + grow or ox >= w4 + grow:
+            return None
+        out[oy : oy + bh, ox : ox + bw] = small > 0
+        out = cv2.dilate(out, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * grow + 1, 2 * grow + 1)))
+        return np.ascontiguousarray(out[grow : grow + h4, grow : grow + w4])
 
     def _normalise(self, ratio: np.ndarray, light: LightField) -> None:
         if light.flat:
@@ -244,13 +279,19 @@ class Segmenter:
             cv2.divide(ratio, light.on_grid(self._xs_low, self._ys_low), dst=ratio)
 
     def __call__(
-        self, frame: np.ndarray, polarity: str | None = None, contrast_hint: float | None = None
+        self,
+        frame: np.ndarray,
+        polarity: str | None = None,
+        contrast_hint: float | None = None,
+        previous: Segmentation | None = None,
     ) -> Segmentation:
         """Segment one frame (same size as the reference); see :func:`segment`.
 
         polarity: overrides the segmenter's; contrast_hint: the contact's usual contrast (relative,
         from earlier frames): a speck of more than twice it is dropped even where it is the largest
-        component (a frame without contact but with dust).
+        component (a frame without contact but with dust); previous: the contact of the frame
+        before, left out of the light fit and of the background's statistics (with a margin where
+        it may have grown).
         """
         img = self.check(frame)
         pol = polarity or self.polarity
@@ -259,10 +300,15 @@ class Segmenter:
         f = self._f
         ratio = self._low(sub)
         cv2.multiply(ratio, self._inv_low, dst=ratio)
-        light = self._fit_light(ratio)
+        near = self._near_blocks(previous)
+        light = self._fit_light(ratio, near)
         self._normalise(ratio, light)
         step = max(1, int(math.sqrt(ratio.size / 4000)))
-        sample = ratio[::step, ::step].ravel()
+        free = None if near is None else near[::step, ::step] == 0
+        if free is not None and free.sum() >= 0.25 * free.size:
+            sample = ratio[::step, ::step][free]
+        else:
+            sample = ratio[::step, ::step].ravel()
         bg = _median(sample)
         noise = max(1.4826 * _median(np.abs(sample - bg)), self._noise_floor)
         base = Segmentation(background=bg, noise=noise, noise_px=noise * f, brightness=light.gain,
@@ -370,7 +416,10 @@ class Segmenter:
             n_dark, n_bright = cv2.countNonZero(dark), cv2.countNonZero(bright)
             if max(n_dark, n_bright) < min_low:
                 return None
-            pol = "dark" if n_dark >= n_bright else "bright"
+            # the polarity of the largest region, not of the most blocks: many specks of one sign do
+            # not outweigh one contact of the other
+            sides = [(self._largest(m, min_low), p) for m, p in ((dark, "dark"), (bright, "bright"))]
+            pol = max(sides)[1] if max(sides)[0] > 0 else ("dark" if n_dark >= n_bright else "bright")
         cand = dark if pol == "dark" else bright
         contours, _ = cv2.findContours(cand, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
         areas = [_pixel_area(c) for c in contours]
@@ -396,10 +445,13 @@ class Segmenter:
             level = float(vals.min() if pol == "dark" else vals.max())
         # the window leaves out specks: speck-sized candidates with a block more than twice the contrast
         # (their pixels would be dropped as specks; a window over the whole frame would cost a lot)
+        # and every speck-sized candidate beside a main one larger than a speck (it is dust, whatever its contrast)
         far = 2.0 * abs(level - bg)
         inside = []
         for j, (bx, by, bw, bh) in enumerate(boxes):
             if j != main and areas[kept[j]] * f * f <= self._speck:
+                if main_px > self._speck:
+                    continue
                 part = ratio[by : by + bh, bx : bx + bw]
                 extreme = float(part.min() if pol == "dark" else part.max())
                 if abs(extreme - bg) > far:
@@ -408,6 +460,13 @@ class Segmenter:
         box = (min(b[0] for b in inside), min(b[1] for b in inside), max(b[0] + b[2] for b in inside),
                max(b[1] + b[3] for b in inside))  # fmt: skip
         return pol, box, level, main_px, solid
+
+    @staticmethod
+    def _largest(cand: np.ndarray, min_low: float) -> float:
+        """Blocks of the largest component of a candidate image (0 when none has ``min_low``)."""
+        contours, _ = cv2.findContours(cand, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+        best = max((_pixel_area(c) for c in contours), default=0.0)
+        return best if best >= min_low else 0.0
 
     def _faint(self, seg: Segmentation, ratio: np.ndarray, pol: str, clip: float) -> Segmentation:
         """No contact at the denoising scale: look at 4 x that scale for a spot too faint to measure.
@@ -516,7 +575,9 @@ class Segmenter:
             if hh[3] < 0:  # an outer boundary
                 a = areas[i]
                 drop = a < self.min_area_px
-                if not drop and a <= self._speck and (i != largest or hinted):
+                if not drop and a <= self._speck and i != largest and areas[largest] > self._speck:
+                    drop = True  # dust beside the contact, whatever its contrast
+                elif not drop and a <= self._speck and (i != largest or hinted):
                     drop = abs(probe.peak(c, level < bg) - bg) > 2.0 * speck_contrast
                 if drop:
                     small_fg.append(c)
