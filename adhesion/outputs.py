@@ -78,7 +78,7 @@ def draw_figures(
         if snaps:
             sl = [i for i, s in enumerate(snaps) if s["phase"] == "slide"]
             k = sl[len(sl) * 3 // 4] if sl else len(snaps) - 1
-            at = f"t = {snaps[k]['t']:.1f} ({snaps[k]['phase']})"
+            at = f"surface fields at t = {snaps[k]['t']:.1f} 1/gamma ({snaps[k]['phase']})"
             jobs.append(("maps.png", lambda: render.plot_maps(snaps[k], *pos[k], half, out / "maps.png", title=at)))
             seq = [i for i, s in enumerate(snaps) if s["phase"] in ("hold", "slide")] or list(range(len(snaps)))
             pick = sorted({seq[int(round(x))] for x in _linspace(0, len(seq) - 1, min(8, len(seq)))})

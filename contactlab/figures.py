@@ -161,13 +161,19 @@ def _data_artists(ax: Any) -> list[Any]:
     return out
 
 
-def _colorbars(fig: Any) -> set[int]:
-    """ids of the mappables that have a colour bar in ``fig``."""
-    found = set()
+def _scale(m: Any) -> tuple:
+    return (m.get_cmap().name, *(round(float(v), 12) for v in m.get_clim()))
+
+
+def _colorbars(fig: Any) -> set:
+    """ids of the mappables that have a colour bar in ``fig``, and the (map, limits) of each such
+    bar: maps drawn on one scale share one bar."""
+    found: set = set()
     for ax in fig.axes:
         cb = getattr(ax, "_colorbar", None)
         if cb is not None:
             found.add(id(cb.mappable))
+            found.add(_scale(cb.mappable))
     return found
 
 
@@ -217,7 +223,7 @@ def problems(fig: Any, name: str = "") -> list[str]:
             cmap = m.get_cmap().name
             if cmap.removesuffix("_r") in RAINBOW:
                 out.append(f"{tag}: colour map {cmap} is not perceptually uniform")
-            if id(m) not in mapped and m.get_gid() != "states":
+            if id(m) not in mapped and _scale(m) not in mapped and m.get_gid() != "states":
                 out.append(f"{tag}: a map without a colour bar")
             if m.get_gid() == "states" and not (_legend_texts(ax) or id(m) in mapped):
                 out.append(f"{tag}: a field of states without a legend of its states")

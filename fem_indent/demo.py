@@ -31,6 +31,7 @@ def demo(out_dir: Path, quiet: bool = False) -> list[Path]:
             a,
             out / "profiles.png",
             title="Seed case: surface response at t = 0 and 60 s (Figs. 4, 6, 8, 10)",
+            punch=(cfg.geometry.mode, cfg.load.force),
         )
     ]
     figs += write_study("layer-thickness", cfg, out, csv_name="study.csv", profiles=False)

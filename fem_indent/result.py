@@ -112,4 +112,6 @@ class IndentResult:
             else max(float(self.summary_table["contact_width_mm"].max()) / 2, 1.0)
         )
         label = f"h/H={g.layer_thickness / g.depth:g}"
-        return plot_profiles({label: self.surface}, a, path, title="fem_indent: surface response")
+        ld = self.config.load
+        punch = (g.mode, ld.force) if g.indenter == "flat" and getattr(ld, "control", "force") == "force" else None
+        return plot_profiles({label: self.surface}, a, path, title="fem_indent: surface response", punch=punch)

@@ -16,12 +16,14 @@ Columns (docs/outputs.md):
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from contactlab import theory
 from contactlab.rundir import atomic_path, save_figure, write_csv
 from fem_indent.solver import HISTORY_COLUMNS, IndentModel, Snapshot, summary_row, surface_table
 
@@ -117,16 +119,30 @@ def write_tables(out_dir: str | Path, snapshots: Sequence[Snapshot], model: Inde
 
 
 # ------------------------------------------------------------------------------------- figures
+def _with_unit(label: str) -> str:
+    """A parameter's axis label with its unit; a ratio gets (-)."""
+    return label if re.search(r"[\[(][^\[\]()]*[\])]", label) else f"{label} (-)"
+
+
 def plot_profiles(
-    cases: Mapping[str, pd.DataFrame], a: float, path: str | Path, title: str = "", times: Sequence[float] | None = None
+    cases: Mapping[str, pd.DataFrame],
+    a: float,
+    path: str | Path,
+    title: str = "",
+    times: Sequence[float] | None = None,
+    punch: tuple[str, float] | None = None,
 ) -> Path:
     """The seed's Figs. 4, 6, 8, 10: sigma_n, u_n, sigma_t, u_t against x/a, one line per case and time.
 
     cases: label -> surface DataFrame (surface.csv columns); a: indenter half-width (x/a scale), mm.
+    punch: (mode, load) of a rigid flat punch (``plane-strain``: N/mm, ``axisymmetric``: N): the
+    closed-form pressure on a frictionless elastic half-space of that load (Sadowsky's
+    P / (pi sqrt(a^2 - x^2)), Boussinesq's F / (2 pi a sqrt(a^2 - r^2))) beside the FE's, whose
+    peak at the edge, where the exact pressure is singular, depends on the mesh (said on the panel).
     """
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(10, 7.5), layout="constrained")
+    fig = Figure(figsize=(10, 8.2), layout="constrained")
     axes = fig.subplots(2, 2)
     panels = [
         ("sigma_n_MPa", r"$\sigma_n$ (MPa)", "Fig. 4: indentation pressure", 1.0),
@@ -141,12 +157,32 @@ def plot_profiles(
                 if times is not None and not any(abs(t - tt) < 1e-9 for tt in times):
                     continue
                 g = grp[grp["x_mm"] <= xmax * a * (1 + 1e-9)]
-                ax.plot(g["x_mm"] / a, g[col], styles[ti % len(styles)], color=f"C{ci}", label=f"{case} t={t:g} s")
-        ax.set_xlabel("x/a")
+                lab = f"FE {case}, t = {t:g} s"
+                ax.plot(g["x_mm"] / a, g[col], styles[ti % len(styles)], color=f"C{ci}", label=lab)
+        ax.set_xlabel("x/a (-)")
         ax.set_ylabel(label)
         ax.set_title(name, fontsize=10)
         ax.grid(alpha=0.3)
-    axes[0, 0].legend(fontsize=8)
+    if punch is not None:
+        mode, load = punch
+        ax = axes[0, 0]
+        top = ax.get_ylim()[1]
+        xa = np.linspace(0.0, 0.995, 400)
+        if mode == "axisymmetric":
+            p = theory.flat_punch_axisymmetric_pressure(xa * a, a, load)
+            ref = "Boussinesq punch (half-space, frictionless)"
+        else:
+            p = theory.sadowsky_pressure(xa * a, a, load)
+            ref = "Sadowsky punch (half-plane, frictionless)"
+        ax.plot(xa, p, color="k", lw=1.2, ls=(0, (1, 1)), label=ref)
+        ax.set_ylim(top=top)
+        ax.text(0.04, 0.55, "the FE's edge peak depends on the mesh:\nthe exact pressure is singular at x = a",
+                transform=ax.transAxes, ha="left", fontsize=8)  # fmt: skip
+    handles: dict[str, object] = {}
+    for ax in axes.ravel():
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            handles.setdefault(lab, h)
+    fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=3, fontsize=8)
     if title:
         fig.suptitle(title)
     return save_figure(fig, path)
@@ -158,7 +194,7 @@ def plot_maxima(
     """The seed's Figs. 5/7/9/11-23: sigma_n max, u_n max (as -|u_n|), sigma_t max, u_t max against a parameter."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(10, 7.5), layout="constrained")
+    fig = Figure(figsize=(10, 7.9), layout="constrained")
     axes = fig.subplots(2, 2)
     panels = [
         ("sigma_n_max_MPa", r"$\sigma_n$[max] (MPa)", 1.0),
@@ -170,10 +206,11 @@ def plot_maxima(
         for ti, t in enumerate(times):
             g = study[np.isclose(study["time_s"], t)].sort_values(param)
             ax.plot(g[param], sign * g[col], "o-" if ti == 0 else "s--", label=f"t = {t:g} s")
-        ax.set_xlabel(label)
+        ax.set_xlabel(_with_unit(label))
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
-    axes[0, 0].legend(fontsize=8)
+    handles = dict(zip(*reversed(axes[0, 0].get_legend_handles_labels()), strict=True))
+    fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=len(handles))
     if title:
         fig.suptitle(title)
     return save_figure(fig, path)

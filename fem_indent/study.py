@@ -148,6 +148,7 @@ def write_study_outputs(
                 out / "profiles_layer-thickness.png",
                 "Surface response, h/H = 0 and 0.02 (seed Figs. 4, 6, 8, 10)",
                 times,
+                punch=(base.geometry.mode, base.load.force) if base.load.control == "force" else None,
             )
         )
     return files

@@ -78,18 +78,18 @@ def plot(path: Path, panels: Sequence[dict[str, Any]]) -> Path:
     from contactlab.rundir import save_figure
 
     n = len(panels)
-    fig, axes = plt.subplots(n, 4, figsize=(15, 3.3 * n), squeeze=False)
+    fig, axes = plt.subplots(n, 4, figsize=(17, 4.6 * n), squeeze=False)
     for row, pan in zip(axes, panels, strict=True):
         fe, lat, ref = pan["fe"], pan.get("lattice"), pan.get("reference")
         exp = pan.get("experiment")
         unit = "N/mm" if fe.indenter == "cylinder" else "N"
         d = fe.depth_mm
         ax = row[0]
-        ax.plot(d, fe.force_N, "-", color="C0", label="FE")
+        ax.plot(d, fe.force_N, "-", color="C0", lw=2.5, alpha=0.7, label="FE", zorder=2)
         if ref is not None:
-            ax.plot(d, ref.force(d), "--", color="k", lw=1, label=ref.name)
-        if pan.get("layer") is not None:
-            ax.plot(d, pan["layer"].force(d), ":", color="C2", label=pan["layer"].name)
+            ax.plot(d, ref.force(d), "--", color="k", lw=1.4, label=ref.name, zorder=3)
+        if pan.get("layer") is not None:  # on top: where it lies on the FE, the FE shows round it
+            ax.plot(d, pan["layer"].force(d), ":", color="C2", lw=2.2, label=pan["layer"].name, zorder=4)
         large = _large_strain(pan, lat)
         if lat is not None:
             ax.plot(lat.depth_mm, lat.force_N, "o", color="C3", label="lattice")
@@ -98,12 +98,12 @@ def plot(path: Path, panels: Sequence[dict[str, Any]]) -> Path:
                         label=f"large strain (a/R > {LINEAR_A_OVER_R:g})")  # fmt: skip
         if exp is not None:
             ax.plot(exp["force_depth_mm"], exp["force_N"], ".", ms=2, color="C1", label="experiment (loading)")
-        ax.set(xlabel="d [mm]", ylabel=f"F [{unit}]", title=pan["label"])
-        ax.legend(fontsize=7)
+        ax.set(xlabel="depth d [mm]", ylabel=f"force F [{unit}]", title=pan["label"])
+        ax.legend(fontsize=8)
         ax = row[1]
-        ax.plot(d, fe.radius_mm, "-", color="C0", label="FE (outermost contact node)")
+        ax.plot(d, fe.radius_mm, "-", color="C0", lw=2, alpha=0.8, label="FE (outermost contact node)")
         if ref is not None:
-            ax.plot(d, ref.radius(d), "--", color="k", lw=1, label="sqrt(R d)")
+            ax.plot(d, ref.radius(d), "--", color="k", lw=1.4, label="sqrt(R d)", zorder=3)
         if lat is not None:
             ax.plot(lat.depth_mm, lat.radius_mm, "o", color="C3", label="lattice")
             if large.any():
@@ -115,8 +115,8 @@ def plot(path: Path, panels: Sequence[dict[str, Any]]) -> Path:
             ax.set_xlim(0, top)
             sel = d <= top
             ax.set_ylim(0, float(np.max(fe.radius_mm[sel])) * 1.3 if sel.any() else None)
-        ax.set(xlabel="d [mm]", ylabel="a [mm]")
-        ax.legend(fontsize=7)
+        ax.set(xlabel="depth d [mm]", ylabel="contact radius a [mm]")
+        ax.legend(fontsize=8)
         profs = lat.profiles if lat is not None else [max(fe.profiles, key=lambda p: p.depth_mm)]
         for k, which in ((2, "p"), (3, "u")):
             ax = row[k]
@@ -125,21 +125,22 @@ def plot(path: Path, panels: Sequence[dict[str, Any]]) -> Path:
                 c = f"C{j}"
                 sel = fp.r_mm <= 2.5 * max(float(lp.r_mm[lp.pressure_MPa > 0].max(initial=1e-9)), 1e-9)
                 ax.plot(fp.r_mm[sel], (fp.pressure_MPa if which == "p" else fp.deflection_mm)[sel], "-", color=c,
-                        label=f"FE d = {fp.depth_mm:.3g}")  # fmt: skip
+                        label=f"FE d = {fp.depth_mm:.3g} mm")  # fmt: skip
                 if lat is not None:
                     y = lp.pressure_MPa if which == "p" else lp.deflection_mm
                     top = float(fp.r_mm[sel].max())
                     label = _point_label(pan, j) if which == "p" else "lattice"
                     ax.plot(lp.r_mm[lp.r_mm <= top], y[lp.r_mm <= top], ".", color=c, label=label)
                 if which == "p" and ref is not None and ref.pressure is not None:
-                    ax.plot(fp.r_mm[sel], ref.pressure(fp.r_mm[sel], fp.depth_mm), "--", color=c, lw=0.8)
+                    ax.plot(fp.r_mm[sel], ref.pressure(fp.r_mm[sel], fp.depth_mm), "--", color=c, lw=1.2,
+                            label=f"{ref.name} d = {fp.depth_mm:.3g} mm")  # fmt: skip
             coord = "x" if fe.indenter == "cylinder" else "r"
-            ax.set(xlabel=f"{coord} [mm]", ylabel="p [MPa]" if which == "p" else "u_z [mm]")
+            ax.set(xlabel=f"{coord} [mm]", ylabel="pressure p [MPa]" if which == "p" else "deflection u_z [mm]")
             if which == "p":  # room above the profiles for the legend's discrepancies
-                ax.set_ylim(top=1.8 * max(ax.get_ylim()[1], 1e-12))
-                ax.legend(fontsize=6, loc="upper right")
+                ax.set_ylim(top=1.9 * max(ax.get_ylim()[1], 1e-12))
+                ax.legend(fontsize=8, loc="upper right")
             else:
-                ax.legend(fontsize=7)
+                ax.legend(fontsize=8)
     fig.tight_layout()
     out = save_figure(fig, path)
     plt.close(fig)
