@@ -15,7 +15,7 @@ import math
 import numpy as np
 import pytest
 
-from contactlab.stickslip import MIN_ASYMMETRY, detect, time_asymmetry
+from contactlab.stickslip import MIN_ASYMMETRY, detect, detect_either_way, time_asymmetry
 
 T = np.arange(800.0)  # 1 Hz
 
@@ -147,3 +147,15 @@ def test_prominent_peaks_are_scipys(seed):
             np.testing.assert_array_equal(prominent_peaks(x, prominence), find_peaks(x, prominence=prominence)[0])
             np.testing.assert_array_equal(prominent_peaks(-x, prominence), find_peaks(-x, prominence=prominence)[0])
     assert prominent_peaks(np.array([1.0, 2.0]), 0.0).size == 0
+
+
+def test_either_way_finds_the_sawtooth_that_falls_slowly_and_says_so():
+    rng = np.random.default_rng(3)
+    x = _sawtooth(50.0, 10.0) + rng.normal(0.0, 1.0, T.size)
+    r, way = detect_either_way(T, x)
+    assert r.is_stick_slip and way == 1 and r.period == pytest.approx(50.0, rel=0.02)
+    r, way = detect_either_way(T, -x)
+    assert r.is_stick_slip and way == -1 and r.period == pytest.approx(50.0, rel=0.02)
+    assert r.amplitude == pytest.approx(10.0, rel=0.15)
+    r, _ = detect_either_way(T, np.sin(2 * np.pi * T / 50.0))
+    assert not r.is_stick_slip, "a sinusoid is stick-slip neither way"

@@ -6,7 +6,10 @@ against Hertz pi R d during indentation; stick-slip found when present and not w
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
+import pandas as pd
 import pytest
 
 from analysis.curves import compute_curves
@@ -126,3 +129,61 @@ def test_reversal_where_fx_leaves_its_plateau_in_noise(unloading_s, seed):
     curves, s = compute_curves(log, pd.DataFrame({"t_s": t, "area_mm2": A}))
     assert len(s["reversal_times_s"]) == 1
     assert abs(s["reversal_times_s"][0] - truth["reversal_times_s"][0]) <= 2.0
+
+
+@pytest.mark.parametrize("way", [1.0, -1.0])
+@pytest.mark.parametrize("seed", [0, 1])
+def test_fx_stick_slip_either_way_in_noise(way, seed):
+    """An F_x sawtooth of its own (not the sample model's), 1 Hz, in Gaussian noise of a fifth
+    of its drop, on a contact of constant area: the classic one (slow rise, fast drop: way = 1)
+    and the one an F_x = tau0 A shows when the area shrinks while it sticks and jumps at each
+    slip (slow fall, fast rise: way = -1) are both found in F_x alone, with their shape, the
+    period within 2 % and the drop within 15 %."""
+    from analysis.synthetic import force_log, protocol_phases
+
+    proto = Protocol(indentation=60, hold=20, slide=1500, ret=0, pull_off=0, rest=20)
+    t = np.arange(0, proto.total, 1.0)
+    ph = protocol_phases(t, proto)
+    A = np.where(t >= 10, 150.0, 0.0)
+    FN = np.where(t >= 10, 5.0, 0.0)
+    log, _ = force_log(t, A, FN, ph, TAU0, stiction=0.0)
+    period, drop = 130.0, 0.2
+    saw = way * drop * (np.mod(t - 95.0, period) / period - 0.5)
+    noise = np.random.default_rng(seed).normal(0.0, drop / 5, t.size)
+    on = (ph == "slide") & (log["Fx_N"].to_numpy() >= TAU0 * 150 * 0.999)
+    log["Fx_N"] = np.where(on, log["Fx_N"] + saw + noise, log["Fx_N"])
+    _, s = compute_curves(log, pd.DataFrame({"t_s": t, "area_mm2": A}))
+    ss = s["phases"][0]["stick_slip_Fx"]
+    assert ss["detected"] and s["stick_slip"] == [True] and s["stick_slip_seen_in"] == [["Fx"]]
+    assert ss["shape"] == ("slow rise, fast drop" if way > 0 else "slow fall, fast rise")
+    assert ss["period_s"] == pytest.approx(period, rel=0.02)
+    assert ss["amplitude"] == pytest.approx(drop, rel=0.15)
+    assert s["stick_slip_period_s"] == [pytest.approx(period, rel=0.02)]
+
+
+def test_the_bundled_samples_fx_sawtooth_is_stick_slip():
+    """The sample experiment's F_x = tau0 A falls slowly while the area shrinks and jumps at each
+    slip, every 400 s: the report used to say stick-slip from the area alone. F_x alone (its area
+    log the truth, so that only the force log is tested) gives the period within 1 % and the drop
+    within 20 % of tau0 times the area's jump, in both sliding phases; with the sample's speed
+    the energy per cycle is the kinetic friction times the 0.4 mm slid per cycle."""
+    from contactlab.samples import sample_dir
+
+    d = sample_dir()
+    truth = json.loads((d / "truth.json").read_text())
+    area = pd.read_csv(d / "truth_area.csv")
+    cal = json.loads((d / "calibration.json").read_text())
+    v = cal["velocity_mm_per_s"]
+    _, s = compute_curves(pd.read_csv(d / "forces.csv"), area[["t_s", "area_mm2"]], radius=22.0, modulus=0.324,
+                          poisson=0.48, depth=0.2, velocity=v)  # fmt: skip
+    P = truth["parameters"]
+    for ph in s["phases"]:
+        ss = ph["stick_slip_Fx"]
+        assert ss["detected"], (ph["phase"], ss)
+        assert ss["shape"] == "slow fall, fast rise"
+        assert ss["period_s"] == pytest.approx(truth["stick_slip_period_s"], rel=0.01)
+        jump = P["tau0"] * ph["A_mean_mm2"] * P["stick_slip_area"]
+        assert ss["amplitude"] == pytest.approx(jump, rel=0.2)
+        assert "Fx" in ph["stick_slip_seen_in"]
+        assert ph["energy_per_cycle_N_mm"] == pytest.approx(ph["kinetic_friction_N"] * v * 400.0, rel=0.01)
+    assert s["static_friction_N"][0] == pytest.approx(truth["stiction_peak_N"], rel=0.05)
