@@ -16,6 +16,12 @@ def _experiment_stage(out_dir: Path, quiet: bool) -> Sequence[Path]:
     return demo_frames(sample_dir(), out_dir, quiet)
 
 
+def _experiment_section(out_dir: Path):
+    from analysis.sample import demo_section
+
+    return demo_section(out_dir)
+
+
 def _bench_frames(quick: bool) -> dict[str, float]:
     from analysis.bench import run_bench
 
@@ -38,6 +44,7 @@ REGISTRATION = Registration(
             _experiment_stage,
             summary="curves/summary.json",
             order=10,
+            describe=_experiment_section,
         ),
     ),
     bench_targets=(BenchTarget("frames", "segmentation and video throughput of the frames analysis", _bench_frames),),

@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
@@ -193,3 +194,130 @@ if __name__ == "__main__":
     write_sample(target)
     size = sum(f.stat().st_size for f in target.rglob("*") if f.is_file())
     print(f"wrote the sample experiment to {target} ({size / 1e6:.1f} MB)")
+
+
+def demo_section(out_dir: Path) -> Any:
+    """The experiment stage's part of ``report.html`` (:class:`contactlab.commands.ReportSection`):
+    friction per sliding phase (static and kinetic, stick-slip period, amplitude and energy per
+    cycle), the contact against Hertz, adhesion in J/m^2 beside N/mm with the pull-off beside the
+    JKR and DMT predictions and the Tabor parameter, the sample's truth beside each where it has
+    one; the frames' counters apart; a caption per figure."""
+    from analysis.landmarks import Z0_NM
+    from contactlab.commands import ReportSection, ReportTable, cell
+
+    out_dir = Path(out_dir)
+    s = json.loads((out_dir / "curves" / "summary.json").read_text())
+    fr = json.loads((out_dir / "frames" / "summary.json").read_text())
+    truth_path = sample_dir() / "truth.json"
+    truth = json.loads(truth_path.read_text()) if truth_path.is_file() else {}
+    tp = truth.get("parameters", {})
+    phases = s.get("phases", [])
+    names = [p["phase"] for p in phases]
+
+    def row(name: str, key: str, scale: float = 1.0, digits: int = 4) -> list[str]:
+        return [name] + [cell(p.get(key), digits, scale) for p in phases]
+
+    seen = [", ".join(p.get("stick_slip_seen_in") or []) or "not seen" for p in phases]
+    friction = ReportTable(
+        "friction, per sliding phase",
+        ["quantity", *names],
+        [
+            row("kinetic shear stress tau0 = F_x/A on the plateau (MPa)", "tau0_MPa"),
+            row("static friction: the stiction peak of F_x (N)", "static_friction_N"),
+            row("kinetic friction: F_x on the stationary plateau (N)", "kinetic_friction_N"),
+            row("static friction coefficient mu_s = F_x,peak / F_N (-)", "mu_static"),
+            row("kinetic friction coefficient mu_k = |F_x| / F_N, plateau median (-)", "mu_kinetic"),
+            ["stick-slip seen in", *seen],
+            ["shape of the F_x sawtooth", *[p["stick_slip_Fx"].get("shape", "-") for p in phases]],
+            row("stick-slip period (s)", "stick_slip_period_s"),
+            row("stick-slip amplitude: the F_x jump at each slip (N)", "stick_slip_amplitude_N", digits=3),
+            row("sliding per stick-slip cycle, v T (mm)", "stick_slip_slip_length_mm", digits=3),
+            row("energy dissipated per cycle, |F_x| v T (J)", "energy_per_cycle_N_mm", scale=1e-3, digits=3),
+            row("mean contact area on the plateau (mm^2)", "A_mean_mm2"),
+        ],
+        note=(
+            f"Sample's truth: tau0 = {cell(tp.get('tau0'))} MPa, stiction peak {cell(truth.get('stiction_peak_N'))} N, "
+            f"stick-slip every {cell(tp.get('stick_slip_period'))} s (an area jump of "
+            f"{cell(100 * tp.get('stick_slip_area', float('nan')), 3)} % at each slip). F_x = tau0 A follows the "
+            "area: it falls while the contact shrinks and jumps at each slip. The energy per cycle is the "
+            "drive's work over one period, all of it dissipated in steady sliding."
+            if truth
+            else ""
+        ),
+    )
+    hz = s.get("indentation", {})
+    contact = ReportTable(
+        "contact",
+        ["quantity", "value"],
+        [
+            ["start of sliding (s)", cell(s.get("slide_start_s"))],
+            ["reversals of the sliding direction (s)", cell(s.get("reversal_times_s"))],
+            ["contact area at the end of the indentation (mm^2)", cell(hz.get("A_end_mm2"))],
+            ["Hertz's area pi R d at that depth (mm^2)", cell(hz.get("A_hertz_mm2"))],
+            ["area over Hertz's (-)", cell(hz.get("A_end_over_hertz"))],
+            ["F_N at the end of the indentation (N)", cell(hz.get("FN_end_N"))],
+            ["Hertz's force at that depth (N)", cell(hz.get("FN_hertz_N"))],
+            ["mu from the lattice paper's eq. (11), from tau0 (-)", cell(s.get("mu_eq11"))],
+        ],
+    )
+    ad = s.get("adhesion", {})
+    w_rows = [
+        ["from the loading: JKR through A and F_N at the end of the indentation",
+         cell(ad.get("w_loading_jkr_J_per_m2"), 3), cell(ad.get("w_loading_jkr_N_per_mm"), 3)],
+        ["from the pull-off force, JKR: |F| / (1.5 pi R)",
+         cell(ad.get("w_pull_off_jkr_J_per_m2"), 3), cell(ad.get("w_pull_off_jkr_N_per_mm"), 3)],
+        ["from the pull-off force, DMT: |F| / (2 pi R)",
+         cell(ad.get("w_pull_off_dmt_J_per_m2"), 3), cell(ad.get("w_pull_off_dmt_N_per_mm"), 3)],
+    ]  # fmt: skip
+    if tp:
+        for k, name in (("w_loading", "sample's truth, loading"), ("w_unloading", "sample's truth, unloading")):
+            w_rows.append([name, cell(tp.get(k), 3, 1e3), cell(tp.get(k), 3)])
+    work = ReportTable("work of adhesion w", ["estimate", "w (J/m^2)", "w (N/mm)"], w_rows)
+    pull = ReportTable(
+        "pull-off",
+        ["quantity", "value"],
+        [
+            ["pull-off force, measured (N)", cell(ad.get("pull_off_force_N"), 3)],
+            ["JKR prediction -1.5 pi R w from the loading's w (N)", cell(ad.get("pull_off_jkr_predicted_N"), 3)],
+            ["DMT prediction -2 pi R w from the loading's w (N)", cell(ad.get("pull_off_dmt_predicted_N"), 3)],
+            [
+                "adhesion hysteresis: w from the pull-off (JKR) over w from the loading (-)",
+                cell(ad.get("adhesion_hysteresis"), 3),
+            ],
+            [
+                f"Tabor parameter (R w^2 / (E*^2 z0^3))^(1/3), z0 = {Z0_NM:g} nm, "
+                f"w from the {ad.get('tabor_from', '-')} (-)",
+                cell(ad.get("tabor_parameter"), 3),
+            ],
+        ],  # fmt: skip
+        note="A Tabor parameter above 5 is JKR's regime (soft, strongly adhesive), below 0.1 DMT's. The pull-off "
+        "measured is far above the JKR prediction from the loading's w: the adhesion is hysteretic, w on "
+        "unloading is larger than on loading, as the sample's truth has it.",
+    )
+    frames = ReportTable(
+        "the frames analysis",
+        ["counter", "value"],
+        [
+            ["frames read", cell(fr.get("frames"))],
+            ["frames with contact", cell(fr.get("frames_with_contact"))],
+            ["frames that could not be read", cell(fr.get("frames_bad"))],
+            ["calibration (px/mm)", cell(fr.get("px_per_mm"))],
+        ],
+        kind="performance",
+    )
+    captions = {
+        "curves.png": "The sample experiment over time (the lattice paper's Fig. 2): normal force F_N, friction "
+        "force F_x, contact area A, pressure p = F_N/A, shear stress tau = F_x/A and friction coefficient "
+        "mu = |F_x|/F_N; the kinetic tau0 plateaus dashed, the static friction peak marked, reversals dotted.",
+        "zoom.png": "A stretch of steady sliding (Fig. 3): F_x, A and tau with the numbered times of the "
+        "snapshots beside; each snapshot shows, against snapshot 1 on one crop, the contact that came in "
+        "(red) and left (blue), its time, the sliding direction and a scale bar. The 400 s stick-slip "
+        "sawtooth is plain in F_x and A.",
+        "friction.png": "What a tribologist reads first: (a) the friction coefficient against the normal force on "
+        "each sliding phase's plateau, the static (peak) value starred; (b) the friction force against the "
+        "sliding distance, with the static peak and the kinetic (stationary) level of each phase.",
+        "area.png": "What the frames analysis measured in every frame: the contact area, the leading and trailing "
+        "edges and the centroid along the sliding direction, and the area that came into and left contact "
+        "since the previous frame.",
+    }
+    return ReportSection([friction, contact, work, pull, frames], captions)

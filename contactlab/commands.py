@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -92,6 +92,49 @@ class Command:
     figures: bool = False
 
 
+@dataclass
+class ReportTable:
+    """One table of ``report.html``: every number's unit in its header or its row's name.
+
+    title: what the table holds; columns: the header (the first names the rows' quantity, each
+    other its column, with a unit where the whole column has one); rows: the row's name (with
+    its unit) then one cell per other column, already formatted; kind: ``physics`` or
+    ``performance`` (counters of the run, shown apart); note: a sentence under the table.
+    """
+
+    title: str
+    columns: list[str]
+    rows: list[list[str]]
+    kind: str = "physics"
+    note: str = ""
+
+
+def cell(v: Any, digits: int = 4, scale: float = 1.0) -> str:
+    """A number for a report table: ``digits`` significant digits (times ``scale``), ``-`` for a
+    missing or undefined one, ``yes``/``no`` for a bool, a list joined by commas."""
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, int | float):
+        x = float(v) * scale
+        return f"{x:.{digits}g}" if x == x and abs(x) != float("inf") else "-"
+    if isinstance(v, list | tuple):
+        return ", ".join(cell(x, digits, scale) for x in v) or "-"
+    return str(v)
+
+
+@dataclass
+class ReportSection:
+    """What a demo stage says in ``report.html`` beyond its status: its tables, a caption per
+    figure (by file name: what it shows) and notes (paragraphs: what a number means, what
+    cannot match)."""
+
+    tables: list[ReportTable] = field(default_factory=list)
+    captions: dict[str, str] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+
 @dataclass(frozen=True)
 class DemoStage:
     """One stage of ``contactlab demo``.
@@ -99,7 +142,9 @@ class DemoStage:
     name: the stage's directory and ``--only`` choice; title: its heading in ``report.html``;
     run(stage_dir, quiet): writes the stage's outputs into stage_dir and returns the PNG figures
     to show; summary: the file in stage_dir whose headline numbers go into the report (JSON, or
-    CSV: its last row); order: stages run in increasing order.
+    CSV: its last row) where there is no ``describe``; order: stages run in increasing order;
+    describe(stage_dir): the stage's :class:`ReportSection` (named quantities with units,
+    physics apart from performance, figure captions), read from what ``run`` wrote.
     """
 
     name: str
@@ -107,6 +152,7 @@ class DemoStage:
     run: Callable[[Path, bool], Sequence[Path]]
     summary: str
     order: int
+    describe: Callable[[Path], ReportSection] | None = None
 
 
 @dataclass(frozen=True)

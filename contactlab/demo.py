@@ -52,6 +52,8 @@ def _stage_job(stage, stage_dir: Path, quiet: bool):
             rep.compile_s = compiled.seconds
             rep.figures = [Path(f) for f in figures]
             rep.numbers = _headline(stage_dir / stage.summary)
+            if stage.describe is not None:
+                rep.section = stage.describe(stage_dir)
         except Exception as exc:  # one stage failing must not lose the others
             rep.status, rep.message = "failed", f"{type(exc).__name__}: {exc}"
             log.error("demo stage %s failed:\n%s", stage.name, traceback.format_exc())
