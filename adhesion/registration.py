@@ -16,6 +16,12 @@ def _slide_stage(out_dir: Path, quiet: bool) -> Sequence[Path]:
     return demo(out_dir, quiet)
 
 
+def _slide_section(out_dir: Path):
+    from adhesion.demo import section
+
+    return section(out_dir)
+
+
 def _bench_lattice(quick: bool) -> dict[str, float]:
     from adhesion.bench import run_bench
 
@@ -44,6 +50,7 @@ REGISTRATION = Registration(
             _slide_stage,
             summary="summary.json",
             order=20,
+            describe=_slide_section,
         ),
     ),
     bench_targets=(BenchTarget("lattice", "node-steps per second of the lattice kernels", _bench_lattice),),

@@ -29,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.landmarks import SLIDING, landmarks
-from analysis.lattice_run import LATTICE_UNITS_NOTE, lattice_units_for, map_to_physical
+from analysis.lattice_run import LATTICE_UNITS_NOTE, lattice_units_for, map_to_physical, mapping_account
 from analysis.logs import (
     align_clocks,
     check_overlap,
@@ -243,10 +243,54 @@ def curves_of(
         summary["lattice_units"] = u.to_dict()
     else:
         summary["units"] = LATTICE_UNITS_NOTE if inp.lattice else "SI: s, N, mm^2, MPa"
+    if inp.units is not None:
+        summary["lattice_units"].update(mapping_account(inp.units, inp.facts.get("lattice_velocity")))
+    summary["dimensionless"] = dimensionless(summary, inp, radius, modulus, poisson)
     summary["source"] = inp.source
     if inp.quality:
         summary["input_quality"] = inp.quality
     return CurvesResult(curves, summary, label=inp.label)
+
+
+#: |mu| above which the report says why (mu = |F_x| / F_N grows without bound as F_N -> 0)
+MU_LARGE = 5.0
+
+
+def dimensionless(summary: dict, inp: CurvesInput, radius: float | None, modulus: float | None,
+                  poisson: float) -> dict:  # fmt: skip
+    """The numbers an experiment and a lattice run can be compared by, whatever their units: per
+    sliding phase tau0/E* (E* = E/(1 - nu^2): a lattice run's own E and nu unless mapped or
+    given), A/R^2 (the plateau's mean area) and mu (kinetic); and, where |mu| > MU_LARGE, why."""
+    E_star = math.nan
+    if inp.lattice and modulus is None and inp.units is None and inp.source.get("run"):
+        try:  # the lattice's own modulus, in k1/a like its tau0
+            u = lattice_units_for(inp.source["run"], 1.0, 1.0)
+            E_star = u.E_lattice / (1.0 - u.nu**2)
+        except InputError:
+            pass
+    elif modulus is not None:
+        E_star = modulus / (1.0 - poisson**2)
+    phases = summary.get("phases", [])
+    R = radius if radius else math.nan
+    out: dict[str, Any] = {
+        "E_star": E_star,
+        "tau0_over_E_star": [abs(p["tau0_MPa"]) / E_star for p in phases],
+        "A_over_R2": [p["A_mean_mm2"] / R**2 for p in phases],
+        "mu": [p.get("mu_kinetic", math.nan) for p in phases],
+    }
+    big = [p for p in phases if abs(p.get("mu_kinetic", 0.0)) > MU_LARGE]
+    if big:
+        mus = ", ".join(format(p["mu_kinetic"], ".3g") for p in big)
+        fns = ", ".join(format(p["kinetic_friction_N"] / p["mu_kinetic"], ".3g") for p in big)
+        fxs = ", ".join(format(p["kinetic_friction_N"], ".3g") for p in big)
+        out["mu_note"] = (
+            f"|mu| = |F_x|/F_N reads {mus} because the net normal force is small ({fns} against F_x {fxs}): "
+            "the adhesion pulls the ball in about as hard as the substrate pushes it out, so F_N is a small "
+            "difference and mu has a pole where it changes sign (the lattice paper's d_c; below it F_N < 0 "
+            "and mu < 0). This is physics, not a unit error: the mapping scales F_x and F_N alike and leaves "
+            "mu as it is. tau0/E* does not have the pole: compare it instead."
+        )
+    return out
 
 
 def analyse_curves(

@@ -14,6 +14,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 from pathlib import Path
 from typing import Any
@@ -85,3 +86,30 @@ def map_to_physical(inp: Any, units: Any) -> Any:
         inp, forces=forces, area=area, facts=facts, tolerance=(inp.tolerance or 0.0) * units.time_s or None,
         units=units,
     )  # fmt: skip
+
+
+#: the sample experiment's sliding speed (mm/s), what a mapped lattice run is set beside
+EXPERIMENT_VELOCITY_MM_PER_S = 1e-3
+
+
+def mapping_account(units: Any, lattice_velocity: float | None) -> dict[str, Any]:
+    """What a lattice run mapped onto lab units maps, and what cannot match (summary.json's
+    ``lattice_units``): the lengths, forces and stresses are scaled, but the time scale is fixed
+    by the lattice's own inertia (its node mass, rho L^3), so its sliding speed maps onto one far
+    above an experiment's (a time unit of microseconds: sound crosses a spacing in it); so does its
+    waiting time at each contact. Which dimensionless numbers to compare instead: tau0/E*, A/R^2, mu."""
+    v_mm_s = lattice_velocity * units.length_mm / units.time_s if lattice_velocity is not None else math.nan
+    return {
+        "mapped": "lengths (x L), forces (x S L^2), stresses (x S), times (x T from the node mass rho L^3)",
+        "mapped_sliding_velocity_mm_per_s": v_mm_s,
+        "mapped_sliding_velocity_m_per_s": v_mm_s * 1e-3,
+        "experiment_sliding_velocity_mm_per_s": EXPERIMENT_VELOCITY_MM_PER_S,
+        "velocity_over_experiment": v_mm_s / EXPERIMENT_VELOCITY_MM_PER_S,
+        "cannot_match": (
+            f"the sliding speed: the lattice slides at {v_mm_s * 1e-3:.3g} m/s mapped, the experiment at "
+            f"{EXPERIMENT_VELOCITY_MM_PER_S * 1e3:g} um/s ({v_mm_s / EXPERIMENT_VELOCITY_MM_PER_S:.2g} times faster): "
+            "the lattice's time unit is set by its node mass, not by the rubber's viscoelastic times, so "
+            "rate-dependent friction (and the time a contact ages) cannot match; compare the dimensionless "
+            "numbers tau0/E*, A/R^2 and mu instead"
+        ),
+    }

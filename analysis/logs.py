@@ -559,6 +559,7 @@ def read_lattice_run(run_dir: str | Path) -> tuple[pd.DataFrame, pd.DataFrame, p
             facts["radius"] = conf.get("ball", {}).get("radius")
             facts["depth"] = conf.get("protocol", {}).get("indentation")
             facts["velocity"] = conf.get("protocol", {}).get("velocity")
+            facts["lattice_velocity"] = facts["velocity"]
         except tomllib.TOMLDecodeError:
             pass
     return forces, area, phases, facts

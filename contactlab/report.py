@@ -135,9 +135,13 @@ def write_report(out_dir: Path, stages: Sequence[StageReport], title: str = "con
                 f"<figure><img src='{uri}' alt='{html.escape(what)}'><figcaption><b>Fig. {n_fig}.</b> "
                 f"{html.escape(what)} <span class='path'>({rel})</span></figcaption></figure>"
             )
-        if s.status != "skipped":
+        if s.status != "skipped":  # the counters apart, after the physics and the figures
             perf = [t for t in sec.tables if t.kind == "performance"] if sec is not None else []
-            for t in [*perf, _performance(s)]:
+            own = _performance(s)
+            if perf:
+                perf[-1] = ReportTable(perf[-1].title, perf[-1].columns, [*perf[-1].rows, *own.rows],
+                                       kind="performance", note=perf[-1].note)  # fmt: skip
+            for t in perf or [own]:
                 parts += _table(t)
     parts.append("</body></html>")
     return write_text(out_dir / "report.html", "\n".join(parts))

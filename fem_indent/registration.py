@@ -16,6 +16,12 @@ def _indent_stage(out_dir: Path, quiet: bool) -> Sequence[Path]:
     return demo(out_dir, quiet)
 
 
+def _indent_section(out_dir: Path):
+    from fem_indent.demo import section
+
+    return section(out_dir)
+
+
 def _bench_fem(quick: bool) -> dict[str, float]:
     from fem_indent.bench import run_bench
 
@@ -32,6 +38,7 @@ REGISTRATION = Registration(
             _indent_stage,
             summary="summary.csv",
             order=30,
+            describe=_indent_section,
         ),
     ),
     bench_targets=(

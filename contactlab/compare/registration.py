@@ -15,6 +15,12 @@ def _compare_stage(out_dir: Path, quiet: bool) -> Sequence[Path]:
     return demo(out_dir, quiet)
 
 
+def _compare_section(out_dir: Path):
+    from contactlab.compare.demo import section
+
+    return section(out_dir)
+
+
 def _bench_compare(quick: bool) -> dict[str, float]:
     from contactlab.compare.bench import run_bench
 
@@ -31,6 +37,7 @@ REGISTRATION = Registration(
             _compare_stage,
             summary="headline.json",
             order=40,
+            describe=_compare_section,
         ),
     ),
     bench_targets=(BenchTarget("compare", "wall and CPU time of each built-in compare problem", _bench_compare),),
