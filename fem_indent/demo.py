@@ -87,8 +87,8 @@ def section(out_dir: Path):
             row("largest |u_n| (mm)", "u_n_max_mm"),
             row("largest |u_t| (mm)", "u_t_max_mm"),
             row("contact width 2 x_c (mm)", "contact_width_mm"),
-            row("nodes in micro-slip (stick)", "n_stick"),
-            row("nodes in macro-slip", "n_slip"),
+            row("nodes in micro-slip, the stick state (count)", "n_stick"),
+            row("nodes in macro-slip (count)", "n_slip"),
         ],  # fmt: skip
         note="The pressure under a rigid flat punch is singular at its edge (as 1/sqrt(a - x)): the FE's largest "
         "sigma_n and sigma_t sit at the edge node and grow as the mesh is refined, so they are the mesh's "

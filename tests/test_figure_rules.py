@@ -1,8 +1,9 @@
 """The rules of a figure fit for a paper or a talk (contactlab.figures), checked on every Figure
-object the code builds: the demo's four stages (the sample experiment's curves, zoom and area, the
-lattice run's time series, maps, sequence and waves, the FE profiles and study, compare.png), the
-mu-vs-depth sweep figure and the experiment's friction figures, each walked as it is saved.
-Also: the checker catches what it is for, and ``--figure-format`` writes every format asked."""
+object the code builds: the demo's four stages (the sample experiment's curves, zoom, friction
+and area, the lattice run's time series, maps, sequence and waves, the FE profiles and study,
+compare.png) and the mu-vs-depth sweep figure, each walked as it is saved. Also: the checker
+catches what it is for, ``--figure-format`` writes every format asked, and the same demo's
+report tables give every number its unit and every figure a caption that says what it shows."""
 
 from __future__ import annotations
 
@@ -33,24 +34,57 @@ def _assert_rules(seen: dict[str, Figure], expected: set[str]) -> None:
 
 
 @pytest.fixture(scope="module")
-def demo_figures(tmp_path_factory) -> dict[str, Figure]:
-    """Every figure of ``contactlab demo``'s stages, run one after the other in this process."""
+def demo_run(tmp_path_factory) -> tuple[Path, dict[str, Figure]]:
+    """Every figure of ``contactlab demo``'s stages, run one after the other in this process,
+    and the directory they wrote into."""
     from contactlab.registry import demo_stages
 
     mp = pytest.MonkeyPatch()
     out = tmp_path_factory.mktemp("demo")
     try:
-        return _caught(mp, lambda: [s.run(out / s.name, True) for s in demo_stages()])
+        return out, _caught(mp, lambda: [s.run(out / s.name, True) for s in demo_stages()])
     finally:
         mp.undo()
 
 
-def test_every_demo_figure_keeps_the_rules(demo_figures):
+def test_every_demo_figure_keeps_the_rules(demo_run):
     _assert_rules(
-        demo_figures,
+        demo_run[1],
         {"curves.png", "zoom.png", "area.png", "friction.png", "timeseries.png", "maps.png", "sequence.png",
          "waves.png", "profiles.png", "study_layer-thickness.png", "compare.png"},
     )  # fmt: skip
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(str(text).split(",")[0])
+    except ValueError:
+        return False
+    return True
+
+
+def test_every_number_of_the_demo_report_has_its_unit_and_every_figure_a_caption(demo_run):
+    """report.html's rule, on what each demo stage says of itself: a number's unit is in its
+    column's header or its row's name (``(-)`` for a dimensionless one), and every figure the
+    stage shows has a caption that says what it shows, not its file name."""
+    from contactlab.figures import has_unit
+    from contactlab.registry import demo_stages
+
+    out, seen = demo_run
+    bad = []
+    for stage in demo_stages():
+        sec = stage.describe(out / stage.name)
+        for t in sec.tables:
+            assert len(t.columns) >= 2 and all(len(r) == len(t.columns) for r in t.rows), t.title
+            for r in t.rows:
+                for head, value in zip(t.columns[1:], r[1:], strict=True):
+                    if _is_number(value) and not (has_unit(r[0]) or has_unit(head)) and t.kind == "physics":
+                        bad.append(f"{stage.name}: {t.title}: {r[0]!r} = {value} without a unit")
+        for name in {p.name for p in (out / stage.name).rglob("*.png") if p.name in seen}:
+            cap = sec.captions.get(name, "")
+            if len(cap.split()) < 8 or name in cap:
+                bad.append(f"{stage.name}: {name} has no caption saying what it shows ({cap!r})")
+    assert not bad, "\n".join(bad)
 
 
 def test_the_mu_vs_depth_figure_keeps_the_rules(tmp_path, monkeypatch):

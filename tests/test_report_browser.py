@@ -88,3 +88,28 @@ def test_a_real_browser_loads_every_image_without_errors(report: Path, tmp_path:
         capture_output=True, timeout=120, check=False,
     )  # fmt: skip
     assert shot.is_file() and shot.stat().st_size > 10_000, "the screenshot shows the page"
+
+
+def test_a_stage_section_names_its_numbers_and_captions_its_figures(tmp_path: Path):
+    """A stage that describes itself: its physics tables come first with the units in their
+    headers, each figure has a numbered caption saying what it shows (its path small after it),
+    and the performance counters are apart, after the figures, with the stage's own times."""
+    from contactlab.commands import ReportSection, ReportTable
+
+    out = tmp_path / "demo"
+    (out / "slide").mkdir(parents=True)
+    fig = _figure(out / "slide" / "timeseries.png", "F_x")
+    sec = ReportSection(
+        [ReportTable("friction", ["quantity", "slide"], [["kinetic friction (N)", "0.34"]]),
+         ReportTable("the run", ["counter", "value"], [["steps", "11060"]], kind="performance")],
+        {"timeseries.png": "F_x against time, the phases shaded"},
+        ["Why mu is large: F_N is small."],
+    )  # fmt: skip
+    text = write_report(out, [StageReport("slide", "Lattice", figures=[fig], section=sec, seconds=2.5)]).read_text()
+    assert "<th>kinetic friction (N)</th><td>0.34</td>" in text
+    assert "<b>Fig. 1.</b> F_x against time, the phases shaded <span class='path'>(slide/timeseries.png)</span>" in text
+    assert "Why mu is large" in text
+    i_phys, i_fig, i_perf = text.index("friction</caption>"), text.index("<figure>"), text.index("the run</caption>")
+    assert i_phys < i_fig < i_perf, "physics, then the figures, then the counters"
+    assert "wall time of the stage (s)</th><td>2.5" in text
+    assert "class='perf'" in text
