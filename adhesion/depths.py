@@ -68,17 +68,21 @@ def plot_depths(results: dict, path: str | Path, window: float = 160.0) -> Path:
         ts = res.timeseries
         s = ts[ts["phase"].isin(["hold", "slide"])]
         ax_fx.plot(s["t"], s["Fx"], lw=0.8, color=c, label=f"d = {d:g}")
-        ax_a.plot(s["t"], s["A_adh"], lw=0.8, color=c)
-        ax_tau.plot(s["t"], s["tau"], lw=0.8, color=c)
+        ax_a.plot(s["t"], s["A_adh"], lw=0.8, color=c, label=f"d = {d:g}")
+        ax_tau.plot(s["t"], s["tau"], lw=0.8, color=c, label=f"d = {d:g}")
         w = stationary_window(ts)
         w = w[w["t"] >= w["t"].iloc[-1] - window]
-        ax_zoom.plot(w["t"] - w["t"].iloc[0], w["Fx"] / w["Fx"].mean() + 0.5 * len(ax_zoom.lines), lw=0.8, color=c)
-    ax_fx.legend(loc="upper right", fontsize=8)
+        ax_zoom.plot(w["t"] - w["t"].iloc[0], w["Fx"] / w["Fx"].mean() + 0.5 * len(ax_zoom.lines), lw=0.8, color=c,
+                     label=f"d = {d:g}")  # fmt: skip
+    for ax in (ax_fx, ax_a, ax_tau, ax_zoom):
+        ax.legend(loc="upper right", fontsize=8)
     ax_fx.set_ylabel("F_x [k1 a]")
+    for ax in (ax_fx, ax_a):
+        ax.set_xlabel("t [1/gamma]")
     ax_a.set_ylabel("A_adh (glued) [a^2]")
     ax_tau.set_ylabel("tau = F_x/A [k1/a]")
     ax_tau.set_xlabel("t [1/gamma] (hold, slide)")
-    ax_zoom.set_ylabel("F_x/<F_x>, offset by 0.5 per d")
+    ax_zoom.set_ylabel("F_x/<F_x> [-], offset by 0.5 per d")
     ax_zoom.set_xlabel(f"t [1/gamma], the last {window:g} of the slide")
     ax_fx.set_title("the same slide at several indentations")
     fig.subplots_adjust(hspace=0.35)

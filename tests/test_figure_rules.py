@@ -146,3 +146,21 @@ def test_figure_format_reaches_the_command(tmp_path, cli):
     assert done.returncode == 0, done.stderr
     assert {p.name for p in out.glob("area.*")} >= {"area.png", "area.svg", "area.pdf"}
     assert json.loads((out / "run.json").read_text())["status"] == "ok"
+
+
+def test_the_curves_figures_keep_the_rules_in_lattice_units_and_without_snapshots(tmp_path, monkeypatch):
+    """The curves figures of a lattice run (its units on every axis) and a zoom without change
+    snapshots, from the sample's force log (the labels are what is checked)."""
+    from analysis.curves import compute_curves
+    from analysis.figures import figure2, figure3, friction_figure
+    from contactlab.samples import sample_dir
+
+    d = sample_dir()
+    curves, s = compute_curves(pd.read_csv(d / "forces.csv"), pd.read_csv(d / "truth_area.csv")[["t_s", "area_mm2"]])
+
+    def build():
+        figure2([("run", curves, s)], tmp_path / "curves.png", lattice_units=True)
+        friction_figure([("run", curves, s)], tmp_path / "friction.png", lattice_units=True)
+        figure3(curves, tmp_path / "zoom.png", summary=s)
+
+    _assert_rules(_caught(monkeypatch, build), {"curves.png", "friction.png", "zoom.png"})
