@@ -118,8 +118,9 @@ def section(out_dir: str | Path) -> Any:
             f"Why mu = F_x/F_N reads {mu:.3g}: the net normal force is small ({s.get('FN_stationary', 0):.3g} "
             f"k1 a against F_x {s.get('Fx_stationary', 0):.3g} k1 a), because the adhesion pulls the ball in "
             "about as hard as the lattice pushes it out. mu has a pole where F_N changes sign (the lattice "
-            "paper's d_c, about 1 here) and is negative below it (at d = 0.8 the default lattice reads "
-            "-25 to -35): physics, not a unit error, and no mapping changes it. tau0/E* has no pole."
+            "paper's d_c, about 1 here) and is negative below it (the default lattice at d = 0.8: F_N = -6.0 "
+            "k1 a against F_x = 226 k1 a, mu = -38, mapped or not): physics, not a unit error, and no mapping "
+            "changes it. tau0/E* has no pole: 0.067 there, 0.064 here, 0.059 in the sample experiment."
         )
     perf = ReportTable(
         "the run",

@@ -284,7 +284,7 @@ def dimensionless(summary: dict, inp: CurvesInput, radius: float | None, modulus
         fns = ", ".join(format(p["kinetic_friction_N"] / p["mu_kinetic"], ".3g") for p in big)
         fxs = ", ".join(format(p["kinetic_friction_N"], ".3g") for p in big)
         out["mu_note"] = (
-            f"|mu| = |F_x|/F_N reads {mus} because the net normal force is small ({fns} against F_x {fxs}): "
+            f"mu = |F_x|/F_N reads {mus} because the net normal force is small ({fns} against F_x {fxs}): "
             "the adhesion pulls the ball in about as hard as the substrate pushes it out, so F_N is a small "
             "difference and mu has a pole where it changes sign (the lattice paper's d_c; below it F_N < 0 "
             "and mu < 0). This is physics, not a unit error: the mapping scales F_x and F_N alike and leaves "
