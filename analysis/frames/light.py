@@ -66,8 +66,8 @@ def _median(a: np.ndarray) -> float:
 def plane_design(xs: np.ndarray, ys: np.ndarray, width: int, height: int, order: int = 1) -> np.ndarray:
     """The design matrix of a polynomial light field over a grid of px coordinates (pixels x terms).
 
-    order 1: 1, u, v (a plane, u = x - xc, v = y - yc in px); order 2 adds u^2, u v, v^2 (scaled by the
-    region's half-diagonal so the terms are of one size).
+    order 1: 1, u, v (a plane, u = x - xc, v = y - yc in px); order 2 adds u^2, u v, v^2 and order 3
+    u^3, u^2 v, u v^2, v^3 (scaled by powers of the region's half-diagonal so the terms are of one size).
     """
     xc, yc = (width - 1) / 2.0, (height - 1) / 2.0
     u = np.broadcast_to((np.asarray(xs, np.float64) - xc)[None, :], (len(ys), len(xs))).ravel()
@@ -76,6 +76,8 @@ def plane_design(xs: np.ndarray, ys: np.ndarray, width: int, height: int, order:
     if order >= 2:
         d = max(1.0, float(np.hypot(xc, yc)))
         terms += [u * u / d, u * v / d, v * v / d]
+    if order >= 3:
+        terms += [u**3 / d**2, u * u * v / d**2, u * v * v / d**2, v**3 / d**2]
     return np.stack(terms, axis=1)
 
 

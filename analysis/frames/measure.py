@@ -97,8 +97,9 @@ class FramesResult:
     line, see :class:`Segmentation`; better for small blurred spots), error (why a frame is not
     ok), brightness (the frame's light against the reference: the brightness correction), light_tilt
     (relative change of the light field across the region), noise (per-pixel noise sigma, relative),
-    contrast (relative), cnr (per-pixel contrast-to-noise ratio), quality ("good", "low_cnr": too
-    low a cnr to trust the area). Without ``px_per_mm`` every mm column is NaN.
+    contrast (relative), cnr (per-pixel contrast-to-noise ratio), quality ("good"; "low_cnr": too
+    low a cnr to trust the area; "uncertain": not where the contact of the frame before was).
+    Without ``px_per_mm`` every mm column is NaN.
     summary: counts, calibration, polarity, reference, thresholds (summary.json).
     overlays: paths of the change overlay PNGs written.
     """
@@ -197,6 +198,18 @@ def _record(fr: Frame, t: float, seg: Segmentation, came: int, left: int, scale:
     }
 
 
+def _jumped(seg: Segmentation, before: Segmentation) -> bool:
+    """Whether the contact found is not where the contact of the frame before was: their boxes do not
+    meet, or the centroid moved by more than half the larger equivalent radius plus 10 px. The choice
+    of the object is then uncertain (another one may have been taken); a contact growing or shrinking
+    where it was, however fast, is not."""
+    r = math.sqrt(max(before.area_px, seg.area_px) / math.pi)
+    moved = math.hypot(seg.centroid_x_px - before.centroid_x_px, seg.centroid_y_px - before.centroid_y_px)
+    (ax0, ay0, ax1, ay1), (bx0, by0, bx1, by1) = seg.bbox, before.bbox
+    apart = ax0 >= bx1 or bx0 >= ax1 or ay0 >= by1 or by0 >= ay1
+    return apart or moved > 0.5 * r + 10.0
+
+
 def _read_reference(reference: str | Path | np.ndarray | None) -> tuple[np.ndarray | None, str]:
     """(the reference image or None, how the summary describes it)."""
     if reference is None:
@@ -224,6 +237,7 @@ def _summary(
     good = table.loc[table["ok"]] if not table.empty else table
     measured = good.loc[good["cnr"].notna()] if not good.empty else good
     low = good.loc[good["quality"] == "low_cnr"] if not good.empty else good
+    uncertain = good.loc[good["quality"] == "uncertain"] if not good.empty else good
     bright = pd.to_numeric(good["brightness"], errors="coerce") if not good.empty else pd.Series(dtype=float)
     noise = _median_of(good["noise"]) if not good.empty else math.nan
     return {
@@ -252,6 +266,8 @@ def _summary(
         "min_cnr": opts.min_cnr,
         "frames_low_cnr": int(len(low)),
         "low_cnr_frames": [int(i) for i in low["frame"]][:1000],
+        "frames_uncertain": int(len(uncertain)),
+        "uncertain_frames": [int(i) for i in uncertain["frame"]][:1000],
         "roi": list(opts.roi) if opts.roi is not None else None,
         "direction": opts.direction,
         "base_frame": opts.base_frame,
@@ -632,7 +648,9 @@ def _measure(st: _State, frames: Any, changes_dir: str | Path | None, progress: 
         n_ok_seen += 1
         if seg.area_px > 0:
             thresholds.append(seg.threshold)
-        if seg.area_px >= big_px and seg.quality == "good":
+        if prev_contact is not None and seg.area_px > 0 and seg.quality == "good" and _jumped(seg, prev_contact):
+            seg.quality = "uncertain"
+        if seg.area_px >= big_px:
             prev_contact = seg
         if locked_pol is None and seg.polarity is not None and seg.area_px >= big_px and seg.quality == "good":
             locked_pol = st.locked_pol = seg.polarity

@@ -5,10 +5,17 @@ those before it) or until it has ``max_frames`` without contact, and returns the
 (each scaled to the first one's brightness, so a flickering lamp does not blur it and a speck of
 dust in one of them is gone), with the frames it read so that the driver measures them too.
 
+A speck of dust, of either sign, static or moving, never ends the search: only a component larger
+than the segmenter's ``speck_px`` does (or a faint spot seen at the coarse scale).
+
 Without a frame free of contact (the video starts in contact) the reference would hold the
-contact itself. :func:`reference_spot` looks for a compact spot in the reference against a smooth
-(quadratic) light field fitted to it; if it finds one, the reference becomes that smooth field,
-and the choice says so in ``message``.
+contact itself. When the search ended on a contact, :func:`early_contact` looks for its first,
+smaller spot in the reference where that contact lies (a spot of a few hundred px is told from
+dust by where the contact grows); when it did not, :func:`reference_spot` looks for a compact spot
+larger than any speck (dust taken off by a median first) against a smooth (quadratic) light field
+fitted to the reference. Either way only the spot's region is replaced by that smooth field
+(:func:`patch_spot`): outside it the flat-fielding stays exact, static dust included; the choice
+says so in ``message``.
 """
 
 from __future__ import annotations
@@ -111,9 +118,10 @@ def choose_reference(
     first = next(fr.index for fr in read if fr.image is not None)
     desc = f"auto: {how} of {len(pool)} frames before contact" if len(pool) > 1 else f"auto: frame {first}"
     speck = Segmenter(ref, **options).speck_limit
-    found = reference_spot(ref, options.get("min_area_px", 30), speck)
-    if found is None and contact and last is not None:
-        found = early_contact(ref, last, options)
+    # where the contact later grows tells its first spot from dust and from the light's shape
+    found = early_contact(ref, last, options) if contact and last is not None else None
+    if found is None and not contact:
+        found = reference_spot(ref, options.get("min_area_px", 30), speck)
     if found is None:
         return ReferenceChoice(ref, desc, read, len(pool), True, "", contact=contact)
     spot, region = found
@@ -222,10 +230,15 @@ def early_contact(
         return None
     kw = {**options, "roi": (bx0, by0, bx1 - bx0, by1 - by0), "polarity": later.polarity or "auto", "light": "gain"}
     spot = Segmenter(smooth_background(ref), **kw)(ref)
-    if spot.area_px < options.get("min_area_px", 30) or spot.quality != "good":
+    # a faint spot counts too: replacing the region where the contact grows costs little if it was free
+    if spot.area_px < options.get("min_area_px", 30):
         return None
     region = np.zeros((rows, cols), np.uint8)
     region[y0:y1, x0:x1] = later.mask
+    region |= spot.full_mask((rows, cols)).astype(np.uint8)
+    # measured against a reference that held the spot, the later contact is a ring around it: fill it
+    outer, _ = cv2.findContours(region, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    cv2.drawContours(region, outer, -1, 1, thickness=cv2.FILLED)
     grow = 2 * int(np.ceil(later.blur_px if later.blur_px == later.blur_px else 1.0)) + 3
     region = cv2.dilate(region, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * grow + 1, 2 * grow + 1)))
     return (spot.centroid_x_px, spot.centroid_y_px, float(spot.area_px)), region > 0

@@ -18,10 +18,12 @@
    whatever the denoising scale (the halfway test errs as often inwards as outwards; the 3 x 3 mean
    moves a boundary in by 1/(3 r), pi 2/3 px^2 of area per boundary).
 4. Clean-up: an optional morphological opening, components smaller than ``min_area_px`` dropped and
-   holes smaller than it filled; specks (up to ``speck_px``) outside the main contact whose contrast
-   is more than twice the contact's are dropped, and holes up to ``speck_px`` of the opposite
-   contrast (dust inside the contact) are filled. The contact is the union of the remaining
-   components inside the optional ROI.
+   holes smaller than it filled; specks (up to ``speck_px``, default :data:`SPECK_PX`) beside a
+   larger main contact are dust and dropped whatever their contrast (beside a speck-sized main one,
+   those of more than twice its contrast), and holes up to ``speck_px`` of the opposite contrast
+   (dust inside the contact) are filled. The contact is the union of the remaining components
+   inside the optional ROI. The polarity ("auto") is that of the largest candidate region, so
+   dust of one sign never outweighs a contact of the other.
 5. Quality: a spot whose per-pixel CNR is below ``min_cnr``, whose level lies within two noise gaps
    of the background, or whose level comes from a core of few scattered blocks at a noisy edge, is
    measured but flagged ``low_cnr`` (the noise picked its candidates: level and area are biased);
@@ -43,13 +45,14 @@ from analysis.frames.light import LIGHT_MODELS, LightField, _median, fit_light, 
 from analysis.frames.options import OptionError
 from analysis.frames.read import to_grey
 
-__all__ = ["DIRECTIONS", "QUALITIES", "BAND_CNR", "Segmentation", "Segmenter", "segment"]
+__all__ = ["DIRECTIONS", "QUALITIES", "BAND_CNR", "SPECK_PX", "Segmentation", "Segmenter", "segment"]
 
 #: sliding direction -> (axis: 0 = x, 1 = y; sign)
 DIRECTIONS = {"+x": (0, 1), "-x": (0, -1), "+y": (1, 1), "-y": (1, -1)}
 
-#: values of Segmentation.quality: "good", or "low_cnr" (the spot's contrast-to-noise ratio is too low to trust)
-QUALITIES = ("good", "low_cnr")
+#: values of Segmentation.quality: "good", "low_cnr" (the spot's contrast-to-noise ratio is too low to
+#: trust), or "uncertain" (set by the frames driver: not where, or not the size, the contact was before)
+QUALITIES = ("good", "low_cnr", "uncertain")
 
 #: the default largest speck of dust (px): a disc of 22 px across (dust on the glass is a few to ~15 px
 #: across, more where blurred); a component up to this size beside a larger one is dust, never contact
@@ -125,8 +128,8 @@ class Segmenter:
     scale; direction: sliding direction "+x", "-x", "+y", "-y" for the leading/trailing edges;
     light: light model of each frame against the reference, "plane" (brightness and tilt),
     "gain" (brightness) or "none"; min_cnr: per-pixel contrast-to-noise ratio below which a frame
-    is flagged ``low_cnr``; speck_px: largest speck (px) dropped or filled for its contrast (None:
-    4 x min_area_px).
+    is flagged ``low_cnr``; speck_px: largest speck of dust (px), dropped beside a larger contact and
+    filled inside one (None: the larger of :data:`SPECK_PX` and 4 x min_area_px).
     """
 
     reference: np.ndarray
@@ -345,7 +348,10 @@ class Segmenter:
         # a fainter spot: biased, and so is the area
         # so is one from a core of few blocks (below 30 % of the candidate's) where pixels are noisy
         scattered = found[4] < 0.3 and seg.cnr < BAND_CNR
-        if seg.cnr < self.min_cnr or seg.contrast < 2.0 * self.k_sigma * noise_det or scattered:
+        # ... unless the candidate is a large, solid region: thousands of blocks fix its level
+        solid = found[3] >= 10 * self._speck and found[4] >= 0.5
+        near_bg = seg.contrast < 2.0 * self.k_sigma * noise_det and not solid
+        if seg.cnr < self.min_cnr or near_bg or scattered:
             seg.quality = "low_cnr"
         band = seg.cnr < BAND_CNR and f > 1
         # full-resolution window: the kept candidates' blocks plus a margin of 3 blocks, aligned to blocks
