@@ -89,11 +89,13 @@ def write_report(out_dir: Path, stages: Sequence[StageReport], title: str = "con
     """Write ``out_dir/report.html``: every stage's status, its tables (physics first, then the
     performance counters apart), notes and figures, the figures embedded (one file to mail or
     archive), each with a numbered caption saying what it shows (its path under ``out_dir`` after
-    it, small). A stage without a section shows its headline numbers."""
+    it, small). A stage without a section shows its headline numbers. The page is as wide as a
+    figure (up to 1900 px), so that a figure shows at its saved size, where its text is >= 8 pt,
+    on a screen wide enough."""
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
         f"<title>{html.escape(title)}</title>",
-        "<style>body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em}"
+        "<style>body{font-family:sans-serif;max-width:1900px;margin:auto;padding:1em}"
         "img{max-width:100%;border:1px solid #ccc;margin:.5em 0}"
         "table{border-collapse:collapse;margin:.6em 0}td,th{border:1px solid #ccc;padding:.2em .6em;text-align:left}"
         "caption{text-align:left;font-weight:bold;padding:.2em 0}table.perf{color:#555;font-size:90%}"
