@@ -205,9 +205,13 @@ def _jumped(seg: Segmentation, before: Segmentation) -> bool:
     where it was, however fast, is not."""
     r = math.sqrt(max(before.area_px, seg.area_px) / math.pi)
     moved = math.hypot(seg.centroid_x_px - before.centroid_x_px, seg.centroid_y_px - before.centroid_y_px)
-    (ax0, ay0, ax1, ay1), (bx0, by0, bx1, by1) = seg.bbox, before.bbox
-    apart = ax0 >= bx1 or bx0 >= ax1 or ay0 >= by1 or by0 >= ay1
-    return apart or moved > 0.5 * r + 10.0
+    return _apart(seg, before) or moved > 0.5 * r + 10.0
+
+
+def _apart(seg: Segmentation, other: Segmentation) -> bool:
+    """Whether the boxes of two contacts do not meet."""
+    (ax0, ay0, ax1, ay1), (bx0, by0, bx1, by1) = seg.bbox, other.bbox
+    return ax0 >= bx1 or bx0 >= ax1 or ay0 >= by1 or by0 >= ay1
 
 
 def _read_reference(reference: str | Path | np.ndarray | None) -> tuple[np.ndarray | None, str]:
@@ -646,6 +650,10 @@ def _measure(st: _State, frames: Any, changes_dir: str | Path | None, progress: 
                 bar.update(1)
             continue
         n_ok_seen += 1
+        if 0 < seg.area_px <= segmenter.speck_limit and (prev_contact is None or _apart(seg, prev_contact)):
+            # a spot no larger than a speck, where no contact was before, is dust: a contact is told from
+            # it once it grows larger, or where one was (a shrinking contact before pull-off)
+            seg = seg.cleared()
         if seg.area_px > 0:
             thresholds.append(seg.threshold)
         if prev_contact is not None and seg.area_px > 0 and seg.quality == "good" and _jumped(seg, prev_contact):

@@ -106,6 +106,11 @@ class Segmentation:
     blur_px: float = math.nan
     area_corrected_px: float = math.nan
 
+    def cleared(self) -> Segmentation:
+        """The same frame without contact: the background's figures kept, the contact's emptied."""
+        keep = ("background", "noise", "noise_px", "brightness", "light_tilt")
+        return Segmentation(**{k: getattr(self, k) for k in keep})
+
     def full_mask(self, shape: tuple[int, int]) -> np.ndarray:
         """The contact as a boolean image of the whole frame."""
         out = np.zeros(shape, dtype=bool)
