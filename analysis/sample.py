@@ -171,6 +171,7 @@ def demo_frames(sample_dir: Path, out_dir: Path, quiet: bool = True) -> list[Pat
             poisson=cal.get("poisson", 0.5), depth=cal.get("depth_mm"), velocity=cal.get("velocity_mm_per_s"),
         )  # fmt: skip
         cur.save(cdir)
+        cur.label = "sample experiment" if sample_dir.name == "data_samples" else sample_dir.name  # the legend's
         figs.insert(0, figure2([(cur.label, cur.curves, cur.summary)], cdir / "curves.png"))
         window = default_zoom(cur.curves, cur.summary)
         tab = res.table
