@@ -116,6 +116,13 @@ def _frames_args(p: argparse.ArgumentParser) -> None:
         help="smallest relative intensity change counted as contact (default 0.04)",
     )
     p.add_argument("--open-px", type=int, default=0, help="radius of a morphological opening, px (default 0)")
+    p.add_argument(
+        "--speck-px",
+        type=int,
+        default=None,
+        help="largest speck of dust, px: a spot up to this size beside a larger contact, or where no contact "
+        "was in the frame before, is dust (default 400, or 4 x --min-area if larger)",
+    )
     p.add_argument("--time-unit", choices=("s", "min"), default="s", help="time axis of the figure")  # fmt: skip
 
 
@@ -125,7 +132,7 @@ FRAME_OPTION_FLAGS = {
     "t0": "--t0", "time_from": "--time-from", "clock": "--clock", "roi": "--roi", "base_frame": "--base-frame",
     "direction": "--direction", "reference_frames": "--reference-frames", "changes_every": "--changes-every",
     "min_area_px": "--min-area", "k_sigma": "--k-sigma", "min_contrast": "--min-contrast", "open_px": "--open-px",
-    "light": "--light", "min_cnr": "--min-cnr",
+    "light": "--light", "min_cnr": "--min-cnr", "speck_px": "--speck-px",
 }  # fmt: skip
 
 
@@ -140,6 +147,7 @@ def frame_options(a: argparse.Namespace) -> Any:
             time_from=a.time_from, clock=a.clock, roi=a.roi, base_frame=a.base_frame, direction=a.direction,
             reference_frames=a.reference_frames, changes_every=a.changes_every, min_area_px=a.min_area,
             k_sigma=a.k_sigma, min_contrast=a.min_contrast, open_px=a.open_px, light=a.light, min_cnr=a.min_cnr,
+            speck_px=a.speck_px,
         )  # fmt: skip
 
 
