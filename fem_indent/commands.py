@@ -3,8 +3,12 @@ through the sweep engine: :mod:`contactlab.sweep.studies`)."""
 
 from __future__ import annotations
 
+import sys
+from typing import Any
+
+from contactlab import rates
 from contactlab.commands import Command, Context
-from fem_indent.config import schema
+from fem_indent.config import DOF_AT_REFINEMENT_1, schema
 
 #: the names ``contactlab study`` takes (:data:`fem_indent.study.NAMES`, kept here for a light --help)
 STUDY_NAMES = ("layer-thickness", "layer-stiffness", "micro-slip", "friction", "all")
@@ -20,7 +24,15 @@ def _indent(ctx: Context) -> int:
     from fem_indent.simulation import INDENT
 
     assert ctx.run_dir is not None and ctx.config is not None
+    work, key = indent_work(ctx.config)
+    known = rates.measured(key)
+    line = rates.estimate_line("indent", work, "dof-steps", known or TYPICAL_RATE, known is not None)
+    if line:
+        print(line, file=sys.stderr)
     res = INDENT.run(ctx.config, ctx.run_dir, quiet=ctx.quiet)
+    total_s = res.timings.get("total_s", 0.0)
+    if work >= REMEMBER_ABOVE and total_s > 0:
+        rates.remember(key, res.dof * (res.steps + FACTOR_STEPS) / total_s)
     s = res.summary
     print(
         f"t = {s['time_s']:g} s: depth {s['depth_mm']:.4f} mm, max pressure {s['sigma_n_max_MPa']:.2f} MPa, "
@@ -28,6 +40,26 @@ def _indent(ctx: Context) -> int:
         f"{res.timings['total_s']:.2f} s, {res.dof} dof -> {ctx.run_dir.path}"
     )
     return 0
+
+
+#: an FE run's two factorizations cost about as much as this many time steps (the refined case of
+#: ``contactlab bench fem``: 7.3-9.1 s of factoring beside 121 steps in 21-22 s, docs/fem_indent.md)
+FACTOR_STEPS = 45
+#: dof-steps per second where this machine has measured none (that refined case: 231,842 dof x
+#: (121 + 45) steps in 33 s on a 2-core machine)
+TYPICAL_RATE = 1.2e6
+#: runs this large measure a rate worth keeping (dof-steps; smaller ones are mostly start-up)
+REMEMBER_ABOVE = 1.0e7
+
+
+def indent_work(cfg: Any) -> tuple[float, str]:
+    """An indent run's size in dof-steps, dof x (time steps + the factorizations' equivalent), and
+    the key its rate is kept under (a decade of dof). The dof is the mesh's at refinement 1 times
+    refinement^2; the adaptive procedure's extra increments at contact events are not foreseen, so
+    the estimate is a lower bound where many nodes change state."""
+    dof = DOF_AT_REFINEMENT_1 * cfg.mesh.refinement**2
+    steps = cfg.time.end / cfg.time.dt + 1
+    return float(dof * (steps + FACTOR_STEPS)), f"indent:1e{len(str(int(dof))) - 1}"
 
 
 #: the columns of an indent run's summary.csv (docs/outputs.md; :data:`fem_indent.results.SUMMARY_COLUMNS`

@@ -44,3 +44,28 @@ def test_the_slides_size_is_its_node_steps():
     work, key = slide_work(cfg)
     assert work == cfg.lattice.nx * cfg.lattice.ny * protocol_time(cfg) / cfg.run.dt
     assert key == "layer-componentwise:1e4"
+
+
+def test_the_indents_size_is_its_dof_steps():
+    from fem_indent.commands import FACTOR_STEPS, TYPICAL_RATE, indent_work
+    from fem_indent.config import DOF_AT_REFINEMENT_1, schema
+
+    cfg = schema().defaults()
+    work, key = indent_work(cfg)
+    assert work == DOF_AT_REFINEMENT_1 * (cfg.time.end / cfg.time.dt + 1 + FACTOR_STEPS)
+    assert key == "indent:1e3"
+    assert rates.estimate_line("indent", work, "dof-steps", TYPICAL_RATE, False) is None  # about 1 s
+    refined, key8 = indent_work(cfg.replace({"mesh.refinement": 8}))
+    line = rates.estimate_line("indent", refined, "dof-steps", TYPICAL_RATE, False)
+    assert key8 == "indent:1e5" and line is not None and "about 33 s" in line  # measured: 33 s
+
+
+def test_a_long_indent_says_its_estimate_first(tmp_path, monkeypatch, capsys):
+    from contactlab.cli import main
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setattr("fem_indent.commands.TYPICAL_RATE", 1.0e3)  # as if this machine were slow
+    code = main(["indent", "--out", str(tmp_path / "run"), "--quiet", "--set", "time.end=2", "--set", "time.dt=1",
+                 "--set", "time.output_times=[2.0]"])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 0 and "indent: about" in err and "dof-steps" in err and "typical rate" in err
