@@ -252,7 +252,8 @@ def test_demo_frames_on_a_written_experiment(tmp_path, video):
     truth = write_experiment(tmp_path / "exp", shape=(160, 200), px_per_mm=5.0, frame_interval=10.0, protocol=proto,
                              tau0=0.04, jumps=0.05, video=video)  # fmt: skip
     figs = demo_frames(tmp_path / "exp", tmp_path / "out", quiet=True)
-    assert [p.name for p in figs] == ["curves.png", "zoom.png", "friction.png", "area.png"] and all(p.is_file() for p in figs)
+    assert [p.name for p in figs] == ["curves.png", "zoom.png", "friction.png", "area.png"]
+    assert all(p.is_file() for p in figs)
     tab = pd.read_csv(tmp_path / "out" / "frames" / "area.csv")
     true_px = np.asarray(truth["frame_area_px"])
     big = true_px > 500
