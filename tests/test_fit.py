@@ -1,0 +1,124 @@
+"""fem_indent.fit without the FE: the hereditary integral, the JKR reading on the half space, the
+record's depth history and its refusals, and the least squares with its intervals (half-space
+records of known truth)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from contactlab import theory
+from contactlab.errors import InputError
+from fem_indent.fit.adhesion import halfspace_curve, jkr_at, w_reading
+from fem_indent.fit.driver import FitOptions, fit_model, window_of
+from fem_indent.fit.halfspace import hertz_viscoelastic_force, prony_response
+from fem_indent.fit.model import Setup
+from fem_indent.fit.record import Protocol, Record, protocol_from_depth
+from fem_indent.fit.response import halfspace_response
+from fem_indent.fit.solve import Parameter, solve
+
+R, NU = 22.0, 0.48
+
+
+def test_prony_response_is_exact_on_a_ramp() -> None:
+    """sigma(t) = E r t + C r tau (1 - exp(-t / tau)) for x = r t (exact for any sampling)."""
+    t = np.concatenate(([0.0], np.geomspace(0.01, 50.0, 37)))
+    E, C, tau, r = 2.0, 3.0, 4.0, 0.5
+    got = prony_response(t, r * t, E, [C], [tau])
+    want = E * r * t + C * r * tau * (1 - np.exp(-t / tau))
+    assert np.allclose(got, want, rtol=1e-12, atol=1e-12), "the Prony update is exact for piecewise-linear x"
+
+
+def test_prony_response_relaxes_a_held_step() -> None:
+    """A ramp then a hold relaxes as C exp(-(t - t1) / tau) of what the ramp built."""
+    t = np.linspace(0.0, 30.0, 301)
+    x = np.minimum(t, 10.0)
+    s = prony_response(t, x, 1.0, [2.0], [5.0])
+    built = 2.0 * 5.0 * (1 - np.exp(-10.0 / 5.0))
+    hold = t >= 10.0
+    want = 10.0 + built * np.exp(-(t[hold] - 10.0) / 5.0)
+    assert np.allclose(s[hold], want, rtol=1e-10)
+
+
+def test_jkr_on_the_half_space_curve_is_jkr() -> None:
+    """The Barber superposition on Hertz's curve reproduces JKR's d(a), F(a) to 0.5 % and the
+    reading of its radii gives back w to 1 %."""
+    E, w = 0.324, 2e-5
+    Es = theory.reduced_modulus(E, NU)
+    c = halfspace_curve(R, NU, 0.3)
+    depth = np.array([0.05, 0.1, 0.2])
+    F, a = jkr_at(c, E, w, depth)
+    a_want = np.array([_jkr_radius(d, Es, w) for d in depth])
+    assert np.allclose(a, a_want, rtol=5e-3), f"JKR radius {a} vs {a_want}"
+    assert np.allclose(F, theory.jkr_force(a_want, R, Es, w), rtol=5e-3)
+    back = w_reading(c, E, depth, a_want)
+    assert np.allclose(back, w, rtol=1e-2), f"w read back {back}"
+
+
+def _jkr_radius(d: float, Es: float, w: float) -> float:
+    from scipy.optimize import brentq
+
+    return brentq(lambda a: float(theory.jkr_depth(a, R, Es, w)) - d, 0.3 * np.sqrt(R * d), 3 * np.sqrt(R * d))
+
+
+def test_protocol_from_a_depth_channel() -> None:
+    t = np.arange(0.0, 400.0, 1.0)
+    d = np.clip(0.001 * (t - 50.0), 0.0, 0.2)
+    p = protocol_from_depth(t, d, hold=True, source="log.csv")
+    assert p.t_contact_s == pytest.approx(50.0, abs=0.5)
+    assert p.speed_mm_s == pytest.approx(0.001, rel=1e-3)
+    assert p.depth_mm == pytest.approx(0.2, rel=1e-3)
+    assert p.hold_s == pytest.approx(150.0, abs=2.0)
+
+
+def test_a_depth_going_backwards_is_refused() -> None:
+    t = np.arange(0.0, 300.0, 1.0)
+    d = np.clip(0.001 * (t - 50.0), 0.0, 0.2)
+    d[120:140] -= 0.02
+    with pytest.raises(InputError, match="goes backwards at t = 120 s"):
+        protocol_from_depth(t, d, hold=True, source="log.csv")
+
+
+def test_a_record_without_depth_or_speed_is_refused() -> None:
+    t = np.arange(0.0, 300.0, 1.0)
+    rec = Record("log.csv", t, np.clip(t - 50, 0, None) ** 1.5, None, np.zeros(0), np.zeros(0))
+    with pytest.raises(InputError, match="no depth channel .* --speed"):
+        window_of(rec, FitOptions())
+
+
+def _halfspace_record(E: float, C: list[float], tau: list[float], seed: int, noise: float = 0.01) -> Record:
+    """A Lee-Radok record: contact at 20 s, 0.002 mm/s to 0.3 mm, held to 600 s, 1 Hz, noise a
+    fraction of the largest force."""
+    t = np.arange(0.0, 600.0, 1.0)
+    d = np.clip(0.002 * (t - 20.0), 0.0, 0.3)
+    F = hertz_viscoelastic_force(t, d, R, NU, E, C, tau)
+    rng = np.random.default_rng(seed)
+    F = F + noise * F.max() * rng.standard_normal(t.size)
+    return Record("synthetic", t, F, d, np.zeros(0), np.zeros(0))
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_one_arm_on_the_half_space_is_recovered(seed: int) -> None:
+    """Hertz + one Prony arm, 1 % noise: E within 2 %, C and tau within 5 %, inside their intervals."""
+    truth = {"E": 0.3, "C1": 0.2, "tau1": 40.0}
+    rec = _halfspace_record(0.3, [0.2], [40.0], seed)
+    setup = Setup("sphere", R, 25.0, NU, 100.0)
+    opts = FitOptions(arms=1)
+    win = window_of(rec, opts)
+    fit = fit_model(halfspace_response(setup, win.protocol.depth_mm), win, opts)
+    v = fit.solution.values
+    assert v["E"] == pytest.approx(truth["E"], rel=0.02)
+    assert v["C1"] == pytest.approx(truth["C1"], rel=0.05)
+    assert v["tau1"] == pytest.approx(truth["tau1"], rel=0.05)
+    for k, x in truth.items():
+        assert fit.solution.low95[k] < x < fit.solution.high95[k], f"{k} = {x} outside its interval"
+    assert fit.solution.converged and not fit.solution.at_bound
+
+
+def test_solve_reports_a_parameter_at_its_bound() -> None:
+    """A decay the data cannot have (the truth is elastic) drives the arm to a bound."""
+    params = [Parameter("a", "-", 1.0, 0.1, 10.0), Parameter("b", "-", 0.5, 0.1, 2.0)]
+    x = np.linspace(0, 1, 50)
+    got = solve(lambda v: v["a"] * x + v["b"] - (3.0 * x + 5.0), params)
+    assert got.at_bound == ["b"], got.at_bound
+    assert Protocol(0.0, 1.0, 1.0, 0.0).ramp_s == 1.0
