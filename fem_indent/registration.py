@@ -1,5 +1,5 @@
-"""What ``fem_indent`` adds to the ``contactlab`` command: ``indent`` and ``study``, the demo's FE
-stage and ``contactlab bench fem``."""
+"""What ``fem_indent`` adds to the ``contactlab`` command: ``indent``, ``study`` and ``fit``, the
+demo's FE stage and ``contactlab bench fem``."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ from pathlib import Path
 
 from contactlab.commands import BenchTarget, CompileProbe, DemoStage, Registration
 from fem_indent.commands import COMMANDS
+from fem_indent.fit.commands import COMMANDS as FIT_COMMANDS
 
 
 def _indent_stage(out_dir: Path, quiet: bool) -> Sequence[Path]:
@@ -30,7 +31,7 @@ def _bench_fem(quick: bool) -> dict[str, float]:
 
 REGISTRATION = Registration(
     package="fem_indent",
-    commands=COMMANDS,
+    commands=(*COMMANDS, *FIT_COMMANDS),
     demo_stages=(
         DemoStage(
             "indent",

@@ -19,7 +19,7 @@ def test_each_package_registers_its_commands_stages_and_bench():
     assert set(regs) == PACKAGES
     assert {c.name for c in regs["analysis"].commands} == {"frames", "curves"}
     assert {c.name for c in regs["adhesion"].commands} == {"slide"}
-    assert {c.name for c in regs["fem_indent"].commands} == {"indent"}
+    assert {c.name for c in regs["fem_indent"].commands} == {"indent", "fit"}
     assert {c.name for c in regs["sweep"].commands} == {"sweep", "study"}  # the FE studies run as sweeps
     assert {c.name for c in regs["compare"].commands} == {"compare"}
     assert [s.name for s in registry.demo_stages()] == ["experiment", "slide", "indent", "compare"]

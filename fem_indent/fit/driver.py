@@ -135,6 +135,7 @@ class ModelFit:
     rms_radius_mm: float
     w_readings: np.ndarray
     units: dict[str, str] = field(default_factory=dict)
+    response: UnitResponse | None = None
 
 
 def parameters(win: Window, resp: UnitResponse, opts: FitOptions, with_w: bool) -> list[Parameter]:
@@ -202,7 +203,8 @@ def fit_model(
     rms_a = float(np.sqrt(np.mean((a - win.radius_mm) ** 2))) if win.radius_mm.size else float("nan")
     model = "finite-layer" if resp.source == "fe" else "half-space"
     units = {p.name: p.unit for p in params}
-    return ModelFit(model, sol, prot, F, a, float(np.sqrt(np.mean((F - win.force_N) ** 2))), rms_a, readings, units)
+    rms_F = float(np.sqrt(np.mean((F - win.force_N) ** 2)))
+    return ModelFit(model, sol, prot, F, a, rms_F, rms_a, readings, units, resp)
 
 
 @dataclass
