@@ -50,6 +50,13 @@ def test_fit_writes_its_files_and_a_config_indent_runs(cli, tmp_path: Path) -> N
 
     cfg = load_config(str(out / "config.toml"))
     assert cfg.substrate.C_inf == fin["values"]["E"] and cfg.load.control == "penetration"
+    again = tmp_path / "indent"
+    r = cli("indent", out / "config.toml", "--out", again, "--quiet")
+    assert r.returncode == 0, r.stderr
+    hist, fitted = pd.read_csv(again / "history.csv"), pd.read_csv(out / "fit.csv")
+    t_c = s["window"]["contact_time_s"]
+    want = np.interp(hist["time_s"] + t_c, fitted["t_s"], fitted["finite_layer_N"])
+    assert np.abs(hist["load"] - want).max() < 0.01 * want.max(), "indent reproduces the fitted curve"
 
 
 def test_bad_records_are_refused_in_one_line(cli, tmp_path: Path) -> None:
@@ -69,7 +76,7 @@ def test_a_fit_that_fails_keeps_what_it_found(cli, tmp_path: Path) -> None:
     """An elastic record fitted with two arms: an arm at a bound or no convergence, exit 1."""
     rec = _log(tmp_path / "log.csv")
     out = tmp_path / "fit"
-    r = cli("fit", rec, *SMALL, "--arms", "2", "--max-nfev", "12", "--no-check", "--out", out)
+    r = cli("fit", rec, *SMALL, "--arms", "2", "--max-nfev", "12", "--no-check", "--no-extrapolate", "--out", out)
     assert r.returncode == 1, r.stderr
     assert "at a bound" in r.stderr or "did not converge" in r.stderr, r.stderr
     s = json.loads((out / "fit.json").read_text())

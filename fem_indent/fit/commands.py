@@ -76,7 +76,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     g.add_argument("--max-nfev", type=int, default=400, metavar="N", help="most residual evaluations of a fit (400)")
     g = p.add_argument_group("the FE")
-    g.add_argument("--refinement", type=_positive, default=3.0, help="mesh refinement of the FE (3; docs/fit.md)")
+    g.add_argument(
+        "--refinement",
+        type=_positive,
+        default=3.0,
+        help="mesh refinement of the FE (3; the contact radius is extrapolated from it and half of it: docs/fit.md)",
+    )
+    g.add_argument("--no-extrapolate", action="store_true", help="the contact radius of the one mesh, not extrapolated")
     g.add_argument("--steps", type=int, default=60, metavar="N", help="penetration increments of the FE's ramp (60)")
     g.add_argument("--no-check", action="store_true", help="skip the FE run of the fitted material")
 
@@ -93,8 +99,8 @@ def _prepare(args: argparse.Namespace, config: Any) -> Any:
         raise InputError(f"--max-nfev {args.max_nfev}: at least 10")
     rec = read_record(args.record, args.area)
     setup = Setup(
-        args.indenter, args.radius, args.thickness, args.nu,
-        args.half_width or 4.0 * args.thickness, refinement=args.refinement, ramp_steps=args.steps,
+        args.indenter, args.radius, args.thickness, args.nu, args.half_width or 4.0 * args.thickness,
+        refinement=args.refinement, ramp_steps=args.steps, extrapolate=not args.no_extrapolate,
     )  # fmt: skip
     opts = FitOptions(
         arms=args.arms, window=args.window, until_s=args.until, speed_mm_s=args.speed, depth_mm=args.depth,

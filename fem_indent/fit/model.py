@@ -31,8 +31,10 @@ RADIUS_PROFILES = 24
 class Setup:
     """What a fit holds fixed: the indenter (``sphere`` or ``cylinder``, radius_mm), the rubber's
     thickness_mm (bonded to a rigid base) and Poisson's ratio nu, the model's half_width_mm, a top
-    layer (top_layer_mm, 0 = none; top_nu), the mesh refinement, and the time grid: ramp_steps
-    steps on the ramp, at most max_steps in all (the hold takes the ramp's step)."""
+    layer (top_layer_mm, 0 = none; top_nu), the mesh refinement, ``extrapolate`` (the contact
+    radius from this mesh and one of half the refinement, a = 2 a_fine - a_coarse: the edge's
+    error is of the order of the element size), and the time grid: ramp_steps steps on the
+    ramp, at most max_steps in all (the hold takes the ramp's step)."""
 
     indenter: str
     radius_mm: float
@@ -42,6 +44,7 @@ class Setup:
     top_layer_mm: float = 0.0
     top_nu: float = 0.48
     refinement: float = 3.0
+    extrapolate: bool = True
     ramp_steps: int = 60
     max_steps: int = 400
 

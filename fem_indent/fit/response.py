@@ -18,7 +18,6 @@ depth > 0 below the undeformed surface, F > 0 compressive.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 
@@ -55,22 +54,51 @@ def _interp_curve(d: np.ndarray, F: np.ndarray, rd: np.ndarray, ra: np.ndarray, 
     return ContactCurve.tabulate(grid, Fg, ag)
 
 
-def fe_response(setup: Setup, d_max: float, speed_mm_s: float = 0.001) -> UnitResponse:
-    """The FE's unit response of ``setup`` to DEPTH_MARGIN x d_max (mm): one elastic run at
-    E = 1 MPa under penetration control (the speed does not matter to an elastic solid)."""
+def _unit_run(setup: Setup, d_max: float, speed_mm_s: float) -> tuple[FERun, float]:
+    import time
+
     prot = Protocol(0.0, speed_mm_s, DEPTH_MARGIN * d_max, 0.0)
-    cfg = fe_config(setup, {"E": 1.0}, prot)
     t0 = time.perf_counter()
-    run = run_fe(cfg)
-    wall = time.perf_counter() - t0
+    run = run_fe(fe_config(setup, {"E": 1.0}, prot))
+    return run, time.perf_counter() - t0
+
+
+def _curve(setup: Setup, run: FERun, d_max: float) -> ContactCurve:
     if setup.indenter == "sphere":
-        curve = smooth_curve(
+        return smooth_curve(
             run.depth_mm, run.force_N, run.radius_depth_mm, run.radius_mm, setup.radius_mm, setup.nu,
             setup.thickness_mm, d_max,
         )  # fmt: skip
-    else:
-        curve = _interp_curve(run.depth_mm, run.force_N, run.radius_depth_mm, run.radius_mm, d_max)
-    return UnitResponse(curve, "fe", run, run.dof, wall)
+    return _interp_curve(run.depth_mm, run.force_N, run.radius_depth_mm, run.radius_mm, d_max)
+
+
+def fe_response(setup: Setup, d_max: float, speed_mm_s: float = 0.001) -> UnitResponse:
+    """The FE's unit response of ``setup`` to DEPTH_MARGIN x d_max (mm): one elastic run at
+    E = 1 MPa under penetration control (the speed does not matter to an elastic solid); with
+    ``setup.extrapolate`` a second one at half the refinement beside it (in a forked child, on
+    another core), and the contact radius extrapolated from the two, 2 a_fine - a_coarse (the
+    force is the fine mesh's: it converges far faster)."""
+    import time
+
+    from contactlab.errors import RunFailure
+    from contactlab.forked import run_each
+
+    t0 = time.perf_counter()
+    meshes = {"fine": setup}
+    if setup.extrapolate:
+        meshes["coarse"] = replace(setup, refinement=setup.refinement / 2.0)
+    jobs = [(name, lambda s=s: _unit_run(s, d_max, speed_mm_s)) for name, s in meshes.items()]
+    runs: dict[str, FERun] = {}
+    for name, result, error in run_each(jobs, workers=len(jobs), parallel_kernels=True):
+        if error is not None:
+            raise RunFailure(f"the FE's unit run ({name} mesh): {error.splitlines()[0]}")
+        runs[name] = result[0]
+    fine = _curve(setup, runs["fine"], d_max)
+    if "coarse" in runs:
+        coarse = _curve(meshes["coarse"], runs["coarse"], d_max)
+        a = np.maximum(2.0 * fine.a - coarse.a, 0.5 * fine.a)
+        fine = ContactCurve.tabulate(fine.d, fine.F, a)
+    return UnitResponse(fine, "fe", runs["fine"], runs["fine"].dof, time.perf_counter() - t0)
 
 
 def halfspace_response(setup: Setup, d_max: float) -> UnitResponse:

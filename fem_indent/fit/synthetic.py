@@ -1,10 +1,10 @@
 """Indentation records of known truth, made by the FE's own viscoelastic run (the Prony arms in the
 FE, not the fit's hereditary integral), for the fit's identifiability checks (docs/fit.md).
 
-The generator's settings are not the fit's defaults: a finer mesh (refinement 4 against 3), a
-wider model (5 thicknesses of radius against 4), its own time grid (the FE's step ends are the
-record's samples, every ``dt_s``). Units mm, N, s, MPa; F > 0 compressive, d > 0 below the
-undeformed surface.
+The generator's settings are not the fit's defaults: another mesh (refinement 2.5 against the
+fit's 3 and 1.5), a wider model (5 thicknesses of radius against 4), its own time grid (the FE's
+step ends are the record's samples, every ``dt_s``). Units mm, N, s, MPa; F > 0 compressive,
+d > 0 below the undeformed surface.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ class Generator:
     depth_mm: float = 0.3
     end_s: float = 400.0
     dt_s: float = 1.0
-    refinement: float = 4.0
+    refinement: float = 2.5
     half_width_mm: float = 125.0
 
     def setup(self) -> Setup:
