@@ -53,6 +53,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     g.add_argument("--nu", type=_nu, required=True, help="the layer's Poisson's ratio (given, not fitted)")
     g.add_argument("--half-width", type=_positive, metavar="MM", help="the model's radius (mm; default 4 h)")
+    g.add_argument(
+        "--top-layer",
+        type=_positive,
+        metavar="MM",
+        help="a top layer of its own (mm, elastic, part of h) whose modulus E_layer is fitted too; each residual "
+        "is then an FE run (slower: docs/fit.md)",
+    )
+    g.add_argument("--top-nu", type=_nu, default=0.48, help="the top layer's Poisson's ratio (0.48)")
     g = p.add_argument_group("the depth history (a log without a depth channel)")
     g.add_argument("--speed", type=_positive, metavar="MM_S", help="approach speed (mm/s)")
     g.add_argument("--depth", type=_positive, metavar="MM", help="programmed depth below the contact (mm)")
@@ -85,6 +93,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--no-extrapolate", action="store_true", help="the contact radius of the one mesh, not extrapolated")
     g.add_argument("--steps", type=int, default=60, metavar="N", help="penetration increments of the FE's ramp (60)")
     g.add_argument("--no-check", action="store_true", help="skip the FE run of the fitted material")
+    g.add_argument(
+        "--workers", type=int, default=2, metavar="N", help="FE runs side by side with --top-layer (2: two cores)"
+    )
 
 
 def _prepare(args: argparse.Namespace, config: Any) -> Any:
@@ -97,15 +108,20 @@ def _prepare(args: argparse.Namespace, config: Any) -> Any:
         raise InputError(f"--steps {args.steps}: at least 10 increments on the ramp")
     if args.max_nfev < 10:
         raise InputError(f"--max-nfev {args.max_nfev}: at least 10")
+    if args.workers < 1:
+        raise InputError(f"--workers {args.workers}: at least 1")
+    if args.top_layer is not None and not args.top_layer < args.thickness:
+        raise InputError(f"--top-layer {args.top_layer:g}: must be thinner than --thickness {args.thickness:g} mm")
     rec = read_record(args.record, args.area)
     setup = Setup(
         args.indenter, args.radius, args.thickness, args.nu, args.half_width or 4.0 * args.thickness,
-        refinement=args.refinement, ramp_steps=args.steps, extrapolate=not args.no_extrapolate,
+        top_layer_mm=args.top_layer or 0.0, top_nu=args.top_nu, refinement=args.refinement, ramp_steps=args.steps,
+        extrapolate=not args.no_extrapolate,
     )  # fmt: skip
     opts = FitOptions(
         arms=args.arms, window=args.window, until_s=args.until, speed_mm_s=args.speed, depth_mm=args.depth,
         contact_time_s=args.contact_time, adhesion=not args.no_adhesion, radius_error=args.radius_error,
-        check=not args.no_check, max_nfev=args.max_nfev,
+        check=not args.no_check, max_nfev=args.max_nfev, workers=args.workers,
     )  # fmt: skip
     window_of(rec, opts)
     return rec, setup, opts
@@ -147,6 +163,8 @@ def _fit(ctx: Context) -> int:
     line = f"E = {v.values['E']:.4g} MPa [{v.low95['E']:.4g}, {v.high95['E']:.4g}]"
     if h is not None:
         line += f" (half space {h.values['E']:.4g})"
+    if "E_layer" in v.values:
+        line += f", E_layer = {v.values['E_layer']:.4g} MPa [{v.low95['E_layer']:.4g}, {v.high95['E_layer']:.4g}]"
     if "w" in v.values:
         line += f", w = {1000 * v.values['w']:.3g} J/m^2 [{1000 * v.low95['w']:.3g}, {1000 * v.high95['w']:.3g}]"
         if h is not None and "w" in h.values:
@@ -168,7 +186,8 @@ COMMANDS = [
         inputs=(("record", "RECORD"), ("area", "--area")),
         figures=True,
         description=(
-            "Fits the long-time modulus E, up to three Prony arms (C, tau) and, with frames, the work of "
+            "Fits the long-time modulus E, up to three Prony arms (C, tau), a top layer's modulus and, with "
+            "frames, the work of "
             "adhesion w to a sphere (or cylinder) indentation record into a layer bonded to a rigid base, by "
             "least squares over the FE's response under penetration control along the record's depth history, "
             "and the half-space Hertz/JKR fit of the same data beside it. Writes fit.json (values, 95 % "

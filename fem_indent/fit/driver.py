@@ -16,6 +16,7 @@ import numpy as np
 
 from contactlab.errors import InputError
 from fem_indent.fit.adhesion import w_reading
+from fem_indent.fit.direct import DirectModel
 from fem_indent.fit.model import Setup, fe_config, run_fe
 from fem_indent.fit.record import Protocol, Record, protocol_from_depth
 from fem_indent.fit.response import UnitResponse, arms_of, at_contact, fe_response, halfspace_response, predict
@@ -36,7 +37,8 @@ class FitOptions:
     programmed depth_mm (mm) and contact_time_s (s; None: fitted); ``adhesion``: fit w where
     frames give the contact radius (elastic only); radius_error: the relative standard deviation
     of a measured contact radius; ``check``: run the FE on the fitted parameters; max_nfev: the
-    most residual evaluations of one least squares."""
+    most residual evaluations of one least squares; workers: FE runs side by side where each
+    residual is one (a top layer)."""
 
     arms: int = 0
     window: str = "hold"
@@ -48,6 +50,7 @@ class FitOptions:
     radius_error: float = 0.01
     check: bool = True
     max_nfev: int = 400
+    workers: int = 2
 
 
 @dataclass(frozen=True)
@@ -138,15 +141,20 @@ class ModelFit:
     response: UnitResponse | None = None
 
 
-def parameters(win: Window, resp: UnitResponse, opts: FitOptions, with_w: bool) -> list[Parameter]:
+def parameters(
+    win: Window, resp: UnitResponse, opts: FitOptions, with_w: bool, top_layer: bool = False
+) -> list[Parameter]:
     """The fitted parameters of a window and their start values and bounds: E (MPa; from the force
-    at the window's end over the unit response there), the arms (C_k in MPa, tau_k in s, spread
-    over the hold), w (N/mm; from the half-space JKR reading of the frames) and the contact time."""
+    at the window's end over the unit response there), a top layer's E_layer (MPa; from E), the
+    arms (C_k in MPa, tau_k in s, spread over the hold), w (N/mm; from the JKR reading of the
+    frames) and the contact time."""
     p = win.protocol
     F1 = float(np.interp(p.depth_mm, resp.curve.d, resp.curve.F))
     tail = win.force_N[win.t_s >= win.t_s[-1] - 0.05 * (p.end_s - p.t_contact_s)]
     E0 = max(float(np.mean(tail)) / F1, 1e-9)
     out = [Parameter("E", "MPa", E0, E0 * 1e-3, E0 * 1e3)]
+    if top_layer:
+        out.append(Parameter("E_layer", "MPa", E0, E0 * 1e-3, E0 * 1e3))
     if opts.arms:
         at_ramp = win.force_N[np.argmin(np.abs(win.t_s - (p.t_contact_s + p.ramp_s)))]
         span = p.hold_s if p.hold_s > 0 else p.ramp_s
@@ -173,38 +181,54 @@ def _w_start(resp: UnitResponse, E: float, depth: np.ndarray, radius: np.ndarray
 
 
 def fit_model(
-    resp: UnitResponse, win: Window, opts: FitOptions, on_eval: Callable[[float], None] | None = None
+    resp: UnitResponse,
+    win: Window,
+    opts: FitOptions,
+    on_eval: Callable[[float], None] | None = None,
+    direct: DirectModel | None = None,
 ) -> ModelFit:
     """Least squares of one unit response against the window: forces whitened by their scatter
-    (the RMS of a first pass), radii by radius_error of each; then the readings."""
-    with_w = opts.adhesion and win.radius_mm.size > 0 and opts.arms == 0 and resp.curve.a.any()
-    params = parameters(win, resp, opts, with_w)
+    (the RMS of a first pass), radii by radius_error of each; then the readings. With ``direct``
+    (a top layer), every residual is the FE run of its parameter set and ``resp`` only gives the
+    start values (no adhesion)."""
+    with_w = opts.adhesion and win.radius_mm.size > 0 and opts.arms == 0 and resp.curve.a.any() and direct is None
+    params = parameters(win, resp, opts, with_w, top_layer=direct is not None)
     sigma_a = opts.radius_error * win.radius_mm
     use_a = with_w
 
+    def model_of(v: dict[str, float]) -> tuple[np.ndarray, np.ndarray]:
+        if direct is None:
+            return predict(resp, v, win.protocol, win.t_s, win.frame_t_s)
+        t_c = at_contact(win.protocol, v).t_contact_s
+        return direct.force(v, win.t_s, t_c), np.full(win.frame_t_s.size, np.nan)
+
     def make(sigma_F: float) -> Callable[[dict[str, float]], np.ndarray]:
         def residuals(v: dict[str, float]) -> np.ndarray:
-            F, a = predict(resp, v, win.protocol, win.t_s, win.frame_t_s)
+            F, a = model_of(v)
             r = (F - win.force_N) / sigma_F
             return np.concatenate((r, (a - win.radius_mm) / sigma_a)) if use_a else r
 
         return residuals
 
+    batch = direct.prefetch if direct is not None else None
     sigma0 = 0.01 * float(np.max(np.abs(win.force_N)))
-    first = solve(make(sigma0), params, max_nfev=opts.max_nfev, on_eval=on_eval)
-    F, _ = predict(resp, first.values, win.protocol, win.t_s, win.frame_t_s)
+    first = solve(make(sigma0), params, max_nfev=opts.max_nfev, on_eval=on_eval, batch=batch)
+    F, _ = model_of(first.values)
     sigma_F = max(float(np.sqrt(np.mean((F - win.force_N) ** 2))), 1e-12 * sigma0)
     params = [replace(p, start=float(np.clip(first.values[p.name], p.low, p.high))) for p in params]
-    sol = solve(make(sigma_F), params, max_nfev=opts.max_nfev, on_eval=on_eval)
+    sol = solve(make(sigma_F), params, max_nfev=opts.max_nfev, on_eval=on_eval, batch=batch)
     sol.nfev += first.nfev
-    F, a = predict(resp, sol.values, win.protocol, win.t_s, win.frame_t_s)
+    F, a = model_of(sol.values)
     prot = at_contact(win.protocol, sol.values)
     readings = w_reading(resp.curve, sol.values["E"], prot.depth_at(win.frame_t_s), win.radius_mm)
-    rms_a = float(np.sqrt(np.mean((a - win.radius_mm) ** 2))) if win.radius_mm.size else float("nan")
-    model = "finite-layer" if resp.source == "fe" else "half-space"
+    if direct is not None:
+        readings = np.full(win.radius_mm.size, np.nan)
+    ok = np.isfinite(a)
+    rms_a = float(np.sqrt(np.mean((a[ok] - win.radius_mm[ok]) ** 2))) if ok.any() else float("nan")
+    model = "finite-layer" if resp.source == "fe" or direct is not None else "half-space"
     units = {p.name: p.unit for p in params}
     rms_F = float(np.sqrt(np.mean((F - win.force_N) ** 2)))
-    return ModelFit(model, sol, prot, F, a, rms_F, rms_a, readings, units, resp)
+    return ModelFit(model, sol, prot, F, a, rms_F, rms_a, readings, units, None if direct is not None else resp)
 
 
 @dataclass
@@ -261,22 +285,30 @@ def fit_record(
         raise InputError(f"--arms {opts.arms}: allowed 0 to 3 Prony arms")
     win = window_of(record, opts)
     timings: dict[str, float] = {}
-    t0 = time.perf_counter()
-    if unit is None:
-        unit = fe_response(setup, win.protocol.depth_mm, win.protocol.speed_mm_s)
-    timings["unit_fe_s"] = time.perf_counter() - t0
 
     def cb(name: str) -> Callable[[float], None] | None:
         return (lambda r: on_eval(name, r)) if on_eval is not None else None
 
     t0 = time.perf_counter()
-    finite = fit_model(unit, win, opts, cb("finite-layer"))
+    direct = None
+    if setup.top_layer_mm > 0:
+        if setup.indenter != "sphere":
+            raise InputError("--top-layer: a top layer of its own is fitted for a sphere only")
+        direct = DirectModel(setup, win.protocol, workers=opts.workers)
+        unit = halfspace_response(setup, win.protocol.depth_mm)  # the start values only
+    elif unit is None:
+        unit = fe_response(setup, win.protocol.depth_mm, win.protocol.speed_mm_s)
+    timings["unit_fe_s"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    finite = fit_model(unit, win, opts, cb("finite-layer"), direct=direct)
     half = None
     if setup.indenter == "sphere":
         half = fit_model(halfspace_response(setup, win.protocol.depth_mm), win, opts, cb("half-space"))
     timings["least_squares_s"] = time.perf_counter() - t0
     rep = FitReport(win, setup, opts, finite, half, unit, timings=timings, source=record.source)
-    if opts.check:
+    if direct is not None:
+        timings["fe_runs"] = float(len(direct.cache))
+    elif opts.check:
         t0 = time.perf_counter()
         rep.check_t_s, rep.check_force_N, rep.check_rel_rms = fe_check(setup, finite, unit)
         timings["fe_check_s"] = time.perf_counter() - t0
@@ -340,9 +372,15 @@ def summary(rep: FitReport) -> dict[str, Any]:
             "nu": st.nu,
             "half_width_mm": st.half_width_mm,
             "refinement": st.refinement,
+            "extrapolate_radius": st.extrapolate,
+            "top_layer_mm": st.top_layer_mm,
+            "top_nu": st.top_nu if st.top_layer_mm > 0 else None,
         },
         "method": {
-            "forward": "one elastic FE run at E = 1 MPa (penetration control, frictionless, B-bar) and the "
+            "forward": "a top layer of its own: every residual an FE run of its parameter set, the Jacobian's "
+            "columns FE runs side by side"
+            if st.top_layer_mm > 0
+            else "one elastic FE run at E = 1 MPa (penetration control, frictionless, B-bar) and the "
             "hereditary integral F(t) = int E(t - s) dF_1(d(s)) (Lee-Radok; exact for one viscoelastic "
             "solid with a contact that does not shrink); adhesion: the JKR reading on the same curve",
             "least_squares": "scipy.optimize.least_squares (trf), positive parameters as logarithms; forces "
@@ -353,6 +391,8 @@ def summary(rep: FitReport) -> dict[str, Any]:
             "radius_error": op.radius_error,
             "unit_fe_dof": rep.unit.dof,
             "unit_fe_s": rep.unit.wall_s,
+            "top_layer_mm": st.top_layer_mm,
+            "direct_fe": st.top_layer_mm > 0,
         },
         "finite_layer": fin,
         "half_space": half,

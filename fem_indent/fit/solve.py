@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -18,6 +19,9 @@ import numpy as np
 Z95 = 1.959963984540054
 #: a fitted value this close to a bound (fraction of the log-range, or of the range) is at it
 AT_BOUND = 1e-3
+#: the forward-difference step of a Jacobian computed in batches (in the fitted variable: 0.1 % of
+#: a logarithm's value; 0.1 % of a linear one's magnitude, at least 1e-3)
+DIFF_STEP = 1e-3
 
 
 @dataclass(frozen=True)
@@ -64,12 +68,15 @@ def solve(
     *,
     max_nfev: int = 400,
     on_eval: Callable[[float], None] | None = None,
+    batch: Callable[[list[dict[str, float]]], None] | None = None,
 ) -> Solution:
     """Minimise sum(residuals(values)^2) over ``params`` from their start values.
 
     residuals(values) returns the whitened residuals (dimensionless) of a parameter set;
     on_eval(rms) is called after each evaluation with the RMS of its residuals (a progress bar).
-    Intervals are NaN where J^T J is singular (a parameter the data does not determine)."""
+    Intervals are NaN where J^T J is singular (a parameter the data does not determine).
+    batch(sets): prepares the residuals of several parameter sets at once (runs them side by
+    side); given, the Jacobian is forward differences whose points are prepared in one batch."""
     from scipy.optimize import least_squares
 
     names = [p.name for p in params]
@@ -88,7 +95,23 @@ def solve(
     lo = np.array([p.to_x(p.low) for p in params])
     hi = np.array([p.to_x(p.high) for p in params])
     x0 = np.clip(x0, lo + 1e-9 * (hi - lo), hi - 1e-9 * (hi - lo))
-    res = least_squares(fun, x0, bounds=(lo, hi), method="trf", x_scale="jac", max_nfev=max_nfev)
+    jac: Any = "2-point"
+    if batch is not None:
+
+        def jac(x: np.ndarray) -> np.ndarray:
+            f0 = fun(x)
+            pts, steps = [], []
+            for i, p in enumerate(params):
+                h = DIFF_STEP * (1.0 if p.log else max(abs(x[i]), 1.0))
+                h = -h if x[i] + h > hi[i] else h
+                xi = x.copy()
+                xi[i] += h
+                pts.append(xi)
+                steps.append(h)
+            batch([values_of(xi) for xi in pts])
+            return np.column_stack([(fun(xi) - f0) / h for xi, h in zip(pts, steps, strict=True)])
+
+    res = least_squares(fun, x0, jac=jac, bounds=(lo, hi), method="trf", x_scale="jac", max_nfev=max_nfev)
     n, k = res.fun.size, len(params)
     s2 = float(np.sum(res.fun**2) / max(1, n - k))
     J = res.jac
