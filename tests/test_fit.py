@@ -122,3 +122,20 @@ def test_solve_reports_a_parameter_at_its_bound() -> None:
     got = solve(lambda v: v["a"] * x + v["b"] - (3.0 * x + 5.0), params)
     assert got.at_bound == ["b"], got.at_bound
     assert Protocol(0.0, 1.0, 1.0, 0.0).ramp_s == 1.0
+
+
+def test_a_cylinder_is_fitted_on_the_finite_layer_alone() -> None:
+    """Plane strain (N/mm): a record made by the FE itself is fitted back (E within 1 %), with no
+    half-space fit and no adhesion."""
+    from fem_indent.fit.driver import fit_record
+    from fem_indent.fit.model import fe_config, run_fe
+
+    setup = Setup("cylinder", 10.0, 10.0, 0.45, 40.0, refinement=0.5, ramp_steps=12, extrapolate=False)
+    run = run_fe(fe_config(setup, {"E": 0.8}, Protocol(0.0, 0.01, 0.2, 10.0)))
+    t = np.concatenate(([0.0, 1.0, 2.0], 3.0 + run.t_s[run.t_s > 0]))
+    F = np.concatenate((np.zeros(3), run.force_N[run.t_s > 0]))
+    d = np.concatenate((np.zeros(3), run.depth_mm[run.t_s > 0]))
+    F = F + 0.005 * F.max() * np.random.default_rng(0).standard_normal(F.size)
+    rep = fit_record(Record("cyl", t, F, d, np.array([10.0]), np.array([1.0])), setup, FitOptions(check=False))
+    assert rep.half is None and "w" not in rep.finite.solution.values
+    assert rep.finite.solution.values["E"] == pytest.approx(0.8, rel=0.01)

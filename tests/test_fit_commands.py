@@ -50,6 +50,10 @@ def test_fit_writes_its_files_and_a_config_indent_runs(cli, tmp_path: Path) -> N
 
     cfg = load_config(str(out / "config.toml"))
     assert cfg.substrate.C_inf == fin["values"]["E"] and cfg.load.control == "penetration"
+    from fem_indent.fit.outputs import section
+
+    rows = section(out).tables[0].rows
+    assert rows[0][0] == "E (MPa)" and rows[0][1].startswith(f"{fin['values']['E']:.4g}"), rows
     again = tmp_path / "indent"
     r = cli("indent", out / "config.toml", "--out", again, "--quiet")
     assert r.returncode == 0, r.stderr

@@ -39,7 +39,8 @@ class ContactCurve:
     @classmethod
     def tabulate(cls, d: np.ndarray, F: np.ndarray, a: np.ndarray) -> ContactCurve:
         S = np.gradient(F, d)
-        dS_da = np.gradient(S, d) / np.gradient(a, d)
+        with np.errstate(divide="ignore", invalid="ignore"):  # a flat a(d): no slope (NaN), no reading
+            dS_da = np.gradient(S, d) / np.gradient(a, d)
         return cls(d, F, a, S, dS_da)
 
 

@@ -283,6 +283,8 @@ def fit_record(
 
     if not 0 <= opts.arms <= 3:
         raise InputError(f"--arms {opts.arms}: allowed 0 to 3 Prony arms")
+    if setup.indenter != "sphere":
+        opts = replace(opts, adhesion=False)  # the JKR reading is the axisymmetric energy balance
     win = window_of(record, opts)
     timings: dict[str, float] = {}
 
