@@ -139,3 +139,12 @@ def test_a_cylinder_is_fitted_on_the_finite_layer_alone() -> None:
     rep = fit_record(Record("cyl", t, F, d, np.array([10.0]), np.array([1.0])), setup, FitOptions(check=False))
     assert rep.half is None and "w" not in rep.finite.solution.values
     assert rep.finite.solution.values["E"] == pytest.approx(0.8, rel=0.01)
+
+
+def test_the_loading_window_ends_at_the_ramp() -> None:
+    rec = _halfspace_record(0.3, [], [], 1)
+    loading, hold = window_of(rec, FitOptions(window="loading")), window_of(rec, FitOptions())
+    assert loading.t_s[-1] == pytest.approx(170.0) and loading.protocol.hold_s == 0.0
+    assert hold.t_s[-1] == 599.0 and hold.protocol.hold_s == pytest.approx(429.0)
+    fit = fit_model(halfspace_response(Setup("sphere", R, 25.0, NU, 100.0), 0.3), loading, FitOptions(window="loading"))
+    assert fit.solution.values["E"] == pytest.approx(0.3, rel=0.01)
