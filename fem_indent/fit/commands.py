@@ -62,7 +62,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     g.add_argument("--top-nu", type=_nu, default=0.48, help="the top layer's Poisson's ratio (0.48)")
     g = p.add_argument_group("the depth history (a log without a depth channel)")
-    g.add_argument("--speed", type=_positive, metavar="MM_S", help="approach speed (mm/s)")
+    g.add_argument(
+        "--speed", type=_positive, metavar="MM_S", help="approach speed (mm/s); a depth channel, where given, decides"
+    )
     g.add_argument("--depth", type=_positive, metavar="MM", help="programmed depth below the contact (mm)")
     g.add_argument("--contact-time", type=float, metavar="S", help="time of the first contact (s; default: fitted)")
     g = p.add_argument_group("what is fitted")

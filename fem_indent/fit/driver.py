@@ -84,7 +84,7 @@ def window_of(record: Record, opts: FitOptions) -> Window:
     """The window a fit reads (InputError, one line, where the record cannot give one)."""
     src = record.source
     hold = opts.window == "hold"
-    if record.depth_mm is not None and opts.speed_mm_s is None:
+    if record.depth_mm is not None:  # the depth channel decides (--speed, --depth, --contact-time unused)
         prot = protocol_from_depth(record.t_s, record.depth_mm, hold, src)
         fit_contact = False
     else:
