@@ -148,3 +148,31 @@ def test_the_loading_window_ends_at_the_ramp() -> None:
     assert hold.t_s[-1] == 599.0 and hold.protocol.hold_s == pytest.approx(429.0)
     fit = fit_model(halfspace_response(Setup("sphere", R, 25.0, NU, 100.0), 0.3), loading, FitOptions(window="loading"))
     assert fit.solution.values["E"] == pytest.approx(0.3, rel=0.01)
+
+
+def test_fit_png_keeps_the_figure_rules(tmp_path) -> None:
+    """fit.png (force, residuals, radius panels) against contactlab.figures' rules, on a JKR record
+    with frames fitted on a small mesh."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from contactlab import figures
+    from fem_indent.fit.driver import fit_record
+    from fem_indent.fit.outputs import plot
+
+    Es, w = theory.reduced_modulus(0.3, NU), 2e-5
+    t = np.arange(0.0, 300.0, 1.0)
+    d = np.clip(0.002 * (t - 20.0), 0.0, 0.2)
+    c = halfspace_curve(R, NU, 0.2)
+    F, _ = jkr_at(c, 0.3, w, d)
+    ft = np.array([80.0, 150.0, 250.0])
+    fa = np.array([_jkr_radius(min(0.002 * (x - 20.0), 0.2), Es, w) for x in ft])
+    rec = Record("jkr", t, F + 1e-3 * np.random.default_rng(0).standard_normal(t.size), d, ft, fa)
+    setup = Setup("sphere", R, 25.0, NU, 100.0, refinement=0.5, ramp_steps=12)
+    rep = fit_record(rec, setup, FitOptions(check=False))
+    seen = {}
+    with figures.observe(lambda fig, path: seen.setdefault("fit.png", fig)):
+        plot(rep, tmp_path / "fit.png")
+    assert figures.problems(seen["fit.png"], "fit.png") == []
+    h = rep.half.solution
+    assert h.low95["w"] < w < h.high95["w"], f"the half space reads JKR's own w: {h.values['w']:.3g}"

@@ -71,7 +71,7 @@ def plot(rep: FitReport, target: Path) -> Path:
     ax.plot(w.t_s, rep.finite.force_N - w.force_N, ".", ms=3, color="C0", label="finite layer (FE)")
     if rep.half is not None:
         ax.plot(w.t_s, rep.half.force_N - w.force_N, ".", ms=3, color="C3", label="half space (Hertz/JKR)")
-    ax.axhline(0.0, color="0.3", lw=0.8)
+    ax.axhline(0.0, color="0.3", lw=0.8, label="zero")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("model - record (N)")
     ax.legend(fontsize=8)
