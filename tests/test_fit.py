@@ -176,3 +176,15 @@ def test_fit_png_keeps_the_figure_rules(tmp_path) -> None:
     assert figures.problems(seen["fit.png"], "fit.png") == []
     h = rep.half.solution
     assert h.low95["w"] < w < h.high95["w"], f"the half space reads JKR's own w: {h.values['w']:.3g}"
+
+
+def test_an_arm_the_record_cannot_resolve_is_flagged() -> None:
+    """An elastic record fitted with one arm: the arm ends at a bound or with an interval over a
+    factor 10 (fit.json's undetermined, a warning on the command line)."""
+    from fem_indent.fit.driver import undetermined
+
+    rec = _halfspace_record(0.3, [], [], 4)
+    opts = FitOptions(arms=1)
+    win = window_of(rec, opts)
+    fit = fit_model(halfspace_response(Setup("sphere", R, 25.0, NU, 100.0), 0.3), win, opts)
+    assert fit.solution.at_bound or {"C1", "tau1"} & set(undetermined(fit)), fit.solution.values

@@ -161,6 +161,16 @@ def _fit(ctx: Context) -> int:
             bad.append(f"the {f.model} fit has {', '.join(f.solution.at_bound)} at a bound (fewer --arms?)")
     if bad:
         raise RunFailure("; ".join(bad) + f"; what it found is in {rd.path / 'fit.json'}")
+    from fem_indent.fit.driver import undetermined
+
+    for f in (rep.finite, rep.half):
+        if f is not None and undetermined(f):
+            spans = ", ".join(
+                f"{k} in [{f.solution.low95[k]:.3g}, {f.solution.high95[k]:.3g}]" for k in undetermined(f)
+            )
+            print(
+                f"contactlab fit: warning: the record does not determine the {f.model} fit's {spans}", file=sys.stderr
+            )
     v, h = rep.finite.solution, rep.half.solution if rep.half is not None else None
     line = f"E = {v.values['E']:.4g} MPa [{v.low95['E']:.4g}, {v.high95['E']:.4g}]"
     if h is not None:

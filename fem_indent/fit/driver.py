@@ -252,6 +252,23 @@ class FitReport:
     source: str = ""
 
 
+#: a positive parameter whose 95 % interval spans more than this factor is not determined by the record
+UNDETERMINED_SPAN = 10.0
+
+
+def undetermined(fit: ModelFit) -> list[str]:
+    """The positive parameters whose 95 % interval spans more than UNDETERMINED_SPAN (or is NaN)."""
+    s = fit.solution
+    out = []
+    for k in fit.units:
+        if k == "t_contact":
+            continue
+        lo, hi = s.low95[k], s.high95[k]
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo > 0 and hi / lo <= UNDETERMINED_SPAN):
+            out.append(k)
+    return out
+
+
 def fitted_values(fit: ModelFit) -> dict[str, float]:
     """The FE's material of a fit: E and the arms (w and the contact time are not the FE's)."""
     return {k: v for k, v in fit.solution.values.items() if k not in ("w", "t_contact")}
@@ -337,6 +354,7 @@ def summary(rep: FitReport) -> dict[str, Any]:
             "converged": s.converged,
             "message": s.message,
             "at_bound": s.at_bound,
+            "undetermined": undetermined(f),
             "w_readings_N_per_mm": [float(x) for x in f.w_readings],
             "w_reading_median_N_per_mm": float(np.median(w)) if w.size else None,
             "contact_time_s": f.protocol.t_contact_s,
