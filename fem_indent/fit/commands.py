@@ -40,7 +40,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="a force log CSV (t_s, FN_N or Fz_N or F_N > 0 compressive, and d_mm or d where it has a depth "
         "channel) or a contactlab curves run directory",
     )
-    p.add_argument("--area", metavar="CSV", help="a frames area log (t_s, area_mm2): the contact radius a = sqrt(A/pi)")
+    p.add_argument(
+        "--area",
+        metavar="CSV|DIR",
+        help="a frames area log (t_s, area_mm2) or a contactlab frames run directory: the contact radius a = "
+        "sqrt(A/pi)",
+    )
     g = p.add_argument_group("the indenter and the layer")
     g.add_argument("--indenter", choices=("sphere", "cylinder"), default="sphere", help="rigid indenter (sphere)")
     g.add_argument("--radius", type=_positive, required=True, metavar="MM", help="indenter radius R (mm)")

@@ -92,10 +92,13 @@ def _numbers(frame, col: str, path: Path) -> np.ndarray:
 
 def read_area(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """(t_s, radius_mm) of the frames with a contact from an area log (``t_s, area_mm2``; rows
-    whose ``ok`` is false are left out); radius = sqrt(area / pi)."""
+    whose ``ok`` is false are left out), or a ``contactlab frames`` run directory (its area.csv);
+    radius = sqrt(area / pi)."""
     import pandas as pd
 
     p = Path(path)
+    if p.is_dir():
+        p = p / "area.csv"
     if not p.is_file():
         raise InputError(f"--area {p}: no such file (a frames area log: t_s, area_mm2)")
     try:
