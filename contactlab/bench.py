@@ -6,8 +6,9 @@
 install does), then the small warm run with that cache filled. Figures per probe NAME:
 ``NAME_cold_wall_s`` (the cold process end to end), ``NAME_cold_compile_s`` and
 ``NAME_cold_functions`` (numba's compile time and the functions it compiled, from the run's
-``run.json``), ``NAME_warm_s`` (the median wall time of the warm run's processes, after one run
-that fills the cache). ``--quick`` times the warm runs only, once, with the user's cache.
+``run.json``), ``NAME_cold_outputs_s`` (its outputs stage: tables, summary and figures, where
+the command has one), ``NAME_warm_s`` (the median wall time of the warm run's processes, after
+one run that fills the cache). ``--quick`` times the warm runs only, once, with the user's cache.
 """
 
 from __future__ import annotations
@@ -58,6 +59,8 @@ def compile_figures(quick: bool = False) -> dict[str, float]:
                 figures[f"{probe.name}_cold_wall_s"] = wall
                 figures[f"{probe.name}_cold_compile_s"] = float(info.get("numba_compile_s") or 0.0)
                 figures[f"{probe.name}_cold_functions"] = float(info.get("numba_functions_compiled") or 0)
+                if "outputs" in info.get("stages", {}):
+                    figures[f"{probe.name}_cold_outputs_s"] = float(info["stages"]["outputs"])
                 _timed_run(probe.warm(), Path(tmp) / "fill", env)  # the small run's own kernels into the cache
             walls = [
                 _timed_run(probe.warm(), Path(tmp) / f"warm{i}", env)[0] for i in range(1 if quick else WARM_REPEATS)
