@@ -20,7 +20,7 @@ from pathlib import Path
 from contactlab.commands import Command, Context
 from contactlab.errors import Interrupted, RunFailure
 from contactlab.figures import formats, set_formats
-from contactlab.progress import numba_compile_time
+from contactlab.progress import configure, numba_compile_time
 from contactlab.registry import demo_stages
 from contactlab.report import StageReport, write_report
 
@@ -39,11 +39,14 @@ def _headline(path: Path) -> dict:
     return {f"{col} (last row)": frame[col].iloc[-1] for col in frame.columns[:8]}
 
 
-def _stage_job(stage, stage_dir: Path, quiet: bool):
-    """The stage as a job of :func:`contactlab.forked.run_each`: its report, never an exception."""
+def _stage_job(stage, stage_dir: Path, quiet: bool, in_child: bool = False):
+    """The stage as a job of :func:`contactlab.forked.run_each`: its report, never an exception;
+    in_child: it runs in a forked child beside the others (its logging is then its own)."""
 
     def job() -> StageReport:
         rep = StageReport(stage.name, stage.title)
+        if in_child:  # side by side, the stages' INFO lines would interleave
+            configure(quiet=True)
         stage_dir.mkdir(parents=True, exist_ok=True)
         t = time.perf_counter()
         try:
@@ -76,7 +79,7 @@ def run_demo(out_dir: Path, quiet: bool = False, only: tuple[str, ...] = ()) -> 
 
     stages = [s for s in demo_stages() if not only or s.name in only]
     side_by_side = can_fork(parallel_kernels=True) and len(stages) > 1
-    jobs = [(s.name, _stage_job(s, out_dir / s.name, quiet or side_by_side)) for s in stages]
+    jobs = [(s.name, _stage_job(s, out_dir / s.name, quiet or side_by_side, side_by_side)) for s in stages]
     if side_by_side and not quiet:
         print(f"demo: {len(stages)} stages side by side: {', '.join(s.name for s in stages)}", file=sys.stderr)
     done: dict[str, StageReport] = {}

@@ -22,7 +22,7 @@ def test_each_package_registers_its_commands_stages_and_bench():
     assert {c.name for c in regs["fem_indent"].commands} == {"indent", "fit"}
     assert {c.name for c in regs["sweep"].commands} == {"sweep", "study"}  # the FE studies run as sweeps
     assert {c.name for c in regs["compare"].commands} == {"compare"}
-    assert [s.name for s in registry.demo_stages()] == ["experiment", "slide", "indent", "compare"]
+    assert [s.name for s in registry.demo_stages()] == ["experiment", "slide", "indent", "fit", "compare"]
     assert set(registry.bench_targets()) == {"lattice", "fem", "frames", "sweep", "compare"}
 
 

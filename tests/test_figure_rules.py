@@ -1,6 +1,6 @@
 """The rules of a figure fit for a paper or a talk (contactlab.figures), checked on every Figure
-object the code builds: the demo's four stages (the sample experiment's curves, zoom, friction
-and area, the lattice run's time series, maps, sequence and waves, the FE profiles and study,
+object the code builds: the demo's five stages (the sample experiment's curves, zoom, friction
+and area, the lattice run's time series, maps, sequence and waves, the FE profiles and study, fit.png,
 compare.png) and the mu-vs-depth sweep figure, each walked as it is saved. Also: the checker
 catches what it is for, ``--figure-format`` writes every format asked, and the same demo's
 report tables give every number its unit and every figure a caption that says what it shows."""
@@ -51,7 +51,7 @@ def test_every_demo_figure_keeps_the_rules(demo_run):
     _assert_rules(
         demo_run[1],
         {"curves.png", "zoom.png", "area.png", "friction.png", "timeseries.png", "maps.png", "sequence.png",
-         "waves.png", "profiles.png", "study_layer-thickness.png", "compare.png"},
+         "waves.png", "profiles.png", "study_layer-thickness.png", "fit.png", "compare.png"},
     )  # fmt: skip
 
 

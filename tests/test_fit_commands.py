@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -86,3 +87,28 @@ def test_a_fit_that_fails_keeps_what_it_found(cli, tmp_path: Path) -> None:
     s = json.loads((out / "fit.json").read_text())
     assert "tau2" in s["finite_layer"]["values"]
     assert json.loads((out / "run.json").read_text())["exit_code"] == 1
+
+
+def test_the_demo_fits_the_sample_as_documented(tmp_path: Path, monkeypatch) -> None:
+    """The demo's fit stage runs the documented command on the sample (README, docs/fit.md), and a
+    fit that stops says why in the stage's failure, in the command's own line."""
+    import shutil
+
+    from contactlab.errors import RunFailure
+    from contactlab.registry import demo_stages
+    from contactlab.samples import sample_dir
+    from fem_indent.fit import sample
+
+    documented = re.sub(r"\s*\\\n\s*", " ", (Path(__file__).parents[1] / "docs" / "fit.md").read_text())
+    argv = sample.sample_argv(Path("data_samples"), Path("fit-sample"))
+    assert "contactlab " + " ".join(argv) in documented
+    broken = tmp_path / "sample"
+    shutil.copytree(sample_dir(), broken, ignore=shutil.ignore_patterns("frames"))
+    (broken / "forces.csv").write_text("t_s,Fx_N\n0,0\n1,0\n")
+    monkeypatch.setattr("contactlab.samples.sample_dir", lambda: broken)
+    try:
+        next(s for s in demo_stages() if s.name == "fit").run(tmp_path / "fit", True)
+    except RunFailure as exc:
+        assert str(exc).startswith("contactlab fit: error:"), exc
+    else:
+        raise AssertionError("a force log without a normal force must fail the stage")

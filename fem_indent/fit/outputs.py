@@ -139,7 +139,21 @@ def section(out_dir: Path) -> ReportSection:
         note=f"FE run of the fitted material against the fitted curve: {cell(s['fe_check_rel_rms'], 2)} of the "
         f"largest force (RMS).",
     )
+    setup, effect = s["setup"], s.get("layer_effect") or {}
+    notes = []
+    if effect.get("E_finite_over_half_space"):
+        ratios = [f"E x {1 / effect['E_finite_over_half_space']:.3g}"]
+        if effect.get("w_finite_over_half_space"):
+            ratios.append(f"w x {1 / effect['w_finite_over_half_space']:.3g}")
+        notes.append(
+            f"The same data read on a half space: {', '.join(ratios)} of the finite layer's "
+            f"({setup['thickness_mm']:g} mm of rubber on a {setup['base']} base under a {setup['radius_mm']:g} mm "
+            f"{setup['indenter']}): the base stiffens the contact, which a half space reads as a stiffer "
+            "rubber, and widens the contact without adhesion, whose part of the measured radius a half space "
+            "reads as adhesion."
+        )
     return ReportSection(
         tables=[tab],
         captions={"fit.png": "the record, both fits and their residuals; the frames' contact radius beside both"},
+        notes=notes,
     )
