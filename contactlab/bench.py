@@ -8,7 +8,13 @@ install does), then the small warm run with that cache filled. Figures per probe
 ``NAME_cold_functions`` (numba's compile time and the functions it compiled, from the run's
 ``run.json``), ``NAME_cold_outputs_s`` (its outputs stage: tables, summary and figures, where
 the command has one), ``NAME_warm_s`` (the median wall time of the warm run's processes, after
-one run that fills the cache). ``--quick`` times the warm runs only, once, with the user's cache.
+one run that fills the cache) and ``NAME_warm_functions`` (the most any warm run compiled: 0 when
+the cache serves them). ``--quick`` times the warm runs only, once, with the user's cache.
+
+The probes run with Python's bytecode cache on, as a user's Python has it: where the environment
+sets ``PYTHONDONTWRITEBYTECODE`` (some CI and container images do), every process compiles the
+project's and its dependencies' sources again, about 2 s on two cores (the warm 40 x 40 slide
+5.1 s against 3.0 s), which is the machine's setting and not the project's time.
 """
 
 from __future__ import annotations
@@ -52,7 +58,7 @@ def compile_figures(quick: bool = False) -> dict[str, float]:
     figures: dict[str, float] = {}
     for probe in compile_probes():
         with tempfile.TemporaryDirectory(prefix=f"bench-compile-{probe.name}-") as tmp:
-            env = dict(os.environ)
+            env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
             if not quick:
                 env["NUMBA_CACHE_DIR"] = str(Path(tmp) / "numba-cache")
                 wall, info = _timed_run(probe.cold(), Path(tmp) / "cold", env)
@@ -62,10 +68,11 @@ def compile_figures(quick: bool = False) -> dict[str, float]:
                 if "outputs" in info.get("stages", {}):
                     figures[f"{probe.name}_cold_outputs_s"] = float(info["stages"]["outputs"])
                 _timed_run(probe.warm(), Path(tmp) / "fill", env)  # the small run's own kernels into the cache
-            walls = [
-                _timed_run(probe.warm(), Path(tmp) / f"warm{i}", env)[0] for i in range(1 if quick else WARM_REPEATS)
-            ]
-            figures[f"{probe.name}_warm_s"] = statistics.median(walls)
+            warm = [_timed_run(probe.warm(), Path(tmp) / f"warm{i}", env) for i in range(1 if quick else WARM_REPEATS)]
+            figures[f"{probe.name}_warm_s"] = statistics.median(w for w, _ in warm)
+            figures[f"{probe.name}_warm_functions"] = float(
+                max(float(info.get("numba_functions_compiled") or 0) for _, info in warm)
+            )
     return figures
 
 

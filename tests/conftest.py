@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from collections.abc import Callable
@@ -11,6 +12,14 @@ import matplotlib
 import pytest
 
 matplotlib.use("Agg")
+# Where the environment turns Python's bytecode cache off (some CI images do), every `contactlab`
+# process a test starts would compile the sources again (about 2 s each): the suite caches them.
+os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
+sys.dont_write_bytecode = False
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    # tests side by side (pytest -n): a kernel thread per worker, or the workers' thread pools
+    # fight over the cores (the lattice's tests ran 2 to 3 times slower)
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 
 @pytest.fixture

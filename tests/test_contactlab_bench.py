@@ -16,7 +16,7 @@ def test_cold_compiles_from_scratch_and_warm_loads_from_the_cache(monkeypatch):
     figures = bench.compile_figures()
     assert figures["indent_cold_functions"] >= 1, "an empty cache must compile the FE kernels"
     assert 0 < figures["indent_cold_compile_s"] < figures["indent_cold_wall_s"]
-    assert figures["indent_warm_s"] < figures["indent_cold_wall_s"]
+    assert figures["indent_warm_functions"] == 0, "the warm run must load every kernel from the cache"
 
 
 def test_the_cold_runs_outputs_stage_is_reported_where_its_run_json_has_one(monkeypatch):
