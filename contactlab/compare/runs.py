@@ -25,6 +25,7 @@ import numpy as np
 import pandas as pd
 
 from contactlab.errors import InputError
+from fem_indent.profile import edge_radius
 
 FE_FILES = ("config.toml", "history.csv", "surface.csv")
 LATTICE_FILES = ("config.toml", "timeseries.csv", "snapshots.npz")
@@ -215,21 +216,6 @@ def _loading(hist: pd.DataFrame) -> pd.DataFrame:
     return hist.iloc[: int(np.argmax(d)) + 1]
 
 
-def _edge_radius(x: np.ndarray, p: np.ndarray) -> float:
-    """Contact radius of an FE surface profile: p^2 extrapolated linearly in r^2 from the two
-    outermost loaded nodes to zero (exact for a Hertzian edge, p ~ sqrt(a^2 - r^2)), kept between
-    the outermost loaded node and the next node out; 0 without contact."""
-    on = np.flatnonzero(p > 0)
-    if on.size == 0:
-        return 0.0
-    i = int(on.max())
-    if i + 1 >= x.size or i == 0:
-        return float(x[i])
-    r1, r2, p1, p2 = x[i - 1], x[i], p[i - 1], p[i]
-    a2 = r2**2 + p2**2 * (r2**2 - r1**2) / (p1**2 - p2**2) if p1 > p2 else x[i + 1] ** 2
-    return float(np.clip(np.sqrt(a2), x[i], x[i + 1]))
-
-
 def fe_curves(run: FERun) -> Curves:
     """F(d), a(d) on the loading branch and a profile at every output time below the surface.
 
@@ -264,8 +250,8 @@ def fe_curves(run: FERun) -> Curves:
 
 
 def fe_profile_radius(profile: Profile) -> float:
-    """The contact radius of an FE profile (mm, :func:`_edge_radius`)."""
-    return _edge_radius(profile.r_mm, profile.pressure_MPa)
+    """The contact radius of an FE profile (mm, :func:`fem_indent.profile.edge_radius`)."""
+    return edge_radius(profile.r_mm, profile.pressure_MPa)
 
 
 def lattice_curves(run: LatticeRun, units: Any) -> Curves:

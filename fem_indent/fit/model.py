@@ -20,6 +20,7 @@ import numpy as np
 from contactlab.config import Config
 from fem_indent.config import default_config
 from fem_indent.fit.record import Protocol
+from fem_indent.profile import edge_radius
 
 #: the arms' parameter names (one to three arms)
 ARM_NAMES = (("C1", "tau1"), ("C2", "tau2"), ("C3", "tau3"))
@@ -110,21 +111,6 @@ class FERun:
     radius_depth_mm: np.ndarray
     radius_mm: np.ndarray
     dof: int = 0
-
-
-def edge_radius(x: np.ndarray, p: np.ndarray) -> float:
-    """Contact radius (mm) of a surface profile: p^2 extrapolated linearly in x^2 from the two
-    outermost loaded nodes to zero (exact for a Hertzian edge), kept between the outermost loaded
-    node and the next one out; 0 without contact."""
-    on = np.flatnonzero(p > 0)
-    if on.size == 0:
-        return 0.0
-    i = int(on.max())
-    if i + 1 >= x.size or i == 0:
-        return float(x[i])
-    r1, r2, p1, p2 = x[i - 1], x[i], p[i - 1], p[i]
-    a2 = r2**2 + p2**2 * (r2**2 - r1**2) / (p1**2 - p2**2) if p1 > p2 else x[i + 1] ** 2
-    return float(np.clip(np.sqrt(a2), x[i], x[i + 1]))
 
 
 def run_fe(cfg: Config) -> FERun:
