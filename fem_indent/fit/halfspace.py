@@ -11,6 +11,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from contactlab import theory
+
 
 def prony_response(
     t: np.ndarray, x: np.ndarray, E_inf: float, C: Sequence[float] = (), tau: Sequence[float] = ()
@@ -61,5 +63,4 @@ def hertz_viscoelastic_force(
 
 def hertz_curves(d: np.ndarray, R: float, nu: float, E: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """The elastic half space's non-adhesive F(d) (N) and a(d) = sqrt(R d) (mm) at depths d > 0 (mm)."""
-    d = np.asarray(d, dtype=float)
-    return 4.0 * E * np.sqrt(R) * d**1.5 / (3.0 * (1.0 - nu**2)), np.sqrt(R * d)
+    return theory.hertz_force(d, R, theory.reduced_modulus(E, nu)), theory.hertz_radius(d, R)
