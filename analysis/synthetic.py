@@ -76,17 +76,24 @@ def spot_mask(
     yy, xx = np.mgrid[y0:y1, x0:x1].astype(float)
     u, v = (xx - cx) / rx, (yy - cy) / ry
     rho = np.hypot(u, v)
-    edge = np.ones_like(rho)
-    if roughness > 0:
-        rng = np.random.default_rng(seed)
-        k = np.arange(3, modes + 3)
-        amp = 1.0 / k
-        amp *= roughness / np.sqrt(0.5 * np.sum(amp**2))
-        phi = rng.uniform(0, 2 * np.pi, size=k.size)
-        theta = np.arctan2(v, u)
-        for kk, aa, pp in zip(k, amp, phi, strict=True):
-            edge += aa * np.cos(kk * theta + pp)
-    mask[y0:y1, x0:x1] = rho < edge
+    if roughness <= 0:
+        mask[y0:y1, x0:x1] = rho < 1.0
+        return mask
+    rng = np.random.default_rng(seed)
+    k = np.arange(3, modes + 3)
+    amp = 1.0 / k
+    amp *= roughness / np.sqrt(0.5 * np.sum(amp**2))
+    phi = rng.uniform(0, 2 * np.pi, size=k.size)
+    # the edge lies within 1 -/+ sum|amp|: the modes are summed only on the pixels of that band
+    spread = float(np.sum(np.abs(amp)))
+    inside = rho < 1.0 - spread
+    band = (rho < 1.0 + spread) & ~inside
+    theta = np.arctan2(v[band], u[band])
+    edge = np.ones_like(theta)
+    for kk, aa, pp in zip(k, amp, phi, strict=True):
+        edge += aa * np.cos(kk * theta + pp)
+    inside[band] = rho[band] < edge
+    mask[y0:y1, x0:x1] = inside
     return mask
 
 

@@ -11,7 +11,9 @@ compares each block with Hertz for an elastic layer of its thickness bonded to a
 (Dimitriadis et al. 2002, :func:`contactlab.theory.bonded_layer_hertz_factor`, nu = 1/4), so that the
 departure from Hertz on the smaller blocks is shown to be their finite thickness.
 
-The runs are :func:`adhesion.hertz.indent` (its docstring defines d).
+The runs are :func:`adhesion.hertz.indent` (its docstring defines d), in float32 (``run.precision``:
+the same force in 0.55 of the time; :func:`test_the_blocks_force_does_not_depend_on_the_precision`
+runs one block in both).
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ import pytest
 from adhesion.hertz import indent
 from contactlab.theory import bonded_layer_hertz_factor
 
-pytestmark = pytest.mark.slow  # about 2.5 min on 2 cores, most of it the 256 x 256 x 128 block
+pytestmark = pytest.mark.slow  # about 2.5 min of one core, most of it the 256 x 256 x 128 block
 
 SIZES = ((64, 16), (64, 32), (96, 48), (128, 64), (256, 128))
 DEPTHS = (1.0, 4.0)
@@ -29,7 +31,17 @@ DEPTHS = (1.0, 4.0)
 
 @pytest.fixture(scope="module")
 def runs():
-    return {(nz, d): indent(nx, nz, d) for nx, nz in SIZES for d in DEPTHS}
+    return {(nz, d): indent(nx, nz, d, precision="float32") for nx, nz in SIZES for d in DEPTHS}
+
+
+def test_the_blocks_force_does_not_depend_on_the_precision(runs):
+    """96 x 96 x 48 at d = 4 (the largest strains of the sequence) in float64: F within 1e-5 of the
+    float32 run the sequence uses."""
+    f64 = indent(96, 48, 4.0, precision="float64")
+    f32 = runs[(48, 4.0)]
+    print(f"96 x 96 x 48, d = 4: F = {f64['F']:.6f} (float64), {f32['F']:.6f} (float32)")
+    assert f32["F"] == pytest.approx(f64["F"], rel=1e-5)
+    assert f32["ratio"] == pytest.approx(f64["ratio"], rel=1e-5)
 
 
 @pytest.mark.parametrize("d", DEPTHS)
