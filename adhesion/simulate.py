@@ -19,6 +19,7 @@ import math
 import signal
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -336,6 +337,7 @@ def run(
     resume: Path | None = None,
     quiet: bool = True,
     stop_after_steps: int | None = None,
+    phase_ended: Callable[[str, list[dict], list[dict]], object] | None = None,
 ) -> dict[str, Any]:
     """Run a sliding simulation; returns rows, snapshots, final state and timing.
 
@@ -343,7 +345,10 @@ def run(
     SIGINT/SIGTERM, on a non-finite value (the last good state) and at the end); None: none.
     resume: a run directory holding checkpoint.npz; the run continues from there (its saved
     configuration is used). stop_after_steps: stop (and checkpoint) once this many steps are
-    done, as an interruption would (for tests).
+    done, as an interruption would (for tests). phase_ended(name, rows, snapshots): called as a
+    phase that has another after it ends (with its last sample and snapshot), for work that phase
+    decides (``contactlab slide`` draws the snapshots' figures then; not for phases a resumed run
+    starts after).
     Raises RunFailure (non-finite state; series and last good state kept) or Interrupted (SIGINT or SIGTERM:
     the signal, the step reached and the command that goes on in the message).
     """
@@ -414,6 +419,8 @@ def run(
                     state.done = True
             if sn > 0 and state.step % sn == 0:
                 snaps.append({"t": state.step * r.dt, "step": state.step, "phase": ph.name, **snapshot(model, state)})
+            if phase_ended is not None and state.step == ph.end and ip_ < len(model.phases) - 1:
+                phase_ended(ph.name, rows, snaps)
             interrupted = stop.signal is not None or (stop_after_steps is not None and state.step >= stop_after_steps)
             if ckpt is not None and ((ce > 0 and state.step % ce == 0) or interrupted):
                 write_checkpoint(ckpt, model, state, rows, snaps, probes)

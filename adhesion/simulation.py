@@ -63,19 +63,40 @@ class SlideSimulation:
             return run_slide(config, resume=resume, quiet=quiet, stop_after_steps=stop_after_steps)
         # numba kernels: 1 s; adhesion.outputs: 2 ms; multiprocessing: 15 ms to import, not wanted by `import adhesion`
         from adhesion import simulate
-        from adhesion.outputs import write_arrays, write_partial
+        from adhesion.outputs import (
+            SNAPSHOT_FIGURES,
+            draw_snapshot_figures,
+            snapshot_figures_decided,
+            write_arrays,
+            write_partial,
+        )
         from contactlab.forked import Standby
 
         rd = rundir
         draw = config.run.figures if figures is None else figures
         # pandas and matplotlib take 0.6 s to import: a child forked now does it on the idle core
         # during the run, then turns the run into its files
-        drawn = ("adhesion.render",) if draw or config.run.movie else ()
-        with Standby(("adhesion.observe", *drawn)) as writer:
+        modules = ("adhesion.render",) if draw or config.run.movie else ()
+        drawn: tuple[str, ...] = ()
+        with Standby(("adhesion.observe", *modules)) as writer:
+
+            def phase_ended(name: str, rows: list[dict], snaps: list[dict]) -> None:
+                # the maps and the sequence are decided once the slide ends: drawn on the idle
+                # core while the return and the pull-off run (0.3-0.5 s off a 40 x 40 run's wait)
+                nonlocal drawn
+                if name == "slide" and draw and snapshot_figures_decided(rows, snaps):
+                    writer.submit_early(draw_snapshot_figures, config, rows, snaps, rd.path)
+                    drawn = SNAPSHOT_FIGURES
+
             try:
                 with rd.stage("simulate"):
                     out = simulate.run(
-                        config, out_dir=rd.path, resume=resume, quiet=quiet, stop_after_steps=stop_after_steps
+                        config,
+                        out_dir=rd.path,
+                        resume=resume,
+                        quiet=quiet,
+                        stop_after_steps=stop_after_steps,
+                        phase_ended=phase_ended,
                     )
             except (RunFailure, KeyboardInterrupt):
                 write_partial(rd)
@@ -90,19 +111,19 @@ class SlideSimulation:
             )
             with rd.stage("outputs"):
                 light = {k: v for k, v in out.items() if k not in ("model", "state")}  # not pickled
-                writer.submit(_write_run, light, rd.path, draw)
+                writer.submit(_write_run, light, rd.path, draw, drawn)
                 write_arrays(out["snapshots"], out["probe"], rd.path)  # meanwhile: numpy only
                 writer.result()
         return SlideResult(out["config"], light)
 
 
-def _write_run(out: dict[str, Any], path: Path, figures: bool) -> list[Path]:
-    """The run's files from :func:`adhesion.simulate.run`'s ``out`` but the two .npz: the result
-    and its summary, then :func:`adhesion.outputs.write_outputs`."""
+def _write_run(out: dict[str, Any], path: Path, figures: bool, drawn: tuple[str, ...] = ()) -> list[Path]:
+    """The run's files from :func:`adhesion.simulate.run`'s ``out`` but the two .npz and the figures
+    ``drawn`` already: the result and its summary, then :func:`adhesion.outputs.write_outputs`."""
     # adhesion.outputs: 2 ms to import, not wanted by `import adhesion`
     from adhesion.outputs import write_outputs
 
-    return write_outputs(slide_result(out), path, figures=figures, arrays=False)
+    return write_outputs(slide_result(out), path, figures=figures, arrays=False, drawn=drawn)
 
 
 #: the lattice's Simulation

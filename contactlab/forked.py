@@ -7,7 +7,8 @@ core at a time. Where fork is not available (Windows, or ``CONTACTLAB_FORK=0``),
 single job, the jobs run one after the other in the calling process.
 
 :class:`Standby` forks its child before the run instead: the child imports what the job will need
-(pandas and matplotlib: 0.6 s) on the idle core while the run computes, then receives the job.
+(pandas and matplotlib: 0.6 s) on the idle core while the run computes, then receives the job, and
+can start jobs in the background before it (a run's figures that its first phases decide).
 
 A job must only write its own files: what it returns or changes in memory is lost with the
 child, except the value it returns, which :func:`run_each` hands back (pickled). A job that
@@ -171,23 +172,71 @@ def _standby(modules: Sequence[str], jobs, results, parents_ends: tuple) -> None
             importlib.import_module(name)
         except Exception:  # the job itself will raise it, with its traceback
             pass
+    background: list[tuple[str, Any, Any]] = []  # (name, receiving end, process) of the jobs started early
+    ctx = multiprocessing.get_context("fork")
     try:
-        try:
-            func, args = jobs.recv()
-        except EOFError:  # the parent closed without a job (the run failed or was interrupted)
+        while True:
+            try:
+                func, args, early = jobs.recv()
+            except EOFError:  # the parent closed without its call (the run failed or was interrupted)
+                return
+            if early:  # a grandchild of its own; its outcome goes with the call's
+                recv, send = ctx.Pipe(duplex=False)
+                proc = ctx.Process(target=_child, args=(_Call(func, args), send), name="contactlab-early")
+                proc.start()
+                send.close()
+                background.append((getattr(func, "__name__", str(func)), recv, proc))
+                continue
+            try:
+                value, error = func(*args), None
+            except Exception as exc:
+                value, error = None, f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}"
+            failed = [f"{name} failed: {err.splitlines()[0]}" for name, err in _finish(background)]
+            if failed and error is None:
+                value, error = None, "RunFailure: " + "; ".join(failed)
+            results.send((value, error))
             return
-        value = func(*args)
-        results.send((value, None))
-    except Exception as exc:
-        results.send((None, f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}"))
     finally:
+        for _, _, proc in background:  # interrupted: stop what is still running
+            proc.terminate()
+            proc.join()
         results.close()
+
+
+class _Call:
+    """func(*args) as a job of :func:`_child` (a closure is not needed: the child is forked)."""
+
+    def __init__(self, func: Callable[..., object], args: tuple) -> None:
+        self.func, self.args = func, args
+
+    def __call__(self) -> object:
+        return self.func(*self.args)
+
+
+def _finish(background: list[tuple[str, Any, Any]]) -> list[tuple[str, str]]:
+    """Wait for the jobs started early; (name, error) of those that failed. Empties the list."""
+    failed = []
+    while background:
+        name, recv, proc = background.pop(0)
+        try:
+            _, error = recv.recv()
+        except EOFError:
+            error = "ended without reporting"
+        proc.join()
+        recv.close()
+        if error is None and proc.exitcode != 0:
+            error = f"exit code {proc.exitcode}"
+        if error is not None:
+            failed.append((name, error))
+    return failed
 
 
 class Standby:
     """One child forked now, importing ``modules`` while this process goes on, that later runs one
     call: ``submit(func, *args)`` (a module-level function; it and its arguments are pickled to
-    the child), ``result()`` waits for its value.
+    the child), ``result()`` waits for its value. ``submit_early(func, *args)`` before it starts
+    a job at once, in a child of the standby's own, beside this process; the call's ``result()``
+    waits for those too and raises RunFailure naming the ones that failed.
 
     For a run's files on 2 cores: pandas and matplotlib are imported on the idle core during the
     run instead of after it (or in a thread, where they take the GIL from the run's Python side).
@@ -197,7 +246,8 @@ class Standby:
 
     def __init__(self, modules: Sequence[str]) -> None:
         self._call: tuple[Callable[..., Any], tuple] | None = None
-        self._sender: threading.Thread | None = None
+        self._early: list[tuple[Callable[..., Any], tuple]] = []  # run in result() where no child does
+        self._senders: list[threading.Thread] = []
         self._proc = None
         if can_fork():
             ctx = multiprocessing.get_context("fork")
@@ -216,18 +266,34 @@ class Standby:
     def submit(self, func: Callable[..., T], *args: Any) -> None:
         """Hand ``func(*args)`` to the child; returns at once (the bytes go over in a thread)."""
         self._call = (func, args)
+        self._send(func, args, early=False)
+
+    def submit_early(self, func: Callable[..., object], *args: Any) -> None:
+        """Start ``func(*args)`` now, in a child of the standby's own, beside this process (its
+        files are what counts: its value is dropped); only before :meth:`submit`. Where there is
+        no standby child, it runs in ``result()``, before the call."""
+        if self._call is not None:
+            raise RuntimeError("Standby.submit_early() after submit()")
+        self._early.append((func, args))
+        self._send(func, args, early=True)
+
+    def _send(self, func: Callable[..., object], args: tuple, early: bool) -> None:
         if self._proc is None:
             return
-        blob = pickle.dumps((func, args), protocol=pickle.HIGHEST_PROTOCOL)
+        blob = pickle.dumps((func, args, early), protocol=pickle.HIGHEST_PROTOCOL)
+        before = self._senders[-1] if self._senders else None
 
         def send() -> None:
+            if before is not None:  # in the order submitted
+                before.join()
             try:
                 self._jobs.send_bytes(blob)
             except OSError:  # the child is gone: result() runs the call here
                 pass
 
-        self._sender = threading.Thread(target=send, daemon=True)
-        self._sender.start()
+        sender = threading.Thread(target=send, daemon=True)
+        self._senders.append(sender)
+        sender.start()
 
     def result(self) -> Any:
         """The submitted call's value; RunFailure when it raised (in the child or here)."""
@@ -235,7 +301,7 @@ class Standby:
             raise RuntimeError("Standby.result() before submit()")
         func, args = self._call
         if self._proc is not None:
-            self._sender.join()
+            self._senders[-1].join()
             try:
                 value, error = self._results.recv()
             except EOFError:  # the child died (killed, out of memory): do it here
@@ -248,6 +314,8 @@ class Standby:
                     raise RunFailure(f"{getattr(func, '__name__', func)} failed: {first}")
                 return value
         try:
+            for early, early_args in self._early:
+                early(*early_args)
             return func(*args)
         except RunFailure:
             raise
@@ -259,8 +327,8 @@ class Standby:
         a signal here), after the call otherwise."""
         if self._proc is None:
             return
-        if wait and self._sender is not None:
-            self._sender.join()
+        if wait and self._senders:
+            self._senders[-1].join()
         self._jobs.close()  # a child still waiting reads EOF and ends
         if wait:
             self._proc.join(timeout=60)

@@ -188,3 +188,25 @@ def test_depth_comparison_has_one_row_per_depth_with_each_runs_summary(tmp_path)
         assert (tmp_path / f"d{row['d']:g}" / "summary.json").is_file()
     assert table["A_stationary"].iloc[1] > table["A_stationary"].iloc[0]
     assert 0 < table["A_adh_stationary"].iloc[0] <= table["A_stationary"].iloc[0]
+
+
+@pytest.mark.parametrize("fork", ["1", "0"])
+def test_the_snapshot_figures_drawn_as_the_slide_ends_are_the_finished_runs(monkeypatch, tmp_path, fork):
+    """`contactlab slide` draws maps.png and sequence.png as the slide ends, while the return and the
+    pull-off run: byte for byte the figures the finished run draws (run_slide(...).save)."""
+    import contactlab
+    from adhesion import outputs
+    from adhesion.simulation import SLIDE
+
+    monkeypatch.setenv("CONTACTLAB_FORK", fork)
+    cfg = schema().defaults().replace({**SYMMETRIC, "run.snapshot_every": 200})
+    calls = []
+    if fork == "0":  # here, in this process: the early path is seen taken
+        real = outputs.draw_snapshot_figures
+        monkeypatch.setattr(outputs, "draw_snapshot_figures", lambda *a: calls.append(a[-1]) or real(*a))
+    contactlab.execute(SLIDE, cfg, tmp_path / "early")
+    run_slide(cfg).save(tmp_path / "late")
+    if fork == "0":
+        assert calls == [tmp_path / "early"]
+    for name in outputs.SNAPSHOT_FIGURES:
+        assert (tmp_path / "early" / name).read_bytes() == (tmp_path / "late" / name).read_bytes(), name

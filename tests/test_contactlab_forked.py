@@ -153,3 +153,35 @@ def test_standby_left_without_a_call_ends_its_child():
         with forked.Standby(()) as other:
             raise ValueError("a signal in the run")
     assert other._proc is None
+
+
+def _writes(path: str, text: str) -> None:
+    with open(path, "w") as f:
+        f.write(f"{text} {os.getpid()}")
+
+
+@pytest.mark.parametrize("fork", ["1", "0"])
+def test_standby_starts_early_jobs_and_its_call_waits_for_them(monkeypatch, tmp_path, fork):
+    monkeypatch.setenv("CONTACTLAB_FORK", fork)
+    with forked.Standby(()) as standby:
+        standby.submit_early(_writes, str(tmp_path / "a"), "first")
+        standby.submit_early(_writes, str(tmp_path / "b"), "second")
+        standby.submit(_pid_and_modules, "os")
+        pid, _ = standby.result()
+        # the call's value comes once the early jobs have written their files
+        a, b = (tmp_path / "a").read_text().split(), (tmp_path / "b").read_text().split()
+    assert (a[0], b[0]) == ("first", "second")
+    if fork == "1" and forked.can_fork():
+        assert len({a[1], b[1], str(pid), str(os.getpid())}) == 4, "each early job in a child of the standby's"
+    else:
+        assert a[1] == b[1] == str(os.getpid())
+    with pytest.raises(RuntimeError, match="after submit"):
+        standby.submit_early(_fails)
+
+
+def test_standby_names_a_failing_early_job():
+    with forked.Standby(()) as standby:
+        standby.submit_early(_fails)
+        standby.submit(_pid_and_modules, "os")
+        with pytest.raises(RunFailure, match=r"_fails failed: ValueError: no data to draw"):
+            standby.result()
