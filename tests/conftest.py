@@ -33,6 +33,25 @@ def pytest_xdist_auto_num_workers(config: pytest.Config) -> int:
     return min(cores, 8) + 1
 
 
+#: test files whose items run long on their own (a page's examples run its commands): started first
+LONG_FIRST = ("test_docs_examples.py",)
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """For ``pytest -n`` (``--dist loadgroup``): the tests that share a fixture of their module
+    (a physics sequence computed once for all of them) go to one worker together, which computes
+    it once (on two workers the slip-wave runs were computed twice); the pages' examples first,
+    so the short tests fill the workers at the end."""
+    for item in items:
+        module = item.nodeid.split("::")[0]
+        info = getattr(item, "_fixtureinfo", None)
+        defs = info.name2fixturedefs.values() if info is not None else ()
+        if any(d.scope == "module" and d.baseid == module for seq in defs for d in seq):
+            item.add_marker(pytest.mark.xdist_group(module))
+    items.sort(key=lambda item: item.path.name not in LONG_FIRST)
+
+
 @pytest.fixture
 def run_dir(tmp_path: Path) -> Path:
     """A fresh, empty directory for a run's outputs."""
