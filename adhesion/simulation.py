@@ -82,7 +82,7 @@ class SlideSimulation:
 
             def phase_ended(name: str, rows: list[dict], snaps: list[dict]) -> None:
                 # the maps and the sequence are decided once the slide ends: drawn on the idle
-                # core while the return and the pull-off run (0.3-0.5 s off a 40 x 40 run's wait)
+                # core while the return and the pull-off run (0.2 s off the warm 40 x 40 run's 3.1 s)
                 nonlocal drawn
                 if name == "slide" and draw and snapshot_figures_decided(rows, snaps):
                     writer.submit_early(draw_snapshot_figures, config, rows, snaps, rd.path)

@@ -194,7 +194,10 @@ def _standby(modules: Sequence[str], jobs, results, parents_ends: tuple) -> None
             failed = [f"{name} failed: {err.splitlines()[0]}" for name, err in _finish(background)]
             if failed and error is None:
                 value, error = None, "RunFailure: " + "; ".join(failed)
-            results.send((value, error))
+            try:
+                results.send((value, error))
+            except Exception as exc:  # a value that cannot be pickled
+                results.send((None, f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}"))
             return
     finally:
         for _, _, proc in background:  # interrupted: stop what is still running
@@ -204,7 +207,7 @@ def _standby(modules: Sequence[str], jobs, results, parents_ends: tuple) -> None
 
 
 class _Call:
-    """func(*args) as a job of :func:`_child` (a closure is not needed: the child is forked)."""
+    """func(*args) as the job of a forked :func:`_child`."""
 
     def __init__(self, func: Callable[..., object], args: tuple) -> None:
         self.func, self.args = func, args
