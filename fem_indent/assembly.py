@@ -18,7 +18,10 @@ import numba as nb
 import numpy as np
 import scipy.sparse as sp
 
+from contactlab import numba_cache
 from fem_indent.mesh import Mesh
+
+numba_cache.install()  # processes that compile side by side (contactlab/numba_cache.py)
 
 _G = 1.0 / np.sqrt(3.0)
 #: natural coordinates of the 2 x 2 Gauss points (weights 1)

@@ -18,6 +18,10 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from contactlab import numba_cache
+
+numba_cache.install()  # processes that compile side by side (contactlab/numba_cache.py)
+
 
 @nb.njit(cache=True)
 def forward_unit_csc(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, y: np.ndarray) -> None:

@@ -23,6 +23,10 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
+from contactlab import numba_cache
+
+numba_cache.install()  # processes that compile side by side (contactlab/numba_cache.py)
+
 
 def unit_elasticity(nu: float) -> np.ndarray:
     """(4, 4) isotropic elasticity matrix for E = 1 (order xx, yy, xy (engineering), zz)."""

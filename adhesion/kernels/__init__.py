@@ -82,7 +82,9 @@ copies and re-types an inlined body at every call site; LLVM inlines the calls).
 Every kernel is ``cache=True``. numba checks a cached kernel against the source file that defines
 it only, not against those of the kernels it inlines or calls: after editing one of these
 modules, delete ``adhesion/kernels/__pycache__`` so that the kernels of the others that use it
-compile again.
+compile again. The variants of one closure share an index file in the cache, and numba saves to
+it without a lock: :mod:`contactlab.numba_cache` adds one (:mod:`adhesion.kernels.cpu` installs
+it), else processes compiling two variants at once could leave one's code under the other's name.
 """
 
 from __future__ import annotations

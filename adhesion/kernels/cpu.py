@@ -15,6 +15,12 @@ from llvmlite import ir
 from numba.core import cgutils, types
 from numba.extending import intrinsic
 
+from contactlab import numba_cache
+
+# the lattice's kernels are closures, one variant per lattice: saved to numba's cache under a lock,
+# or processes compiling two variants at once can leave one's code under the other's name
+numba_cache.install()
+
 # numba gives no noalias on array arguments, so LLVM vectorizes a row loop only behind runtime
 # overlap checks between every written and every read pointer: the fused block row (13 arrays,
 # 19 stencil offsets) needs hundreds, far above LLVM's defaults (8, and 128 under a pragma), and
