@@ -11,13 +11,23 @@ cylinder tests read forces 40 % to 4x off; a race of 8 processes over one closur
 variants wrong). :func:`install` makes each save one step under an exclusive ``flock`` on a
 lock file beside the index, so that every process reads the index that the one before it wrote.
 
-Where ``fcntl`` is missing (Windows) the cache is left as numba has it.
+Where ``fcntl`` is missing (Windows) the save is left as numba has it.
+
+Second, numba names a compiled function by its qualified name and a per-process counter
+(``FunctionIdentity._unique_ids``, numba issue #10486). Processes that import the same modules in
+the same order (test workers, a sweep's workers) count alike, so two variants of one closure
+compiled in two processes get the same symbol; a process that then loads both from the cache
+links one body for both, and a kernel calls the other lattice's code (on a clean clone the
+cylinder's tests read the sphere's forces beside a float32 block run on another worker; with a
+cache per worker they passed). :func:`install` draws each id at random instead (63 bits), as
+numba's own counter is only ever read with ``next()``.
 """
 
 from __future__ import annotations
 
 import functools
 import os
+import secrets
 from typing import Any
 
 try:
@@ -28,9 +38,25 @@ except ImportError:  # pragma: no cover - not POSIX
 _MARK = "_contactlab_locked"
 
 
+class _RandomIds:
+    """An endless iterator of random 63-bit ids: a symbol no other process draws."""
+
+    def __iter__(self) -> _RandomIds:
+        return self
+
+    def __next__(self) -> int:
+        return secrets.randbits(63) | 1
+
+
 def install() -> bool:
-    """Put numba's cache saves under a lock (idempotent); False where that is not possible."""
-    from numba.core import caching
+    """Put numba's cache saves under a lock and draw its function ids at random (idempotent; call
+    before any kernel compiles); False where the lock is not possible."""
+    from numba.core import bytecode, caching
+
+    if hasattr(bytecode.FunctionIdentity, "_unique_ids") and not isinstance(
+        bytecode.FunctionIdentity._unique_ids, _RandomIds
+    ):
+        bytecode.FunctionIdentity._unique_ids = _RandomIds()
 
     cls = getattr(caching, "IndexDataCacheFile", None)
     save = getattr(cls, "save", None)

@@ -60,3 +60,27 @@ def test_variants_compiled_side_by_side_load_as_themselves(tmp_path):
         out = subprocess.run([sys.executable, "-c", check], env=env, cwd=tmp_path, capture_output=True, text=True)
         assert out.returncode == 0, out.stderr
         assert out.stdout.strip() == "[]", f"trial {trial}: variants loaded as another's code: {out.stdout}"
+
+
+NAME = """
+from contactlab import numba_cache
+numba_cache.install()
+import closures
+f = closures.make(1)
+f(1.0)
+print(next(iter(f.overloads.values())).fndesc.mangled_name)
+"""
+
+
+def test_two_processes_name_the_same_closure_apart(tmp_path):
+    """numba issue #10486: with its counter, two processes that import alike give a closure the same
+    symbol, and a process loading both processes' variants links one body for both."""
+    (tmp_path / "closures.py").write_text(MODULE)
+    env = {**os.environ, "PYTHONPATH": f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}"}
+    names = []
+    for i in range(2):
+        env["NUMBA_CACHE_DIR"] = str(tmp_path / f"own{i}")  # each compiles it itself
+        out = subprocess.run([sys.executable, "-c", NAME], env=env, cwd=tmp_path, capture_output=True, text=True)
+        assert out.returncode == 0, out.stderr
+        names.append(out.stdout.strip())
+    assert names[0] != names[1], names

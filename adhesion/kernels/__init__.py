@@ -83,8 +83,9 @@ Every kernel is ``cache=True``. numba checks a cached kernel against the source 
 it only, not against those of the kernels it inlines or calls: after editing one of these
 modules, delete ``adhesion/kernels/__pycache__`` so that the kernels of the others that use it
 compile again. The variants of one closure share an index file in the cache, and numba saves to
-it without a lock: :mod:`contactlab.numba_cache` adds one (:mod:`adhesion.kernels.cpu` installs
-it), else processes compiling two variants at once could leave one's code under the other's name.
+it without a lock, and names each variant by a per-process counter that processes importing
+alike share: :mod:`contactlab.numba_cache` adds the lock and draws the names at random
+(:mod:`adhesion.kernels.cpu` installs it), else a process could run one variant's code for another.
 """
 
 from __future__ import annotations
