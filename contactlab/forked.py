@@ -31,7 +31,7 @@ from typing import Any, TypeVar
 
 from contactlab.errors import RunFailure
 
-__all__ = ["Standby", "can_fork", "run_all", "run_each"]
+__all__ = ["Standby", "can_fork", "cores", "run_all", "run_each"]
 
 T = TypeVar("T")
 
@@ -63,7 +63,8 @@ def _numba_pool_forbids_fork() -> bool:
         return False
 
 
-def _cores() -> int:
+def cores() -> int:
+    """The cores this process may run on."""
     try:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not Linux
@@ -103,7 +104,7 @@ def run_each(
     children and propagates. Closing the generator early (or a signal in the parent) stops the
     children still running.
     """
-    workers = max(1, workers or _cores())
+    workers = max(1, workers or cores())
     if len(jobs) <= 1 or workers == 1 or not can_fork(parallel_kernels):
         if meanwhile is not None:
             meanwhile()

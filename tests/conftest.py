@@ -26,11 +26,9 @@ def pytest_xdist_auto_num_workers(config: pytest.Config) -> int:
     """``-n auto``: one worker more than the cores (at most 9). Several tests wait on processes of
     their own (a signal's delivery, dask's workers, a `contactlab` command starting), which would
     leave a core idle: on two cores, 3 workers ran the suite in 10.2 min against 10.7 with 2."""
-    try:
-        cores = len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        cores = os.cpu_count() or 1
-    return min(cores, 8) + 1
+    from contactlab.forked import cores
+
+    return min(cores(), 8) + 1
 
 
 #: test files whose items run long on their own (a page's examples run its commands): started first
